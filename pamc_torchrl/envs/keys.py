@@ -1,0 +1,68 @@
+"""Every TensorDict key of the project, defined once.
+
+The camera group follows TorchRL's ``MarlGroupMapType.ALL_IN_ONE_GROUP`` convention: one
+group named ``"agents"`` whose sub-TensorDict has shape ``(*batch, N)``; the agents are
+``camera_0 .. camera_{N-1}``.
+
+Keys under ``gt_*`` are privileged ground truth for rewards, labels, metrics and the
+virtual tracker. A learned policy must never read them.
+"""
+
+from __future__ import annotations
+
+GROUP = "agents"
+
+# Observations
+PIXELS = (GROUP, "pixels")
+"""uint8 ``(*batch, N, 3, H, W)`` camera images (SAPIEN env only)."""
+POSE = (GROUP, "pose")
+"""float ``(*batch, N, 6)``: ``x_m, y_m, z_m, pitch_deg, yaw_deg, zoom`` (see ``POSE_FIELDS``)."""
+
+# Action / reward / done
+ACTION = (GROUP, "action")
+"""int64 ``(*batch, N)`` ids ``0..10`` (see ``ACTION_NAMES``)."""
+REWARD = (GROUP, "reward")
+"""float ``(*batch, N, 1)``."""
+DONE = "done"
+TERMINATED = "terminated"
+TRUNCATED = "truncated"
+GROUP_DONE = (GROUP, "done")
+GROUP_TERMINATED = (GROUP, "terminated")
+GROUP_TRUNCATED = (GROUP, "truncated")
+
+# Privileged ground truth (never fed to a learned policy)
+GT_VISIBLE = (GROUP, "gt_visible")
+"""bool ``(*batch, N, 1)``: the target's unoccluded mask covers > 0.1 % of the image."""
+GT_IN_VIEW = (GROUP, "gt_in_view")
+"""bool ``(*batch, N, 1)``: the target (its aim point) is inside the field of view."""
+GT_ERROR = (GROUP, "gt_error")
+"""float ``(*batch, N, 2)``: signed pitch and yaw error ``target - camera`` in degrees."""
+GT_DISTANCE = (GROUP, "gt_distance")
+"""float ``(*batch, N, 1)``: camera to target distance in metres."""
+GT_EXPECTED_ZOOM = (GROUP, "gt_expected_zoom")
+"""float ``(*batch, N, 1)``: the zoom scale the reward asks for."""
+GT_VISIBLE_FRACTION = (GROUP, "gt_visible_fraction")
+"""float ``(*batch, N, 1)``: fraction of the image covered by the visible target."""
+GT_TARGET_POSITION = "gt_target_position"
+"""float ``(*batch, 3)``: the target's feet position in metres."""
+GT_TARGET_VELOCITY = "gt_target_velocity"
+"""float ``(*batch, 3)`` in metres per second."""
+
+# Written by policies (see ``modules/policy.py``)
+CONTROLLER = (GROUP, "controller")
+"""int64 ``(*batch, N)``: which controller acted, 1 = vision side, 0 = pose controller."""
+SWITCH_LABEL = (GROUP, "switch_label")
+"""float ``(*batch, N, 1)``: the switcher's label g fed to the pose controller (1 = sees)."""
+SWITCH_PROB = (GROUP, "switch_prob")
+"""float ``(*batch, N, 1)``: the learned switcher's probability that the target is visible."""
+LOGITS = (GROUP, "logits")
+SAMPLE_LOG_PROB = (GROUP, "action_log_prob")
+"""float ``(*batch, N)``: log-probability of the executed action under the acting controller."""
+STATE_VALUE = (GROUP, "state_value")
+"""float ``(*batch, N, 1)``."""
+POSE_LOGITS = (GROUP, "pose_logits")
+VISION_LOGITS = (GROUP, "vision_logits")
+VISION_FEATURES = (GROUP, "vision_features")
+"""float ``(*batch, N, F)``: psi, the vision controller's features the switcher reads."""
+
+IS_INIT = "is_init"

@@ -1,0 +1,123 @@
+"""The paper's metrics: Mean Error and Success Rate, per camera and averaged.
+
+* Mean Error (degrees) = mean over cameras of the mean over steps of
+  ``(|d_pitch| + |d_yaw|) / 2``.
+* Success Rate = mean over cameras of the fraction of steps with the target inside the
+  camera's field of view.
+
+Every step of an episode counts. In a rollout without resets the steps after a world's
+first ``done`` are not part of its episode and are left out.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+
+from pamc_torchrl.envs import keys
+
+__all__ = ["TrackingMetrics", "tracking_metrics", "valid_step_mask"]
+
+
+def valid_step_mask(done: torch.Tensor) -> torch.Tensor:
+    """``(B, T)`` mask of the steps up to and including each world's first ``done``.
+
+    Args:
+        done: ``(B, T)`` or ``(B, T, 1)`` bool, the ``("next", "done")`` entries of a rollout.
+    """
+    done = done.reshape(done.shape[0], done.shape[1]).long()
+    before = torch.cumsum(done, dim=1) - done
+    return before == 0
+
+
+class TrackingMetrics:
+    """Streaming accumulator of per-camera Mean Error and Success Rate.
+
+    Call :meth:`update` with the ``"next"`` TensorDict of each step (or of a whole rollout)
+    and :meth:`compute` at the end. Optional ``controller`` ids (``("agents", "controller")``,
+    1 = vision side, 0 = pose controller) split the figures by which controller acted.
+
+    Examples:
+        >>> m = TrackingMetrics(num_cameras=4)
+        >>> m.update(rollout["next"])  # doctest: +SKIP
+        >>> m.compute()["mean_error_deg"]  # doctest: +SKIP
+    """
+
+    def __init__(self, num_cameras: int) -> None:
+        self.num_cameras = num_cameras
+        self.error_sum = torch.zeros(num_cameras, dtype=torch.float64)
+        self.in_view_sum = torch.zeros(num_cameras, dtype=torch.float64)
+        self.steps = torch.zeros(num_cameras, dtype=torch.float64)
+        self.by_controller: dict[int, list[torch.Tensor]] = {}
+
+    def update(self, next_td: TensorDictBase, valid: torch.Tensor | None = None,
+               controller: torch.Tensor | None = None) -> None:
+        """Adds steps.
+
+        Args:
+            next_td: a TensorDict with ``("agents", "gt_error")`` ``(..., N, 2)`` and
+                ``("agents", "gt_in_view")`` ``(..., N, 1)``.
+            valid: bool mask over the leading dims (``next_td.batch_size``); ``None``: all.
+            controller: ``(..., N)`` ids of the acting controller per camera-step.
+        """
+        error = next_td.get(keys.GT_ERROR)
+        n = error.shape[-2]
+        if n != self.num_cameras:
+            raise ValueError(f"gt_error has {n} cameras, the accumulator was made for {self.num_cameras}")
+        step_error = error.abs().mean(-1).reshape(-1, n).double()  # (steps, N)
+        in_view = next_td.get(keys.GT_IN_VIEW).reshape(-1, n).double()
+        w = torch.ones(step_error.shape[0], dtype=torch.float64) if valid is None else valid.reshape(-1).double()
+        self.error_sum += (step_error * w[:, None]).sum(0).cpu()
+        self.in_view_sum += (in_view * w[:, None]).sum(0).cpu()
+        self.steps += w.sum().cpu()
+        if controller is not None:
+            ctrl = controller.reshape(-1, n)
+            for k in ctrl.unique().tolist():
+                sel = (ctrl == k).double() * w[:, None]
+                acc = self.by_controller.setdefault(int(k), [torch.zeros(n, dtype=torch.float64)] * 3)
+                self.by_controller[int(k)] = [acc[0] + (step_error * sel).sum(0).cpu(),
+                                              acc[1] + (in_view * sel).sum(0).cpu(), acc[2] + sel.sum(0).cpu()]
+
+    def compute(self) -> dict[str, Any]:
+        """Figures as plain Python numbers (JSON-ready)."""
+        steps = self.steps.clamp_min(1)
+        err = self.error_sum / steps
+        sr = self.in_view_sum / steps
+        out: dict[str, Any] = {
+            "mean_error_deg": float(err.mean()),
+            "success_rate": float(sr.mean()),
+            "per_camera": {"mean_error_deg": err.tolist(), "success_rate": sr.tolist()},
+            "camera_steps": int(self.steps.sum()),
+        }
+        if self.by_controller:
+            names = {0: "pose", 1: "vision"}
+            out["per_controller"] = {}
+            for k, (e, v, c) in sorted(self.by_controller.items()):
+                total = float(c.sum())
+                out["per_controller"][names.get(k, str(k))] = {
+                    "mean_error_deg": float(e.sum() / max(total, 1.0)),
+                    "success_rate": float(v.sum() / max(total, 1.0)),
+                    "fraction_of_steps": total / max(float(self.steps.sum()), 1.0),
+                }
+        return out
+
+
+def tracking_metrics(rollout: TensorDictBase, controller_key: Any = keys.CONTROLLER) -> dict[str, Any]:
+    """Mean Error and Success Rate of a ``(B, T)`` rollout from ``env.rollout`` or a collector.
+
+    Steps after a world's first ``done`` are left out (a rollout that auto-resets counts
+    every step, since each episode's steps are all valid).
+
+    Args:
+        rollout: TensorDict with batch ``(B, T)`` and a ``"next"`` entry.
+        controller_key: where the acting controller ids are, if the policy wrote them.
+    """
+    if rollout.batch_dims != 2:
+        raise ValueError(f"expected a rollout with batch dims (B, T), got batch_size={tuple(rollout.batch_size)}")
+    nxt = rollout.get("next")
+    valid = valid_step_mask(nxt.get("done"))
+    metrics = TrackingMetrics(nxt.get(keys.GT_ERROR).shape[-2])
+    metrics.update(nxt, valid, rollout.get(controller_key, None))
+    return metrics.compute()

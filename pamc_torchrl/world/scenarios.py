@@ -1,0 +1,557 @@
+"""Scenarios: where the obstacles, cameras and routes are, and how the world looks.
+
+A scenario turns a random generator into a batched :class:`Layout` (one row per world).
+Both renderers read the same layout: :class:`~pamc_torchrl.envs.PoseTrackingEnv` uses its
+geometry only, :class:`~pamc_torchrl.envs.SapienTrackingEnv` also its appearance fields.
+
+* ``random_room`` (training): a walled room whose size, obstacles (boxes and pillars of
+  random shape, size and place), camera mounts, textures, light and target appearance are
+  re-drawn at every reset. The target walks between random waypoints at random speeds.
+* ``garden`` (held-out test map): grass, trees (trunk + canopy), fences, big stones and
+  bushes; strong light; the target walks a fixed loop.
+* ``urban_city`` (held-out test map): a city block with buildings, a street loop, street
+  trees, benches, lamps and parked cars; cameras on poles around the block.
+
+The test maps never change between resets, only the target's starting point along its
+route. New scenarios register with :func:`register_scenario`.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from dataclasses import dataclass
+from typing import Callable
+
+import torch
+from tensordict import tensorclass
+
+from pamc_torchrl.world.geometry import box_xy_interval, circle_xy_interval, segment_blocked, z_interval
+
+__all__ = [
+    "OBSTACLE_KINDS",
+    "GROUND_KINDS",
+    "Layout",
+    "Scenario",
+    "SCENARIOS",
+    "register_scenario",
+    "get_scenario",
+    "footprint_clear",
+    "segments_blocked",
+    "sightlines_blocked",
+]
+
+#: Obstacle kinds (index = id stored in ``Layout.box_kind`` / ``Layout.cyl_kind``) so that a
+#: renderer can dress a box as a building or a cylinder as a tree canopy.
+OBSTACLE_KINDS: tuple[str, ...] = (
+    "block", "pillar", "stone", "fence", "trunk", "canopy", "bush",
+    "building", "bench", "lamp", "car", "planter",
+)
+KIND = {name: i for i, name in enumerate(OBSTACLE_KINDS)}
+
+#: Ground / wall surface kinds (``Layout.ground_kind``).
+GROUND_KINDS: tuple[str, ...] = ("room", "grass", "street")
+
+#: Procedural texture patterns a renderer may draw (``*_texture`` fields index this).
+TEXTURE_PATTERNS: tuple[str, ...] = ("plain", "noise", "stripes", "checker", "dots")
+
+
+@tensorclass
+class Layout:
+    """Batched static description of each world, shape ``(B,)``.
+
+    Unused obstacle slots have ``*_valid == False`` and a zero-size shape far below the
+    ground, so geometry code never needs the mask; renderers use it to skip the slot.
+    """
+
+    bounds_xy_m: torch.Tensor
+    """``(B, 4)`` walkable area ``x_min, x_max, y_min, y_max``."""
+    wall_height_m: torch.Tensor
+    """``(B,)`` height of the enclosing walls (0: open map)."""
+    camera_position_m: torch.Tensor
+    """``(B, N, 3)`` camera mounts."""
+    box_center_m: torch.Tensor
+    """``(B, Mb, 3)``."""
+    box_half_size_m: torch.Tensor
+    """``(B, Mb, 3)``."""
+    box_yaw_rad: torch.Tensor
+    """``(B, Mb)`` rotation about the vertical axis."""
+    box_kind: torch.Tensor
+    """``(B, Mb)`` index into :data:`OBSTACLE_KINDS`."""
+    box_valid: torch.Tensor
+    """``(B, Mb)`` bool."""
+    cyl_center_m: torch.Tensor
+    """``(B, Mc, 2)`` axis position."""
+    cyl_radius_m: torch.Tensor
+    """``(B, Mc)``."""
+    cyl_z_range_m: torch.Tensor
+    """``(B, Mc, 2)`` bottom and top."""
+    cyl_kind: torch.Tensor
+    """``(B, Mc)`` index into :data:`OBSTACLE_KINDS`."""
+    cyl_valid: torch.Tensor
+    """``(B, Mc)`` bool."""
+    route_xy_m: torch.Tensor
+    """``(B, K, 2)`` closed route of the target (test maps); ``K = 0`` for random waypoints."""
+    ground_kind: torch.Tensor
+    """``(B,)`` index into :data:`GROUND_KINDS`."""
+    ground_color: torch.Tensor
+    """``(B, 3)`` RGB in [0, 1]."""
+    ground_texture: torch.Tensor
+    """``(B,)`` index into :data:`TEXTURE_PATTERNS`."""
+    wall_color: torch.Tensor
+    """``(B, 3)``."""
+    wall_texture: torch.Tensor
+    """``(B,)``."""
+    box_color: torch.Tensor
+    """``(B, Mb, 3)``."""
+    box_texture: torch.Tensor
+    """``(B, Mb)``."""
+    cyl_color: torch.Tensor
+    """``(B, Mc, 3)``."""
+    cyl_texture: torch.Tensor
+    """``(B, Mc)``."""
+    texture_seed: torch.Tensor
+    """``(B,)`` int64 seed for procedural texture images."""
+    light_direction: torch.Tensor
+    """``(B, 3)`` unit vector the sun light travels along (pointing down)."""
+    light_color: torch.Tensor
+    """``(B, 3)`` RGB intensity of the directional light."""
+    ambient_light: torch.Tensor
+    """``(B, 3)`` RGB ambient intensity."""
+    target_color: torch.Tensor
+    """``(B, 2, 3)`` shirt and trousers colours."""
+    target_height_m: torch.Tensor
+    """``(B,)`` standing height of the person."""
+
+    @property
+    def num_cameras(self) -> int:
+        return self.camera_position_m.shape[-2]
+
+
+_FAR_BELOW_M = -1e3
+
+
+def _rand(gen: torch.Generator, shape, low, high, device) -> torch.Tensor:
+    return low + (high - low) * torch.rand(shape, generator=gen, device=device)
+
+
+def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float, max_height_m: float = 2.0) -> torch.Tensor:
+    """Whether ground points are outside every obstacle footprint (inflated by ``margin_m``).
+
+    Obstacles whose bottom is above ``max_height_m`` (tree canopies) do not block walking.
+
+    Args:
+        layout: the worlds, batch ``(B,)``.
+        xy: ``(B, K, 2)`` candidate points.
+        margin_m: clearance around obstacles.
+
+    Returns:
+        ``(B, K)`` bool.
+    """
+    rel = xy[:, :, None, :] - layout.box_center_m[:, None, :, :2]  # (B, K, Mb, 2)
+    c, s = layout.box_yaw_rad.cos()[:, None], layout.box_yaw_rad.sin()[:, None]
+    lx = (c * rel[..., 0] + s * rel[..., 1]).abs()
+    ly = (-s * rel[..., 0] + c * rel[..., 1]).abs()
+    half = layout.box_half_size_m[:, None]
+    low_box = (layout.box_center_m[..., 2] - layout.box_half_size_m[..., 2] < max_height_m)[:, None]
+    in_box = (lx < half[..., 0] + margin_m) & (ly < half[..., 1] + margin_m) & layout.box_valid[:, None] & low_box
+    d = (xy[:, :, None, :] - layout.cyl_center_m[:, None]).norm(dim=-1)
+    low_cyl = (layout.cyl_z_range_m[..., 0] < max_height_m)[:, None]
+    in_cyl = (d < layout.cyl_radius_m[:, None] + margin_m) & layout.cyl_valid[:, None] & low_cyl
+    return ~(in_box.any(-1) | in_cyl.any(-1))
+
+
+def _perimeter_points(bounds: torch.Tensor, fractions: torch.Tensor, inset_m: float) -> torch.Tensor:
+    """Points at arc-length ``fractions`` (in [0, 1)) along each rectangle's perimeter.
+
+    Args:
+        bounds: ``(B, 4)`` rectangles ``x_min, x_max, y_min, y_max``.
+        fractions: ``(B, N)``.
+    Returns:
+        ``(B, N, 2)``.
+    """
+    x0 = bounds[:, 0:1] + inset_m
+    x1 = bounds[:, 1:2] - inset_m
+    y0 = bounds[:, 2:3] + inset_m
+    y1 = bounds[:, 3:4] - inset_m
+    w, h = x1 - x0, y1 - y0
+    s = torch.remainder(fractions, 1.0) * 2 * (w + h)
+    # Walk counter-clockwise: bottom edge, right edge, top edge, left edge.
+    x = torch.where(s < w, x0 + s, torch.where(s < w + h, x1, torch.where(s < 2 * w + h, x1 - (s - w - h), x0)))
+    y = torch.where(s < w, y0, torch.where(s < w + h, y0 + (s - w), torch.where(s < 2 * w + h, y1, y1 - (s - 2 * w - h))))
+    return torch.stack([x, y], dim=-1)
+
+
+def _fixed_cameras(bounds: tuple[float, float, float, float], num_cameras: int, inset_m: float,
+                   height_m: float, phase: float) -> torch.Tensor:
+    """Evenly spread mounts on a rectangle's perimeter: any number of cameras, deterministic."""
+    b = torch.tensor([bounds], dtype=torch.float32)
+    frac = (torch.arange(num_cameras, dtype=torch.float32)[None] + 0.5) / num_cameras + phase
+    xy = _perimeter_points(b, frac, inset_m)[0]
+    return torch.cat([xy, torch.full((num_cameras, 1), height_m)], dim=-1)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A named map.
+
+    Attributes:
+        name: registry name.
+        training: whether the map is randomised per episode (``random_room``) or fixed.
+        sample: ``(num_envs, num_cameras, generator, device) -> Layout``.
+        description: one line for docs and error messages.
+    """
+
+    name: str
+    training: bool
+    sample: Callable[[int, int, torch.Generator, torch.device], Layout]
+    description: str = ""
+
+
+SCENARIOS: dict[str, Scenario] = {}
+
+
+def register_scenario(scenario: Scenario) -> Scenario:
+    """Adds a scenario to :data:`SCENARIOS` (name clashes are an error)."""
+    if scenario.name in SCENARIOS:
+        raise ValueError(f"scenario {scenario.name!r} is already registered")
+    SCENARIOS[scenario.name] = scenario
+    return scenario
+
+
+def get_scenario(name: str) -> Scenario:
+    """Looks a scenario up by name, with a clear error listing the valid ones."""
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise ValueError(
+            f"scenario={name!r} is not a known scenario; valid scenarios: {sorted(SCENARIOS)}"
+        ) from None
+
+
+# --------------------------------------------------------------------------- random_room
+
+ROOM_SIZE_M = ((12.0, 18.0), (10.0, 16.0))
+ROOM_WALL_HEIGHT_M = 4.0
+ROOM_CAMERA_HEIGHT_M = (2.0, 3.5)
+ROOM_MAX_BOXES = 6
+ROOM_MAX_PILLARS = 4
+ROOM_OBSTACLE_CLEARANCE_M = 1.5
+"""Obstacles keep this far from the walls, so cameras are never boxed in."""
+
+
+def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, device: torch.device) -> Layout:
+    B, N, Mb, Mc = num_envs, num_cameras, ROOM_MAX_BOXES, ROOM_MAX_PILLARS
+    size_x = _rand(gen, (B,), *ROOM_SIZE_M[0], device)
+    size_y = _rand(gen, (B,), *ROOM_SIZE_M[1], device)
+    bounds = torch.stack([-size_x / 2, size_x / 2, -size_y / 2, size_y / 2], dim=-1)
+
+    # Cameras: stratified along the walls, so they surround the room in counter-clockwise order.
+    frac = (torch.arange(N, device=device)[None] + _rand(gen, (B, N), 0.15, 0.85, device)) / N
+    frac = frac + _rand(gen, (B, 1), 0.0, 1.0, device)
+    cam_xy = _perimeter_points(bounds, frac, inset_m=0.3)
+    cam_z = _rand(gen, (B, N, 1), *ROOM_CAMERA_HEIGHT_M, device)
+    cameras = torch.cat([cam_xy, cam_z], dim=-1)
+
+    def inside(shape):
+        u = torch.rand((*shape, 2), generator=gen, device=device)
+        lo = bounds[:, None, [0, 2]] + ROOM_OBSTACLE_CLEARANCE_M
+        hi = bounds[:, None, [1, 3]] - ROOM_OBSTACLE_CLEARANCE_M
+        return lo + u * (hi - lo)
+
+    n_box = torch.randint(2, Mb + 1, (B, 1), generator=gen, device=device)
+    box_valid = torch.arange(Mb, device=device)[None] < n_box
+    box_half = torch.stack(
+        [_rand(gen, (B, Mb), 0.25, 1.2, device), _rand(gen, (B, Mb), 0.25, 1.2, device),
+         _rand(gen, (B, Mb), 0.4, 1.25, device)], dim=-1)
+    box_xy = inside((B, Mb))
+    box_center = torch.cat([box_xy, box_half[..., 2:3]], dim=-1)
+    box_center = torch.where(box_valid[..., None], box_center, torch.full_like(box_center, _FAR_BELOW_M))
+    box_half = torch.where(box_valid[..., None], box_half, torch.zeros_like(box_half))
+    box_yaw = _rand(gen, (B, Mb), 0.0, math.pi, device)
+
+    n_cyl = torch.randint(1, Mc + 1, (B, 1), generator=gen, device=device)
+    cyl_valid = torch.arange(Mc, device=device)[None] < n_cyl
+    cyl_xy = inside((B, Mc))
+    cyl_r = torch.where(cyl_valid, _rand(gen, (B, Mc), 0.2, 0.8, device), torch.zeros(B, Mc, device=device))
+    cyl_top = _rand(gen, (B, Mc), 1.0, 3.5, device)
+    cyl_z = torch.stack([torch.zeros_like(cyl_top), cyl_top], dim=-1)
+    cyl_z = torch.where(cyl_valid[..., None], cyl_z, torch.full_like(cyl_z, _FAR_BELOW_M))
+
+    n_tex = len(TEXTURE_PATTERNS)
+    sun = torch.stack([_rand(gen, (B,), -1.0, 1.0, device), _rand(gen, (B,), -1.0, 1.0, device),
+                       _rand(gen, (B,), -3.0, -1.0, device)], dim=-1)
+    return Layout(
+        bounds_xy_m=bounds,
+        wall_height_m=torch.full((B,), ROOM_WALL_HEIGHT_M, device=device),
+        camera_position_m=cameras,
+        box_center_m=box_center, box_half_size_m=box_half, box_yaw_rad=box_yaw,
+        box_kind=torch.full((B, Mb), KIND["block"], dtype=torch.long, device=device), box_valid=box_valid,
+        cyl_center_m=cyl_xy, cyl_radius_m=cyl_r, cyl_z_range_m=cyl_z,
+        cyl_kind=torch.full((B, Mc), KIND["pillar"], dtype=torch.long, device=device), cyl_valid=cyl_valid,
+        route_xy_m=torch.zeros(B, 0, 2, device=device),
+        ground_kind=torch.full((B,), GROUND_KINDS.index("room"), dtype=torch.long, device=device),
+        ground_color=_rand(gen, (B, 3), 0.15, 0.9, device),
+        ground_texture=torch.randint(0, n_tex, (B,), generator=gen, device=device),
+        wall_color=_rand(gen, (B, 3), 0.15, 0.9, device),
+        wall_texture=torch.randint(0, n_tex, (B,), generator=gen, device=device),
+        box_color=_rand(gen, (B, Mb, 3), 0.05, 0.95, device),
+        box_texture=torch.randint(0, n_tex, (B, Mb), generator=gen, device=device),
+        cyl_color=_rand(gen, (B, Mc, 3), 0.05, 0.95, device),
+        cyl_texture=torch.randint(0, n_tex, (B, Mc), generator=gen, device=device),
+        texture_seed=torch.randint(0, 2**31 - 1, (B,), generator=gen, device=device),
+        light_direction=sun / sun.norm(dim=-1, keepdim=True),
+        light_color=_rand(gen, (B, 1), 0.6, 3.0, device) * _rand(gen, (B, 3), 0.7, 1.0, device),
+        ambient_light=_rand(gen, (B, 1), 0.1, 0.6, device).expand(B, 3).clone(),
+        target_color=_rand(gen, (B, 2, 3), 0.0, 1.0, device),
+        target_height_m=_rand(gen, (B,), 1.55, 1.95, device),
+        batch_size=[B],
+        device=device,
+    )
+
+
+# --------------------------------------------------------------------------- fixed maps
+
+
+@dataclass(frozen=True)
+class FixedMap:
+    """Hand-made, deterministic map data (metres, radians, RGB in [0, 1])."""
+
+    bounds: tuple[float, float, float, float]
+    wall_height_m: float
+    camera_height_m: float
+    camera_inset_m: float
+    camera_phase: float
+    boxes: tuple[tuple, ...]
+    """``(cx, cy, half_x, half_y, half_z, yaw_rad, kind, (r, g, b), texture)``; resting on the ground."""
+    cylinders: tuple[tuple, ...]
+    """``(cx, cy, radius, z_bottom, z_top, kind, (r, g, b), texture)``."""
+    route: tuple[tuple[float, float], ...]
+    ground_kind: str
+    ground_color: tuple[float, float, float]
+    ground_texture: str
+    wall_color: tuple[float, float, float]
+    light_direction: tuple[float, float, float]
+    light_color: tuple[float, float, float]
+    ambient_light: tuple[float, float, float]
+    target_color: tuple[tuple[float, float, float], tuple[float, float, float]]
+    target_height_m: float
+
+
+def _tree(x: float, y: float, trunk_top: float = 2.4, canopy_r: float = 1.6, canopy_top: float = 5.0):
+    return (
+        (x, y, 0.22, 0.0, trunk_top, "trunk", (0.36, 0.25, 0.14), "stripes"),
+        (x, y, canopy_r, trunk_top - 0.3, canopy_top, "canopy", (0.16, 0.42, 0.14), "noise"),
+    )
+
+
+GARDEN = FixedMap(
+    bounds=(-14.0, 14.0, -11.0, 11.0),
+    wall_height_m=0.0,
+    camera_height_m=3.0,
+    camera_inset_m=0.5,
+    camera_phase=0.07,
+    boxes=(
+        # big stones
+        (-4.5, 3.0, 1.1, 0.8, 0.8, 0.4, "stone", (0.52, 0.50, 0.47), "noise"),
+        (5.0, -3.5, 1.3, 0.9, 0.9, -0.3, "stone", (0.48, 0.46, 0.44), "noise"),
+        (1.0, 5.5, 0.9, 0.9, 0.7, 0.9, "stone", (0.55, 0.52, 0.48), "noise"),
+        (-1.5, -5.0, 1.0, 0.7, 0.75, 1.2, "stone", (0.50, 0.49, 0.45), "noise"),
+        # fences (long thin boxes)
+        (-8.0, -2.0, 2.5, 0.06, 0.6, 0.0, "fence", (0.60, 0.45, 0.30), "stripes"),
+        (8.5, 2.5, 0.06, 2.5, 0.6, 0.0, "fence", (0.60, 0.45, 0.30), "stripes"),
+        (0.5, -8.5, 3.0, 0.06, 0.6, 0.0, "fence", (0.60, 0.45, 0.30), "stripes"),
+        (2.0, 0.5, 1.8, 0.06, 0.6, 0.8, "fence", (0.60, 0.45, 0.30), "stripes"),
+    ),
+    cylinders=(
+        *_tree(-9.0, 5.0), *_tree(-2.0, 8.0), *_tree(6.0, 6.0), *_tree(10.0, -6.0),
+        *_tree(-6.5, -7.0), *_tree(-1.0, 1.5, canopy_r=1.3),
+        (3.5, 2.8, 0.8, 0.0, 1.3, "bush", (0.20, 0.45, 0.16), "noise"),
+        (-5.0, -1.0, 0.9, 0.0, 1.2, "bush", (0.22, 0.48, 0.18), "noise"),
+        (7.0, -0.5, 0.7, 0.0, 1.1, "bush", (0.18, 0.40, 0.15), "noise"),
+    ),
+    route=(
+        (-10.0, -5.0), (-6.0, -4.5), (-3.5, -2.5), (-1.5, -0.8), (1.0, -2.0), (3.0, -6.0),
+        (7.0, -7.5), (11.0, -3.0), (11.0, 1.5), (10.0, 5.0), (6.5, 3.5), (4.0, 8.0),
+        (-0.5, 5.0), (-3.0, 5.5), (-6.0, 8.0), (-10.5, 7.5), (-11.0, 2.0), (-7.5, 1.5),
+    ),
+    ground_kind="grass",
+    ground_color=(0.25, 0.55, 0.2),
+    ground_texture="noise",
+    wall_color=(0.5, 0.7, 0.9),
+    light_direction=(0.45, 0.25, -0.86),
+    light_color=(4.0, 3.8, 3.3),
+    ambient_light=(0.25, 0.25, 0.3),
+    target_color=((0.8, 0.15, 0.1), (0.15, 0.15, 0.35)),
+    target_height_m=1.75,
+)
+
+_BUILDING_GREY = (0.62, 0.6, 0.58)
+URBAN_CITY = FixedMap(
+    bounds=(-18.0, 18.0, -18.0, 18.0),
+    wall_height_m=0.0,
+    camera_height_m=5.0,
+    camera_inset_m=1.0,
+    camera_phase=0.0,
+    boxes=(
+        # the central block the street loops around
+        (0.0, 0.0, 6.0, 6.0, 7.0, 0.0, "building", _BUILDING_GREY, "checker"),
+        # backdrop buildings beyond the ring of camera poles
+        (-21.5, -21.5, 3.0, 3.0, 9.0, 0.0, "building", (0.7, 0.55, 0.45), "checker"),
+        (21.5, 21.5, 3.0, 3.0, 10.0, 0.0, "building", (0.55, 0.6, 0.7), "checker"),
+        (-21.5, 21.5, 3.0, 3.0, 6.0, 0.0, "building", (0.75, 0.72, 0.6), "checker"),
+        (21.5, -21.5, 3.0, 3.0, 8.0, 0.0, "building", (0.5, 0.5, 0.55), "checker"),
+        # parked cars
+        (-11.0, 3.0, 0.9, 2.1, 0.75, 0.0, "car", (0.7, 0.1, 0.1), "plain"),
+        (11.0, -4.0, 0.9, 2.1, 0.75, 0.0, "car", (0.1, 0.2, 0.6), "plain"),
+        (4.0, 11.0, 2.1, 0.9, 0.75, 0.0, "car", (0.85, 0.85, 0.85), "plain"),
+        # benches and a bus shelter
+        (-4.0, -9.6, 1.0, 0.3, 0.45, 0.0, "bench", (0.4, 0.26, 0.15), "stripes"),
+        (9.6, 5.0, 0.3, 1.0, 0.45, 0.0, "bench", (0.4, 0.26, 0.15), "stripes"),
+        (-9.8, -6.0, 0.25, 1.6, 1.2, 0.0, "planter", (0.45, 0.45, 0.42), "noise"),
+    ),
+    cylinders=(
+        *_tree(-8.0, -10.5, canopy_r=1.4), *_tree(10.5, 9.0, canopy_r=1.4), *_tree(-10.5, 10.0, canopy_r=1.3),
+        *_tree(8.0, -10.5, canopy_r=1.4),
+        (-7.5, 7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
+        (7.5, -7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
+        (7.5, 7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
+        (-7.5, -7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
+    ),
+    route=(
+        (-8.5, -8.5), (0.0, -8.8), (8.5, -8.5), (9.0, 0.0), (8.5, 8.5), (0.0, 9.0), (-8.5, 8.5),
+        (-8.8, 0.0),
+    ),
+    ground_kind="street",
+    ground_color=(0.35, 0.35, 0.37),
+    ground_texture="stripes",
+    wall_color=(0.6, 0.75, 0.95),
+    light_direction=(-0.3, 0.5, -0.81),
+    light_color=(3.0, 3.0, 2.9),
+    ambient_light=(0.35, 0.35, 0.38),
+    target_color=((0.1, 0.5, 0.8), (0.25, 0.2, 0.15)),
+    target_height_m=1.72,
+)
+
+
+def _fixed_layout(spec: FixedMap) -> Callable[[int, int, torch.Generator, torch.device], Layout]:
+    def sample(num_envs: int, num_cameras: int, gen: torch.Generator, device: torch.device) -> Layout:
+        del gen  # fixed maps do not change between episodes
+        B = num_envs
+
+        def rows(values, dtype=torch.float32):
+            t = torch.as_tensor(values, dtype=dtype, device=device)
+            return t.expand(B, *t.shape).clone()
+
+        tex = TEXTURE_PATTERNS.index
+        boxes, cyls = spec.boxes, spec.cylinders
+        return Layout(
+            bounds_xy_m=rows(spec.bounds),
+            wall_height_m=rows(spec.wall_height_m),
+            camera_position_m=rows(_fixed_cameras(spec.bounds, num_cameras, spec.camera_inset_m,
+                                                  spec.camera_height_m, spec.camera_phase).tolist()),
+            box_center_m=rows([(b[0], b[1], b[4]) for b in boxes]),
+            box_half_size_m=rows([(b[2], b[3], b[4]) for b in boxes]),
+            box_yaw_rad=rows([b[5] for b in boxes]),
+            box_kind=rows([KIND[b[6]] for b in boxes], torch.long),
+            box_valid=rows([True] * len(boxes), torch.bool),
+            cyl_center_m=rows([(c[0], c[1]) for c in cyls]),
+            cyl_radius_m=rows([c[2] for c in cyls]),
+            cyl_z_range_m=rows([(c[3], c[4]) for c in cyls]),
+            cyl_kind=rows([KIND[c[5]] for c in cyls], torch.long),
+            cyl_valid=rows([True] * len(cyls), torch.bool),
+            route_xy_m=rows(spec.route),
+            ground_kind=rows(GROUND_KINDS.index(spec.ground_kind), torch.long),
+            ground_color=rows(spec.ground_color),
+            ground_texture=rows(tex(spec.ground_texture), torch.long),
+            wall_color=rows(spec.wall_color),
+            wall_texture=rows(tex("plain"), torch.long),
+            box_color=rows([b[7] for b in boxes]),
+            box_texture=rows([tex(b[8]) for b in boxes], torch.long),
+            cyl_color=rows([c[6] for c in cyls]),
+            cyl_texture=rows([tex(c[7]) for c in cyls], torch.long),
+            texture_seed=rows(zlib.crc32(spec.ground_kind.encode()), torch.long),
+            light_direction=rows(spec.light_direction) / math.dist(spec.light_direction, (0, 0, 0)),
+            light_color=rows(spec.light_color),
+            ambient_light=rows(spec.ambient_light),
+            target_color=rows(spec.target_color),
+            target_height_m=rows(spec.target_height_m),
+            batch_size=[B],
+            device=device,
+        )
+
+    return sample
+
+
+register_scenario(Scenario("random_room", True, _sample_random_room,
+                           "training room, randomised layout, textures, light and target every episode"))
+register_scenario(Scenario("garden", False, _fixed_layout(GARDEN),
+                           "held-out test map: grass, trees, fences, big stones, strong light"))
+register_scenario(Scenario("urban_city", False, _fixed_layout(URBAN_CITY),
+                           "held-out test map: buildings, street loop, trees, street furniture"))
+
+
+def _xy_intervals(layout: Layout, origin_xy: torch.Tensor, direction_xy: torch.Tensor,
+                  inflate_m: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(B, R, Mb + Mc)`` intervals of rays ``(B, R, 2)`` in every obstacle's footprint."""
+    o, d = origin_xy[:, :, None], direction_xy[:, :, None]
+    b_in, b_out = box_xy_interval(o, d, layout.box_center_m[:, None, :, :2],
+                                  (layout.box_half_size_m[..., :2] + inflate_m)[:, None], layout.box_yaw_rad[:, None])
+    c_in, c_out = circle_xy_interval(o, d, layout.cyl_center_m[:, None], (layout.cyl_radius_m + inflate_m)[:, None])
+    return torch.cat([b_in, c_in], dim=-1), torch.cat([b_out, c_out], dim=-1)
+
+
+def _z_ranges(layout: Layout) -> torch.Tensor:
+    """``(B, Mb + Mc, 2)`` bottom and top of every obstacle."""
+    c, h = layout.box_center_m[..., 2], layout.box_half_size_m[..., 2]
+    return torch.cat([torch.stack([c - h, c + h], dim=-1), layout.cyl_z_range_m], dim=1)
+
+
+_SEGMENT_MARGIN = 1e-4
+"""Contacts this close (in segment fraction) to either end point do not block."""
+
+
+def segments_blocked(layout: Layout, start: torch.Tensor, end: torch.Tensor, inflate_m: float = 0.0) -> torch.Tensor:
+    """Whether straight segments hit any obstacle of their world.
+
+    Used for walkable paths (with ``inflate_m`` set to the body's clearance) and as the
+    general reference for :func:`sightlines_blocked`.
+
+    Args:
+        layout: batch ``(B,)``.
+        start, end: ``(B, R, 3)`` segment end points.
+        inflate_m: grows every obstacle horizontally by this much.
+
+    Returns:
+        ``(B, R)`` bool.
+    """
+    d = end - start
+    xy_in, xy_out = _xy_intervals(layout, start[..., :2], d[..., :2], inflate_m)
+    z = _z_ranges(layout)[:, None]
+    z_in, z_out = z_interval(start[..., 2:3], d[..., 2:3], z[..., 0], z[..., 1])
+    return segment_blocked(torch.maximum(xy_in, z_in), torch.minimum(xy_out, z_out), _SEGMENT_MARGIN).any(-1)
+
+
+def sightlines_blocked(layout: Layout, camera_m: torch.Tensor, points_m: torch.Tensor) -> torch.Tensor:
+    """Whether the lines of sight from every camera to every body point hit an obstacle.
+
+    The body points lie on one vertical axis, so the footprint intervals are computed once
+    per camera and obstacle and only the height test runs per point: about 3x less work
+    than :func:`segments_blocked` on the same segments, with identical results.
+
+    Args:
+        layout: batch ``(B,)``.
+        camera_m: ``(B, N, 3)``.
+        points_m: ``(B, S, 3)`` points sharing their ``x, y``.
+
+    Returns:
+        ``(B, N, S)`` bool.
+    """
+    d_xy = points_m[:, None, 0, :2] - camera_m[..., :2]
+    xy_in, xy_out = _xy_intervals(layout, camera_m[..., :2], d_xy, 0.0)
+    low = xy_in.clamp_min(_SEGMENT_MARGIN)[:, :, None]
+    high = xy_out.clamp_max(1.0 - _SEGMENT_MARGIN)[:, :, None]
+    z = _z_ranges(layout)[:, None, None]  # (B, 1, 1, M, 2)
+    dz = (points_m[:, None, :, 2] - camera_m[..., 2:3])[..., None]  # (B, N, S, 1)
+    z_in, z_out = z_interval(camera_m[..., 2, None, None], dz, z[..., 0], z[..., 1])
+    return (torch.maximum(low, z_in) <= torch.minimum(high, z_out)).any(-1)

@@ -1,0 +1,235 @@
+"""The batched tracking world: layout + target + camera rig, stepped with pure torch.
+
+This is the single implementation of the task's dynamics. Both environments
+(:class:`~pamc_torchrl.envs.PoseTrackingEnv` and
+:class:`~pamc_torchrl.envs.SapienTrackingEnv`) own a :class:`TrackingWorld` and call
+:meth:`TrackingWorld.reset`, :meth:`TrackingWorld.step` and :meth:`TrackingWorld.measure`;
+the SAPIEN env only replaces the analytic visibility with the rendered segmentation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import torch
+from tensordict import tensorclass
+
+from pamc_torchrl.world.geometry import (
+    angle_error_deg,
+    direction_angles_deg,
+    in_frustum,
+    tan_half_fov,
+    to_camera_frame,
+)
+from pamc_torchrl.world.reward import RewardConfig, expected_zoom, tracking_reward
+from pamc_torchrl.world.rig import RigConfig, apply_actions
+from pamc_torchrl.world.scenarios import Layout, Scenario, get_scenario, sightlines_blocked
+from pamc_torchrl.world.target import TargetConfig, TargetState, reset_target, step_target
+
+__all__ = ["WorldConfig", "WorldState", "Measurement", "TrackingWorld", "POSE_FIELDS"]
+
+#: Layout of ``("agents", "pose")``: position in metres, orientation in degrees, zoom scale.
+POSE_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "pitch_deg", "yaw_deg", "zoom")
+
+
+@dataclass
+class WorldConfig:
+    """Everything about the task that is not the map.
+
+    Attributes:
+        rig: camera kinematics and field of view.
+        reward: reward constants.
+        target: target motion.
+        body_sample_fractions: heights (fractions of the person's height) of the points
+            tested for occlusion; the middle one is the aim point for the angle errors.
+        min_visible_fraction: the target counts as visible when its unoccluded, in-frame
+            silhouette covers more than this fraction of the image (paper: 0.1 %).
+        init_pitch_noise_deg, init_yaw_noise_deg: at reset each camera looks at the target
+            plus a uniform error of up to this much.
+        lost_patience_steps: a camera has lost the target after this many consecutive
+            steps without seeing it.
+        min_tracking_cameras: episodes may end early when fewer cameras than this are
+            still tracking (see ``early_termination`` of the envs).
+    """
+
+    rig: RigConfig = field(default_factory=RigConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    target: TargetConfig = field(default_factory=TargetConfig)
+    body_sample_fractions: tuple[float, ...] = (0.15, 0.5, 0.85)
+    min_visible_fraction: float = 0.001
+    init_pitch_noise_deg: float = 10.0
+    init_yaw_noise_deg: float = 20.0
+    lost_patience_steps: int = 10
+    min_tracking_cameras: int = 2
+
+    def __post_init__(self) -> None:
+        if len(self.body_sample_fractions) % 2 != 1:
+            raise ValueError(f"body_sample_fractions={self.body_sample_fractions} needs an odd count "
+                             "(the middle one is the aim point)")
+        if not 0 <= self.min_visible_fraction < 1:
+            raise ValueError(f"min_visible_fraction={self.min_visible_fraction} must be in [0, 1)")
+
+    @property
+    def aim_index(self) -> int:
+        return len(self.body_sample_fractions) // 2
+
+
+@tensorclass
+class WorldState:
+    """Batched world state, shape ``(B,)``."""
+
+    layout: Layout
+    target: TargetState
+    orientation: torch.Tensor
+    """``(B, N, 3)`` pitch (deg), yaw (deg), zoom of each camera."""
+    lost_steps: torch.Tensor
+    """``(B, N)`` consecutive steps each camera has not seen the target."""
+    step_count: torch.Tensor
+    """``(B,)`` steps since reset."""
+
+
+@dataclass
+class Measurement:
+    """What each camera sees of the target, all ``(B, N, ...)``."""
+
+    error_deg: torch.Tensor
+    """``(B, N, 2)`` signed pitch and yaw error ``target - camera``."""
+    in_view: torch.Tensor
+    """``(B, N)`` bool: the aim point is inside the field of view."""
+    visible: torch.Tensor
+    """``(B, N)`` bool: analytic visibility (silhouette fraction above the threshold)."""
+    visible_fraction: torch.Tensor
+    """``(B, N)`` estimated fraction of the image covered by the unoccluded target."""
+    distance_m: torch.Tensor
+    """``(B, N)`` camera to aim point."""
+    expected_zoom: torch.Tensor
+    """``(B, N)`` the zoom the reward asks for."""
+    body_points_m: torch.Tensor
+    """``(B, S, 3)`` the sampled body points in the world frame."""
+
+
+class TrackingWorld:
+    """Batched worlds of one scenario: ``num_envs`` worlds x ``num_cameras`` cameras.
+
+    Args:
+        scenario: a registered scenario name or a :class:`Scenario`.
+        num_envs: number of worlds ``B``.
+        num_cameras: cameras per world ``N >= 2``.
+        config: task constants.
+        device: torch device of every tensor.
+
+    Examples:
+        >>> world = TrackingWorld("garden", num_envs=8, num_cameras=4)
+        >>> gen = torch.Generator().manual_seed(0)
+        >>> world.reset(gen)
+        >>> world.step(torch.zeros(8, 4, dtype=torch.long), gen)
+        >>> world.measure().error_deg.shape
+        torch.Size([8, 4, 2])
+    """
+
+    def __init__(self, scenario: str | Scenario, num_envs: int, num_cameras: int,
+                 config: WorldConfig | None = None, device: torch.device | str = "cpu") -> None:
+        self.scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
+        if int(num_cameras) < 2:
+            raise ValueError(f"num_cameras={num_cameras} is not allowed; the camera network needs num_cameras >= 2")
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs={num_envs} must be >= 1")
+        self.num_envs = int(num_envs)
+        self.num_cameras = int(num_cameras)
+        self.config = config or WorldConfig()
+        self.device = torch.device(device)
+        self._sample_fractions = torch.tensor(self.config.body_sample_fractions, device=self.device)
+        self.state: WorldState | None = None
+
+    # ------------------------------------------------------------------ dynamics
+
+    def _fresh(self, num: int, gen: torch.Generator) -> WorldState:
+        layout = self.scenario.sample(num, self.num_cameras, gen, self.device)
+        target = reset_target(layout, self.config.target, gen)
+        aim = self._body_points(layout, target)[:, self.config.aim_index]
+        pitch, yaw = direction_angles_deg(layout.camera_position_m, aim[:, None])
+        cfg = self.config
+        pitch = pitch + cfg.init_pitch_noise_deg * (2 * torch.rand(pitch.shape, generator=gen, device=self.device) - 1)
+        yaw = yaw + cfg.init_yaw_noise_deg * (2 * torch.rand(yaw.shape, generator=gen, device=self.device) - 1)
+        limit = cfg.rig.pitch_limit_deg
+        orientation = torch.stack([pitch.clamp(-limit, limit), yaw, torch.full_like(yaw, cfg.rig.zoom_range[0])], -1)
+        return WorldState(
+            layout=layout, target=target, orientation=orientation,
+            lost_steps=torch.zeros(num, self.num_cameras, dtype=torch.long, device=self.device),
+            step_count=torch.zeros(num, dtype=torch.long, device=self.device),
+            batch_size=[num], device=self.device,
+        )
+
+    def reset(self, gen: torch.Generator, mask: torch.Tensor | None = None) -> None:
+        """Starts new episodes in every world, or only where ``mask`` (``(B,)`` bool) is set."""
+        if self.state is None or mask is None:
+            self.state = self._fresh(self.num_envs, gen)
+            return
+        idx = mask.reshape(-1).nonzero().squeeze(-1)
+        if idx.numel() == self.num_envs:
+            self.state = self._fresh(self.num_envs, gen)
+        elif idx.numel():
+            self.state[idx] = self._fresh(idx.numel(), gen)
+
+    def step(self, action: torch.Tensor, gen: torch.Generator) -> None:
+        """Applies one action per camera (``(B, N)`` ids), then moves the target."""
+        s = self.state
+        s.orientation = apply_actions(s.orientation, action, self.config.rig)
+        s.target = step_target(s.target, s.layout, self.config.target, gen)
+        s.step_count = s.step_count + 1
+
+    def update_lost(self, visible: torch.Tensor) -> torch.Tensor:
+        """Counts consecutive unseen steps per camera; returns ``(B,)`` "too few cameras track"."""
+        s = self.state
+        s.lost_steps = torch.where(visible, torch.zeros_like(s.lost_steps), s.lost_steps + 1)
+        tracking = (s.lost_steps <= self.config.lost_patience_steps).sum(-1)
+        return tracking < min(self.config.min_tracking_cameras, self.num_cameras)
+
+    # ------------------------------------------------------------------ observation
+
+    def _body_points(self, layout: Layout, target: TargetState) -> torch.Tensor:
+        heights = layout.target_height_m[:, None] * self._sample_fractions  # (B, S)
+        points = target.position_m[:, None, :].expand(-1, heights.shape[1], -1).clone()
+        points[..., 2] = heights
+        return points
+
+    def pose(self) -> torch.Tensor:
+        """``(B, N, 6)`` camera poses, fields :data:`POSE_FIELDS`."""
+        return torch.cat([self.state.layout.camera_position_m, self.state.orientation], dim=-1)
+
+    def measure(self) -> Measurement:
+        """Geometry of every camera with respect to the target (no rendering)."""
+        s, cfg = self.state, self.config
+        layout = s.layout
+        cam = layout.camera_position_m  # (B, N, 3)
+        pitch, yaw, zoom = s.orientation.unbind(-1)
+        points = self._body_points(layout, s.target)  # (B, S, 3)
+        aim = points[:, cfg.aim_index]
+
+        target_pitch, target_yaw = direction_angles_deg(cam, aim[:, None])
+        error = angle_error_deg(pitch, yaw, target_pitch, target_yaw)
+
+        coords = to_camera_frame(points[:, None], cam[:, :, None], pitch[..., None], yaw[..., None])  # (B,N,S,3)
+        tan_h, tan_v = tan_half_fov(zoom, cfg.rig.fov_h_deg, cfg.rig.fov_v_deg)
+        inside = in_frustum(coords, tan_h[..., None], tan_v[..., None])
+        blocked = sightlines_blocked(layout, cam, points)
+        seen = (inside & ~blocked).float().mean(-1)
+        depth = coords[..., cfg.aim_index, 0].clamp_min(0.1)
+        silhouette_m2 = layout.target_height_m[:, None] * cfg.target.body_width_m
+        area = (silhouette_m2 / (4 * depth * depth * tan_h * tan_v)).clamp(max=1.0)
+        visible_fraction = area * seen
+        distance = (aim[:, None] - cam).norm(dim=-1)
+        return Measurement(
+            error_deg=error,
+            in_view=inside[..., cfg.aim_index],
+            visible=visible_fraction > cfg.min_visible_fraction,
+            visible_fraction=visible_fraction,
+            distance_m=distance,
+            expected_zoom=expected_zoom(distance, cfg.reward, cfg.rig.zoom_range),
+            body_points_m=points,
+        )
+
+    def reward(self, m: Measurement, visible: torch.Tensor) -> torch.Tensor:
+        """``(B, N)`` reward given the visibility decided by the env (analytic or rendered)."""
+        return tracking_reward(m.error_deg, self.state.orientation[..., 2], m.expected_zoom, visible, m.in_view,
+                               self.config.reward)
