@@ -170,10 +170,12 @@ def circle_xy_interval(
     inv_a = _safe_inverse(a)
     t_in = (-b - root) * inv_a
     t_out = (-b + root) * inv_a
-    # Missing rays get an empty interval; vertical rays inside the circle a full one.
-    never = torch.full_like(t_in, 1e12)
-    t_in = torch.where(disc < 0, never, t_in)
-    t_out = torch.where(disc < 0, -never, t_out)
+    # Missing rays get an empty interval; vertical rays a full one inside the circle, else empty.
+    big = torch.full_like(t_in, 1e12)
+    vertical = a < 1e-12
+    empty = (disc < 0) | (vertical & (c > 0))
+    t_in = torch.where(empty, big, torch.where(vertical, -big, t_in))
+    t_out = torch.where(empty, -big, torch.where(vertical, big, t_out))
     return t_in, t_out
 
 
