@@ -66,3 +66,21 @@ VISION_FEATURES = (GROUP, "vision_features")
 """float ``(*batch, N, F)``: psi, the vision controller's features the switcher reads."""
 
 IS_INIT = "is_init"
+
+# Written by the phase-1 modules (``modules/pose.py``, ``modules/policy.py``) and the gated loss
+POSE_ACTION = (GROUP, "pose_action")
+"""int64 ``(*batch, N)``: the pose controller's proposal ``a_i^p`` for every camera."""
+POSE_LOG_PROB = (GROUP, "pose_action_log_prob")
+"""float ``(*batch, N)``: log-probability of ``POSE_ACTION`` under the pose controller."""
+POSE_STATE_VALUE = (GROUP, "pose_state_value")
+"""float ``(*batch, N, 1)``: the pose controller's value head."""
+VISION_ACTION = (GROUP, "vision_action")
+"""int64 ``(*batch, N)``: the vision side's proposal ``a_i^v`` (VirtualTracker in phase 1)."""
+VISION_LOG_PROB = (GROUP, "vision_action_log_prob")
+"""float ``(*batch, N)``: log-probability of ``VISION_ACTION`` (0 for a deterministic vision side)."""
+ADVANTAGE = (GROUP, "advantage")
+"""float ``(*batch, N, 1)``: GAE advantage written by the gated A2C loss's value estimator."""
+VALUE_TARGET = (GROUP, "value_target")
+"""float ``(*batch, N, 1)``: GAE return target written by the value estimator."""
+LOSS_MASK = (GROUP, "loss_mask")
+"""bool ``(*batch, N, 1)``: camera-steps that count in the gated loss (driven by the trained controller)."""
