@@ -134,8 +134,12 @@ class TrackingEnvBase(EnvBase):
 
     # ------------------------------------------------------------------ sensing
 
-    def _sense(self, m: Measurement) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    def _sense(self, m: Measurement, idx: torch.Tensor | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """Visibility ``(B, N)`` and extra per-camera observations for the current state.
+
+        Args:
+            m: the world's measurement of the same worlds.
+            idx: the worlds ``m`` covers (after a partial reset), ``None`` for all.
 
         The analytic default uses the world's geometry; renderers override this.
         """
@@ -149,12 +153,12 @@ class TrackingEnvBase(EnvBase):
         else:
             self._generator.manual_seed(int(seed))
 
-    def _pack(self, m: Measurement, visible: torch.Tensor, extra: dict[str, torch.Tensor],
+    def _pack(self, m: Measurement, pose: torch.Tensor, visible: torch.Tensor, extra: dict[str, torch.Tensor],
               reward: torch.Tensor | None, done: torch.Tensor, terminated: torch.Tensor,
-              truncated: torch.Tensor) -> TensorDictBase:
-        B, N = self.num_envs, self.num_cameras
+              truncated: torch.Tensor, target_position: torch.Tensor, target_velocity: torch.Tensor) -> TensorDictBase:
+        B, N = pose.shape[:2]
         group = {
-            "pose": self.world.pose(),
+            "pose": pose,
             "gt_visible": visible[..., None],
             "gt_in_view": m.in_view[..., None],
             "gt_error": m.error_deg,
@@ -168,17 +172,16 @@ class TrackingEnvBase(EnvBase):
         }
         if reward is not None:
             group["reward"] = reward
-        target = self.world.state.target
         return TensorDict(
             {
                 keys.GROUP: TensorDict(group, batch_size=(B, N), device=self.device),
-                "gt_target_position": target.position_m,
-                "gt_target_velocity": target.velocity_mps,
+                "gt_target_position": target_position,
+                "gt_target_velocity": target_velocity,
                 "done": done,
                 "terminated": terminated,
                 "truncated": truncated,
             },
-            batch_size=self.batch_size,
+            batch_size=(B,),
             device=self.device,
         )
 
@@ -192,11 +195,20 @@ class TrackingEnvBase(EnvBase):
                     mask = group_mask.reshape(self.num_envs, -1).any(-1)
             if mask is not None:
                 mask = mask.reshape(self.num_envs)
-        self.world.reset(self._generator, mask)
-        m = self.world.measure()
-        visible, extra = self._sense(m)
-        false = torch.zeros(self.num_envs, 1, dtype=torch.bool, device=self.device)
-        return self._pack(m, visible, extra, None, false, false, false)
+        idx = self.world.reset(self._generator, mask)
+        # After a partial reset only the reset worlds are measured (and rendered): TorchRL
+        # keeps the other worlds' entries from the input tensordict.
+        m = self.world.measure(idx)
+        visible, extra = self._sense(m, idx)
+        target = self.world.state.target if idx is None else self.world.state.target[idx]
+        false = torch.zeros(visible.shape[0], 1, dtype=torch.bool, device=self.device)
+        td = self._pack(m, self.world.pose(idx), visible, extra, None, false, false, false,
+                        target.position_m, target.velocity_mps)
+        if idx is None:
+            return td
+        full = self.full_observation_spec.zero().update(self.full_done_spec.zero())
+        full[idx] = td
+        return full
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get(keys.ACTION)
@@ -216,4 +228,6 @@ class TrackingEnvBase(EnvBase):
         terminated = (lost & self.early_termination)[:, None]
         truncated = (self.world.state.step_count >= self.max_steps)[:, None]
         done = terminated | truncated
-        return self._pack(m, visible, extra, reward, done, terminated, truncated)
+        target = self.world.state.target
+        return self._pack(m, self.world.pose(), visible, extra, reward, done, terminated, truncated,
+                          target.position_m, target.velocity_mps)

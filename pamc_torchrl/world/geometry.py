@@ -24,11 +24,14 @@ import torch
 
 __all__ = [
     "wrap_deg",
+    "batch_last_components",
     "camera_axes",
+    "camera_coordinates",
     "to_camera_frame",
     "direction_angles_deg",
     "angle_error_deg",
     "tan_half_fov",
+    "frustum_contains",
     "in_frustum",
     "box_xy_interval",
     "circle_xy_interval",
@@ -39,6 +42,8 @@ __all__ = [
 ]
 
 _EPS = 1e-9
+_TINY_SQUARED_LENGTH = 1e-20
+_MISS_PUSH = 1e12
 
 
 def wrap_deg(angle_deg: torch.Tensor) -> torch.Tensor:
@@ -63,6 +68,20 @@ def camera_axes(pitch_deg: torch.Tensor, yaw_deg: torch.Tensor) -> tuple[torch.T
     return forward, left, up
 
 
+def camera_coordinates(
+    rx: torch.Tensor, ry: torch.Tensor, rz: torch.Tensor, pitch_deg: torch.Tensor, yaw_deg: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """``(forward, left, up)`` coordinates of offsets ``(rx, ry, rz)`` from a camera centre.
+
+    Component form of :func:`to_camera_frame`: inputs broadcast, so the hot path can keep
+    its large batch dimension innermost and contiguous.
+    """
+    pitch, yaw = torch.deg2rad(pitch_deg), torch.deg2rad(yaw_deg)
+    cp, sp, cy, sy = pitch.cos(), pitch.sin(), yaw.cos(), yaw.sin()
+    horizontal = cy * rx + sy * ry
+    return cp * horizontal + sp * rz, cy * ry - sy * rx, cp * rz - sp * horizontal
+
+
 def to_camera_frame(
     points: torch.Tensor, camera_position: torch.Tensor, pitch_deg: torch.Tensor, yaw_deg: torch.Tensor
 ) -> torch.Tensor:
@@ -76,9 +95,8 @@ def to_camera_frame(
     Returns:
         ``(*batch, 3)`` camera-frame coordinates in metres.
     """
-    forward, left, up = camera_axes(pitch_deg, yaw_deg)
     rel = points - camera_position
-    return torch.stack([(rel * forward).sum(-1), (rel * left).sum(-1), (rel * up).sum(-1)], dim=-1)
+    return torch.stack(camera_coordinates(rel[..., 0], rel[..., 1], rel[..., 2], pitch_deg, yaw_deg), dim=-1)
 
 
 def direction_angles_deg(camera_position: torch.Tensor, point: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -116,10 +134,25 @@ def tan_half_fov(zoom: torch.Tensor, fov_h_deg: float, fov_v_deg: float) -> tupl
     return math.tan(math.radians(fov_h_deg)) / zoom, math.tan(math.radians(fov_v_deg)) / zoom
 
 
+def frustum_contains(
+    forward: torch.Tensor, left: torch.Tensor, up: torch.Tensor, tan_h: torch.Tensor, tan_v: torch.Tensor
+) -> torch.Tensor:
+    """Whether camera-frame points (as components) lie inside the viewing pyramid."""
+    return (forward > _EPS) & (left.abs() <= tan_h * forward) & (up.abs() <= tan_v * forward)
+
+
 def in_frustum(camera_coords: torch.Tensor, tan_h: torch.Tensor, tan_v: torch.Tensor) -> torch.Tensor:
-    """Whether camera-frame points lie inside the (infinite) viewing pyramid."""
-    f, l, u = camera_coords.unbind(-1)
-    return (f > _EPS) & (l.abs() <= tan_h * f) & (u.abs() <= tan_v * f)
+    """Whether camera-frame points ``(*batch, 3)`` lie inside the (infinite) viewing pyramid."""
+    return frustum_contains(*camera_coords.unbind(-1), tan_h, tan_v)
+
+
+def batch_last_components(x: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """Splits ``(B, *rest, C)`` into ``C`` contiguous ``(*rest, B)`` tensors (batch innermost).
+
+    Elementwise torch kernels on CPU vectorise over the innermost dimension; with thousands
+    of worlds that dimension should be the world batch, not a trailing ``xyz``.
+    """
+    return tuple(x.movedim(0, -1).movedim(-2, 0).contiguous().unbind(0))
 
 
 def _safe_inverse(x: torch.Tensor) -> torch.Tensor:
@@ -128,54 +161,53 @@ def _safe_inverse(x: torch.Tensor) -> torch.Tensor:
 
 
 def box_xy_interval(
-    origin_xy: torch.Tensor,
-    direction_xy: torch.Tensor,
-    center_xy: torch.Tensor,
-    half_size_xy: torch.Tensor,
-    yaw_rad: torch.Tensor,
+    ox: torch.Tensor, oy: torch.Tensor, dx: torch.Tensor, dy: torch.Tensor,
+    cx: torch.Tensor, cy: torch.Tensor, half_x: torch.Tensor, half_y: torch.Tensor,
+    cos_yaw: torch.Tensor, sin_yaw: torch.Tensor,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Interval ``[t_in, t_out]`` where the ground projection of a ray is inside a box footprint.
 
-    The footprint is a rectangle rotated by ``yaw_rad`` about the vertical axis. All inputs
-    broadcast; ``*_xy`` tensors have a trailing dimension of 2. The ray misses when
-    ``t_in > t_out``.
+    The ray is ``(ox, oy) + t (dx, dy)``; the footprint is centred at ``(cx, cy)`` with half
+    sizes ``half_x, half_y`` in its own frame, rotated by ``yaw`` about the vertical axis.
+    Components are separate tensors that broadcast, so callers can keep the large batch
+    dimension innermost and contiguous (several times faster on CPU than a trailing ``xy``).
+    The ray misses when ``t_in > t_out``.
     """
-    c, s = yaw_rad.cos(), yaw_rad.sin()
-    rx, ry = origin_xy[..., 0] - center_xy[..., 0], origin_xy[..., 1] - center_xy[..., 1]
-    dx, dy = direction_xy[..., 0], direction_xy[..., 1]
+    rx, ry = ox - cx, oy - cy
     # Origin and direction in the box frame (rotated by -yaw).
-    ox, oy = c * rx + s * ry, c * ry - s * rx
-    inv_x, inv_y = _safe_inverse(c * dx + s * dy), _safe_inverse(c * dy - s * dx)
-    mid_x, mid_y = -ox * inv_x, -oy * inv_y
-    half_x, half_y = half_size_xy[..., 0] * inv_x.abs(), half_size_xy[..., 1] * inv_y.abs()
-    t_in = torch.maximum(mid_x - half_x, mid_y - half_y)
-    t_out = torch.minimum(mid_x + half_x, mid_y + half_y)
+    bx, by = cos_yaw * rx + sin_yaw * ry, cos_yaw * ry - sin_yaw * rx
+    inv_x = _safe_inverse(cos_yaw * dx + sin_yaw * dy)
+    inv_y = _safe_inverse(cos_yaw * dy - sin_yaw * dx)
+    ax1, ax2 = (half_x - bx) * inv_x, (-half_x - bx) * inv_x
+    ay1, ay2 = (half_y - by) * inv_y, (-half_y - by) * inv_y
+    t_in = torch.maximum(torch.minimum(ax1, ax2), torch.minimum(ay1, ay2))
+    t_out = torch.minimum(torch.maximum(ax1, ax2), torch.maximum(ay1, ay2))
     return t_in, t_out
 
 
 def circle_xy_interval(
-    origin_xy: torch.Tensor, direction_xy: torch.Tensor, center_xy: torch.Tensor, radius: torch.Tensor
+    ox: torch.Tensor, oy: torch.Tensor, dx: torch.Tensor, dy: torch.Tensor,
+    cx: torch.Tensor, cy: torch.Tensor, radius: torch.Tensor,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Interval where the ground projection of a ray is inside a circle (a vertical cylinder).
 
-    A ray with no horizontal motion is inside for all ``t`` when it starts inside, else never.
+    Same component convention as :func:`box_xy_interval`. A ray with no horizontal motion is
+    inside for all ``t`` when it starts inside, else never.
     """
-    ox, oy = origin_xy[..., 0] - center_xy[..., 0], origin_xy[..., 1] - center_xy[..., 1]
-    dx, dy = direction_xy[..., 0], direction_xy[..., 1]
-    a = dx * dx + dy * dy
-    b = ox * dx + oy * dy
-    c = ox * ox + oy * oy - radius * radius
+    rx, ry = ox - cx, oy - cy
+    # The tiny floor on ``a`` makes a vertical ray's interval (-inf, inf)-like when it starts
+    # inside and empty otherwise, without a branch (``torch.where`` is ~20x slower than
+    # arithmetic on CPU).
+    a = dx * dx + dy * dy + _TINY_SQUARED_LENGTH
+    b = rx * dx + ry * dy
+    c = rx * rx + ry * ry - radius * radius
     disc = b * b - a * c
     root = disc.clamp_min(0.0).sqrt()
-    inv_a = _safe_inverse(a)
+    inv_a = torch.reciprocal(a)
     t_in = (-b - root) * inv_a
     t_out = (-b + root) * inv_a
-    # Missing rays get an empty interval; vertical rays a full one inside the circle, else empty.
-    big = torch.full_like(t_in, 1e12)
-    vertical = a < 1e-12
-    empty = (disc < 0) | (vertical & (c > 0))
-    t_in = torch.where(empty, big, torch.where(vertical, -big, t_in))
-    t_out = torch.where(empty, -big, torch.where(vertical, big, t_out))
+    # A missed circle (disc < 0) gets t_in pushed past t_out.
+    t_in = t_in + (-disc).clamp_min(0.0) * _MISS_PUSH
     return t_in, t_out
 
 
@@ -200,7 +232,9 @@ def ray_box_interval(
     The box (``center``, ``half_size``: ``(..., 3)``) is rotated about the vertical axis by
     ``yaw_rad``. The ray misses when ``t_in > t_out``.
     """
-    xy_in, xy_out = box_xy_interval(origin[..., :2], direction[..., :2], center[..., :2], half_size[..., :2], yaw_rad)
+    xy_in, xy_out = box_xy_interval(origin[..., 0], origin[..., 1], direction[..., 0], direction[..., 1],
+                                    center[..., 0], center[..., 1], half_size[..., 0], half_size[..., 1],
+                                    yaw_rad.cos(), yaw_rad.sin())
     z_in, z_out = z_interval(origin[..., 2], direction[..., 2], center[..., 2] - half_size[..., 2],
                              center[..., 2] + half_size[..., 2])
     return torch.maximum(xy_in, z_in), torch.minimum(xy_out, z_out)
@@ -214,7 +248,8 @@ def ray_cylinder_interval(
     z_range: torch.Tensor,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Interval where a ray is inside a vertical cylinder (``z_range``: ``(..., 2)`` bottom, top)."""
-    xy_in, xy_out = circle_xy_interval(origin[..., :2], direction[..., :2], center_xy, radius)
+    xy_in, xy_out = circle_xy_interval(origin[..., 0], origin[..., 1], direction[..., 0], direction[..., 1],
+                                       center_xy[..., 0], center_xy[..., 1], radius)
     z_in, z_out = z_interval(origin[..., 2], direction[..., 2], z_range[..., 0], z_range[..., 1])
     return torch.maximum(xy_in, z_in), torch.minimum(xy_out, z_out)
 

@@ -26,7 +26,13 @@ from typing import Callable
 import torch
 from tensordict import tensorclass
 
-from pamc_torchrl.world.geometry import box_xy_interval, circle_xy_interval, segment_blocked, z_interval
+from pamc_torchrl.world.geometry import (
+    batch_last_components,
+    box_xy_interval,
+    circle_xy_interval,
+    segment_blocked,
+    z_interval,
+)
 
 __all__ = [
     "OBSTACLE_KINDS",
@@ -39,6 +45,7 @@ __all__ = [
     "footprint_clear",
     "segments_blocked",
     "sightlines_blocked",
+    "sightlines_blocked_batch_last",
 ]
 
 #: Obstacle kinds (index = id stored in ``Layout.box_kind`` / ``Layout.cyl_kind``) so that a
@@ -492,24 +499,39 @@ register_scenario(Scenario("urban_city", False, _fixed_layout(URBAN_CITY),
                            "held-out test map: buildings, street loop, trees, street furniture"))
 
 
-def _xy_intervals(layout: Layout, origin_xy: torch.Tensor, direction_xy: torch.Tensor,
+def _xy_intervals(layout: Layout, ox: torch.Tensor, oy: torch.Tensor, dx: torch.Tensor, dy: torch.Tensor,
                   inflate_m: float) -> tuple[torch.Tensor, torch.Tensor]:
-    """``(B, R, Mb + Mc)`` intervals of rays ``(B, R, 2)`` in every obstacle's footprint."""
-    o, d = origin_xy[:, :, None], direction_xy[:, :, None]
-    b_in, b_out = box_xy_interval(o, d, layout.box_center_m[:, None, :, :2],
-                                  (layout.box_half_size_m[..., :2] + inflate_m)[:, None], layout.box_yaw_rad[:, None])
-    c_in, c_out = circle_xy_interval(o, d, layout.cyl_center_m[:, None], (layout.cyl_radius_m + inflate_m)[:, None])
-    return torch.cat([b_in, c_in], dim=-1), torch.cat([b_out, c_out], dim=-1)
+    """Footprint intervals of rays in every obstacle, batch innermost.
+
+    Args:
+        layout: batch ``(B,)``.
+        ox, oy, dx, dy: ray origins and directions, ``(R, 1, B)``.
+        inflate_m: grows every obstacle horizontally by this much.
+
+    Returns:
+        ``(R, Mb + Mc, B)`` ``t_in`` and ``t_out``.
+    """
+    bcx, bcy, _ = batch_last_components(layout.box_center_m)  # (Mb, B)
+    bhx, bhy, _ = batch_last_components(layout.box_half_size_m)
+    yaw = layout.box_yaw_rad.T.contiguous()
+    b_in, b_out = box_xy_interval(ox, oy, dx, dy, bcx, bcy, bhx + inflate_m, bhy + inflate_m, yaw.cos(), yaw.sin())
+    ccx, ccy = batch_last_components(layout.cyl_center_m)  # (Mc, B)
+    radius = layout.cyl_radius_m.T.contiguous() + inflate_m
+    c_in, c_out = circle_xy_interval(ox, oy, dx, dy, ccx, ccy, radius)
+    return torch.cat([b_in, c_in], dim=1), torch.cat([b_out, c_out], dim=1)
 
 
-def _z_ranges(layout: Layout) -> torch.Tensor:
-    """``(B, Mb + Mc, 2)`` bottom and top of every obstacle."""
+def _z_ranges(layout: Layout) -> tuple[torch.Tensor, torch.Tensor]:
+    """Bottom and top of every obstacle, ``(Mb + Mc, B)`` each."""
     c, h = layout.box_center_m[..., 2], layout.box_half_size_m[..., 2]
-    return torch.cat([torch.stack([c - h, c + h], dim=-1), layout.cyl_z_range_m], dim=1)
+    low = torch.cat([c - h, layout.cyl_z_range_m[..., 0]], dim=1)
+    high = torch.cat([c + h, layout.cyl_z_range_m[..., 1]], dim=1)
+    return low.T.contiguous(), high.T.contiguous()
 
 
 _SEGMENT_MARGIN = 1e-4
 """Contacts this close (in segment fraction) to either end point do not block."""
+_EMPTY_PUSH = 1e12
 
 
 def segments_blocked(layout: Layout, start: torch.Tensor, end: torch.Tensor, inflate_m: float = 0.0) -> torch.Tensor:
@@ -526,19 +548,23 @@ def segments_blocked(layout: Layout, start: torch.Tensor, end: torch.Tensor, inf
     Returns:
         ``(B, R)`` bool.
     """
-    d = end - start
-    xy_in, xy_out = _xy_intervals(layout, start[..., :2], d[..., :2], inflate_m)
-    z = _z_ranges(layout)[:, None]
-    z_in, z_out = z_interval(start[..., 2:3], d[..., 2:3], z[..., 0], z[..., 1])
-    return segment_blocked(torch.maximum(xy_in, z_in), torch.minimum(xy_out, z_out), _SEGMENT_MARGIN).any(-1)
+    ox, oy, oz = (c[:, None] for c in batch_last_components(start))  # (R, 1, B)
+    dx, dy, dz = (c[:, None] for c in batch_last_components(end - start))
+    xy_in, xy_out = _xy_intervals(layout, ox, oy, dx, dy, inflate_m)
+    z_low, z_high = _z_ranges(layout)
+    z_in, z_out = z_interval(oz, dz, z_low, z_high)
+    blocked = segment_blocked(torch.maximum(xy_in, z_in), torch.minimum(xy_out, z_out), _SEGMENT_MARGIN)
+    return blocked.any(1).T
 
 
 def sightlines_blocked(layout: Layout, camera_m: torch.Tensor, points_m: torch.Tensor) -> torch.Tensor:
     """Whether the lines of sight from every camera to every body point hit an obstacle.
 
-    The body points lie on one vertical axis, so the footprint intervals are computed once
-    per camera and obstacle and only the height test runs per point: about 3x less work
-    than :func:`segments_blocked` on the same segments, with identical results.
+    The body points lie on one vertical axis, so the work is done per camera and obstacle:
+    the footprint interval ``[t_lo, t_hi]`` of the sight line, then the band of point heights
+    ``h`` whose line ``z(t) = z_cam + t (h - z_cam)`` meets the obstacle's height range
+    ``[z0, z1]`` for some ``t`` in that interval. Each point then only needs a band test.
+    Same results as :func:`segments_blocked` on the same segments, at a fraction of the cost.
 
     Args:
         layout: batch ``(B,)``.
@@ -548,11 +574,37 @@ def sightlines_blocked(layout: Layout, camera_m: torch.Tensor, points_m: torch.T
     Returns:
         ``(B, N, S)`` bool.
     """
-    d_xy = points_m[:, None, 0, :2] - camera_m[..., :2]
-    xy_in, xy_out = _xy_intervals(layout, camera_m[..., :2], d_xy, 0.0)
-    low = xy_in.clamp_min(_SEGMENT_MARGIN)[:, :, None]
-    high = xy_out.clamp_max(1.0 - _SEGMENT_MARGIN)[:, :, None]
-    z = _z_ranges(layout)[:, None, None]  # (B, 1, 1, M, 2)
-    dz = (points_m[:, None, :, 2] - camera_m[..., 2:3])[..., None]  # (B, N, S, 1)
-    z_in, z_out = z_interval(camera_m[..., 2, None, None], dz, z[..., 0], z[..., 1])
-    return (torch.maximum(low, z_in) <= torch.minimum(high, z_out)).any(-1)
+    cx, cy, cz = batch_last_components(camera_m)  # (N, B)
+    rz = points_m[..., 2].T.contiguous()[None] - cz[:, None]  # (N, S, B)
+    return sightlines_blocked_batch_last(layout, cx, cy, cz, points_m[:, 0, 0], points_m[:, 0, 1], rz).permute(2, 0, 1)
+
+
+def sightlines_blocked_batch_last(layout: Layout, cx: torch.Tensor, cy: torch.Tensor, cz: torch.Tensor,
+                                  tx: torch.Tensor, ty: torch.Tensor, rz: torch.Tensor) -> torch.Tensor:
+    """:func:`sightlines_blocked` on batch-innermost components (the simulator's hot path).
+
+    Args:
+        layout: batch ``(B,)``.
+        cx, cy, cz: ``(N, B)`` camera centres.
+        tx, ty: ``(B,)`` the body axis.
+        rz: ``(N, S, B)`` heights of the body points relative to each camera.
+
+    Returns:
+        ``(N, S, B)`` bool.
+    """
+    cx, cy, cz = cx[:, None], cy[:, None], cz[:, None]  # (N, 1, B)
+    xy_in, xy_out = _xy_intervals(layout, cx, cy, tx - cx, ty - cy, 0.0)  # (N, M, B)
+    t_lo = xy_in.clamp_min(_SEGMENT_MARGIN)
+    t_hi = xy_out.clamp_max(1.0 - _SEGMENT_MARGIN)
+    z_low, z_high = _z_ranges(layout)  # (M, B)
+    below, above = z_low - cz, z_high - cz  # obstacle bottom/top relative to the camera, (N, M, B)
+    # For t in [t_lo, t_hi]: (h - z_cam) in [below / t, above / t]; the union over t is one
+    # band, and min/max pick its ends whatever the signs. Branch-free and reduced with amax
+    # on floats: torch.where and bool any are many times slower on CPU.
+    inv_lo, inv_hi = 1.0 / t_lo, 1.0 / t_hi.clamp_min(_SEGMENT_MARGIN)
+    band_low = torch.minimum(below * inv_hi, below * inv_lo)
+    band_high = torch.maximum(above * inv_lo, above * inv_hi)
+    band_high = band_high - (t_lo - t_hi).clamp_min(0.0) * _EMPTY_PUSH  # empty footprint interval
+    h = rz[:, :, None]  # (N, S, 1, B)
+    inside = torch.minimum(h - band_low[:, None], band_high[:, None] - h)  # >= 0 inside the band
+    return inside.amax(2) >= 0

@@ -15,18 +15,22 @@ import torch
 from tensordict import tensorclass
 
 from pamc_torchrl.world.geometry import (
-    angle_error_deg,
+    batch_last_components,
+    camera_coordinates,
     direction_angles_deg,
-    in_frustum,
+    frustum_contains,
     tan_half_fov,
-    to_camera_frame,
+    wrap_deg,
 )
 from pamc_torchrl.world.reward import RewardConfig, expected_zoom, tracking_reward
 from pamc_torchrl.world.rig import RigConfig, apply_actions
-from pamc_torchrl.world.scenarios import Layout, Scenario, get_scenario, sightlines_blocked
+from pamc_torchrl.world.scenarios import Layout, Scenario, get_scenario, sightlines_blocked_batch_last
 from pamc_torchrl.world.target import TargetConfig, TargetState, reset_target, step_target
 
 __all__ = ["WorldConfig", "WorldState", "Measurement", "TrackingWorld", "POSE_FIELDS"]
+
+_MIN_DEPTH_M = 0.1
+"""Depth floor for the silhouette-size estimate (a target touching the lens fills the image)."""
 
 #: Layout of ``("agents", "pose")``: position in metres, orientation in degrees, zoom scale.
 POSE_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "pitch_deg", "yaw_deg", "zoom")
@@ -106,6 +110,8 @@ class Measurement:
     """``(B, N)`` the zoom the reward asks for."""
     body_points_m: torch.Tensor
     """``(B, S, 3)`` the sampled body points in the world frame."""
+    zoom: torch.Tensor
+    """``(B, N)`` each camera's zoom scale."""
 
 
 class TrackingWorld:
@@ -160,16 +166,19 @@ class TrackingWorld:
             batch_size=[num], device=self.device,
         )
 
-    def reset(self, gen: torch.Generator, mask: torch.Tensor | None = None) -> None:
-        """Starts new episodes in every world, or only where ``mask`` (``(B,)`` bool) is set."""
-        if self.state is None or mask is None:
+    def reset(self, gen: torch.Generator, mask: torch.Tensor | None = None) -> torch.Tensor | None:
+        """Starts new episodes in every world, or only where ``mask`` (``(B,)`` bool) is set.
+
+        Returns:
+            the indices of the worlds that were reset, or ``None`` when all were.
+        """
+        idx = None if mask is None else mask.reshape(-1).nonzero().squeeze(-1)
+        if self.state is None or idx is None or idx.numel() == self.num_envs:
             self.state = self._fresh(self.num_envs, gen)
-            return
-        idx = mask.reshape(-1).nonzero().squeeze(-1)
-        if idx.numel() == self.num_envs:
-            self.state = self._fresh(self.num_envs, gen)
-        elif idx.numel():
+            return None
+        if idx.numel():
             self.state[idx] = self._fresh(idx.numel(), gen)
+        return idx
 
     def step(self, action: torch.Tensor, gen: torch.Generator) -> None:
         """Applies one action per camera (``(B, N)`` ids), then moves the target."""
@@ -193,43 +202,59 @@ class TrackingWorld:
         points[..., 2] = heights
         return points
 
-    def pose(self) -> torch.Tensor:
-        """``(B, N, 6)`` camera poses, fields :data:`POSE_FIELDS`."""
-        return torch.cat([self.state.layout.camera_position_m, self.state.orientation], dim=-1)
+    def pose(self, idx: torch.Tensor | None = None) -> torch.Tensor:
+        """``(B, N, 6)`` camera poses (fields :data:`POSE_FIELDS`), or those of worlds ``idx``."""
+        s = self.state if idx is None else self.state[idx]
+        return torch.cat([s.layout.camera_position_m, s.orientation], dim=-1)
 
-    def measure(self) -> Measurement:
-        """Geometry of every camera with respect to the target (no rendering)."""
-        s, cfg = self.state, self.config
+    def measure(self, idx: torch.Tensor | None = None) -> Measurement:
+        """Geometry of every camera with respect to the target (no rendering).
+
+        Computed with the world batch innermost (``(N, S, B)`` tensors): on CPU that is
+        several times faster than ``(B, N, S, 3)`` layouts at thousands of worlds.
+
+        Args:
+            idx: only measure these worlds (e.g. the ones just reset); default all.
+        """
+        s, cfg = (self.state if idx is None else self.state[idx]), self.config
         layout = s.layout
-        cam = layout.camera_position_m  # (B, N, 3)
-        pitch, yaw, zoom = s.orientation.unbind(-1)
-        points = self._body_points(layout, s.target)  # (B, S, 3)
-        aim = points[:, cfg.aim_index]
+        cx, cy, cz = batch_last_components(layout.camera_position_m)  # (N, B)
+        pitch, yaw, zoom = batch_last_components(s.orientation)
+        heights = self._sample_fractions[:, None] * layout.target_height_m  # (S, B)
+        tx, ty = s.target.position_m[:, 0], s.target.position_m[:, 1]
+        rx, ry = tx - cx, ty - cy  # (N, B)
+        rz = heights - cz[:, None]  # (N, S, B)
+        aim = cfg.aim_index
 
-        target_pitch, target_yaw = direction_angles_deg(cam, aim[:, None])
-        error = angle_error_deg(pitch, yaw, target_pitch, target_yaw)
+        horizontal = torch.hypot(rx, ry)
+        target_pitch = torch.rad2deg(torch.atan2(rz[:, aim], horizontal))
+        target_yaw = torch.rad2deg(torch.atan2(ry, rx))
+        error = torch.stack([target_pitch - pitch, wrap_deg(target_yaw - yaw)], dim=-1)  # (N, B, 2)
 
-        coords = to_camera_frame(points[:, None], cam[:, :, None], pitch[..., None], yaw[..., None])  # (B,N,S,3)
-        tan_h, tan_v = tan_half_fov(zoom, cfg.rig.fov_h_deg, cfg.rig.fov_v_deg)
-        inside = in_frustum(coords, tan_h[..., None], tan_v[..., None])
-        blocked = sightlines_blocked(layout, cam, points)
-        seen = (inside & ~blocked).float().mean(-1)
-        depth = coords[..., cfg.aim_index, 0].clamp_min(0.1)
-        silhouette_m2 = layout.target_height_m[:, None] * cfg.target.body_width_m
+        forward, left, up = camera_coordinates(rx[:, None], ry[:, None], rz, pitch[:, None], yaw[:, None])
+        tan_h, tan_v = tan_half_fov(zoom, cfg.rig.fov_h_deg, cfg.rig.fov_v_deg)  # (N, B)
+        inside = frustum_contains(forward, left, up, tan_h[:, None], tan_v[:, None])  # (N, S, B)
+        blocked = sightlines_blocked_batch_last(layout, cx, cy, cz, tx, ty, rz)
+        seen = (inside & ~blocked).float().mean(1)  # (N, B)
+        depth = forward[:, aim].clamp_min(_MIN_DEPTH_M)
+        silhouette_m2 = layout.target_height_m * cfg.target.body_width_m
         area = (silhouette_m2 / (4 * depth * depth * tan_h * tan_v)).clamp(max=1.0)
         visible_fraction = area * seen
-        distance = (aim[:, None] - cam).norm(dim=-1)
+        distance = torch.sqrt(horizontal * horizontal + rz[:, aim] * rz[:, aim])
+        t = lambda x: x.transpose(0, 1).contiguous()  # noqa: E731  (N, B, ...) -> (B, N, ...)
+        visible_fraction, distance = t(visible_fraction), t(distance)
+        points = torch.stack([tx[:, None].expand_as(heights.T), ty[:, None].expand_as(heights.T), heights.T], -1)
         return Measurement(
-            error_deg=error,
-            in_view=inside[..., cfg.aim_index],
+            error_deg=t(error),
+            in_view=t(inside[:, aim]),
             visible=visible_fraction > cfg.min_visible_fraction,
             visible_fraction=visible_fraction,
             distance_m=distance,
             expected_zoom=expected_zoom(distance, cfg.reward, cfg.rig.zoom_range),
             body_points_m=points,
+            zoom=s.orientation[..., 2],
         )
 
     def reward(self, m: Measurement, visible: torch.Tensor) -> torch.Tensor:
         """``(B, N)`` reward given the visibility decided by the env (analytic or rendered)."""
-        return tracking_reward(m.error_deg, self.state.orientation[..., 2], m.expected_zoom, visible, m.in_view,
-                               self.config.reward)
+        return tracking_reward(m.error_deg, m.zoom, m.expected_zoom, visible, m.in_view, self.config.reward)

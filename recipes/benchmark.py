@@ -1,0 +1,126 @@
+"""Throughput of the environments, as ratios against a baseline measured in the same run.
+
+Pose env: camera-steps/s of ``PoseTrackingEnv.rollout`` driven by the ``VirtualTracker``
+against the raw world loop that does the same work without TorchRL (``TrackingWorld.step``
++ ``measure`` + reward + termination + partial resets + the same greedy actions).
+SAPIEN env (``recipes/bench_sapien.py``): env-steps/s and camera-frames/s against the raw
+SAPIEN render loop on the same scene.
+
+Every row is the median of ``repeats`` timed runs after one warm-up run. Prints a table and
+writes JSON (``output``).
+
+    python recipes/benchmark.py                       # everything
+    python recipes/benchmark.py suites=[pose] repeats=7 pose.num_envs=[4096]
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import hydra
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from pamc_torchrl.envs import PoseTrackingEnv  # noqa: E402
+from pamc_torchrl.modules import VirtualTracker  # noqa: E402
+from pamc_torchrl.modules.oracle import greedy_actions  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _median_seconds(fn, repeats: int) -> tuple[float, list[float]]:
+    fn()  # warm-up (allocations, first reset)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), times
+
+
+def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
+    """Camera-steps/s of the pose env through ``env.rollout`` and through the raw world."""
+    rows = []
+    for num_envs in cfg.num_envs:
+        env = PoseTrackingEnv(cfg.scenario, num_envs=int(num_envs), num_cameras=cfg.num_cameras, seed=0)
+        oracle = VirtualTracker.from_env(env)
+        steps = int(cfg.steps)
+
+        def rollout():
+            env.rollout(steps, oracle, break_when_any_done=False)
+
+        world, gen = env.world, torch.Generator().manual_seed(0)
+        world_cfg = env.config
+
+        def raw():
+            world.reset(gen)
+            m = world.measure()
+            for _ in range(steps):
+                pose = world.pose()
+                action = greedy_actions(pose, m.error_deg, m.expected_zoom, world_cfg.rig, world_cfg.reward)
+                world.step(action, gen)
+                m = world.measure()
+                world.reward(m, m.visible)
+                lost = world.update_lost(m.visible)
+                # the same partial resets as the env's auto-reset
+                done = (lost & env.early_termination) | (world.state.step_count >= env.max_steps)
+                if bool(done.any()):
+                    world.measure(world.reset(gen, done))
+
+        camera_steps = int(num_envs) * cfg.num_cameras * steps
+        t_env, all_env = _median_seconds(rollout, repeats)
+        t_raw, all_raw = _median_seconds(raw, repeats)
+        rows.append({
+            "suite": "pose", "scenario": cfg.scenario, "num_envs": int(num_envs), "num_cameras": cfg.num_cameras,
+            "steps": steps,
+            "env_camera_steps_per_s": camera_steps / t_env,
+            "raw_camera_steps_per_s": camera_steps / t_raw,
+            "env_over_raw": t_raw / t_env,
+            "env_ms_per_step": 1e3 * t_env / steps,
+            "raw_ms_per_step": 1e3 * t_raw / steps,
+            "runs_s": {"env": all_env, "raw": all_raw},
+        })
+        r = rows[-1]
+        print(f"pose  {cfg.scenario:12s} worlds={r['num_envs']:5d}  env {r['env_camera_steps_per_s']:12,.0f} cam-steps/s"
+              f"  raw {r['raw_camera_steps_per_s']:12,.0f}  env/raw {r['env_over_raw']:.2f}"
+              f"  ({r['env_ms_per_step']:.2f} ms/step)", flush=True)
+    return rows
+
+
+@hydra.main(config_path="conf", config_name="benchmark", version_base=None)
+def main(cfg: DictConfig) -> None:
+    torch.set_num_threads(int(cfg.threads))
+    rows: list[dict] = []
+    if "pose" in cfg.suites:
+        rows += bench_pose(cfg.pose, int(cfg.repeats))
+    if "sapien" in cfg.suites:
+        try:
+            from bench_sapien import benchmark_sapien
+        except ImportError as exc:  # the rendered env is optional for this script
+            print(f"sapien suite skipped: {exc}")
+        else:
+            rows += benchmark_sapien(**OmegaConf.to_container(cfg.sapien), repeats=int(cfg.repeats))
+    out = {
+        "machine": {"platform": platform.platform(), "processor": platform.processor(),
+                    "cpu_count": torch.get_num_threads(), "torch": torch.__version__},
+        "config": OmegaConf.to_container(cfg),
+        "rows": rows,
+    }
+    path = Path(cfg.output)
+    path = path if path.is_absolute() else REPO / path
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(out, indent=2))
+    tmp.replace(path)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,18 @@
+# Throughput benchmark: `python recipes/benchmark.py` (hydra overrides, e.g. `pose.num_envs=[64,4096]`).
+suites: [pose, sapien]   # which parts to run
+repeats: 5               # timed runs per row; the table reports the median
+threads: 2               # torch intra-op threads (the CI machine has 2 cores)
+output: docs/benchmark.json
+pose:
+  scenario: random_room
+  num_cameras: 4
+  num_envs: [1, 64, 1024, 4096]
+  steps: 100             # env steps per timed run
+sapien:
+  scenarios: [random_room, garden, urban_city]
+  resolutions: [80, 160]
+  shadows: [false, true]
+  steps: 100
+hydra:
+  run:
+    dir: outputs/benchmark/${now:%Y-%m-%d_%H-%M-%S}
