@@ -67,8 +67,8 @@ TEXTURE_PATTERNS: tuple[str, ...] = ("plain", "noise", "stripes", "checker", "do
 class Layout:
     """Batched static description of each world, shape ``(B,)``.
 
-    Unused obstacle slots have ``*_valid == False`` and a zero-size shape far below the
-    ground, so geometry code never needs the mask; renderers use it to skip the slot.
+    Unused obstacle slots have ``*_valid == False`` and a zero-size shape far away and far
+    below the ground, so geometry code never needs the mask; renderers use it to skip them.
     """
 
     bounds_xy_m: torch.Tensor
@@ -146,6 +146,7 @@ def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float, max_heigh
     """Whether ground points are outside every obstacle footprint (inflated by ``margin_m``).
 
     Obstacles whose bottom is above ``max_height_m`` (tree canopies) do not block walking.
+    Unused obstacle slots sit far away, so they never count.
 
     Args:
         layout: the worlds, batch ``(B,)``.
@@ -155,17 +156,24 @@ def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float, max_heigh
     Returns:
         ``(B, K)`` bool.
     """
-    rel = xy[:, :, None, :] - layout.box_center_m[:, None, :, :2]  # (B, K, Mb, 2)
-    c, s = layout.box_yaw_rad.cos()[:, None], layout.box_yaw_rad.sin()[:, None]
-    lx = (c * rel[..., 0] + s * rel[..., 1]).abs()
-    ly = (-s * rel[..., 0] + c * rel[..., 1]).abs()
-    half = layout.box_half_size_m[:, None]
-    low_box = (layout.box_center_m[..., 2] - layout.box_half_size_m[..., 2] < max_height_m)[:, None]
-    in_box = (lx < half[..., 0] + margin_m) & (ly < half[..., 1] + margin_m) & layout.box_valid[:, None] & low_box
-    d = (xy[:, :, None, :] - layout.cyl_center_m[:, None]).norm(dim=-1)
-    low_cyl = (layout.cyl_z_range_m[..., 0] < max_height_m)[:, None]
-    in_cyl = (d < layout.cyl_radius_m[:, None] + margin_m) & layout.cyl_valid[:, None] & low_cyl
-    return ~(in_box.any(-1) | in_cyl.any(-1))
+    px, py = (c[:, None] for c in batch_last_components(xy))  # (K, 1, B)
+    bcx, bcy, bcz = batch_last_components(layout.box_center_m)  # (Mb, B)
+    bhx, bhy, bhz = batch_last_components(layout.box_half_size_m)
+    yaw = layout.box_yaw_rad.T.contiguous()
+    c, s = yaw.cos(), yaw.sin()
+    rx, ry = px - bcx, py - bcy  # (K, Mb, B)
+    # Positive inside the inflated footprint; high obstacles are pushed far negative.
+    box_in = torch.minimum(bhx + margin_m - (c * rx + s * ry).abs(), bhy + margin_m - (c * ry - s * rx).abs())
+    box_in = box_in - (bcz - bhz >= max_height_m).float() * _FAR_PUSH_M
+    ccx, ccy = batch_last_components(layout.cyl_center_m)  # (Mc, B)
+    radius = layout.cyl_radius_m.T + margin_m
+    cyl_in = radius * radius - (px - ccx) ** 2 - (py - ccy) ** 2
+    cyl_in = cyl_in - (layout.cyl_z_range_m[..., 0].T >= max_height_m).float() * _FAR_PUSH_M
+    inside = torch.maximum(box_in.amax(1), cyl_in.amax(1)) if cyl_in.shape[1] else box_in.amax(1)
+    return (inside <= 0).T
+
+
+_FAR_PUSH_M = 1e6
 
 
 def _perimeter_points(bounds: torch.Tensor, fractions: torch.Tensor, inset_m: float) -> torch.Tensor:
@@ -279,7 +287,7 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
 
     n_cyl = torch.randint(1, Mc + 1, (B, 1), generator=gen, device=device)
     cyl_valid = torch.arange(Mc, device=device)[None] < n_cyl
-    cyl_xy = inside((B, Mc))
+    cyl_xy = torch.where(cyl_valid[..., None], inside((B, Mc)), torch.full((B, Mc, 2), _FAR_BELOW_M, device=device))
     cyl_r = torch.where(cyl_valid, _rand(gen, (B, Mc), 0.2, 0.8, device), torch.zeros(B, Mc, device=device))
     cyl_top = _rand(gen, (B, Mc), 1.0, 3.5, device)
     cyl_z = torch.stack([torch.zeros_like(cyl_top), cyl_top], dim=-1)
