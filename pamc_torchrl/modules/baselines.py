@@ -1,0 +1,199 @@
+"""Non-learned controllers for the pose side of the gated policy (phase-1 baselines).
+
+Each writes a proposal for every camera at ``("agents", "pose_action")``, exactly where the
+learned :class:`~pamc_torchrl.modules.pose.PoseController`'s actor writes, so any of them can
+replace it inside :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy`:
+
+* :class:`HoldStill`: keep still (the camera stays where it was when it went blind).
+* :class:`RandomActions`: a uniformly random action.
+* :class:`TriangulationController`: classical multi-view geometry on the *same inputs* as the
+  pose controller (poses and labels, no ground truth): the blind cameras steer toward the
+  point closest, in the least-squares sense, to the pointing rays of the cameras that see.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.oracle import greedy_actions
+from pamc_torchrl.world.geometry import angle_error_deg, camera_axes, direction_angles_deg
+from pamc_torchrl.world.reward import RewardConfig, expected_zoom
+from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS, RigConfig
+
+__all__ = ["HoldStill", "RandomActions", "TriangulationController", "triangulate_rays",
+           "TYPICAL_AIM_HEIGHT_M"]
+
+KEEP_STILL = ACTION_NAMES.index("keep_still")
+
+TYPICAL_AIM_HEIGHT_M = 0.875
+"""Height of the aim point (the middle body sample) of a 1.75 m tall person."""
+
+GROUND_PRIOR_WEIGHT = 1e-2
+"""Weight of the "target at aim height" plane against one ray (each ray weighs 1 per metre^2)."""
+
+CENTROID_PRIOR_WEIGHT = 1e-4
+"""Weight pulling the estimate toward the centre of the camera set; keeps the system solvable."""
+
+
+class _PoseSideModule(TensorDictModuleBase):
+    """Common key handling: reads the group's pose (and labels), writes one action per camera."""
+
+    def __init__(self, in_keys: Sequence, out_keys: Sequence) -> None:
+        super().__init__()
+        self.in_keys = list(in_keys)
+        self.out_keys = list(out_keys)
+        if len(self.out_keys) != 1:
+            raise ValueError(f"{type(self).__name__} writes one key (the proposed action), got out_keys={self.out_keys}")
+
+
+class HoldStill(_PoseSideModule):
+    """Proposes ``keep_still`` for every camera.
+
+    Args:
+        in_keys: ``[pose]`` (only its shape is read).
+        out_keys: ``[pose_action]``.
+    """
+
+    def __init__(self, in_keys: Sequence = (keys.POSE,), out_keys: Sequence = (keys.POSE_ACTION,)) -> None:
+        super().__init__(in_keys, out_keys)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        pose = tensordict.get(self.in_keys[0])
+        return tensordict.set(self.out_keys[0], torch.full(pose.shape[:-1], KEEP_STILL, dtype=torch.long,
+                                                           device=pose.device))
+
+
+class RandomActions(_PoseSideModule):
+    """Proposes a uniformly random action for every camera.
+
+    Args:
+        num_actions: number of discrete actions.
+        seed: seed of the module's own generator (``None``: random).
+        in_keys: ``[pose]`` (only its shape is read).
+        out_keys: ``[pose_action]``.
+    """
+
+    def __init__(self, num_actions: int = NUM_ACTIONS, seed: int | None = None,
+                 in_keys: Sequence = (keys.POSE,), out_keys: Sequence = (keys.POSE_ACTION,)) -> None:
+        super().__init__(in_keys, out_keys)
+        self.num_actions = int(num_actions)
+        self._generator = torch.Generator()
+        if seed is None:
+            self._generator.seed()
+        else:
+            self._generator.manual_seed(int(seed))
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        pose = tensordict.get(self.in_keys[0])
+        action = torch.randint(0, self.num_actions, pose.shape[:-1], generator=self._generator)
+        return tensordict.set(self.out_keys[0], action.to(pose.device))
+
+
+def triangulate_rays(
+    origin_m: torch.Tensor,
+    direction: torch.Tensor,
+    weight: torch.Tensor,
+    aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+    ground_weight: float = GROUND_PRIOR_WEIGHT,
+    centroid_weight: float = CENTROID_PRIOR_WEIGHT,
+) -> torch.Tensor:
+    """Least-squares point closest to a set of rays, with a weak "aim height" prior.
+
+    Minimises ``sum_i w_i |(I - d_i d_i^T)(p - c_i)|^2 + ground_weight (p_z - h)^2 +
+    centroid_weight |p - c_bar|^2``. With two or more non-parallel rays the rays decide; with
+    one ray the plane ``z = h`` fixes the depth along it (the point where the ray meets the
+    person's aim height); with none the estimate is the centre of the cameras at height ``h``.
+
+    Args:
+        origin_m: ``(*batch, N, 3)`` ray origins (camera centres).
+        direction: ``(*batch, N, 3)`` unit ray directions.
+        weight: ``(*batch, N)`` non-negative weight of each ray (1 = a camera that sees).
+        aim_height_m: height ``h`` of the plane prior.
+        ground_weight: weight of the plane prior.
+        centroid_weight: weight of the centroid prior.
+
+    Returns:
+        ``(*batch, 3)`` the estimated target point in metres.
+
+    Examples:
+        >>> o = torch.tensor([[[0.0, -5, 1], [5.0, 0, 1]]])
+        >>> d = torch.tensor([[[0.0, 1, 0], [-1.0, 0, 0]]])
+        >>> triangulate_rays(o, d, torch.ones(1, 2), aim_height_m=1.0).round(decimals=3)
+        tensor([[0., 0., 1.]])
+    """
+    eye = torch.eye(3, dtype=origin_m.dtype, device=origin_m.device)
+    projector = eye - direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
+    w = weight[..., None, None]
+    a = (w * projector).sum(-3)
+    b = (w * projector @ origin_m[..., None]).sum(-3)[..., 0]
+    e_z = eye[2]
+    centre = origin_m.mean(-2)
+    centre = torch.cat([centre[..., :2], torch.full_like(centre[..., 2:], aim_height_m)], dim=-1)
+    a = a + ground_weight * e_z[:, None] * e_z[None, :] + centroid_weight * eye
+    b = b + ground_weight * aim_height_m * e_z + centroid_weight * centre
+    return torch.linalg.solve(a, b[..., None])[..., 0]
+
+
+class TriangulationController(_PoseSideModule):
+    """Classical pose-only baseline: steer toward the triangulated target.
+
+    The seeing cameras (label 1) are assumed to point at the target; their optical axes are
+    intersected in the least-squares sense (:func:`triangulate_rays`), and each camera takes the
+    action that best reduces its pitch, yaw and zoom error toward that point, with the same
+    greedy rule as the :class:`~pamc_torchrl.modules.VirtualTracker` (the expected zoom follows
+    the reward's distance rule). Reads only poses and labels, like the pose controller.
+
+    Args:
+        rig: the env's camera rig (step sizes, limits).
+        reward: the env's reward constants (error weights, expected zoom rule).
+        aim_height_m: height of the plane prior for the one-seeing-camera case.
+        in_keys: ``[pose, switch_label]``.
+        out_keys: ``[pose_action]``.
+
+    Examples:
+        >>> from pamc_torchrl.envs import PoseTrackingEnv
+        >>> env = PoseTrackingEnv("garden", num_envs=2, seed=0)
+        >>> td = env.reset().set(keys.SWITCH_LABEL, torch.ones(2, 4, 1))
+        >>> TriangulationController.from_env(env)(td)[keys.POSE_ACTION].shape
+        torch.Size([2, 4])
+    """
+
+    def __init__(
+        self,
+        rig: RigConfig | None = None,
+        reward: RewardConfig | None = None,
+        aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+        in_keys: Sequence = (keys.POSE, keys.SWITCH_LABEL),
+        out_keys: Sequence = (keys.POSE_ACTION,),
+    ) -> None:
+        super().__init__(in_keys, out_keys)
+        if len(self.in_keys) != 2:
+            raise ValueError(f"TriangulationController needs 2 in_keys (pose, switch_label), got {self.in_keys}")
+        self.rig = rig or RigConfig()
+        self.reward = reward or RewardConfig()
+        self.aim_height_m = float(aim_height_m)
+
+    @classmethod
+    def from_env(cls, env, **kwargs) -> "TriangulationController":
+        """A controller using ``env.config``'s rig and reward constants."""
+        return cls(rig=env.config.rig, reward=env.config.reward, **kwargs)
+
+    def estimate_target(self, pose: torch.Tensor, label: torch.Tensor) -> torch.Tensor:
+        """``(*batch, 3)`` triangulated target from ``(*batch, N, 6)`` poses and ``(*batch, N, 1)`` labels."""
+        forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
+        return triangulate_rays(pose[..., :3], forward, label.reshape(pose.shape[:-1]).to(pose.dtype),
+                                aim_height_m=self.aim_height_m)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        pose, label = (tensordict.get(k) for k in self.in_keys)
+        target = self.estimate_target(pose, label)[..., None, :]
+        position = pose[..., :3]
+        target_pitch, target_yaw = direction_angles_deg(position, target)
+        error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw)
+        zoom = expected_zoom((target - position).norm(dim=-1), self.reward, self.rig.zoom_range)
+        return tensordict.set(self.out_keys[0], greedy_actions(pose, error, zoom, self.rig, self.reward))

@@ -1,0 +1,227 @@
+"""PoseController: the paper's pose-based controller, a bidirectional GRU across the cameras.
+
+Every camera of a group contributes one token: its switcher label ``g`` and its pose. The
+Bi-GRU runs over the tokens in **group order** (``camera_0 .. camera_{N-1}``), so each camera's
+output feature ``rho_i`` mixes the poses and labels of all cameras; per camera an action head
+proposes ``a_i^p`` (11 logits) and a value head estimates the camera's return.
+
+Camera order. The Bi-GRU is not permutation invariant: it reads the cameras as a sequence.
+``random_room`` and the fixed maps mount the cameras in counter-clockwise order around the
+room (``world/scenarios.py``), with a random starting camera on ``random_room``, so the model
+is trained on every cyclic shift of a counter-clockwise ring and works for any such order and
+any ``N`` (the GRU is unrolled over however many cameras there are). A network whose cameras
+are listed in another order (clockwise, shuffled) should be re-ordered counter-clockwise before
+it is fed to the model. Because it reads the positions, the model can also tell which cameras
+are neighbours, so moderate deviations from a perfect ring are fine.
+
+Pose features (``POSE_FEATURE_NAMES``). Positions are taken relative to the centre of the
+camera set and divided by the set's radius (mean horizontal distance of the cameras from the
+centre), which makes the features independent of the room's size: the triangulation the model
+has to learn is scale invariant. The height above the ground, divided by the same radius, is
+kept as well, because with a single seeing camera only the ground plane fixes the target's
+depth along its ray. Angles enter as sines and cosines (no wrap-around), zoom as ``log(zoom)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import torch
+from tensordict.nn import (
+    ProbabilisticTensorDictModule,
+    ProbabilisticTensorDictSequential,
+    TensorDictModule,
+)
+from torch import nn
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.world.rig import NUM_ACTIONS
+
+__all__ = [
+    "POSE_FEATURE_NAMES",
+    "PoseControllerConfig",
+    "PoseNet",
+    "PoseController",
+    "make_pose_actor",
+    "pose_features",
+]
+
+#: Per-camera input features of the pose controller, in order.
+POSE_FEATURE_NAMES: tuple[str, ...] = (
+    "label", "x_rel", "y_rel", "z_rel", "height_rel",
+    "sin_pitch", "cos_pitch", "sin_yaw", "cos_yaw", "log_zoom",
+)
+
+MIN_SET_RADIUS_M = 0.5
+"""Floor of the camera set's radius, so that co-located cameras do not divide by zero."""
+
+_POLICY_INIT_GAIN = 0.01
+"""Scale of the action head's initial weights: near-uniform initial policy (as in CleanRL's A2C/PPO)."""
+
+
+def pose_features(pose: torch.Tensor, label: torch.Tensor, min_radius_m: float = MIN_SET_RADIUS_M) -> torch.Tensor:
+    """Normalised per-camera features of a camera group.
+
+    Args:
+        pose: ``(*batch, N, 6)`` poses ``x_m, y_m, z_m, pitch_deg, yaw_deg, zoom``
+            (:data:`~pamc_torchrl.world.simulation.POSE_FIELDS`).
+        label: ``(*batch, N, 1)`` or ``(*batch, N)`` switcher labels (1 = the camera sees the target).
+        min_radius_m: floor of the set radius.
+
+    Returns:
+        ``(*batch, N, len(POSE_FEATURE_NAMES))`` float features.
+
+    Examples:
+        >>> pose = torch.tensor([[[5.0, 0, 3, 0, 180, 1], [-5.0, 0, 3, 0, 0, 1]]])
+        >>> pose_features(pose, torch.ones(1, 2, 1))[0, 0, :5]
+        tensor([1.0000, 1.0000, 0.0000, 0.0000, 0.6000])
+    """
+    position = pose[..., 0:3]
+    centre = position.mean(dim=-2, keepdim=True)
+    radius = (position[..., :2] - centre[..., :2]).norm(dim=-1, keepdim=True).mean(dim=-2, keepdim=True)
+    radius = radius.clamp_min(min_radius_m)
+    rel = (position - centre) / radius
+    height = position[..., 2:3] / radius
+    pitch = torch.deg2rad(pose[..., 3:4])
+    yaw = torch.deg2rad(pose[..., 4:5])
+    label = label.reshape(*pose.shape[:-1], 1).to(pose.dtype)
+    return torch.cat(
+        [label, rel, height, pitch.sin(), pitch.cos(), yaw.sin(), yaw.cos(), pose[..., 5:6].log()], dim=-1
+    )
+
+
+@dataclass
+class PoseControllerConfig:
+    """Architecture of :class:`PoseNet` (stored in checkpoints to rebuild the model).
+
+    Attributes:
+        num_actions: size of the action head (the rig's 11 actions).
+        embed_size: width of the per-camera input embedding fed to the GRU.
+        hidden_size: GRU hidden size per direction (authors: 128).
+        head_size: hidden width of the action and value heads.
+    """
+
+    num_actions: int = NUM_ACTIONS
+    embed_size: int = 128
+    hidden_size: int = 128
+    head_size: int = 128
+
+    def __post_init__(self) -> None:
+        for name in ("num_actions", "embed_size", "hidden_size", "head_size"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name}={getattr(self, name)} must be >= 1")
+
+
+class PoseNet(nn.Module):
+    """Plain ``nn.Module``: (poses, labels) of a camera group -> per-camera logits and value.
+
+    Args:
+        config: architecture.
+
+    Examples:
+        >>> net = PoseNet(PoseControllerConfig())
+        >>> logits, value = net(torch.zeros(8, 5, 6) + 1, torch.ones(8, 5, 1))
+        >>> logits.shape, value.shape
+        (torch.Size([8, 5, 11]), torch.Size([8, 5, 1]))
+    """
+
+    def __init__(self, config: PoseControllerConfig | None = None) -> None:
+        super().__init__()
+        self.config = config or PoseControllerConfig()
+        c = self.config
+        num_features = len(POSE_FEATURE_NAMES)
+        self.embed = nn.Sequential(nn.Linear(num_features, c.embed_size), nn.ReLU(),
+                                   nn.Linear(c.embed_size, c.embed_size), nn.ReLU())
+        self.gru = nn.GRU(c.embed_size, c.hidden_size, batch_first=True, bidirectional=True)
+        joint = c.embed_size + 2 * c.hidden_size
+        self.policy_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, c.num_actions))
+        self.value_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, 1))
+        with torch.no_grad():
+            self.policy_head[-1].weight.mul_(_POLICY_INIT_GAIN)
+            self.policy_head[-1].bias.zero_()
+
+    def forward(self, pose: torch.Tensor, label: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Logits ``(*batch, N, num_actions)`` and values ``(*batch, N, 1)``."""
+        features = pose_features(pose, label)
+        lead, n = features.shape[:-2], features.shape[-2]
+        x = self.embed(features.reshape(-1, n, features.shape[-1]))
+        rho, _ = self.gru(x)
+        joint = torch.cat([x, rho], dim=-1)
+        logits = self.policy_head(joint).reshape(*lead, n, -1)
+        value = self.value_head(joint).reshape(*lead, n, 1)
+        return logits, value
+
+
+class PoseController(TensorDictModule):
+    """The pose-based controller as a ``TensorDictModule``.
+
+    Reads each camera's pose and switcher label, writes the action logits and the value of
+    every camera. Sampling is left to :func:`make_pose_actor` (a
+    ``ProbabilisticTensorDictModule``), which follows tensordict's interaction type: a
+    sample under ``set_interaction_type("random")`` (collectors), the mode (argmax) otherwise.
+
+    Args:
+        config: architecture (:class:`PoseControllerConfig`); keyword overrides below win.
+        in_keys: ``[pose, switch_label]``.
+        out_keys: ``[logits, state_value]``.
+        **overrides: fields of :class:`PoseControllerConfig` (``hidden_size=64``...).
+
+    Examples:
+        >>> from pamc_torchrl.envs import PoseTrackingEnv
+        >>> env = PoseTrackingEnv("garden", num_envs=2, num_cameras=3, seed=0)
+        >>> td = env.reset().set(keys.SWITCH_LABEL, torch.ones(2, 3, 1))
+        >>> PoseController()(td)[keys.POSE_LOGITS].shape
+        torch.Size([2, 3, 11])
+    """
+
+    def __init__(
+        self,
+        config: PoseControllerConfig | None = None,
+        in_keys: Sequence = (keys.POSE, keys.SWITCH_LABEL),
+        out_keys: Sequence = (keys.POSE_LOGITS, keys.POSE_STATE_VALUE),
+        **overrides,
+    ) -> None:
+        base = asdict(config) if config is not None else {}
+        config = PoseControllerConfig(**{**base, **overrides})
+        if len(in_keys) != 2 or len(out_keys) != 2:
+            raise ValueError(f"PoseController needs 2 in_keys (pose, switch_label) and 2 out_keys (logits, value), "
+                             f"got in_keys={list(in_keys)}, out_keys={list(out_keys)}")
+        super().__init__(PoseNet(config), in_keys=list(in_keys), out_keys=list(out_keys))
+
+    @property
+    def config(self) -> PoseControllerConfig:
+        """The architecture, as stored in checkpoints."""
+        return self.module.config
+
+    @classmethod
+    def from_env(cls, env, **kwargs) -> "PoseController":
+        """A controller whose action head matches ``env``'s action spec."""
+        num_actions = int(env.full_action_spec[keys.ACTION].space.n)
+        return cls(num_actions=num_actions, **kwargs)
+
+
+def make_pose_actor(
+    controller: PoseController,
+    action_key=keys.POSE_ACTION,
+    log_prob_key=keys.POSE_LOG_PROB,
+) -> ProbabilisticTensorDictSequential:
+    """The pose controller followed by its Categorical action distribution.
+
+    Writes ``action_key`` (a sample in ``"random"`` interaction mode, the argmax otherwise)
+    and its log-probability ``log_prob_key``, besides the controller's logits and value.
+
+    Args:
+        controller: the network.
+        action_key: where the proposed action ``a^p`` goes.
+        log_prob_key: where its log-probability goes.
+    """
+    logits_key = controller.out_keys[0]
+    head = ProbabilisticTensorDictModule(
+        in_keys={"logits": logits_key},
+        out_keys=[action_key],
+        distribution_class=torch.distributions.Categorical,
+        return_log_prob=True,
+        log_prob_key=log_prob_key,
+    )
+    return ProbabilisticTensorDictSequential(controller, head)

@@ -1,0 +1,170 @@
+"""Switchers: which cameras see the target (label ``g = 1``) and so follow the vision side.
+
+A switcher is a ``TensorDictModule`` that writes ``("agents", "switch_label")``, float
+``(*batch, N, 1)`` in ``{0, 1}``. :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy`
+lets a camera with ``g = 1`` act with the vision-side controller and a camera with ``g = 0``
+with the pose controller, and feeds every label to the pose controller.
+
+* :class:`RandomSwitcher` (phase 1) draws the labels at random. Its state (the current
+  labels) lives in the TensorDict, not in Python: it reads ``"is_init"`` from TorchRL's
+  :class:`~torchrl.envs.transforms.InitTracker` and its previous labels, which a
+  :class:`~torchrl.envs.transforms.TensorDictPrimer` (:meth:`RandomSwitcher.make_tensordict_primer`)
+  carries from step to step. It therefore works in ``env.rollout`` and in collectors alike.
+* The learned switcher of phase 2 (a classifier on the vision features) implements the same
+  interface: it writes ``switch_label`` (and ``switch_prob``) and nothing else.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.data import Bounded, Composite, TensorSpec
+from torchrl.envs.transforms import TensorDictPrimer
+
+from pamc_torchrl.envs import keys
+
+__all__ = ["RandomSwitcher", "SWITCH_MODES"]
+
+#: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
+#: ``"step"``: labels redrawn at every step (the paper's text).
+SWITCH_MODES: tuple[str, ...] = ("episode", "step")
+
+_ROOT_RESET_KEY = "_reset"
+"""The envs have reset flags at the root and in the group; the labels follow the root (per world) one."""
+
+
+class RandomSwitcher(TensorDictModuleBase):
+    """Random switcher labels for phase-1 training and evaluation.
+
+    * ``mode="episode"``: at each reset of a world, ``k`` of its cameras are blind (``g = 0``),
+      the others see (``g = 1``); ``k`` is uniform in ``[min_blind, max_blind]`` (default
+      ``1 .. N-1``: at least one camera to follow, at least one to train) and the blind cameras
+      are a uniformly random subset. The labels stay until the world's next reset.
+    * ``mode="step"``: every step each camera sees with probability ``see_probability``
+      independently; if none sees, one random camera is made to see.
+
+    Args:
+        num_cameras: cameras per world ``N`` (the primer's shape).
+        mode: one of :data:`SWITCH_MODES`.
+        min_blind: fewest blind cameras per episode (episode mode).
+        max_blind: most blind cameras per episode (episode mode); ``None``: ``N - 1``.
+        see_probability: probability that a camera sees at a step (step mode).
+        seed: seed of the switcher's own ``torch.Generator`` (``None``: random).
+        label_key: output key.
+        init_key: the root ``(*batch, 1)`` episode-start flag written by ``InitTracker``.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv, InitTracker
+        >>> from pamc_torchrl.envs import PoseTrackingEnv
+        >>> switcher = RandomSwitcher(num_cameras=4, seed=0)
+        >>> env = TransformedEnv(PoseTrackingEnv("garden", num_envs=2, seed=0),
+        ...                      InitTracker()).append_transform(switcher.make_tensordict_primer())
+        >>> switcher(env.reset())[keys.SWITCH_LABEL].shape
+        torch.Size([2, 4, 1])
+    """
+
+    def __init__(
+        self,
+        num_cameras: int,
+        mode: Literal["episode", "step"] = "episode",
+        min_blind: int = 1,
+        max_blind: int | None = None,
+        see_probability: float = 0.5,
+        seed: int | None = None,
+        label_key=keys.SWITCH_LABEL,
+        init_key=keys.IS_INIT,
+    ) -> None:
+        super().__init__()
+        if int(num_cameras) < 2:
+            raise ValueError(f"num_cameras={num_cameras} must be >= 2")
+        if mode not in SWITCH_MODES:
+            raise ValueError(f"mode={mode!r} is not a switcher mode; valid modes: {SWITCH_MODES}")
+        max_blind = num_cameras - 1 if max_blind is None else int(max_blind)
+        if not 0 <= min_blind <= max_blind <= num_cameras - 1:
+            raise ValueError(f"need 0 <= min_blind <= max_blind <= num_cameras - 1 (at least one camera sees), "
+                             f"got min_blind={min_blind}, max_blind={max_blind}, num_cameras={num_cameras}")
+        if not 0.0 <= see_probability <= 1.0:
+            raise ValueError(f"see_probability={see_probability} must be in [0, 1]")
+        self.num_cameras = int(num_cameras)
+        self.mode = mode
+        self.min_blind = int(min_blind)
+        self.max_blind = max_blind
+        self.see_probability = float(see_probability)
+        self.label_key = label_key
+        self.init_key = init_key
+        self.in_keys = [init_key, label_key] if mode == "episode" else []
+        self.out_keys = [label_key]
+        self._generator = torch.Generator()
+        self.set_seed(seed)
+
+    def set_seed(self, seed: int | None) -> None:
+        """Re-seeds the switcher's generator (``None``: a random seed)."""
+        if seed is None:
+            self._generator.seed()
+        else:
+            self._generator.manual_seed(int(seed))
+
+    # ------------------------------------------------------------------ drawing
+
+    def _draw_episode(self, batch: int) -> torch.Tensor:
+        n, g = self.num_cameras, self._generator
+        blind = torch.randint(self.min_blind, self.max_blind + 1, (batch, 1), generator=g)
+        rank = torch.rand(batch, n, generator=g).argsort(dim=-1).argsort(dim=-1)
+        return (rank >= blind).float()
+
+    def _draw_step(self, batch: int) -> torch.Tensor:
+        n, g = self.num_cameras, self._generator
+        sees = torch.rand(batch, n, generator=g) < self.see_probability
+        forced = torch.nn.functional.one_hot(torch.randint(0, n, (batch,), generator=g), n).bool()
+        sees = torch.where(sees.any(-1, keepdim=True), sees, forced)
+        return sees.float()
+
+    def draw(self, batch: int) -> torch.Tensor:
+        """``(batch, N)`` fresh labels (CPU) according to ``mode``."""
+        return self._draw_episode(batch) if self.mode == "episode" else self._draw_step(batch)
+
+    # ------------------------------------------------------------------ module API
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        batch_shape = tensordict.batch_size
+        flat = batch_shape.numel()
+        device = tensordict.device
+        fresh = self.draw(flat).reshape(*batch_shape, self.num_cameras, 1)
+        if device is not None:
+            fresh = fresh.to(device)
+        if self.mode == "step":
+            return tensordict.set(self.label_key, fresh)
+        previous = tensordict.get(self.label_key, None)
+        is_init = tensordict.get(self.init_key, None)
+        if previous is None:
+            return tensordict.set(self.label_key, fresh)
+        if is_init is None:
+            raise KeyError(
+                f"RandomSwitcher(mode='episode') found previous labels at {self.label_key} but no {self.init_key!r} "
+                "flag, so it cannot tell where episodes start. Add torchrl.envs.InitTracker() and "
+                "switcher.make_tensordict_primer() to the env (torchrl.modules.utils.get_env_transforms_from_module(policy) "
+                "builds both)."
+            )
+        if previous.shape[-2] != self.num_cameras:
+            raise ValueError(f"{self.label_key} has {previous.shape[-2]} cameras; this switcher was made for "
+                             f"num_cameras={self.num_cameras}")
+        init = is_init.reshape(*batch_shape, 1, 1).to(torch.bool)
+        return tensordict.set(self.label_key, torch.where(init, fresh, previous.to(fresh.dtype)))
+
+    def make_tensordict_primer(self) -> TensorDictPrimer:
+        """The primer that registers the labels in the env's specs and carries them across steps."""
+        n = self.num_cameras
+        spec: TensorSpec = Bounded(0.0, 1.0, shape=(n, 1))
+        # Nest the leaf in Composites that carry the camera dimension, so that the group
+        # sub-TensorDict keeps its ``(*batch, N)`` batch size (a flat nested key would not).
+        key = (self.label_key,) if isinstance(self.label_key, str) else tuple(self.label_key)
+        for name in reversed(key[1:]):
+            spec = Composite({name: spec}, shape=(n,))
+        return TensorDictPrimer({key[0]: spec}, expand_specs=True, reset_key=_ROOT_RESET_KEY)
+
+    def extra_repr(self) -> str:
+        return (f"num_cameras={self.num_cameras}, mode={self.mode!r}, blind={self.min_blind}..{self.max_blind}, "
+                f"see_probability={self.see_probability}")

@@ -1,0 +1,198 @@
+"""Gated A2C: TorchRL's ``A2CLoss`` counted only on the camera-steps of the trained controller.
+
+In the paper's training strategy each camera is driven by one of two controllers at every
+step (``("agents", "controller")``, written by
+:class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy`). The policy-gradient, value and
+entropy terms of the controller being trained must only count where *that* controller acted:
+in phase 1 the pose controller is trained on the blind cameras while the virtual tracker
+drives the others; in phase 2 the vision controller is trained where the switcher chose it.
+
+:class:`GatedA2CLoss` is :class:`torchrl.objectives.A2CLoss` with
+
+* the multi-agent keys of :mod:`pamc_torchrl.envs.keys` as defaults (reward, done and
+  terminated ``(B, T, N, 1)`` under ``"agents"``, the pose controller's value), and a GAE
+  value estimator (``gamma``, ``lmbda``) computed per camera;
+* a per-camera mask ``controller == trained_controller`` written to
+  ``("agents", "loss_mask")`` and handed to ``A2CLoss`` through its ``loss_mask_key``, so
+  each ``loss_*`` term is the mean over the masked camera-steps only;
+* optional advantage standardisation over the masked camera-steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule, ProbabilisticTensorDictSequential
+from tensordict.utils import NestedKey
+from torchrl.objectives import A2CLoss
+from torchrl.objectives.utils import ValueEstimators
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.policy import POSE_SIDE
+
+__all__ = ["GatedA2CLoss"]
+
+_ADVANTAGE_STD_EPS = 1e-8
+"""Added to the advantage's standard deviation when standardising."""
+
+
+class GatedA2CLoss(A2CLoss):
+    """A2C over a camera group, counted only where ``trained_controller`` acted.
+
+    Args:
+        actor_network: the trained controller's probabilistic actor (e.g.
+            :func:`~pamc_torchrl.modules.pose.make_pose_actor`); its distribution is evaluated at
+            the *executed* action (``tensor_keys.action``).
+        critic_network: the module writing the trained controller's value
+            (``tensor_keys.value``), e.g. the :class:`~pamc_torchrl.modules.pose.PoseController`.
+        trained_controller: the ``("agents", "controller")`` id that counts (0 = pose side).
+        gamma: discount (authors, phase 1: 0.9).
+        lmbda: GAE lambda (1 = the n-step return over the rollout, as the authors' A3C).
+        normalize_advantage: standardise the advantage over the masked camera-steps.
+        entropy_coeff: entropy bonus weight (authors, phase 1: 0.01).
+        critic_coeff: value loss weight.
+        loss_critic_type: ``"l2"``, ``"l1"`` or ``"smooth_l1"``.
+        functional: see ``A2CLoss``; ``False`` (default) uses the modules as they are, which
+            suits an actor and critic that share the GRU trunk.
+        reuse_rollout_values: use the values the policy wrote at collection time (``tensor_keys.value``
+            at the rollout's steps) instead of recomputing them; exact for A2C, which makes one
+            update per batch, so the parameters have not changed since collection. Only the
+            values of the ``"next"`` observations are computed.
+        **a2c_kwargs: passed to :class:`torchrl.objectives.A2CLoss`.
+
+    Returns (``forward``): a TensorDict with ``loss_objective``, ``loss_critic``,
+    ``loss_entropy`` (each a mean over the masked camera-steps), ``entropy`` (masked mean, for
+    logging), ``advantage_mean`` and ``masked_fraction`` (share of camera-steps counted).
+
+    Examples:
+        >>> from pamc_torchrl.modules.pose import PoseController, make_pose_actor
+        >>> controller = PoseController()
+        >>> loss = GatedA2CLoss(make_pose_actor(controller), controller)
+        >>> # losses = loss(rollout); sum(v for k, v in losses.items() if k.startswith("loss_")).backward()
+    """
+
+    @dataclass
+    class _AcceptedKeys(A2CLoss._AcceptedKeys):
+        """Tensordict keys of the gated loss (``A2CLoss``'s, with multi-agent defaults).
+
+        Attributes:
+            advantage: GAE advantage, written by the value estimator.
+            value_target: GAE return, written by the value estimator.
+            value: the trained controller's value.
+            action: the executed action (its log-probability under the trained controller counts).
+            reward: per-camera reward ``(B, T, N, 1)``.
+            done: per-camera done ``(B, T, N, 1)``.
+            terminated: per-camera terminated ``(B, T, N, 1)``.
+            sample_log_prob: log-probability of the executed action at collection time.
+            controller: ``(B, T, N)`` id of the controller that acted.
+            loss_mask: where the gated loss writes its ``(B, T, N, 1)`` mask.
+        """
+
+        advantage: NestedKey = keys.ADVANTAGE
+        value_target: NestedKey = keys.VALUE_TARGET
+        value: NestedKey = keys.POSE_STATE_VALUE
+        action: NestedKey = keys.ACTION
+        reward: NestedKey = keys.REWARD
+        done: NestedKey = keys.GROUP_DONE
+        terminated: NestedKey = keys.GROUP_TERMINATED
+        sample_log_prob: NestedKey = keys.SAMPLE_LOG_PROB
+        controller: NestedKey = keys.CONTROLLER
+        loss_mask: NestedKey = keys.LOSS_MASK
+
+    default_keys = _AcceptedKeys
+    tensor_keys: _AcceptedKeys
+
+    def __init__(
+        self,
+        actor_network: ProbabilisticTensorDictSequential,
+        critic_network: TensorDictModule,
+        *,
+        trained_controller: int = POSE_SIDE,
+        gamma: float = 0.9,
+        lmbda: float = 1.0,
+        normalize_advantage: bool = False,
+        entropy_coeff: float = 0.01,
+        critic_coeff: float = 0.5,
+        loss_critic_type: str = "l2",
+        functional: bool = False,
+        reuse_rollout_values: bool = True,
+        **a2c_kwargs,
+    ) -> None:
+        if not 0.0 <= gamma <= 1.0 or not 0.0 <= lmbda <= 1.0:
+            raise ValueError(f"gamma={gamma} and lmbda={lmbda} must be in [0, 1]")
+        super().__init__(actor_network, critic_network, entropy_coeff=entropy_coeff, critic_coeff=critic_coeff,
+                         loss_critic_type=loss_critic_type, functional=functional, **a2c_kwargs)
+        # A2CLoss points ``action`` at the actor's own sample key; the gated loss scores the
+        # executed action, and every key defaults to the multi-agent layout.
+        self.set_keys(**{name: getattr(self.default_keys(), name) for name in self.default_keys.__dataclass_fields__})
+        self.trained_controller = int(trained_controller)
+        self.normalize_advantage = bool(normalize_advantage)
+        self.gamma = float(gamma)
+        self.lmbda = float(lmbda)
+        self.reuse_rollout_values = bool(reuse_rollout_values)
+        self.make_value_estimator(ValueEstimators.GAE, gamma=self.gamma, lmbda=self.lmbda)
+        self.loss_mask_key = self.tensor_keys.loss_mask
+
+    def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams) -> "GatedA2CLoss":
+        """Builds the value estimator (GAE by default); it reads the values :meth:`forward` provides."""
+        super().make_value_estimator(value_type, **hyperparams)
+        # forward() writes the values at t and t+1 itself (reusing the rollout's values at t),
+        # so the estimator must not call the critic again.
+        self._value_estimator.value_network = None
+        return self
+
+    @torch.no_grad()
+    def _write_values(self, tensordict: TensorDictBase) -> None:
+        """Writes the critic's values at ``t`` (unless reused) and at ``t + 1`` (``"next"``)."""
+        critic, key = self.critic_network, self.tensor_keys.value
+        if not (self.reuse_rollout_values and key in tensordict.keys(True)):
+            tensordict.set(key, critic(tensordict.select(*critic.in_keys).copy()).get(key))
+        next_td = tensordict.get("next")
+        next_td.set(key, critic(next_td.select(*critic.in_keys).copy()).get(key))
+
+    def _forward_value_estimator_keys(self, **kwargs) -> None:
+        super()._forward_value_estimator_keys(**kwargs)
+        if "loss_mask" in kwargs:
+            self.loss_mask_key = self.tensor_keys.loss_mask
+
+    @property
+    def in_keys(self) -> list[NestedKey]:
+        return list(dict.fromkeys([*super().in_keys, self.tensor_keys.controller]))
+
+    @property
+    def out_keys(self) -> list[str]:
+        return [*super().out_keys, "advantage_mean", "masked_fraction"]
+
+    @out_keys.setter
+    def out_keys(self, value) -> None:
+        self._out_keys = value
+
+    def gate_mask(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """``(B, T, N, 1)`` bool: the camera-steps driven by the trained controller."""
+        controller = tensordict.get(self.tensor_keys.controller)
+        return (controller == self.trained_controller).unsqueeze(-1)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Masked A2C losses of a ``(B, T)`` rollout (see the class docstring for the outputs)."""
+        tensordict = tensordict.copy()
+        tensordict.set("next", tensordict.get("next").copy())
+        mask = self.gate_mask(tensordict)
+        tensordict.set(self.tensor_keys.loss_mask, mask)
+        advantage = tensordict.get(self.tensor_keys.advantage, None)
+        if advantage is None:
+            self._write_values(tensordict)
+            self.value_estimator(tensordict)
+            advantage = tensordict.get(self.tensor_keys.advantage)
+        count = mask.sum().clamp_min(1)
+        advantage_mean = torch.where(mask, advantage, 0.0).sum() / count
+        if self.normalize_advantage:
+            var = torch.where(mask, (advantage - advantage_mean) ** 2, 0.0).sum() / count
+            tensordict.set(self.tensor_keys.advantage, (advantage - advantage_mean) / (var.sqrt() + _ADVANTAGE_STD_EPS))
+        out = super().forward(tensordict)
+        if "loss_entropy" in out.keys():
+            out.set("entropy", (-out.get("loss_entropy") / self.entropy_coeff).detach())
+        out.set("advantage_mean", advantage_mean.detach())
+        out.set("masked_fraction", mask.float().mean())
+        return out

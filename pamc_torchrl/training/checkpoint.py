@@ -1,0 +1,176 @@
+"""Checkpoints: atomic writes, validated loads, resumable training state.
+
+A checkpoint is a ``torch.save`` dictionary with a fixed header::
+
+    {"format": "pamc-torchrl-checkpoint", "version": 1, "kind": "pose_controller",
+     "model_config": {...}, "model": state_dict, "config": {...}, "state": {...}, ...}
+
+* :func:`save_checkpoint` writes to a temporary file in the same folder, flushes it to disk and
+  renames it over the target (``os.replace``), so a crash never leaves a half-written file.
+* :func:`load_checkpoint` turns every failure into a :class:`CheckpointError` that says what
+  is wrong: not a file, unreadable (corrupt or truncated), not one of ours, another kind of
+  model, or another architecture (:func:`check_model_config`).
+* :class:`TrainingState` is what a run needs to continue (``resume=true``): counters, the
+  optimiser, and the random generators.
+
+Training recipes of every phase share this module (``recipes/train_pose.py``,
+``recipes/train_vision.py``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import torch
+
+__all__ = [
+    "CHECKPOINT_FORMAT",
+    "CHECKPOINT_VERSION",
+    "CheckpointError",
+    "TrainingState",
+    "save_checkpoint",
+    "load_checkpoint",
+    "check_model_config",
+    "generator_states",
+    "restore_generators",
+]
+
+CHECKPOINT_FORMAT = "pamc-torchrl-checkpoint"
+CHECKPOINT_VERSION = 1
+_REQUIRED_FIELDS = ("format", "version", "kind", "model_config", "model")
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint cannot be used: missing, corrupt, or made for another model."""
+
+
+@dataclass
+class TrainingState:
+    """Counters of a training run, saved with every checkpoint.
+
+    Attributes:
+        iteration: optimisation steps done.
+        frames: environment steps collected (world-steps; camera-steps = frames x cameras).
+        wall_time_s: training wall time so far, summed over resumed sessions.
+        best_eval_error_deg: best mean pose-camera error on the evaluation maps so far.
+        extra: anything else a recipe wants to keep (JSON-like values).
+    """
+
+    iteration: int = 0
+    frames: int = 0
+    wall_time_s: float = 0.0
+    best_eval_error_deg: float = float("inf")
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "TrainingState":
+        known = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
+        return cls(**known)
+
+
+def save_checkpoint(path: str | os.PathLike, payload: Mapping[str, Any], *, kind: str) -> Path:
+    """Writes ``payload`` plus the header atomically (temporary file, fsync, ``os.replace``).
+
+    Args:
+        path: destination file; its folder is created.
+        payload: at least ``model_config`` (a plain dict) and ``model`` (a state dict).
+        kind: what the model is (``"pose_controller"``, ``"vision_controller"``...).
+
+    Returns:
+        The destination path.
+    """
+    path = Path(path)
+    missing = [k for k in ("model_config", "model") if k not in payload]
+    if missing:
+        raise ValueError(f"checkpoint payload lacks {missing}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "kind": kind, **payload}
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(data, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None,
+                    map_location: str | torch.device = "cpu") -> dict[str, Any]:
+    """Reads and validates a checkpoint.
+
+    Args:
+        path: the file.
+        kind: the expected ``kind``; ``None`` accepts any.
+        map_location: where tensors are loaded.
+
+    Raises:
+        CheckpointError: the file is missing, unreadable, not a pamc-torchrl checkpoint, of a
+            newer format version, or of another kind.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {str(path)!r} does not exist (or is not a file)")
+    try:
+        data = torch.load(path, map_location=map_location, weights_only=True)
+    except Exception as err:  # torch raises RuntimeError, UnpicklingError, EOFError... for bad files
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} is not readable ({type(err).__name__}: {err}); the file is corrupt or "
+            "truncated. Delete it, or point to another checkpoint."
+        ) from err
+    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
+        raise CheckpointError(f"{str(path)!r} is a torch file but not a pamc-torchrl checkpoint "
+                              f"(no format={CHECKPOINT_FORMAT!r} header)")
+    missing = [k for k in _REQUIRED_FIELDS if k not in data]
+    if missing:
+        raise CheckpointError(f"checkpoint {str(path)!r} lacks the fields {missing}; it is incomplete")
+    if int(data["version"]) > CHECKPOINT_VERSION:
+        raise CheckpointError(f"checkpoint {str(path)!r} has format version {data['version']}; this code reads "
+                              f"versions <= {CHECKPOINT_VERSION}. Update pamc-torchrl.")
+    if kind is not None and data["kind"] != kind:
+        raise CheckpointError(f"checkpoint {str(path)!r} holds a {data['kind']!r}, not a {kind!r}")
+    return data
+
+
+def check_model_config(saved: Mapping[str, Any], expected: Mapping[str, Any], *, source: str = "checkpoint") -> None:
+    """Raises :class:`CheckpointError` listing every architecture field that differs.
+
+    Args:
+        saved: the checkpoint's ``model_config``.
+        expected: the architecture the caller built.
+        source: name of the checkpoint, for the message.
+    """
+    fields = sorted(set(saved) | set(expected))
+    diff = [f"{k}: checkpoint={saved.get(k, '<missing>')!r}, requested={expected.get(k, '<missing>')!r}"
+            for k in fields if saved.get(k) != expected.get(k)]
+    if diff:
+        raise CheckpointError(f"{source} was trained with another architecture: " + "; ".join(diff)
+                              + ". Use the checkpoint's model settings, or start a new run.")
+
+
+def generator_states(**generators: torch.Generator) -> dict[str, torch.Tensor]:
+    """States of named generators plus torch's global one (``"torch"``), for a checkpoint."""
+    states = {name: g.get_state() for name, g in generators.items()}
+    states["torch"] = torch.get_rng_state()
+    return states
+
+
+def restore_generators(states: Mapping[str, torch.Tensor], **generators: torch.Generator) -> None:
+    """Restores what :func:`generator_states` saved (names absent from ``states`` are left alone)."""
+    for name, g in generators.items():
+        if name in states:
+            g.set_state(states[name])
+    if "torch" in states:
+        torch.set_rng_state(states["torch"])

@@ -1,0 +1,233 @@
+"""Typed settings of the phase-1 training and evaluation recipes.
+
+The values live in ``recipes/conf/*.yaml`` (Hydra); these dataclasses are their schema:
+:func:`train_pose_config` / :func:`evaluate_config` merge a Hydra/OmegaConf config (or a plain
+dict) into them, which rejects unknown keys and wrong types, and the same settings can be
+built in Python without Hydra (``TrainPoseConfig(env=EnvSettings(num_envs=64))``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from pamc_torchrl.modules.pose import PoseControllerConfig
+
+__all__ = [
+    "EnvSettings", "SwitcherSettings", "LossSettings", "OptimSettings", "CollectorSettings",
+    "EvalSettings", "CheckpointSettings", "TrainPoseConfig", "EvaluateConfig",
+    "train_pose_config", "evaluate_config", "to_dict",
+]
+
+
+@dataclass
+class EnvSettings:
+    """Training env.
+
+    Attributes:
+        kind: ``"pose"`` (phase 1 trains on the analytic env).
+        scenario: training map.
+        num_envs: parallel worlds.
+        num_cameras: cameras per world.
+        max_steps: episode length.
+    """
+
+    kind: str = "pose"
+    scenario: str = "random_room"
+    num_envs: int = 256
+    num_cameras: int = 4
+    max_steps: int = 500
+
+
+@dataclass
+class SwitcherSettings:
+    """Random switcher of phase 1 (see :class:`~pamc_torchrl.modules.switcher.RandomSwitcher`).
+
+    Attributes:
+        mode: ``"episode"`` (blind set drawn at reset) or ``"step"`` (redrawn every step).
+        min_blind: fewest blind cameras per episode.
+        max_blind: most blind cameras per episode (``None``: ``num_cameras - 1``).
+        see_probability: per-step probability of seeing (step mode).
+    """
+
+    mode: str = "episode"
+    min_blind: int = 1
+    max_blind: int | None = None
+    see_probability: float = 0.5
+
+
+@dataclass
+class LossSettings:
+    """Gated A2C (see :class:`~pamc_torchrl.objectives.GatedA2CLoss`).
+
+    Attributes:
+        gamma: discount (authors: 0.9).
+        lmbda: GAE lambda.
+        entropy_coeff: entropy bonus (authors: 0.01).
+        critic_coeff: value loss weight.
+        normalize_advantage: standardise advantages over the masked camera-steps.
+        loss_critic_type: ``"l2"``, ``"l1"`` or ``"smooth_l1"``.
+    """
+
+    gamma: float = 0.9
+    lmbda: float = 1.0
+    entropy_coeff: float = 0.01
+    critic_coeff: float = 0.5
+    normalize_advantage: bool = True
+    loss_critic_type: str = "l2"
+
+
+@dataclass
+class OptimSettings:
+    """Adam.
+
+    Attributes:
+        lr: learning rate (authors: 1e-3).
+        lr_final_fraction: the rate decays linearly to ``lr * lr_final_fraction`` at the end.
+        max_grad_norm: gradient clipping norm.
+        eps: Adam epsilon.
+    """
+
+    lr: float = 1e-3
+    lr_final_fraction: float = 1.0
+    max_grad_norm: float = 50.0
+    eps: float = 1e-5
+
+
+@dataclass
+class CollectorSettings:
+    """Data collection.
+
+    Attributes:
+        rollout_steps: steps per world per iteration (authors: 20).
+        total_frames: world-steps to train for (camera-steps = frames x cameras).
+        max_wall_time_s: stop earlier after this much training time (``None``: no limit).
+    """
+
+    rollout_steps: int = 20
+    total_frames: int = 2_000_000
+    max_wall_time_s: float | None = None
+
+
+@dataclass
+class EvalSettings:
+    """Periodic deterministic evaluation on the held-out maps.
+
+    Attributes:
+        every_iters: evaluate every this many iterations (and at the end); 0: only at the end.
+        scenarios: maps.
+        episodes: episodes per map (parallel worlds).
+        max_steps: episode length.
+        num_cameras: cameras per world.
+        seed: env/switcher seed (fixed, so the figures are comparable along the run).
+    """
+
+    every_iters: int = 50
+    scenarios: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
+    episodes: int = 8
+    max_steps: int = 500
+    num_cameras: int = 4
+    seed: int = 1000
+
+
+@dataclass
+class CheckpointSettings:
+    """Checkpoints.
+
+    Attributes:
+        every_iters: write ``<output_dir>/checkpoint.pt`` every this many iterations (and at the end).
+        export_path: at the end, also write the slim model file (no optimiser) here; ``None``: don't.
+    """
+
+    every_iters: int = 50
+    export_path: str | None = None
+
+
+@dataclass
+class TrainPoseConfig:
+    """Settings of ``recipes/train_pose.py``.
+
+    Attributes:
+        seed: seed of torch, the env and the switcher.
+        output_dir: checkpoint, CSV log and plot go here.
+        resume: continue from ``<output_dir>/checkpoint.pt``.
+        device: torch device.
+        num_threads: torch CPU threads (keep 1-2 on a shared 2-core machine).
+        progress: show a tqdm bar.
+    """
+
+    seed: int = 0
+    output_dir: str = "runs/train_pose"
+    resume: bool = False
+    device: str = "cpu"
+    num_threads: int = 1
+    progress: bool = True
+    env: EnvSettings = field(default_factory=EnvSettings)
+    switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
+    model: PoseControllerConfig = field(default_factory=PoseControllerConfig)
+    loss: LossSettings = field(default_factory=LossSettings)
+    optim: OptimSettings = field(default_factory=OptimSettings)
+    collector: CollectorSettings = field(default_factory=CollectorSettings)
+    eval: EvalSettings = field(default_factory=EvalSettings)
+    checkpoint: CheckpointSettings = field(default_factory=CheckpointSettings)
+
+
+@dataclass
+class EvaluateConfig:
+    """Settings of ``recipes/evaluate.py``.
+
+    Attributes:
+        policy: ``pose``, ``oracle``, ``hold_still``, ``random`` or ``triangulation``: what drives
+            the blind cameras (the seeing ones always follow the VirtualTracker).
+        env: ``pose`` (or ``sapien``).
+        scenario: map.
+        episodes: episodes (parallel worlds).
+        seed: env and switcher seed.
+        num_cameras: cameras per world.
+        max_steps: episode length.
+        checkpoint: the pose controller (``policy=pose``).
+        output_dir: ``metrics.json`` goes here.
+        switcher: the random blind-camera draw.
+        device: torch device.
+        num_threads: torch CPU threads.
+    """
+
+    policy: str = "pose"
+    env: str = "pose"
+    scenario: str = "garden"
+    episodes: int = 20
+    seed: int = 0
+    num_cameras: int = 4
+    max_steps: int = 500
+    checkpoint: str = "checkpoints/pose_controller.pt"
+    output_dir: str = "runs/evaluate"
+    switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
+    device: str = "cpu"
+    num_threads: int = 1
+
+
+def _merge(schema: type, cfg: Any) -> Any:
+    base = OmegaConf.structured(schema)
+    if cfg is not None:
+        if not isinstance(cfg, DictConfig):
+            cfg = OmegaConf.create(cfg)
+        cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"]) if "hydra" in cfg else cfg
+        base = OmegaConf.merge(base, cfg)
+    return OmegaConf.to_object(base)
+
+
+def train_pose_config(cfg: DictConfig | dict | None = None) -> TrainPoseConfig:
+    """Validated :class:`TrainPoseConfig` from a Hydra config or a dict (unknown keys are errors)."""
+    return _merge(TrainPoseConfig, cfg)
+
+
+def evaluate_config(cfg: DictConfig | dict | None = None) -> EvaluateConfig:
+    """Validated :class:`EvaluateConfig` from a Hydra config or a dict (unknown keys are errors)."""
+    return _merge(EvaluateConfig, cfg)
+
+
+def to_dict(settings: Any) -> dict[str, Any]:
+    """Plain nested dict of a settings dataclass (for checkpoints and JSON)."""
+    return asdict(settings)

@@ -1,0 +1,139 @@
+"""Building and evaluating the phase-1 gated system; statistics of a training batch.
+
+:func:`make_tracking_env` builds a tracking env with the transforms a policy needs
+(``InitTracker`` + the switcher's primer); :func:`evaluate_gated_system` runs ``episodes``
+parallel worlds for one full episode each, deterministically, and returns the paper's metrics
+split by controller. Both the training recipe (periodic evaluation) and ``recipes/evaluate.py``
+use them, so the figures in the CSV log and in ``metrics.json`` are computed the same way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction_type
+from torchrl.envs import EnvBase, TransformedEnv
+from torchrl.modules.utils import get_env_transforms_from_module
+
+from pamc_torchrl.envs import PoseTrackingEnv, TrackingEnvBase, keys
+from pamc_torchrl.evaluation.metrics import tracking_metrics
+from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
+from pamc_torchrl.modules.switcher import RandomSwitcher
+
+__all__ = ["ENV_KINDS", "make_base_env", "make_tracking_env", "evaluate_gated_system", "batch_statistics"]
+
+#: ``env=`` choices: the analytic pose env, and the SAPIEN-rendered env (when installed).
+ENV_KINDS: tuple[str, ...] = ("pose", "sapien")
+
+PoseSideFactory = Callable[[TrackingEnvBase], TensorDictModuleBase]
+"""Builds the pose-side module for an env (a PoseController or a baseline)."""
+
+
+def make_base_env(kind: str, scenario: str, *, num_envs: int, num_cameras: int, max_steps: int,
+                  seed: int, device: str | torch.device = "cpu", **kwargs) -> TrackingEnvBase:
+    """A tracking env of ``kind`` (one of :data:`ENV_KINDS`).
+
+    Raises:
+        ValueError: unknown kind.
+        RuntimeError: ``kind="sapien"`` while the SAPIEN env cannot be imported.
+    """
+    if kind == "pose":
+        cls = PoseTrackingEnv
+    elif kind == "sapien":
+        try:
+            from pamc_torchrl.envs import SapienTrackingEnv as cls  # noqa: N813
+        except ImportError as err:
+            raise RuntimeError(f"env=sapien needs pamc_torchrl.envs.SapienTrackingEnv, which cannot be imported "
+                               f"({err})") from err
+    else:
+        raise ValueError(f"env={kind!r} is not an env kind; valid kinds: {ENV_KINDS}")
+    return cls(scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=max_steps, seed=seed,
+               device=device, **kwargs)
+
+
+def make_tracking_env(base: EnvBase, policy: TensorDictModuleBase) -> TransformedEnv:
+    """``base`` with the transforms ``policy`` needs (``InitTracker`` and its primers)."""
+    return TransformedEnv(base, get_env_transforms_from_module(policy))
+
+
+def evaluate_gated_system(
+    pose_side: PoseSideFactory,
+    scenario: str,
+    *,
+    episodes: int,
+    num_cameras: int,
+    seed: int,
+    max_steps: int = 500,
+    env_kind: str = "pose",
+    switcher_mode: str = "episode",
+    min_blind: int = 1,
+    max_blind: int | None = None,
+    device: str | torch.device = "cpu",
+    return_rollout: bool = False,
+) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
+    """Phase-1 system on a map: VirtualTracker on the seeing cameras, ``pose_side`` on the blind ones.
+
+    ``episodes`` worlds run one episode each in parallel (fixed length ``max_steps`` on the test
+    maps, which never terminate early); stochastic modules take their mode. The switcher and the
+    env are seeded from ``seed``, so two calls with the same seed draw the same starts and the
+    same blind cameras whatever ``pose_side`` is.
+
+    Args:
+        pose_side: builds the pose-side module for the env.
+        scenario: map name.
+        episodes: number of episodes (= parallel worlds).
+        num_cameras: cameras per world.
+        seed: env and switcher seed.
+        max_steps: episode length.
+        env_kind: one of :data:`ENV_KINDS`.
+        switcher_mode, min_blind, max_blind: the random switcher (see :class:`RandomSwitcher`).
+        device: torch device.
+        return_rollout: also return the rollout TensorDict.
+
+    Returns:
+        :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` output (with ``per_controller``
+        entries ``"pose"`` = blind cameras and ``"vision"`` = seeing cameras), plus ``episodes``.
+    """
+    base = make_base_env(env_kind, scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
+                         seed=seed, device=device)
+    switcher = RandomSwitcher(num_cameras, mode=switcher_mode, min_blind=min_blind, max_blind=max_blind,
+                              seed=seed + 1)
+    policy = make_phase1_policy(base, pose_side(base), switcher=switcher)
+    env = make_tracking_env(base, policy)
+    with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
+        rollout = env.rollout(max_steps, policy, break_when_any_done=False)
+    metrics = tracking_metrics(rollout)
+    metrics["episodes"] = episodes
+    return (metrics, rollout) if return_rollout else metrics
+
+
+def _masked_mean(value: torch.Tensor, mask: torch.Tensor) -> float:
+    count = mask.sum()
+    return float((value * mask).sum() / count) if count > 0 else float("nan")
+
+
+@torch.no_grad()
+def batch_statistics(data: TensorDictBase, policy: SwitchGatedPolicy | None = None) -> dict[str, float]:
+    """Training-batch figures of a ``(B, T)`` collected rollout.
+
+    Returns:
+        ``reward_pose`` / ``error_pose_deg`` / ``in_view_pose``: mean reward, Mean Error and
+        Success Rate over the pose-controlled camera-steps; ``reward_all``: over every camera;
+        ``episodes_done``: episodes that ended in the batch.
+    """
+    controller_key = policy.controller_key if policy is not None else keys.CONTROLLER
+    pose = (data.get(controller_key) == POSE_SIDE).float()
+    nxt = data.get("next")
+    reward = nxt.get(keys.REWARD).squeeze(-1)
+    error = nxt.get(keys.GT_ERROR).abs().mean(-1)
+    in_view = nxt.get(keys.GT_IN_VIEW).squeeze(-1).float()
+    return {
+        "reward_pose": _masked_mean(reward, pose),
+        "error_pose_deg": _masked_mean(error, pose),
+        "in_view_pose": _masked_mean(in_view, pose),
+        "reward_all": float(reward.mean()),
+        "episodes_done": float(nxt.get("done").sum()),
+    }

@@ -1,0 +1,64 @@
+# Phase 1: pose controller on PoseTrackingEnv with gated A2C (recipes/train_pose.py).
+# Schema and field docs: pamc_torchrl/training/config.py (TrainPoseConfig).
+seed: 0
+output_dir: runs/train_pose
+resume: false
+device: cpu
+num_threads: 1          # torch CPU threads; the machine is shared, 1 thread avoids oversubscription
+progress: true
+
+env:
+  kind: pose
+  scenario: random_room
+  num_envs: 256         # parallel worlds
+  num_cameras: 4
+  max_steps: 500
+
+switcher:
+  mode: episode         # authors' scheme: at each reset 1..N-1 random cameras are blind
+  min_blind: 1
+  max_blind: null       # null = num_cameras - 1
+  see_probability: 0.5  # step mode only
+
+model:
+  embed_size: 128
+  hidden_size: 128      # Bi-GRU hidden size per direction (authors: 128)
+  head_size: 128
+
+loss:
+  gamma: 0.9            # authors
+  lmbda: 1.0            # n-step returns over the 20-step rollout, as the authors' A3C
+  entropy_coeff: 0.01   # authors
+  critic_coeff: 0.5
+  normalize_advantage: true
+  loss_critic_type: l2
+
+optim:
+  lr: 1.0e-3            # authors
+  lr_final_fraction: 1.0
+  max_grad_norm: 50.0
+  eps: 1.0e-5
+
+collector:
+  rollout_steps: 20     # authors
+  total_frames: 2000000 # world-steps (x num_cameras camera-steps)
+  max_wall_time_s: null
+
+eval:
+  every_iters: 50
+  scenarios: [garden, urban_city]
+  episodes: 8
+  max_steps: 500
+  num_cameras: 4
+  seed: 1000
+
+checkpoint:
+  every_iters: 50
+  export_path: null     # e.g. checkpoints/pose_controller.pt
+
+hydra:
+  run:
+    dir: ${output_dir}
+  output_subdir: .hydra
+  job:
+    chdir: false
