@@ -27,7 +27,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, ProbabilisticTensorDictSequential
 from tensordict.utils import NestedKey
 from torchrl.objectives import A2CLoss
-from torchrl.objectives.utils import ValueEstimators
+from torchrl.objectives.utils import ValueEstimators, distance_loss
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
@@ -134,6 +134,9 @@ class GatedA2CLoss(A2CLoss):
         self.reuse_rollout_values = bool(reuse_rollout_values)
         self.make_value_estimator(ValueEstimators.GAE, gamma=self.gamma, lmbda=self.lmbda)
         self.loss_mask_key = self.tensor_keys.loss_mask
+        self._shares_trunk = (not self.functional and isinstance(actor_network, ProbabilisticTensorDictSequential)
+                              and actor_network.module[0] is critic_network)
+        self._shared_value: torch.Tensor | None = None
 
     def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams) -> "GatedA2CLoss":
         """Builds the value estimator (GAE by default); it reads the values :meth:`forward` provides."""
@@ -145,12 +148,57 @@ class GatedA2CLoss(A2CLoss):
 
     @torch.no_grad()
     def _write_values(self, tensordict: TensorDictBase) -> None:
-        """Writes the critic's values at ``t`` (unless reused) and at ``t + 1`` (``"next"``)."""
+        """Writes the critic's values at ``t`` and at ``t + 1`` (under ``"next"``).
+
+        With ``reuse_rollout_values`` and a ``(B, T)`` rollout that carries the policy's values,
+        the value at ``t + 1`` of a step that did not end its episode *is* the rollout's value at
+        ``t + 1`` (same observation, same parameters), so the critic only runs on the ``"next"``
+        observations of the last step and of the episode ends.
+        """
         critic, key = self.critic_network, self.tensor_keys.value
-        if not (self.reuse_rollout_values and key in tensordict.keys(True)):
-            tensordict.set(key, critic(tensordict.select(*critic.in_keys).copy()).get(key))
         next_td = tensordict.get("next")
-        next_td.set(key, critic(next_td.select(*critic.in_keys).copy()).get(key))
+        reuse = self.reuse_rollout_values and tensordict.batch_dims == 2 and key in tensordict.keys(True)
+        if not reuse:
+            tensordict.set(key, critic(tensordict.select(*critic.in_keys).copy()).get(key))
+            next_td.set(key, critic(next_td.select(*critic.in_keys).copy()).get(key))
+            return
+        value = tensordict.get(key)
+        done = next_td.get(self.tensor_keys.done)
+        batch, steps = tensordict.batch_size
+        needed = done.reshape(batch, steps, -1).any(-1)
+        needed[:, -1] = True
+        next_value = torch.cat([value[:, 1:], torch.zeros_like(value[:, :1])], dim=1)
+        where = needed.nonzero(as_tuple=True)
+        computed = critic(next_td[where].select(*critic.in_keys).copy()).get(key)
+        next_value[where] = computed.to(next_value.dtype)
+        next_td.set(key, next_value)
+
+    # -------------------------------------------------------------- shared actor-critic trunk
+
+    def _log_probs(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.distributions.Distribution]:
+        """Log-probability of the executed action; keeps the value when the trunk is shared.
+
+        Same computation as ``A2CLoss._log_probs`` for a single (non-composite) action; when
+        the critic is the actor's own first module (the PoseController writes logits *and*
+        value), the value computed in the same forward pass is kept for :meth:`loss_critic`,
+        which then needs no second pass through the GRU.
+        """
+        td = tensordict.select(*self.actor_network.in_keys, strict=False).copy()
+        dist = self.actor_network.get_dist(td)
+        action = tensordict.get(self.tensor_keys.action)
+        if action.requires_grad:
+            raise RuntimeError(f"tensordict stored {self.tensor_keys.action} requires grad.")
+        self._shared_value = td.get(self.tensor_keys.value, None) if self._shares_trunk else None
+        return dist.log_prob(action).unsqueeze(-1), dist
+
+    def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, float | None]:
+        """``critic_coeff * distance(value_target, value)`` per element (see ``A2CLoss.loss_critic``)."""
+        value, self._shared_value = self._shared_value, None
+        if value is None or self.clip_value:
+            return super().loss_critic(tensordict)
+        loss = distance_loss(tensordict.get(self.tensor_keys.value_target), value,
+                             loss_function=self.loss_critic_type)
+        return self.critic_coeff * loss, None
 
     def _forward_value_estimator_keys(self, **kwargs) -> None:
         super()._forward_value_estimator_keys(**kwargs)
