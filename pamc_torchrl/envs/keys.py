@@ -84,3 +84,15 @@ VALUE_TARGET = (GROUP, "value_target")
 """float ``(*batch, N, 1)``: GAE return target written by the value estimator."""
 LOSS_MASK = (GROUP, "loss_mask")
 """bool ``(*batch, N, 1)``: camera-steps that count in the gated loss (driven by the trained controller)."""
+
+# Written by the phase-2 modules (``modules/vision.py``, ``modules/switcher.py``) and losses
+VISION_STATE_VALUE = (GROUP, "vision_state_value")
+"""float ``(*batch, N, 1)``: the vision controller's value head."""
+VISION_HIDDEN = (GROUP, "vision_hidden")
+"""float ``(*batch, N, H)``: the vision controller's LSTM hidden state at the input of a step."""
+VISION_CELL = (GROUP, "vision_cell")
+"""float ``(*batch, N, H)``: the vision controller's LSTM cell state at the input of a step."""
+SWITCH_LOGIT = (GROUP, "switch_logit")
+"""float ``(*batch, N, 1)``: the learned switcher's logit of "target visible"."""
+ORACLE_ACTION = (GROUP, "oracle_action")
+"""int64 ``(*batch, N)``: the VirtualTracker's action, the imitation (DAgger) label. Privileged."""

@@ -5,6 +5,8 @@ from pamc_torchrl.modules.baselines import HoldStill, RandomActions, Triangulati
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, PoseNet, make_pose_actor, pose_features
 from pamc_torchrl.modules.switcher import RandomSwitcher
+from pamc_torchrl.modules.switcher import LearnedSwitcher
+from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, VisionNet, make_vision_actor
 
 __all__ = [
     "VirtualTracker", "greedy_actions",
@@ -12,4 +14,6 @@ __all__ = [
     "POSE_SIDE", "VISION_SIDE", "SwitchGatedPolicy", "make_phase1_policy",
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher",
+    "LearnedSwitcher",
+    "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]

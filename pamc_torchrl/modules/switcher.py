@@ -26,7 +26,7 @@ from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 
-__all__ = ["RandomSwitcher", "SWITCH_MODES"]
+__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "SWITCH_PROB_THRESHOLD"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
 #: ``"step"``: labels redrawn at every step (the paper's text).
@@ -168,3 +168,89 @@ class RandomSwitcher(TensorDictModuleBase):
     def extra_repr(self) -> str:
         return (f"num_cameras={self.num_cameras}, mode={self.mode!r}, blind={self.min_blind}..{self.max_blind}, "
                 f"see_probability={self.see_probability}")
+
+
+SWITCH_PROB_THRESHOLD = 0.5
+"""A learned switcher probability above this gives the label ``g = 1`` (the camera sees)."""
+
+
+class LearnedSwitcher(TensorDictModuleBase):
+    """The phase-2 switcher: an MLP on the vision features psi predicting "target visible".
+
+    Reads ``("agents", "vision_features")`` ``(*lead, N, F)`` (written by
+    :class:`~pamc_torchrl.modules.vision.VisionController`), writes the logit
+    ``("agents", "switch_logit")``, the probability ``("agents", "switch_prob")`` and the
+    thresholded label ``("agents", "switch_label")`` ``(*lead, N, 1)``, the interface
+    :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy` consumes (so it replaces the
+    :class:`RandomSwitcher` as it is). It keeps no state; its input psi is recurrent.
+
+    Args:
+        feature_size: width of psi (the vision controller's ``hidden_size``).
+        hidden_sizes: hidden layer widths (authors: 256-256, then 2 classes; one logit here,
+            which is the same classifier with one degree of freedom fewer).
+        threshold: probability above which the label is 1.
+        detach_features: stop the switcher's gradient at psi (the BCE then trains the MLP only);
+            ``False`` lets the BCE shape the vision encoder too.
+        in_keys: ``[features]``.
+        out_keys: ``[logit, prob, label]``.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> switcher = LearnedSwitcher(feature_size=256)
+        >>> td = TensorDict({keys.VISION_FEATURES: torch.zeros(2, 4, 256)}, batch_size=[2])
+        >>> switcher(td)[keys.SWITCH_LABEL].shape
+        torch.Size([2, 4, 1])
+    """
+
+    def __init__(
+        self,
+        feature_size: int = 256,
+        hidden_sizes: tuple[int, ...] = (256, 256),
+        threshold: float = SWITCH_PROB_THRESHOLD,
+        detach_features: bool = False,
+        in_keys=(keys.VISION_FEATURES,),
+        out_keys=(keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL),
+    ) -> None:
+        super().__init__()
+        if int(feature_size) < 1 or any(int(h) < 1 for h in hidden_sizes):
+            raise ValueError(f"feature_size={feature_size} and hidden_sizes={hidden_sizes} must be >= 1")
+        if not 0.0 < threshold < 1.0:
+            raise ValueError(f"threshold={threshold} must be in (0, 1)")
+        self.feature_size = int(feature_size)
+        self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
+        self.threshold = float(threshold)
+        self.detach_features = bool(detach_features)
+        self.in_keys = list(in_keys)
+        self.out_keys = list(out_keys)
+        if len(self.in_keys) != 1 or len(self.out_keys) != 3:
+            raise ValueError(f"LearnedSwitcher needs 1 in_key (features) and 3 out_keys (logit, prob, label), "
+                             f"got in_keys={self.in_keys}, out_keys={self.out_keys}")
+        layers: list[torch.nn.Module] = []
+        width = self.feature_size
+        for h in self.hidden_sizes:
+            layers += [torch.nn.Linear(width, h), torch.nn.ReLU()]
+            width = h
+        layers.append(torch.nn.Linear(width, 1))
+        self.net = torch.nn.Sequential(*layers)
+
+    @property
+    def config(self) -> dict:
+        """The architecture, as stored in checkpoints."""
+        return {"feature_size": self.feature_size, "hidden_sizes": list(self.hidden_sizes),
+                "threshold": self.threshold, "detach_features": self.detach_features}
+
+    def logit(self, features: torch.Tensor) -> torch.Tensor:
+        """``(*lead, N, F)`` psi -> ``(*lead, N, 1)`` logit of "target visible"."""
+        return self.net(features.detach() if self.detach_features else features)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        logit = self.logit(tensordict.get(self.in_keys[0]))
+        prob = torch.sigmoid(logit)
+        logit_key, prob_key, label_key = self.out_keys
+        tensordict.set(logit_key, logit)
+        tensordict.set(prob_key, prob)
+        tensordict.set(label_key, (prob > self.threshold).to(prob.dtype))
+        return tensordict
+
+    def extra_repr(self) -> str:
+        return f"feature_size={self.feature_size}, hidden_sizes={self.hidden_sizes}, threshold={self.threshold}"

@@ -1,0 +1,144 @@
+"""Typed settings of the phase-2 recipe (``recipes/train_vision.py``, ``recipes/conf/train_vision.yaml``).
+
+Reuses the phase-1 setting groups of :mod:`pamc_torchrl.training.config` where they mean the
+same thing (loss, optimiser, collector, evaluation, checkpoints) with phase-2 defaults, and adds
+the SAPIEN env, the two models, the switcher loss and the DAgger warm start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from omegaconf import DictConfig
+
+from pamc_torchrl.modules.vision import VisionControllerConfig
+from pamc_torchrl.training.config import (
+    CheckpointSettings,
+    CollectorSettings,
+    EvalSettings,
+    LossSettings,
+    OptimSettings,
+    _merge,
+)
+
+__all__ = ["SapienEnvSettings", "SwitcherModelSettings", "SwitcherLossSettings", "DAggerSettings",
+           "TrainVisionConfig", "train_vision_config"]
+
+
+@dataclass
+class SapienEnvSettings:
+    """SAPIEN training (and evaluation) env.
+
+    Attributes:
+        scenario: training map.
+        num_envs: worlds in the process (one SAPIEN scene each).
+        num_cameras: cameras per world.
+        max_steps: episode length.
+        resolution: ``[height, width]`` in pixels (authors: 80 x 80).
+        shader: ``"minimal"`` (fast) or ``"default"``.
+        shadows: sun shadows (a third slower).
+    """
+
+    scenario: str = "random_room"
+    num_envs: int = 4
+    num_cameras: int = 4
+    max_steps: int = 500
+    resolution: list[int] = field(default_factory=lambda: [80, 80])
+    shader: str = "minimal"
+    shadows: bool = False
+
+
+@dataclass
+class SwitcherModelSettings:
+    """The learned switcher (see :class:`~pamc_torchrl.modules.switcher.LearnedSwitcher`).
+
+    Attributes:
+        hidden_sizes: MLP widths (authors: 256-256).
+        threshold: probability above which a camera counts as seeing.
+        detach_features: stop the BCE gradient at psi.
+    """
+
+    hidden_sizes: list[int] = field(default_factory=lambda: [256, 256])
+    threshold: float = 0.5
+    detach_features: bool = False
+
+
+@dataclass
+class SwitcherLossSettings:
+    """BCE of the switcher (see :class:`~pamc_torchrl.objectives.SwitcherLoss`).
+
+    Attributes:
+        coeff: weight of ``loss_switcher``.
+        class_weighting: ``"fixed"`` or ``"balanced"``.
+        positive_weight: weight of visible camera-steps (fixed).
+        negative_weight: weight of hidden camera-steps (fixed).
+    """
+
+    coeff: float = 1.0
+    class_weighting: str = "balanced"
+    positive_weight: float = 1.0
+    negative_weight: float = 1.0
+
+
+@dataclass
+class DAggerSettings:
+    """Imitation warm start from the VirtualTracker (not in the paper).
+
+    Attributes:
+        frames: world-steps of DAgger before A2C takes over (0: no warm start, pure A2C).
+        beta_start: probability that the oracle's action is executed, at the start.
+        beta_end: the same at the end of the warm start (linear in frames).
+        only_visible: imitation counted on visible camera-steps only.
+        replay_batches: DAgger aggregates data: the last this many rollouts are kept and replayed.
+        updates_per_iteration: gradient steps per collected rollout (the first on the new one).
+        coeff: weight of ``loss_imitation``.
+        lr: Adam learning rate during the warm start (supervised, so larger than A2C's).
+    """
+
+    frames: int = 0
+    beta_start: float = 1.0
+    beta_end: float = 0.0
+    only_visible: bool = True
+    replay_batches: int = 32
+    updates_per_iteration: int = 4
+    coeff: float = 1.0
+    lr: float = 3e-4
+
+
+@dataclass
+class TrainVisionConfig:
+    """Settings of ``recipes/train_vision.py``.
+
+    Attributes:
+        seed: seed of torch and the env.
+        output_dir: checkpoint, CSV log and plot go here.
+        resume: continue from ``<output_dir>/checkpoint.pt``.
+        device: torch device.
+        num_threads: torch CPU threads.
+        progress: tqdm bar.
+        pose_checkpoint: the shipped phase-1 pose controller (frozen).
+    """
+
+    seed: int = 0
+    output_dir: str = "runs/train_vision"
+    resume: bool = False
+    device: str = "cpu"
+    num_threads: int = 1
+    progress: bool = True
+    pose_checkpoint: str = "checkpoints/pose_controller.pt"
+    env: SapienEnvSettings = field(default_factory=SapienEnvSettings)
+    model: VisionControllerConfig = field(default_factory=VisionControllerConfig)
+    switcher: SwitcherModelSettings = field(default_factory=SwitcherModelSettings)
+    switcher_loss: SwitcherLossSettings = field(default_factory=SwitcherLossSettings)
+    dagger: DAggerSettings = field(default_factory=DAggerSettings)
+    loss: LossSettings = field(default_factory=lambda: LossSettings(gamma=0.95, entropy_coeff=0.001))
+    optim: OptimSettings = field(default_factory=lambda: OptimSettings(lr=1e-4))
+    collector: CollectorSettings = field(default_factory=lambda: CollectorSettings(total_frames=200_000))
+    eval: EvalSettings = field(default_factory=lambda: EvalSettings(every_iters=100, episodes=2, max_steps=100))
+    checkpoint: CheckpointSettings = field(default_factory=lambda: CheckpointSettings(every_iters=20))
+
+
+def train_vision_config(cfg: DictConfig | dict | None = None) -> TrainVisionConfig:
+    """Validated :class:`TrainVisionConfig` from a Hydra config or a dict (unknown keys are errors)."""
+    return _merge(TrainVisionConfig, cfg)

@@ -1,0 +1,86 @@
+# Phase 2: vision controller + learned switcher on SapienTrackingEnv, pose controller frozen
+# (recipes/train_vision.py). Schema and field docs: pamc_torchrl/training/vision_config.py.
+seed: 0
+output_dir: runs/train_vision
+resume: false
+device: cpu
+num_threads: 1          # the machine is shared; SAPIEN's software renderer uses the other core
+progress: true
+pose_checkpoint: checkpoints/pose_controller.pt   # shipped phase-1 model, loaded and frozen
+
+env:
+  scenario: random_room
+  num_envs: 4           # worlds per process (one SAPIEN scene each)
+  num_cameras: 4
+  max_steps: 500
+  resolution: [80, 80]  # authors
+  shader: minimal
+  shadows: false
+
+model:                  # VisionController (authors: conv 32-32-64-64 with max-pool, LSTM 256)
+  image_size: [80, 80]
+  channels: [32, 32, 64, 64]
+  kernel_sizes: [5, 3, 3, 3]
+  strides: [2, 1, 1, 1]  # stride-2 first conv: 80x80 affordable on 2 CPU cores
+  pools: [2, 2, 2, 1]
+  feature_size: 256
+  hidden_size: 256
+
+switcher:
+  hidden_sizes: [256, 256]   # authors: MLP 256-256-2 (one logit here)
+  threshold: 0.5
+  detach_features: false     # the BCE also shapes the vision encoder
+
+switcher_loss:
+  coeff: 1.0
+  class_weighting: balanced  # or fixed (positive_weight / negative_weight)
+  positive_weight: 1.0
+  negative_weight: 1.0
+
+dagger:                 # imitation warm start from the VirtualTracker (not in the paper)
+  frames: 0             # world-steps of DAgger before A2C; 0 = the paper's A2C only
+  beta_start: 1.0
+  beta_end: 0.0
+  only_visible: true
+  replay_batches: 32
+  updates_per_iteration: 4
+  coeff: 1.0
+  lr: 3.0e-4
+
+loss:
+  gamma: 0.95           # authors
+  lmbda: 1.0
+  entropy_coeff: 0.001  # authors
+  critic_coeff: 0.5
+  normalize_advantage: true
+  loss_critic_type: l2
+
+optim:
+  lr: 1.0e-4            # authors
+  lr_final_fraction: 1.0
+  max_grad_norm: 50.0   # authors
+  eps: 1.0e-5
+
+collector:
+  rollout_steps: 20     # authors
+  total_frames: 200000  # world-steps (x num_cameras camera-steps)
+  max_wall_time_s: null
+
+eval:
+  every_iters: 100
+  scenarios: [garden, urban_city]
+  episodes: 2
+  max_steps: 100
+  num_cameras: 4
+  seed: 1000
+
+checkpoint:
+  every_iters: 20
+  export_path: null     # e.g. checkpoints/vision_controller.pt
+
+hydra:
+  run:
+    dir: ${output_dir}
+  output_subdir: .hydra
+  job:
+    chdir: false

@@ -1,0 +1,265 @@
+"""Phase 2 of the paper: vision controller + learned switcher on SAPIEN, pose controller frozen.
+
+The full system drives the cameras: the learned switcher reads the vision controller's features
+psi and picks, per camera, the vision controller (target visible) or the frozen phase-1 pose
+controller. Two stages:
+
+1. optional DAgger warm start (``dagger.frames > 0``, not in the paper): the VirtualTracker's
+   action is the label; the executed action is the oracle's with probability beta (decaying
+   linearly to ``dagger.beta_end``), else the system's; cross-entropy of the vision logits on
+   visible camera-steps + switcher BCE, replayed over the last ``dagger.replay_batches`` rollouts;
+2. the paper's A2C (``GatedA2CLoss``, counted only where the switcher chose vision) + switcher BCE.
+
+    .venv/bin/python recipes/train_vision.py                              # recipes/conf/train_vision.yaml
+    .venv/bin/python recipes/train_vision.py dagger.frames=0              # the paper's A2C only
+    .venv/bin/python recipes/train_vision.py output_dir=runs/p2 resume=true
+
+Writes ``<output_dir>/checkpoint.pt`` (atomic; model, switcher, optimiser, counters), ``best.pt``
+(best periodic evaluation), ``metrics.csv``, ``summary.json`` and ``train_curve.png``; with
+``checkpoint.export_path`` set, also the slim shippable file (+ ``.yaml`` with the settings).
+The DAgger replay buffer is not checkpointed: a resumed run refills it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import time
+import warnings
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import hydra
+import torch
+import yaml
+from omegaconf import DictConfig
+from torchrl.collectors import Collector
+from tqdm import tqdm
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules import LearnedSwitcher, VirtualTracker, VisionController
+from pamc_torchrl.objectives import SwitcherLoss
+from pamc_torchrl.training import CsvLogger, TrainingState, load_pose_controller, make_base_env, make_tracking_env
+from pamc_torchrl.training.config import to_dict
+from pamc_torchrl.training.phase2 import (
+    DAggerPolicy,
+    ImitationLoss,
+    VisionA2CLoss,
+    evaluate_vision_system,
+    export_vision_system,
+    freeze,
+    make_phase2_policy,
+    phase2_batch_statistics,
+    plot_vision_curve,
+    resume_phase2,
+    save_phase2_checkpoint,
+)
+from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
+
+DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
+A2C_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "masked_fraction")
+SWITCHER_FIELDS = ("loss_switcher", "switcher_accuracy")
+BATCH_FIELDS = ("reward_all", "error_all_deg", "in_view_all", "reward_vision", "error_vision_deg", "vision_fraction",
+                "episodes_done", "batch_switcher_accuracy")
+EVAL_FIELDS = ("error_deg", "success", "switcher_accuracy")
+
+
+def log_fields(cfg: TrainVisionConfig) -> list[str]:
+    """CSV columns: counters, losses, training-batch figures, evaluation figures per map."""
+    evals = [f"eval_{m}_{k}" for m in cfg.eval.scenarios for k in EVAL_FIELDS]
+    return ["iteration", "frames", "camera_frames", "wall_time_s", "fps", "dagger_stage", "beta", "lr", "grad_norm",
+            *DAGGER_FIELDS, *A2C_FIELDS, *SWITCHER_FIELDS, *BATCH_FIELDS, *evals]
+
+
+def env_kwargs(cfg: TrainVisionConfig) -> dict[str, Any]:
+    """Rendering settings shared by training and evaluation envs."""
+    return {"resolution": tuple(cfg.env.resolution), "shader": cfg.env.shader, "shadows": cfg.env.shadows}
+
+
+def evaluate_maps(cfg: TrainVisionConfig, vision, switcher, pose) -> dict[str, float]:
+    """Deterministic full-system figures on every evaluation map (fixed seed)."""
+    row = {}
+    vision.eval()
+    for scenario in cfg.eval.scenarios:
+        m = evaluate_vision_system("ours", vision, switcher, pose, scenario, episodes=cfg.eval.episodes,
+                                   seed=cfg.eval.seed, max_steps=cfg.eval.max_steps, num_cameras=cfg.eval.num_cameras,
+                                   env_kwargs=env_kwargs(cfg), device=cfg.device)
+        row[f"eval_{scenario}_error_deg"] = m["mean_error_deg"]
+        row[f"eval_{scenario}_success"] = m["success_rate"]
+        row[f"eval_{scenario}_switcher_accuracy"] = m["switcher_accuracy"]
+    vision.train()
+    return row
+
+
+def train(cfg: TrainVisionConfig) -> dict[str, Any]:
+    """Runs (or continues) a phase-2 training; returns the final summary."""
+    torch.set_num_threads(cfg.num_threads)
+    torch.manual_seed(cfg.seed)
+    rng = random.Random(cfg.seed)
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint_path = out / "checkpoint.pt"
+    settings = json.loads(json.dumps(to_dict(cfg)))  # plain lists: YAML- and JSON-ready
+
+    # ---- env, system (vision actor | learned switcher | frozen pose actor), DAgger mixture
+    pose, _ = load_pose_controller(cfg.pose_checkpoint, map_location=cfg.device)
+    freeze(pose.to(cfg.device))
+    base_env = make_base_env("sapien", cfg.env.scenario, num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
+                             max_steps=cfg.env.max_steps, seed=cfg.seed, device=cfg.device, **env_kwargs(cfg))
+    vision = VisionController(cfg.model).to(cfg.device)
+    if tuple(cfg.env.resolution) != vision.config.image_size:
+        raise ValueError(f"model.image_size={vision.config.image_size} must equal env.resolution={cfg.env.resolution}")
+    switcher = LearnedSwitcher(feature_size=vision.config.hidden_size, hidden_sizes=tuple(cfg.switcher.hidden_sizes),
+                               threshold=cfg.switcher.threshold,
+                               detach_features=cfg.switcher.detach_features).to(cfg.device)
+    policy = make_phase2_policy(vision, switcher, pose)
+    oracle = VirtualTracker.from_env(base_env, out_keys=[keys.ORACLE_ACTION])
+    behaviour = DAggerPolicy(policy, oracle, beta=cfg.dagger.beta_start if cfg.dagger.frames > 0 else 0.0,
+                             seed=cfg.seed + 2)
+    env = make_tracking_env(base_env, behaviour)
+
+    # ---- losses and optimiser
+    a2c = VisionA2CLoss(policy.vision, vision, **asdict(cfg.loss))
+    switcher_loss = SwitcherLoss(switcher, coeff=cfg.switcher_loss.coeff,
+                                 class_weighting=cfg.switcher_loss.class_weighting,
+                                 positive_weight=cfg.switcher_loss.positive_weight,
+                                 negative_weight=cfg.switcher_loss.negative_weight)
+    imitation = ImitationLoss(only_visible=cfg.dagger.only_visible, coeff=cfg.dagger.coeff)
+    parameters = [*vision.parameters(), *switcher.parameters()]
+    optimizer = torch.optim.Adam(parameters, lr=cfg.optim.lr, eps=cfg.optim.eps)
+    learner_keys = [*vision.in_keys, keys.GT_VISIBLE, keys.ORACLE_ACTION]
+
+    # ---- resume
+    state = TrainingState()
+    if cfg.resume:
+        state, saved = resume_phase2(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer)
+        torch.set_rng_state(saved["generators"]["torch"])
+        base_env.set_seed(cfg.seed + state.iteration)
+        changed = sorted(k for k in settings if k != "resume" and settings[k] != saved["config"].get(k))
+        if changed:
+            warnings.warn(f"resuming {checkpoint_path} with changed settings: {changed}", stacklevel=2)
+        print(f"resumed {checkpoint_path} at iteration {state.iteration}, {state.frames} frames")
+
+    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps
+    remaining = cfg.collector.total_frames - state.frames
+    total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
+    log = CsvLogger(out / "metrics.csv", log_fields(cfg), resume_iteration=state.iteration if cfg.resume else None)
+    replay: list = []
+
+    def checkpoint() -> None:
+        save_phase2_checkpoint(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer, state=state,
+                               config=settings, generators={"torch": torch.get_rng_state()})
+
+    def beta_at(frames: int) -> float:
+        if frames >= cfg.dagger.frames:
+            return 0.0
+        fraction = frames / cfg.dagger.frames
+        return cfg.dagger.beta_start + (cfg.dagger.beta_end - cfg.dagger.beta_start) * fraction
+
+    def update(total: torch.Tensor) -> float:
+        optimizer.zero_grad()
+        total.backward()
+        norm = torch.nn.utils.clip_grad_norm_(parameters, cfg.optim.max_grad_norm)
+        optimizer.step()
+        return float(norm)
+
+    behaviour.beta = beta_at(state.frames)
+    if remaining > 0:
+        collector = Collector(env, behaviour, frames_per_batch=frames_per_batch,
+                              total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
+                              device=cfg.device)
+        bar = tqdm(total=total_iterations, initial=state.iteration, unit="it", disable=not cfg.progress,
+                   dynamic_ncols=True)
+        session_start, session_start_wall = time.perf_counter(), state.wall_time_s
+        tick = time.perf_counter()
+        for data in collector:
+            dagger_stage = state.frames < cfg.dagger.frames
+            row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "beta": behaviour.beta}
+            if dagger_stage:
+                # ---- DAgger: aggregate the rollout, replay (new rollout first), CE + BCE
+                lr = cfg.dagger.lr
+                replay.append(data.select(*learner_keys).clone())
+                del replay[:-cfg.dagger.replay_batches]
+                batches = [replay[-1]] + [rng.choice(replay) for _ in range(cfg.dagger.updates_per_iteration - 1)]
+                for group in optimizer.param_groups:
+                    group["lr"] = lr
+                for batch in batches:
+                    td = vision(batch.copy())
+                    losses = imitation(td).update(switcher_loss(td))
+                    row["grad_norm"] = update(losses["loss_imitation"] + losses["loss_switcher"])
+                row.update({k: float(losses[k].detach()) for k in (*DAGGER_FIELDS, *SWITCHER_FIELDS)})
+            else:
+                # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
+                progress = state.iteration / max(total_iterations - 1, 1)
+                lr = cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
+                for group in optimizer.param_groups:
+                    group["lr"] = lr
+                losses = a2c(data)
+                features = vision(data.select(*learner_keys).copy())
+                losses.update(switcher_loss(features))
+                total = sum(v for k, v in losses.items() if k.startswith("loss_"))
+                row["grad_norm"] = update(total)
+                row.update({k: float(losses[k].detach()) for k in (*A2C_FIELDS, *SWITCHER_FIELDS)})
+
+            # ---- bookkeeping, log, periodic evaluation and checkpoints
+            now = time.perf_counter()
+            state.iteration += 1
+            state.frames += data.numel()
+            state.wall_time_s = session_start_wall + (now - session_start)
+            behaviour.beta = beta_at(state.frames)
+            row.update({"iteration": state.iteration, "frames": state.frames,
+                        "camera_frames": state.frames * cfg.env.num_cameras,
+                        "wall_time_s": round(state.wall_time_s, 2), "fps": round(data.numel() / (now - tick), 2),
+                        "lr": lr, **phase2_batch_statistics(data)})
+            last = state.iteration >= total_iterations
+            over_time = (cfg.collector.max_wall_time_s is not None
+                         and state.wall_time_s >= cfg.collector.max_wall_time_s)
+            if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
+                row.update(evaluate_maps(cfg, vision, switcher, pose))
+                error = sum(row[f"eval_{m}_error_deg"] for m in cfg.eval.scenarios) / len(cfg.eval.scenarios)
+                if error < state.best_eval_error_deg:
+                    state.best_eval_error_deg = error
+                    export_vision_system(out / "best.pt", vision, switcher, config=settings,
+                                         summary={"iteration": state.iteration, "frames": state.frames,
+                                                  "eval_mean_error_deg": error})
+            log.write(row)
+            bar.update(1)
+            bar.set_postfix(stage="dagger" if dagger_stage else "a2c", err=f"{row['error_all_deg']:.1f}",
+                            sw=f"{row['batch_switcher_accuracy']:.2f}", fps=f"{row['fps']:.1f}")
+            if last or over_time or state.iteration % cfg.checkpoint.every_iters == 0:
+                checkpoint()
+            if over_time:
+                print(f"stopping: max_wall_time_s={cfg.collector.max_wall_time_s} reached")
+                break
+            tick = time.perf_counter()
+        collector.shutdown()
+        bar.close()
+        checkpoint()
+
+    # ---- summary, export, curve
+    summary = {"iteration": state.iteration, "frames": state.frames,
+               "camera_frames": state.frames * cfg.env.num_cameras, "wall_time_s": round(state.wall_time_s, 1),
+               "frames_per_s": round(state.frames / max(state.wall_time_s, 1e-9), 2),
+               "best_eval_error_deg": state.best_eval_error_deg}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    if cfg.checkpoint.export_path:
+        export = Path(cfg.checkpoint.export_path)
+        export_vision_system(export, vision, switcher, config=settings, summary=summary)
+        export.with_suffix(".yaml").write_text(yaml.safe_dump({"settings": settings, "summary": summary},
+                                                              sort_keys=False))
+    if state.iteration > 0:
+        plot_vision_curve(out / "metrics.csv", out / "train_curve.png")
+    print(json.dumps(summary, indent=2))
+    env.close()
+    return summary
+
+
+@hydra.main(version_base="1.3", config_path="conf", config_name="train_vision")
+def main(cfg: DictConfig) -> None:
+    train(train_vision_config(cfg))
+
+
+if __name__ == "__main__":
+    main()
