@@ -1,0 +1,154 @@
+"""SapienTrackingEnv: the camera network rendered by SAPIEN 3, over the same world as the pose env."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+
+import numpy as np
+import torch
+from torchrl.data import Bounded
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.envs.base import TrackingEnvBase
+from pamc_torchrl.world.scenarios import Scenario
+from pamc_torchrl.world.simulation import Measurement, WorldConfig
+
+_has_sapien = importlib.util.find_spec("sapien") is not None
+
+if _has_sapien:
+    from pamc_torchrl.envs.sapien_scene import LAYOUT_FIELDS, SapienRenderConfig, TrackingScene
+
+__all__ = ["SapienTrackingEnv"]
+
+_PIXELS = keys.PIXELS[-1]
+_VISIBLE_FRACTION = keys.GT_VISIBLE_FRACTION[-1]
+
+
+class SapienTrackingEnv(TrackingEnvBase):
+    """The camera network rendered by SAPIEN: the paper's phase-2 environment.
+
+    **Task**: ``num_cameras`` pan/tilt/zoom cameras per world follow one walking person;
+    each camera picks one of 11 actions per step and is rewarded for keeping the person
+    centred and suitably zoomed (``pamc_torchrl.world.reward``). Every camera sees an RGB image.
+    **Randomizations**: on ``random_room`` the room, obstacles (shape, size, place), camera
+    mounts, surface textures, light (direction, colour, intensity, ambient) and the person's
+    clothes, height, route and speed change every episode; ``garden`` and ``urban_city`` are
+    fixed held-out maps (only the person's start along its route changes; the garden's light
+    changes over time).
+    **Success**: Mean Error (degrees) and Success Rate (target in the field of view), see
+    :mod:`pamc_torchrl.evaluation`.
+
+    The dynamics, reward and done logic are the :class:`~pamc_torchrl.world.TrackingWorld` of
+    :class:`~pamc_torchrl.envs.PoseTrackingEnv` (same seed and actions give the same poses and
+    target path). Only sensing differs: each step renders every camera at its pose and zoom
+    (pinhole; ``tan(half_fov) = tan(half_fov at zoom 1) / zoom``, horizontal and vertical set
+    separately, so the non-square field of view fills the image exactly), and the target
+    counts as visible when its segmentation mask covers more than
+    ``config.min_visible_fraction`` of the image. Whether it is in view (aim point inside the
+    field of view), which separates "occluded" from "out of view" in the reward, is geometric.
+    ``("agents", "gt_visible_fraction")`` holds the rendered mask fraction.
+
+    Args:
+        scenario: ``"random_room"`` (training), ``"garden"`` or ``"urban_city"``.
+        num_cameras: cameras per world, ``>= 2``.
+        resolution: ``(height, width)`` of every image in pixels.
+        seed: seed of the env's ``torch.Generator`` (``None``: random).
+        shader: SAPIEN camera shader (``"minimal"``: fast; ``"default"``: nicer, slower).
+        shadows: whether the sun casts shadows (costs about a third of the speed).
+        num_envs: worlds in this process (one SAPIEN scene each; keep it small).
+        render_config: further rendering settings; ``shader`` and ``shadows`` above win over
+            its fields of the same name.
+        max_steps, device, early_termination, config: see
+            :class:`~pamc_torchrl.envs.base.TrackingEnvBase`.
+
+    Raises:
+        ImportError: when ``sapien`` is not installed.
+        VulkanDeviceError: when SAPIEN finds no Vulkan device; the message names the fix
+            (``make setup``).
+
+    Examples:
+        >>> from torchrl.envs.utils import check_env_specs
+        >>> env = SapienTrackingEnv("garden", resolution=(48, 48), seed=0)
+        >>> check_env_specs(env)
+        >>> td = env.rollout(5)
+        >>> td["next", "agents", "pixels"].shape
+        torch.Size([1, 5, 4, 3, 48, 48])
+    """
+
+    def __init__(
+        self,
+        scenario: str | Scenario = "random_room",
+        num_cameras: int = 4,
+        resolution: tuple[int, int] = (80, 80),
+        seed: int | None = None,
+        shader: str = "minimal",
+        shadows: bool = False,
+        num_envs: int = 1,
+        render_config: SapienRenderConfig | None = None,
+        max_steps: int = 500,
+        device: torch.device | str = "cpu",
+        early_termination: bool | None = None,
+        config: WorldConfig | None = None,
+    ) -> None:
+        if not _has_sapien:
+            raise ImportError("SapienTrackingEnv needs the `sapien` package (3.0.x): run `make setup`, "
+                              "or `pip install 'sapien>=3.0,<3.1'`")
+        if len(resolution) != 2 or any(int(r) != r or r < 1 for r in resolution):
+            raise ValueError(f"resolution={resolution!r} must be (height, width) in pixels, both integers >= 1")
+        self.resolution = (int(resolution[0]), int(resolution[1]))
+        self.render_config = dataclasses.replace(render_config or SapienRenderConfig(), shader=shader,
+                                                 shadows=bool(shadows))
+        super().__init__(scenario=scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=max_steps,
+                         seed=seed, device=device, early_termination=early_termination, config=config)
+        rig = self.config.rig
+        self.scenes = [TrackingScene(num_cameras, self.resolution, rig.fov_h_deg, rig.fov_v_deg,
+                                     self.render_config, self.scenario.name) for _ in range(num_envs)]
+
+    def _extra_observation_specs(self) -> dict:
+        shape = (*self.batch_size, self.num_cameras, 3, *self.resolution)
+        return {_PIXELS: Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)}
+
+    # ------------------------------------------------------------------ sensing
+
+    def _sense(self, m: Measurement, idx: torch.Tensor | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """Renders the worlds ``idx`` (all by default) and reads visibility from the segmentation."""
+        worlds = list(range(self.num_envs)) if idx is None else idx.tolist()
+        state = self.world.state if idx is None else self.world.state[idx]
+        target = state.target
+        pose = self.world.pose(idx).detach().cpu().numpy().astype(np.float64)
+        step_s = self.config.target.step_s
+        # x, y, heading, speed, steps since reset: one transfer instead of many small ones.
+        motion = torch.cat([target.position_m[:, :2], target.heading_rad[:, None],
+                            target.velocity_mps[:, :2].norm(dim=-1, keepdim=True),
+                            state.step_count[:, None].to(target.position_m.dtype)], dim=-1).cpu().numpy()
+        for row, b in enumerate(worlds):
+            fresh = motion[row, 4] == 0  # the world has just been reset: a new episode
+            if fresh:
+                self._initialize(b)
+            walked_m = 0.0 if fresh else float(motion[row, 3]) * step_s
+            self.scenes[b].update(pose[row], motion[row, :2], float(motion[row, 2]), walked_m,
+                                  float(motion[row, 4]) * step_s)
+            self.scenes[b].render()
+        rgb = np.empty((len(worlds), self.num_cameras, 3, *self.resolution), dtype=np.uint8)
+        fraction = np.empty((len(worlds), self.num_cameras))
+        for row, b in enumerate(worlds):
+            fraction[row] = self.scenes[b].read(rgb[row])
+        fraction_t = torch.from_numpy(fraction).to(device=self.device, dtype=torch.float32)
+        visible = fraction_t > self.config.min_visible_fraction
+        return visible, {_PIXELS: torch.from_numpy(rgb).to(self.device), _VISIBLE_FRACTION: fraction_t[..., None]}
+
+    def _initialize(self, world_index: int) -> None:
+        """Re-dresses one world's scene from its freshly drawn layout (builds it the first time)."""
+        layout = self.world.state.layout[world_index]
+        fields = {name: getattr(layout, name).detach().cpu().numpy() for name in LAYOUT_FIELDS}
+        scene = self.scenes[world_index]
+        if not scene.built:
+            scene.build(num_boxes=fields["box_valid"].shape[0], num_cylinders=fields["cyl_valid"].shape[0])
+        scene.initialize(fields)
+
+    def close(self, *, raise_if_closed: bool = True) -> None:
+        for scene in getattr(self, "scenes", []):
+            scene.close()
+        self.scenes = []
+        super().close(raise_if_closed=raise_if_closed)
