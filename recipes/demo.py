@@ -1,38 +1,294 @@
-"""`make demo`: run a controller on the held-out maps and print the paper's metrics.
+"""`make demo`: the shipped camera-network system on the held-out garden map, one episode, rendered by SAPIEN.
 
-For now the controller is the VirtualTracker (the ground-truth upper bound of every table)
-on the numerical PoseTrackingEnv; later issues switch the demo to the trained system on the
-rendered env.
+Which system runs (``system=auto`` picks the first whose files exist):
 
-    python recipes/demo.py num_envs=20 scenarios=[garden]
+1. ``full``: the paper's system, the trained vision controller + learned switcher
+   (``checkpoints/vision_controller.pt``) with the shipped pose controller
+   (``checkpoints/pose_controller.pt``): each camera follows its vision controller while the
+   switcher says it sees the target, the pose controller otherwise.
+2. ``phase1``: the phase-1 system: cameras that see the target (ground-truth visibility from
+   SAPIEN's segmentation, standing in for the learned switcher) follow the VirtualTracker
+   (ground truth, standing in for the vision controller), the others the shipped pose controller.
+3. ``oracle``: the VirtualTracker drives every camera (the ground-truth upper bound).
+
+It prints the paper's Mean Error / Success Rate table and writes, under ``output_dir``
+(default ``outputs/demo/<date>_<time>/``): ``demo_<map>.rrd`` (rerun recording: 3D world,
+frustums, camera images, acting controller, errors; open it with ``rerun PATH``),
+``demo_<map>.mp4`` (camera mosaic with overlays and a top-down map) and ``metrics.json``.
+
+    .venv/bin/python recipes/demo.py                                  # what `make demo` runs
+    .venv/bin/python recipes/demo.py scenario=urban_city system=phase1
+    .venv/bin/python recipes/demo.py max_steps=20 resolution=48       # a quick look
 """
 
 from __future__ import annotations
 
+import json
 import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
 
 import hydra
 import torch
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDictBase
+from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction_type
 
-from pamc_torchrl.envs import PoseTrackingEnv
+from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation import tracking_metrics
-from pamc_torchrl.modules import VirtualTracker
+from pamc_torchrl.modules import SwitchGatedPolicy, VirtualTracker, make_pose_actor
+from pamc_torchrl.training import load_pose_controller, make_tracking_env
+from pamc_torchrl.viz import (
+    MosaicVideoWriter,
+    RerunRecorder,
+    VideoConfig,
+    read_video_info,
+    verify_recording,
+)
+
+SYSTEMS: tuple[str, ...] = ("auto", "full", "phase1", "oracle")
+BYTES_PER_MB = 1e6
+
+
+@dataclass
+class DemoConfig:
+    """Settings of ``recipes/demo.py`` (values in ``recipes/conf/demo.yaml``).
+
+    Attributes:
+        system: ``auto`` (the best system whose checkpoints exist), ``full``, ``phase1`` or ``oracle``.
+        scenario: map (``garden``, ``urban_city``; ``random_room`` works too).
+        num_cameras: cameras in the network.
+        resolution: square image size in pixels; the full system uses its vision controller's
+            image size instead (it was trained on it).
+        max_steps: episode length (the paper: 500).
+        seed: env seed (the target's start on the route, the cameras' initial errors).
+        shader: SAPIEN shader (``minimal`` is fast on a CPU; ``default`` looks nicer).
+        vision_checkpoint: the vision controller + switcher (``full``).
+        pose_checkpoint: the pose controller (``full``, ``phase1``).
+        output_dir: where the recording, the video and ``metrics.json`` go.
+        record: write the rerun recording.
+        video: write the MP4.
+        video_fps: frames per second of the MP4 (a step is 0.2 s: 10 fps = twice real time).
+        num_threads: torch CPU threads.
+    """
+
+    system: str = "auto"
+    scenario: str = "garden"
+    num_cameras: int = 4
+    resolution: int = 80
+    max_steps: int = 500
+    seed: int = 0
+    shader: str = "minimal"
+    vision_checkpoint: str = "checkpoints/vision_controller.pt"
+    pose_checkpoint: str = "checkpoints/pose_controller.pt"
+    output_dir: str = "outputs/demo"
+    record: bool = True
+    video: bool = True
+    video_fps: float = 10.0
+    num_threads: int = 2
+
+
+@dataclass
+class DemoSystem:
+    """What drives the cameras.
+
+    Attributes:
+        kind: one of :data:`SYSTEMS` except ``auto``.
+        policy: the TensorDict module (writes ``("agents", "action")``).
+        name: one line for the table and the recording.
+        sides: table labels of the vision side and the pose side (``None``: no controller split).
+    """
+
+    kind: str
+    policy: TensorDictModuleBase
+    name: str
+    sides: dict[str, str] | None
+
+
+class GroundTruthSwitcher(TensorDictModuleBase):
+    """Labels ``g = gt_visible``: the phase-1 demo's stand-in for the learned switcher.
+
+    Args:
+        visible_key: the env's ground-truth visibility ``(*batch, N, 1)``.
+        label_key: where :class:`~pamc_torchrl.modules.SwitchGatedPolicy` reads the labels.
+    """
+
+    def __init__(self, visible_key=keys.GT_VISIBLE, label_key=keys.SWITCH_LABEL) -> None:
+        super().__init__()
+        self.in_keys = [visible_key]
+        self.out_keys = [label_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return tensordict.set(self.out_keys[0], tensordict.get(self.in_keys[0]).float())
+
+
+def resolve_system(cfg: DemoConfig) -> str:
+    """The system to run: ``cfg.system``, or for ``auto`` the best one whose checkpoints exist.
+
+    Raises:
+        ValueError: unknown system.
+        FileNotFoundError: an explicitly asked system lacks a checkpoint.
+    """
+    if cfg.system not in SYSTEMS:
+        raise ValueError(f"system={cfg.system!r} is not a demo system; valid systems: {SYSTEMS}")
+    has_vision, has_pose = Path(cfg.vision_checkpoint).is_file(), Path(cfg.pose_checkpoint).is_file()
+    if cfg.system == "auto":
+        if has_vision and not has_pose:
+            raise FileNotFoundError(f"{cfg.vision_checkpoint} exists but the full system also needs the pose "
+                                    f"controller {cfg.pose_checkpoint}, which is missing")
+        return "full" if has_vision else "phase1" if has_pose else "oracle"
+    needed = {"full": [cfg.vision_checkpoint, cfg.pose_checkpoint], "phase1": [cfg.pose_checkpoint], "oracle": []}
+    missing = [p for p in needed[cfg.system] if not Path(p).is_file()]
+    if missing:
+        raise FileNotFoundError(f"system={cfg.system} needs {missing}, which do not exist "
+                                f"(train them, or run system=auto)")
+    return cfg.system
+
+
+def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
+    """The trained modules a system needs (loaded before the env: the image size depends on them)."""
+    models: dict[str, Any] = {}
+    if kind in ("full", "phase1"):
+        models["pose"], _ = load_pose_controller(cfg.pose_checkpoint)
+    if kind == "full":
+        from pamc_torchrl.training.phase2 import load_vision_system
+
+        models["vision"], models["switcher"], _ = load_vision_system(cfg.vision_checkpoint)
+    return models
+
+
+def make_system(kind: str, env, models: dict[str, Any], cfg: DemoConfig) -> DemoSystem:
+    """The policy of ``kind`` for ``env``."""
+    if kind == "full":
+        from pamc_torchrl.training.phase2 import make_phase2_policy
+
+        policy = make_phase2_policy(models["vision"], models["switcher"], models["pose"])
+        return DemoSystem(kind, policy, f"full system: vision controller + learned switcher ({cfg.vision_checkpoint}) "
+                          f"+ pose controller ({cfg.pose_checkpoint})",
+                          {"vision": "vision controller", "pose": "pose controller"})
+    if kind == "phase1":
+        vision_side = VirtualTracker.from_env(env, out_keys=[keys.VISION_ACTION])
+        policy = SwitchGatedPolicy(vision_side, GroundTruthSwitcher(), make_pose_actor(models["pose"]))
+        return DemoSystem(kind, policy, "phase-1 system (no trained vision controller yet): VirtualTracker on the "
+                          f"cameras that see the target (ground-truth visibility), pose controller "
+                          f"({cfg.pose_checkpoint}) on the others",
+                          {"vision": "seeing: VirtualTracker", "pose": "blind: pose controller"})
+    return DemoSystem(kind, VirtualTracker.from_env(env), "VirtualTracker on every camera (no trained controllers "
+                      "found; ground-truth upper bound)", None)
+
+
+def format_table(metrics: dict[str, Any], system: DemoSystem) -> str:
+    """Mean Error / Success Rate of all cameras, per acting controller and per camera."""
+    lines = [f"{'cameras':<28}{'Mean Error (deg)':>18}{'Success Rate':>14}{'share':>8}",
+             f"{'all':<28}{metrics['mean_error_deg']:>18.2f}{metrics['success_rate']:>14.3f}{1.0:>8.2f}"]
+    for side, label in (system.sides or {}).items():
+        m = metrics.get("per_controller", {}).get(side)
+        if m:
+            lines.append(f"{label:<28}{m['mean_error_deg']:>18.2f}{m['success_rate']:>14.3f}"
+                         f"{m['fraction_of_steps']:>8.2f}")
+    per_cam = metrics["per_camera"]
+    for i, (e, r) in enumerate(zip(per_cam["mean_error_deg"], per_cam["success_rate"])):
+        lines.append(f"{'  camera_' + str(i):<28}{e:>18.2f}{r:>14.3f}")
+    return "\n".join(lines)
+
+
+def run_demo(cfg: DemoConfig) -> dict[str, Any]:
+    """Runs one episode, prints the table, writes the artefacts; returns what ``metrics.json`` holds."""
+    torch.set_num_threads(cfg.num_threads)
+    started = time.perf_counter()
+    timings: dict[str, float] = {}
+    kind = resolve_system(cfg)
+    models = load_models(kind, cfg)
+    resolution = (cfg.resolution, cfg.resolution)
+    if "vision" in models and tuple(models["vision"].config.image_size) != resolution:
+        resolution = tuple(models["vision"].config.image_size)
+        print(f"note: the vision controller was trained on {resolution[0]}x{resolution[1]} images; using that size "
+              f"instead of resolution={cfg.resolution}")
+
+    start = time.perf_counter()
+    from pamc_torchrl.envs import SapienTrackingEnv
+
+    base = SapienTrackingEnv(cfg.scenario, num_cameras=cfg.num_cameras, resolution=resolution, seed=cfg.seed,
+                             shader=cfg.shader, max_steps=cfg.max_steps)
+    system = make_system(kind, base, models, cfg)
+    env = make_tracking_env(base, system.policy)
+    first = env.reset()  # builds the SAPIEN scene and compiles the shaders (the slow part of start-up)
+    timings["sapien_start_s"] = time.perf_counter() - start
+    print(f"system: {system.name}")
+    print(f"map: {cfg.scenario}  cameras: {cfg.num_cameras}  images: {resolution[0]}x{resolution[1]} "
+          f"({cfg.shader} shader)  steps: {cfg.max_steps}  seed: {cfg.seed}")
+
+    start = time.perf_counter()
+    with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
+        rollout = env.rollout(cfg.max_steps, system.policy, tensordict=first, auto_reset=False,
+                              break_when_any_done=False)
+    timings["episode_s"] = time.perf_counter() - start
+    metrics = tracking_metrics(rollout)
+    if kind == "full":
+        from pamc_torchrl.training.phase2 import switcher_accuracy
+
+        metrics.update(switcher_accuracy(rollout))
+    print(format_table(metrics, system))
+    if "switcher_accuracy" in metrics:
+        print(f"switcher accuracy against gt_visible: {metrics['switcher_accuracy']:.3f}")
+
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    artefacts: dict[str, Any] = {}
+    title = f"{cfg.scenario} - {kind} system"
+    if cfg.record:
+        start = time.perf_counter()
+        path = out / f"demo_{cfg.scenario}.rrd"
+        description = (f"**pamc-torchrl demo** on `{cfg.scenario}`: {system.name}.  \nMean Error "
+                       f"{metrics['mean_error_deg']:.2f} deg, Success Rate {metrics['success_rate']:.3f}.")
+        with RerunRecorder.for_env(base, path, description=description) as recorder:
+            recorder.record_rollout(rollout)
+        verify_recording(path)
+        timings["record_s"] = time.perf_counter() - start
+        artefacts["recording"] = {"path": str(path), "mb": path.stat().st_size / BYTES_PER_MB}
+    if cfg.video:
+        start = time.perf_counter()
+        path = out / f"demo_{cfg.scenario}.mp4"
+        with MosaicVideoWriter.for_env(base, path, title=title, config=VideoConfig(fps=cfg.video_fps)) as video:
+            video.write_rollout(rollout)
+        info = read_video_info(path)
+        timings["video_s"] = time.perf_counter() - start
+        artefacts["video"] = {"path": str(path), "mb": path.stat().st_size / BYTES_PER_MB, "frames": info.frames,
+                              "width": info.width, "height": info.height}
+    env.close()
+    timings["total_s"] = time.perf_counter() - started
+
+    result = {"system": kind, "system_description": system.name, **metrics, "artefacts": artefacts,
+              "timings": timings, "settings": asdict(cfg)}
+    (out / "metrics.json").write_text(json.dumps(result, indent=2))
+    print(f"time: {timings['total_s']:.1f} s (SAPIEN start-up {timings['sapien_start_s']:.1f} s, episode "
+          f"{timings['episode_s']:.1f} s, recording and video {timings.get('record_s', 0) + timings.get('video_s', 0):.1f} s)")
+    if "recording" in artefacts:
+        rec = artefacts["recording"]
+        print(f"recording: {rec['path']} ({rec['mb']:.1f} MB); open it with:  rerun {rec['path']}"
+              f"   (the viewer ships with rerun-sdk: .venv/bin/rerun)")
+    if "video" in artefacts:
+        vid = artefacts["video"]
+        print(f"video: {vid['path']} ({vid['mb']:.1f} MB, {vid['frames']} frames, {vid['width']}x{vid['height']})")
+    print(f"metrics: {out / 'metrics.json'}")
+    return result
+
+
+def demo_config(cfg: DictConfig | dict | None = None) -> DemoConfig:
+    """Validated :class:`DemoConfig` from a Hydra config or a dict (unknown keys are errors)."""
+    base = OmegaConf.structured(DemoConfig)
+    if cfg is not None:
+        cfg = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
+        if "hydra" in cfg:
+            cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"])
+        base = OmegaConf.merge(base, cfg)
+    return OmegaConf.to_object(base)
 
 
 @hydra.main(config_path="conf", config_name="demo", version_base=None)
 def main(cfg: DictConfig) -> None:
-    torch.set_num_threads(2)
-    print(f"{'map':12s} {'controller':16s} {'Mean Error (deg)':>17s} {'Success Rate':>13s} {'episodes':>9s}")
-    for scenario in cfg.scenarios:
-        env = PoseTrackingEnv(scenario, num_envs=cfg.num_envs, num_cameras=cfg.num_cameras,
-                              max_steps=cfg.max_steps, seed=cfg.seed)
-        start = time.perf_counter()
-        with torch.no_grad():
-            rollout = env.rollout(cfg.max_steps, VirtualTracker.from_env(env))
-        m = tracking_metrics(rollout)
-        print(f"{scenario:12s} {'virtual tracker':16s} {m['mean_error_deg']:17.2f} {m['success_rate']:13.3f} "
-              f"{cfg.num_envs:9d}   ({time.perf_counter() - start:.1f} s)")
+    run_demo(demo_config(cfg))
 
 
 if __name__ == "__main__":

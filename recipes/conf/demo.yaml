@@ -1,9 +1,23 @@
-# `make demo`: the virtual tracker (ground-truth upper bound) on the held-out maps, pose env.
-scenarios: [garden, urban_city]
-num_envs: 8        # episodes per map, run as parallel worlds
+# `make demo`: the shipped system on the held-out garden map, one episode, SAPIEN-rendered.
+# Schema and field docs: recipes/demo.py (DemoConfig).
+system: auto            # auto | full | phase1 | oracle (auto: the best one whose checkpoints exist)
+scenario: garden
 num_cameras: 4
-max_steps: 500
+resolution: 80          # images are resolution x resolution (authors: 80x80)
+max_steps: 500          # one full episode
 seed: 0
+shader: minimal         # minimal (fast on a CPU) | default
+vision_checkpoint: checkpoints/vision_controller.pt
+pose_checkpoint: checkpoints/pose_controller.pt
+output_dir: outputs/demo/${now:%Y-%m-%d_%H-%M-%S}
+record: true            # demo_<map>.rrd (rerun)
+video: true             # demo_<map>.mp4
+video_fps: 10.0         # a step is 0.2 s: 10 fps plays at twice real time
+num_threads: 2
+
 hydra:
   run:
-    dir: outputs/demo/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${output_dir}
+  output_subdir: .hydra
+  job:
+    chdir: false
