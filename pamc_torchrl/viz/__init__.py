@@ -16,6 +16,7 @@ from pamc_torchrl.viz.recorder import (
     RecordedEntity,
     RecorderConfig,
     RerunRecorder,
+    recorded_values,
     recording_contents,
     verify_recording,
 )
@@ -26,7 +27,8 @@ from pamc_torchrl.viz.video import MosaicVideoWriter, VideoConfig, VideoInfo, re
 __all__ = [
     "camera_rotation", "focal_lengths_px", "project_points",
     "StepFrame", "episode_length", "rollout_frames", "step_frame",
-    "SERIES", "RecordedEntity", "RecorderConfig", "RerunRecorder", "recording_contents", "verify_recording",
+    "SERIES", "RecordedEntity", "RecorderConfig", "RerunRecorder", "recorded_values", "recording_contents",
+    "verify_recording",
     "POSE_RGB", "UNKNOWN_CONTROLLER_RGB", "VISION_RGB", "controller_rgb",
     "TopDownConfig", "TopDownRenderer",
     "MosaicVideoWriter", "VideoConfig", "VideoInfo", "read_video_info", "render_mosaic",

@@ -61,6 +61,7 @@ __all__ = [
     "SERIES",
     "RecordedEntity",
     "recording_contents",
+    "recorded_values",
     "verify_recording",
 ]
 
@@ -485,6 +486,34 @@ def recording_contents(path: str | os.PathLike) -> dict[str, RecordedEntity]:
         else:
             entry.rows += chunk.num_rows
     return entities
+
+
+def recorded_values(path: str | os.PathLike, entity_path: str, component: str,
+                    timeline: str = "step") -> list[tuple[int | None, list]]:
+    """Every logged value of one component of one entity, in timeline order.
+
+    Args:
+        path: the ``.rrd`` file.
+        entity_path: e.g. ``"/world/cameras/camera_0"`` (the leading ``/`` is optional).
+        component: ``"Archetype:field"``, e.g. ``"Pinhole:image_from_camera"``.
+        timeline: the sequence timeline to order by (static rows have ``None``).
+
+    Returns:
+        ``(time, instances)`` pairs; ``instances`` is the list of the row's values (one per
+        logged instance, e.g. a flat column-major 3x3 matrix for ``image_from_camera``).
+    """
+    entity_path = entity_path if entity_path.startswith("/") else f"/{entity_path}"
+    rows: list[tuple[int | None, list]] = []
+    for chunk in RrdReader(str(path)).stream():
+        if chunk.entity_path != entity_path:
+            continue
+        batch = chunk.to_record_batch()
+        if component not in batch.schema.names:
+            continue
+        values = batch.column(component).to_pylist()
+        times = batch.column(timeline).to_pylist() if timeline in batch.schema.names else [None] * len(values)
+        rows.extend((t, v) for t, v in zip(times, values) if v is not None)
+    return sorted(rows, key=lambda row: -1 if row[0] is None else row[0])
 
 
 def _rerun_cli() -> str:
