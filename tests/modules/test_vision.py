@@ -1,0 +1,196 @@
+"""VisionController: shapes, recurrent state (reset, step == sequence), TorchRL rollouts, gradients."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, make_vision_actor
+from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
+from pamc_torchrl.training.phase2 import VisionA2CLoss, freeze, make_phase2_policy
+
+IMAGE = (16, 16)
+HIDDEN = 8
+TINY = dict(image_size=IMAGE, channels=(4, 4), kernel_sizes=(3, 3), strides=(2, 1), pools=(2, 1),
+            feature_size=8, hidden_size=HIDDEN)
+_has_sapien = importlib.util.find_spec("sapien") is not None
+
+
+def tiny_controller(seed: int = 0) -> VisionController:
+    torch.manual_seed(seed)
+    return VisionController(**TINY)
+
+
+def step_td(batch: int, cameras: int, seed: int = 0, is_init: bool = False) -> TensorDict:
+    g = torch.Generator().manual_seed(seed)
+    return TensorDict({
+        keys.PIXELS: torch.randint(0, 256, (batch, cameras, 3, *IMAGE), generator=g, dtype=torch.uint8),
+        keys.IS_INIT: torch.full((batch, 1), is_init),
+        keys.VISION_HIDDEN: torch.randn(batch, cameras, HIDDEN, generator=g),
+        keys.VISION_CELL: torch.randn(batch, cameras, HIDDEN, generator=g),
+    }, batch_size=[batch])
+
+
+def test_step_shapes():
+    td = tiny_controller()(step_td(2, 3))
+    assert td[keys.VISION_LOGITS].shape == (2, 3, 11)
+    assert td[keys.VISION_STATE_VALUE].shape == (2, 3, 1)
+    assert td[keys.VISION_FEATURES].shape == (2, 3, HIDDEN)
+    assert td["next", *keys.VISION_HIDDEN].shape == (2, 3, HIDDEN)
+    assert td["next", *keys.VISION_CELL].shape == (2, 3, HIDDEN)
+    # psi is the LSTM output, i.e. the next hidden state
+    torch.testing.assert_close(td[keys.VISION_FEATURES], td["next", *keys.VISION_HIDDEN])
+
+
+def test_is_init_zeroes_the_state_per_world():
+    net = tiny_controller()
+    td = step_td(2, 3)
+    td[keys.IS_INIT] = torch.tensor([[True], [False]])
+    out = net(td.clone())
+    zero = td.clone()
+    zero[keys.VISION_HIDDEN].zero_()
+    zero[keys.VISION_CELL].zero_()
+    fresh = net(zero)
+    # world 0 starts an episode: its stored state is ignored; world 1 keeps its state
+    torch.testing.assert_close(out[keys.VISION_LOGITS][0], fresh[keys.VISION_LOGITS][0])
+    assert (out[keys.VISION_LOGITS][1] - fresh[keys.VISION_LOGITS][1]).abs().max() > 1e-4
+
+
+def test_sequence_mode_equals_step_mode_with_resets_inside():
+    net = tiny_controller()
+    steps, batch, cameras = 5, 2, 3
+    seq = [step_td(batch, cameras, seed=t) for t in range(steps)]
+    resets = torch.tensor([[1, 0, 0, 1, 0], [1, 0, 1, 0, 0]], dtype=torch.bool)  # (B, T)
+    hidden = cell = torch.zeros(batch, cameras, HIDDEN)
+    stepped = []
+    for t, td in enumerate(seq):
+        td[keys.IS_INIT] = resets[:, t, None]
+        td[keys.VISION_HIDDEN], td[keys.VISION_CELL] = hidden, cell
+        out = net(td.clone())
+        hidden, cell = out["next", *keys.VISION_HIDDEN], out["next", *keys.VISION_CELL]
+        stepped.append(out)
+    stepped = torch.stack(stepped, dim=1)  # (B, T)
+    sequence = net(stepped.exclude(keys.VISION_LOGITS, keys.VISION_STATE_VALUE, keys.VISION_FEATURES, "next"))
+    assert sequence[keys.VISION_LOGITS].shape == (batch, steps, cameras, 11)
+    torch.testing.assert_close(sequence[keys.VISION_LOGITS], stepped[keys.VISION_LOGITS])
+    torch.testing.assert_close(sequence["next", *keys.VISION_CELL], stepped["next", *keys.VISION_CELL])
+
+
+def test_wrong_image_size_is_refused():
+    td = step_td(1, 2)
+    td[keys.PIXELS] = torch.zeros(1, 2, 3, 20, 20, dtype=torch.uint8)
+    with pytest.raises(ValueError, match="image_size"):
+        tiny_controller()(td)
+
+
+def synthetic_rollout(net: VisionController, controller: torch.Tensor, seed: int = 0) -> TensorDict:
+    """A (B, T) batch shaped like a collector's, driven by ``controller`` ids (B, T, N)."""
+    batch, steps, cameras = controller.shape
+    g = torch.Generator().manual_seed(seed)
+    pixels = torch.randint(0, 256, (batch, steps + 1, cameras, 3, *IMAGE), generator=g, dtype=torch.uint8)
+    is_init = torch.zeros(batch, steps + 1, 1, dtype=torch.bool)
+    is_init[:, 0] = True
+    td = TensorDict({keys.PIXELS: pixels, keys.IS_INIT: is_init,
+                     keys.VISION_HIDDEN: torch.zeros(batch, steps + 1, cameras, HIDDEN),
+                     keys.VISION_CELL: torch.zeros(batch, steps + 1, cameras, HIDDEN)}, batch_size=[batch, steps + 1])
+    with torch.no_grad():
+        full = net(td)
+    now = full[:, :steps].exclude("next")
+    now[keys.VISION_HIDDEN][:, 1:] = full["next", *keys.VISION_HIDDEN][:, :steps - 1]
+    now[keys.VISION_CELL][:, 1:] = full["next", *keys.VISION_CELL][:, :steps - 1]
+    nxt = full[:, 1:].exclude("next", keys.VISION_LOGITS, keys.VISION_STATE_VALUE, keys.VISION_FEATURES)
+    nxt[keys.VISION_HIDDEN] = full["next", *keys.VISION_HIDDEN][:, :steps]
+    nxt[keys.VISION_CELL] = full["next", *keys.VISION_CELL][:, :steps]
+    flag = torch.zeros(batch, steps, 1, dtype=torch.bool)
+    nxt.update({"done": flag, "terminated": flag, keys.GROUP_DONE: flag[..., None].expand(batch, steps, cameras, 1),
+                keys.GROUP_TERMINATED: flag[..., None].expand(batch, steps, cameras, 1),
+                keys.REWARD: torch.rand(batch, steps, cameras, 1, generator=g)})
+    now[keys.ACTION] = torch.randint(0, 11, (batch, steps, cameras), generator=g)
+    now[keys.SAMPLE_LOG_PROB] = torch.zeros(batch, steps, cameras)
+    now[keys.CONTROLLER] = controller
+    now["next"] = nxt
+    return now
+
+
+def test_a2c_reaches_the_vision_head_only_through_vision_steps():
+    net = tiny_controller()
+    loss = VisionA2CLoss(make_vision_actor(net), net, entropy_coeff=0.01)
+    controller = torch.full((2, 4, 3), POSE_SIDE)
+    controller[0, :, 1] = VISION_SIDE   # camera 1 of world 0 is vision-driven at every step
+    controller[1, 2, 2] = VISION_SIDE   # camera 2 of world 1 at one step
+    data = synthetic_rollout(net, controller)
+    pixels = data[keys.PIXELS].float().requires_grad_(True)
+    data[keys.PIXELS] = pixels
+    losses = loss(data)
+    assert float(losses["masked_fraction"]) == pytest.approx(5 / 24)
+    sum(v for k, v in losses.items() if k.startswith("loss_")).backward()
+    per_camera = pixels.grad.abs().sum(dim=(1, 3, 4, 5))  # (B, N)
+    assert per_camera[0, 1] > 0 and per_camera[1, 2] > 0
+    assert per_camera[0, 0] == 0 and per_camera[0, 2] == 0 and per_camera[1, 0] == 0 and per_camera[1, 1] == 0
+    # the step after the only vision step of world 1 cannot influence it through the LSTM either
+    assert pixels.grad[1, 3, 2].abs().sum() == 0
+
+    net.zero_grad()
+    no_vision = synthetic_rollout(net, torch.full((2, 4, 3), POSE_SIDE))
+    losses = loss(no_vision)
+    sum(v for k, v in losses.items() if k.startswith("loss_")).backward()
+    assert all(p.grad is None or p.grad.abs().sum() == 0 for p in net.module.policy_head.parameters())
+
+
+def test_pose_controller_gets_no_gradient_in_phase2():
+    net = tiny_controller()
+    pose = freeze(PoseController(embed_size=8, hidden_size=8, head_size=8))
+    switcher = LearnedSwitcher(feature_size=HIDDEN, hidden_sizes=(8,))
+    policy = make_phase2_policy(net, switcher, pose)
+    td = step_td(2, 3, is_init=True)
+    td[keys.POSE] = torch.randn(2, 3, 6).abs() + 1.0
+    out = policy(td)
+    assert out[keys.ACTION].shape == (2, 3)
+    assert out[keys.SWITCH_LABEL].shape == (2, 3, 1)
+    sees = out[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    torch.testing.assert_close(out[keys.CONTROLLER], sees.long())
+    torch.testing.assert_close(out[keys.ACTION], torch.where(sees, out[keys.VISION_ACTION], out[keys.POSE_ACTION]))
+    objective = out[keys.VISION_LOGITS].sum() + out[keys.SWITCH_LOGIT].sum() + out[keys.POSE_LOGITS].sum()
+    assert not out[keys.POSE_LOGITS].requires_grad
+    objective.backward()
+    assert all(p.grad is None for p in pose.parameters())
+    assert all(p.grad is not None for p in switcher.parameters())
+
+
+@pytest.mark.skipif(not _has_sapien, reason="needs sapien")
+def test_env_rollout_and_collector_on_sapien():
+    from torchrl.collectors import Collector
+    from torchrl.envs import TransformedEnv
+    from torchrl.modules.utils import get_env_transforms_from_module
+
+    from pamc_torchrl.envs import SapienTrackingEnv
+
+    base = SapienTrackingEnv("random_room", num_cameras=2, resolution=IMAGE, seed=0, num_envs=2, max_steps=4)
+    net = tiny_controller()
+    actor = make_vision_actor(net, action_key=keys.ACTION)
+    env = TransformedEnv(base, get_env_transforms_from_module(actor))
+    try:
+        rollout = env.rollout(6, actor, break_when_any_done=False)  # truncation after 4 steps resets
+        assert rollout[keys.VISION_HIDDEN].shape == (2, 6, 2, HIDDEN)
+        assert rollout["is_init"].squeeze(-1)[0].tolist() == [True, False, False, False, True, False]
+        state_norm = rollout[keys.VISION_HIDDEN].abs().sum(-1)
+        assert (state_norm[:, 0] == 0).all() and (state_norm[:, 4] == 0).all() and (state_norm[:, 1] > 0).all()
+        # re-running the rollout as sequences reproduces every step
+        replay = net(rollout.exclude(keys.VISION_LOGITS, "next").clone())
+        torch.testing.assert_close(replay[keys.VISION_LOGITS], rollout[keys.VISION_LOGITS])
+
+        collector = Collector(env, actor, frames_per_batch=6, total_frames=12)
+        batches = list(collector)
+        collector.shutdown()
+        assert [b.batch_size for b in batches] == [torch.Size([2, 3])] * 2
+        second = batches[1]
+        # the second batch continues the LSTM state of the first
+        assert second[keys.VISION_HIDDEN][:, 0].abs().sum() > 0
+        replay = net(second.exclude(keys.VISION_LOGITS, "next").clone())
+        torch.testing.assert_close(replay[keys.VISION_LOGITS], second[keys.VISION_LOGITS])
+    finally:
+        env.close()

@@ -1,0 +1,79 @@
+"""A 2-iteration phase-2 run on a tiny SAPIEN env writes a checkpoint that resumes."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules import PoseController
+from pamc_torchrl.training import export_pose_controller, read_csv_log
+from pamc_torchrl.training.phase2 import load_vision_system
+from pamc_torchrl.training.vision_config import train_vision_config
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
+
+RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "train_vision.py"
+NUM_ENVS, ROLLOUT_STEPS = 2, 4
+FRAMES_PER_ITERATION = NUM_ENVS * ROLLOUT_STEPS
+
+
+def load_recipe():
+    spec = importlib.util.spec_from_file_location("train_vision_recipe", RECIPE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_frames: int = 8):
+    pose_path = tmp_path / "pose.pt"
+    if not pose_path.exists():
+        torch.manual_seed(0)
+        export_pose_controller(pose_path, PoseController(embed_size=8, hidden_size=8, head_size=8), config={},
+                               summary={})
+    return train_vision_config({
+        "output_dir": str(tmp_path / "run"), "resume": resume, "progress": False, "pose_checkpoint": str(pose_path),
+        "env": {"num_envs": NUM_ENVS, "num_cameras": 2, "resolution": [32, 32], "max_steps": 6},
+        "model": {"image_size": [32, 32], "channels": [4, 4], "kernel_sizes": [3, 3], "strides": [2, 1],
+                  "pools": [2, 2], "feature_size": 16, "hidden_size": 16},
+        "switcher": {"hidden_sizes": [16]},
+        "dagger": {"frames": dagger_frames, "replay_batches": 2, "updates_per_iteration": 2},
+        "collector": {"rollout_steps": ROLLOUT_STEPS, "total_frames": total_frames},
+        "eval": {"every_iters": 0, "scenarios": ["garden"], "episodes": 1, "max_steps": 3, "num_cameras": 2},
+        "checkpoint": {"every_iters": 1, "export_path": str(tmp_path / "export" / "vision_controller.pt")},
+    })
+
+
+def test_two_iterations_write_a_checkpoint_that_resumes(tmp_path):
+    recipe = load_recipe()
+    # iteration 1: DAgger (8 frames), iteration 2: A2C
+    summary = recipe.train(tiny_config(tmp_path, total_frames=2 * FRAMES_PER_ITERATION))
+    assert summary["iteration"] == 2 and summary["frames"] == 2 * FRAMES_PER_ITERATION
+    run = tmp_path / "run"
+    for name in ("checkpoint.pt", "metrics.csv", "summary.json", "train_curve.png", "best.pt"):
+        assert (run / name).is_file(), name
+    log = read_csv_log(run / "metrics.csv")
+    assert log["iteration"] == [1.0, 2.0]
+    assert log["dagger_stage"] == [1.0, 0.0]
+    assert log["beta"][0] == 1.0
+    assert 0.0 <= log["eval_garden_switcher_accuracy"][-1] <= 1.0
+
+    vision, switcher, data = load_vision_system(tmp_path / "export" / "vision_controller.pt")
+    assert vision.config.hidden_size == 16 and switcher.feature_size == 16
+    assert data["summary"]["frames"] == 2 * FRAMES_PER_ITERATION
+    saved = torch.load(run / "checkpoint.pt", weights_only=True)
+    weight = saved["model"]["module.policy_head.weight"]
+
+    resumed = recipe.train(tiny_config(tmp_path, total_frames=3 * FRAMES_PER_ITERATION, resume=True))
+    assert resumed["iteration"] == 3 and resumed["frames"] == 3 * FRAMES_PER_ITERATION
+    log = read_csv_log(run / "metrics.csv")
+    assert log["iteration"] == [1.0, 2.0, 3.0]
+    after = torch.load(run / "checkpoint.pt", weights_only=True)
+    assert after["state"]["iteration"] == 3
+    assert not torch.equal(after["model"]["module.policy_head.weight"], weight)  # it trained on
+    assert json.loads((run / "summary.json").read_text())["iteration"] == 3
+    assert keys.VISION_STATE_VALUE  # the value key the A2C stage trained
