@@ -180,6 +180,8 @@ class EvaluateConfig:
 
     Attributes:
         policy: ``pose``, ``oracle``, ``hold_still``, ``random`` or ``triangulation``: what drives
+            the blind cameras (phase-1 system); or ``ours`` (full phase-2 system) / ``sv`` (vision
+            controller alone), ``env=sapien`` only. For the phase-1 policies, what drives
             the blind cameras (the seeing ones always follow the VirtualTracker).
         env: ``pose`` (or ``sapien``).
         scenario: map.
@@ -187,7 +189,8 @@ class EvaluateConfig:
         seed: env and switcher seed.
         num_cameras: cameras per world.
         max_steps: episode length.
-        checkpoint: the pose controller (``policy=pose``).
+        checkpoint: the pose controller (``policy=pose``, and the pose side of ``policy=ours``).
+        vision_checkpoint: the vision controller + learned switcher (``policy=ours`` / ``sv``, ``env=sapien``).
         output_dir: ``metrics.json`` goes here.
         switcher: the random blind-camera draw.
         device: torch device.
@@ -202,6 +205,7 @@ class EvaluateConfig:
     num_cameras: int = 4
     max_steps: int = 500
     checkpoint: str = "checkpoints/pose_controller.pt"
+    vision_checkpoint: str = "checkpoints/vision_controller.pt"
     output_dir: str = "runs/evaluate"
     switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
     device: str = "cpu"

@@ -48,7 +48,8 @@ from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
 __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss", "make_phase2_policy", "make_sv_policy",
     "freeze", "save_phase2_checkpoint", "resume_phase2", "export_vision_system", "load_vision_system",
-    "evaluate_vision_system", "switcher_accuracy", "phase2_batch_statistics", "plot_vision_curve",
+    "evaluate_vision_system", "evaluate_shipped_vision_system", "switcher_accuracy", "phase2_batch_statistics",
+    "plot_vision_curve",
 ]
 
 VISION_SYSTEM_KIND = "vision_system"
@@ -476,3 +477,27 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
     fig.savefig(png_path, dpi=110)
     plt.close(fig)
     return png_path
+
+
+def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os.PathLike,
+                                   pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
+                                   max_steps: int, num_cameras: int,
+                                   device: str | torch.device = "cpu") -> dict[str, Any]:
+    """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
+
+    The images are rendered as the vision controller was trained: its ``image_size``, and the
+    shader and shadows of the training settings stored in the file.
+    """
+    vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device)
+    pose = None
+    if policy_name == "ours":
+        from pamc_torchrl.training.phase1 import load_pose_controller
+
+        pose, _ = load_pose_controller(pose_checkpoint, map_location=device)
+        freeze(pose.to(device))
+    env_settings = dict(data.get("config", {}).get("env", {}))
+    kwargs = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
+              "shadows": bool(env_settings.get("shadows", False))}
+    return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
+                                  episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
+                                  env_kwargs=kwargs, device=device)
