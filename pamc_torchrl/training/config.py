@@ -180,9 +180,8 @@ class EvaluateConfig:
 
     Attributes:
         policy: ``pose``, ``oracle``, ``hold_still``, ``random`` or ``triangulation``: what drives
-            the blind cameras (phase-1 system); or ``ours`` (full phase-2 system) / ``sv`` (vision
-            controller alone), ``env=sapien`` only. For the phase-1 policies, what drives
-            the blind cameras (the seeing ones always follow the VirtualTracker).
+            the blind cameras of the phase-1 system (the seeing ones follow the VirtualTracker);
+            ``ours`` (full phase-2 system) or ``sv`` (vision controller alone): ``env=sapien`` only.
         env: ``pose`` (or ``sapien``).
         scenario: map.
         episodes: episodes (parallel worlds).
