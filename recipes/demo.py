@@ -39,16 +39,9 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation import tracking_metrics
 from pamc_torchrl.modules import SwitchGatedPolicy, VirtualTracker, make_pose_actor
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
-from pamc_torchrl.viz import (
-    MosaicVideoWriter,
-    RerunRecorder,
-    VideoConfig,
-    read_video_info,
-    verify_recording,
-)
+from pamc_torchrl.viz import VideoConfig, write_episode
 
 SYSTEMS: tuple[str, ...] = ("auto", "full", "phase1", "oracle")
-BYTES_PER_MB = 1e6
 
 
 @dataclass
@@ -238,27 +231,15 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
 
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    artefacts: dict[str, Any] = {}
-    title = f"{cfg.scenario} - {kind} system"
-    if cfg.record:
-        start = time.perf_counter()
-        path = out / f"demo_{cfg.scenario}.rrd"
-        description = (f"**pamc-torchrl demo** on `{cfg.scenario}`: {system.name}.  \nMean Error "
-                       f"{metrics['mean_error_deg']:.2f} deg, Success Rate {metrics['success_rate']:.3f}.")
-        with RerunRecorder.for_env(base, path, description=description) as recorder:
-            recorder.record_rollout(rollout)
-        verify_recording(path)
-        timings["record_s"] = time.perf_counter() - start
-        artefacts["recording"] = {"path": str(path), "mb": path.stat().st_size / BYTES_PER_MB}
-    if cfg.video:
-        start = time.perf_counter()
-        path = out / f"demo_{cfg.scenario}.mp4"
-        with MosaicVideoWriter.for_env(base, path, title=title, config=VideoConfig(fps=cfg.video_fps)) as video:
-            video.write_rollout(rollout)
-        info = read_video_info(path)
-        timings["video_s"] = time.perf_counter() - start
-        artefacts["video"] = {"path": str(path), "mb": path.stat().st_size / BYTES_PER_MB, "frames": info.frames,
-                              "width": info.width, "height": info.height}
+    start = time.perf_counter()
+    description = (f"**pamc-torchrl demo** on `{cfg.scenario}`: {system.name}.  \nMean Error "
+                   f"{metrics['mean_error_deg']:.2f} deg, Success Rate {metrics['success_rate']:.3f}.")
+    artefacts = write_episode(
+        rollout, world_config=base.config, layout=base.world.state.layout[0],
+        rrd_path=out / f"demo_{cfg.scenario}.rrd" if cfg.record else None,
+        mp4_path=out / f"demo_{cfg.scenario}.mp4" if cfg.video else None,
+        description=description, title=f"{cfg.scenario} - {kind} system", video_config=VideoConfig(fps=cfg.video_fps))
+    timings["artefacts_s"] = time.perf_counter() - start
     env.close()
     timings["total_s"] = time.perf_counter() - started
 
@@ -266,7 +247,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
               "timings": timings, "settings": asdict(cfg)}
     (out / "metrics.json").write_text(json.dumps(result, indent=2))
     print(f"time: {timings['total_s']:.1f} s (SAPIEN start-up {timings['sapien_start_s']:.1f} s, episode "
-          f"{timings['episode_s']:.1f} s, recording and video {timings.get('record_s', 0) + timings.get('video_s', 0):.1f} s)")
+          f"{timings['episode_s']:.1f} s, recording and video {timings['artefacts_s']:.1f} s)")
     if "recording" in artefacts:
         rec = artefacts["recording"]
         print(f"recording: {rec['path']} ({rec['mb']:.1f} MB); open it with:  rerun {rec['path']}"

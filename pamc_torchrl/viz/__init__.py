@@ -10,6 +10,7 @@ step by step in a loop or on a finished rollout.
 """
 
 from pamc_torchrl.viz.camera import camera_rotation, focal_lengths_px, project_points
+from pamc_torchrl.viz.episode import BYTES_PER_MB, fixed_map_layout, write_episode
 from pamc_torchrl.viz.frames import StepFrame, episode_length, rollout_frames, step_frame
 from pamc_torchrl.viz.recorder import (
     SERIES,
@@ -26,6 +27,7 @@ from pamc_torchrl.viz.video import MosaicVideoWriter, VideoConfig, VideoInfo, re
 
 __all__ = [
     "camera_rotation", "focal_lengths_px", "project_points",
+    "BYTES_PER_MB", "fixed_map_layout", "write_episode",
     "StepFrame", "episode_length", "rollout_frames", "step_frame",
     "SERIES", "RecordedEntity", "RecorderConfig", "RerunRecorder", "recorded_values", "recording_contents",
     "verify_recording",

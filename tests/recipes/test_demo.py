@@ -15,6 +15,7 @@ from pamc_torchrl.training import export_pose_controller
 from pamc_torchrl.viz import read_video_info, recording_contents, verify_recording
 
 pytest.importorskip("pamc_torchrl.envs.sapien_env")
+pytestmark = pytest.mark.sapien
 
 REPO = Path(__file__).resolve().parents[2]
 STEPS = 20

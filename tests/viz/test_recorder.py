@@ -1,4 +1,7 @@
-"""Recordings (.rrd) and mosaic videos of episodes, on a short SAPIEN-rendered garden rollout."""
+"""Recordings (.rrd) and mosaic videos of episodes, on a short SAPIEN-rendered garden rollout.
+
+The pose-env (no images) cases are in ``test_episode.py``.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +10,8 @@ import numpy as np
 import pytest
 import torch
 from tensordict.nn import InteractionType, set_interaction_type
-from torchrl.envs.utils import step_mdp
 
-from pamc_torchrl.envs import PoseTrackingEnv, keys
+from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, RandomSwitcher, SwitchGatedPolicy, VirtualTracker
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
 from pamc_torchrl.training import make_tracking_env
@@ -47,6 +49,7 @@ VIDEO_COLOR_TOLERANCE = 40
 """mp4v is lossy: a decoded border pixel is within this of the drawn colour (per channel)."""
 
 sapien_env = pytest.importorskip("pamc_torchrl.envs.sapien_env")
+pytestmark = pytest.mark.sapien
 
 
 @pytest.fixture(scope="module")
@@ -174,32 +177,3 @@ def test_mosaic_video_frames_size_and_borders(garden, tmp_path):
         expected_bgr = (VISION_RGB if first.controller[i] == VISION_SIDE else POSE_RGB)[::-1]
         assert tuple(drawn[y, x]) == expected_bgr
         assert np.abs(decoded[y, x].astype(int) - expected_bgr).max() <= VIDEO_COLOR_TOLERANCE
-
-
-def test_step_by_step_on_the_pose_env(tmp_path):
-    """No images (pose env), no controller ids (VirtualTracker alone): cameras drawn grey, no image entity."""
-    env = PoseTrackingEnv("urban_city", num_envs=2, num_cameras=3, seed=1)
-    policy = VirtualTracker.from_env(env)
-    rrd, mp4 = tmp_path / "city.rrd", tmp_path / "city.mp4"
-    recorder = RerunRecorder.for_env(env, rrd, world=1)
-    video = MosaicVideoWriter.for_env(env, mp4, world=1, config=VideoConfig(tile_height_px=64, top_down=False))
-    td = env.reset()
-    with torch.no_grad():
-        for expected_step in range(5):
-            td = env.step(policy(td))
-            assert recorder.record(td, world=1) == expected_step
-            video.write(td, world=1)
-            td = step_mdp(td)
-    recorder.close()
-    video.close()
-    verify_recording(rrd)
-    contents = recording_contents(rrd)
-    assert "/world/cameras/camera_0/image" not in contents
-    assert contents["/world/cameras/camera_2"].rows == 10
-    assert contents["/plots/controller/camera_0"].rows == 0  # the series style only
-    grey = int.from_bytes(bytes([190, 190, 190, 255]), "big")
-    assert [v[0] for _, v in recorded_values(rrd, "world/cameras/camera_1", "Pinhole:color")] == [grey] * 5
-    mounts = recorded_values(rrd, "world/camera_mounts", "Points3D:positions")[0][1]
-    np.testing.assert_allclose(mounts, env.world.state.layout.camera_position_m[1].numpy(), atol=1e-5)
-    info = read_video_info(mp4)
-    assert (info.frames, info.height, info.width) == (5, 64 * 2 + 26, 64 * 2)
