@@ -332,13 +332,22 @@ class _GroupStatePrimer(TensorDictPrimer):
             groups.setdefault(group, {})[rest[0]] = Unbounded(shape=(num_cameras, self._size))
         return {g: Composite(leaves, shape=(num_cameras,)) for g, leaves in groups.items()}
 
-    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+    def _size_to(self, observation_spec: Composite) -> None:
         group = self._leaves[0][0]
         if group in observation_spec.keys():
             num_cameras = observation_spec[group].shape[-1]
             if self.primers[group].shape[-1] != num_cameras:
                 self.primers = Composite(self._nested(num_cameras))
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        self._size_to(observation_spec)
         return super().transform_observation_spec(observation_spec)
+
+    def _reset_func(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        # A first ``env.reset()`` may come before anything read the specs: size from the parent now.
+        if self.parent is not None:
+            self._size_to(self.parent.observation_spec)
+        return super()._reset_func(tensordict, tensordict_reset)
 
 
 def _as_tuple(key) -> tuple:

@@ -194,3 +194,18 @@ def test_env_rollout_and_collector_on_sapien():
         torch.testing.assert_close(replay[keys.VISION_LOGITS], second[keys.VISION_LOGITS])
     finally:
         env.close()
+
+
+def test_primer_sizes_the_states_on_a_first_reset():
+    from torchrl.envs import TransformedEnv
+    from torchrl.modules.utils import get_env_transforms_from_module
+
+    from pamc_torchrl.envs import PoseTrackingEnv
+
+    env = TransformedEnv(PoseTrackingEnv("garden", num_envs=2, num_cameras=3, seed=0),
+                         get_env_transforms_from_module(tiny_controller()))
+    td = env.reset()  # before anything read the specs
+    assert td[keys.VISION_HIDDEN].shape == (2, 3, HIDDEN)
+    assert td[keys.GROUP].batch_size == (2, 3)
+    assert float(td[keys.VISION_CELL].abs().sum()) == 0.0
+    assert env.observation_spec[keys.VISION_HIDDEN].shape == (2, 3, HIDDEN)
