@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 import pytest
 import torch
+from rerun.chunk import RrdReader
 from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.envs import keys
@@ -77,8 +78,10 @@ def recording(garden, tmp_path_factory):
     return path
 
 
-def test_recording_verifies(recording):
+def test_recording_verifies_and_carries_its_blueprint(recording):
     assert "verified without error" in verify_recording(recording)
+    reader = RrdReader(str(recording))
+    assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
 
 
 def test_recording_holds_world_cameras_and_series(recording):
