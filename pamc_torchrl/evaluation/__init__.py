@@ -3,3 +3,7 @@
 from pamc_torchrl.evaluation.metrics import TrackingMetrics, tracking_metrics, valid_step_mask
 
 __all__ = ["TrackingMetrics", "tracking_metrics", "valid_step_mask"]
+
+from pamc_torchrl.evaluation.tables import TableRow, results_markdown, write_results  # noqa: E402
+
+__all__ += ["TableRow", "results_markdown", "write_results"]

@@ -17,3 +17,9 @@ __all__ = [
     "LearnedSwitcher",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
+
+from pamc_torchrl.modules.two_stage import (  # noqa: E402
+    TRACKER_NAMES, FirstFrameBoxes, HeuristicControllerConfig, TwoStageTracker, heuristic_actions,
+)
+
+__all__ += ["TRACKER_NAMES", "FirstFrameBoxes", "HeuristicControllerConfig", "TwoStageTracker", "heuristic_actions"]
