@@ -50,7 +50,8 @@ from pamc_torchrl.training import (
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
 from pamc_torchrl.training.plots import plot_training_curve
 
-LOSS_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "advantage_mean", "masked_fraction")
+LOSS_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "loss_imitation", "entropy", "advantage_mean",
+               "masked_fraction")
 BATCH_FIELDS = ("reward_pose", "error_pose_deg", "in_view_pose", "reward_all", "episodes_done")
 REFERENCE_SIDES = {
     "oracle": lambda env: VirtualTracker.from_env(env, out_keys=[keys.POSE_ACTION]),
@@ -62,7 +63,7 @@ REFERENCE_SIDES = {
 def log_fields(cfg: TrainPoseConfig) -> list[str]:
     """CSV columns: counters, losses, training-batch figures, evaluation figures per map."""
     evals = [f"eval_{m}_{k}" for m in cfg.eval.scenarios for k in ("error_pose_deg", "success_pose")]
-    return ["iteration", "frames", "camera_frames", "wall_time_s", "fps", "lr", "grad_norm",
+    return ["iteration", "frames", "camera_frames", "wall_time_s", "fps", "lr", "imitation_coeff", "grad_norm",
             *LOSS_FIELDS, *BATCH_FIELDS, *evals]
 
 
@@ -140,6 +141,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         tick = time.perf_counter()
         for data in collector:
             # ---- one A2C update on the 20-step rollout of every world
+            loss_fn.imitation_coeff.fill_(cfg.imitation.weight(state.frames))
             losses = loss_fn(data)
             total = sum(v for k, v in losses.items() if k.startswith("loss_"))
             optimizer.zero_grad()
@@ -158,8 +160,10 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
             state.wall_time_s = session_start_wall + (now - session_start)
             row = {"iteration": state.iteration, "frames": state.frames,
                    "camera_frames": state.frames * cfg.env.num_cameras, "wall_time_s": round(state.wall_time_s, 2),
-                   "fps": round(data.numel() / (now - tick), 1), "lr": lr, "grad_norm": float(grad_norm),
-                   **{k: float(losses[k].detach()) for k in LOSS_FIELDS}, **batch_statistics(data, policy)}
+                   "fps": round(data.numel() / (now - tick), 1), "lr": lr,
+                   "imitation_coeff": float(loss_fn.imitation_coeff), "grad_norm": float(grad_norm),
+                   **{k: float(losses.get(k, torch.zeros(())).detach()) for k in LOSS_FIELDS},
+                   **batch_statistics(data, policy)}
             last = state.iteration >= total_iterations
             over_time = (cfg.collector.max_wall_time_s is not None
                          and state.wall_time_s >= cfg.collector.max_wall_time_s)

@@ -40,15 +40,19 @@ def use_project_vulkan_driver() -> bool:
 
 def missing_device_message(cause: BaseException | str) -> str:
     """One message saying what is missing and the command that fixes it."""
-    chosen = ", ".join(f"{n}={os.environ[n]!r}" for n in _DRIVER_VARIABLES if os.environ.get(n)) or "none set"
-    if PROJECT_ICD_PATH.is_file():
-        driver = f"the project's software driver {PROJECT_ICD_PATH} exists but did not give a device"
-    else:
+    chosen = {n: os.environ[n] for n in _DRIVER_VARIABLES if os.environ.get(n)}
+    shown = ", ".join(f"{n}={v!r}" for n, v in chosen.items()) or "none set"
+    if not PROJECT_ICD_PATH.is_file():
         driver = f"the project's software driver {PROJECT_ICD_PATH} is missing"
+    elif any(v != str(PROJECT_ICD_PATH) for v in chosen.values()):
+        driver = (f"the project's software driver {PROJECT_ICD_PATH} was not used because a driver variable "
+                  f"points elsewhere (unset it to use the project's driver)")
+    else:
+        driver = f"the project's software driver {PROJECT_ICD_PATH} was used and gave no device"
     return (
         f"SAPIEN could not find a Vulkan rendering device ({cause}). SAPIEN 3 needs a Vulkan driver with "
         f"descriptorBindingPartiallyBound: a GPU driver, or Mesa >= 23 lavapipe on a CPU-only machine "
-        f"(Debian 12's own Mesa 22 lavapipe lacks it). Vulkan driver variables: {chosen}; {driver}. "
+        f"(Debian 12's own Mesa 22 lavapipe lacks it). Vulkan driver variables: {shown}; {driver}. "
         f"Fix: run `{FIX_COMMAND}` in the repository root (it installs Mesa 25 lavapipe into .cache/vulkan/ "
-        f"when no working driver is found), then run again in a fresh process."
+        f"when no working driver is found), then start a new process."
     )

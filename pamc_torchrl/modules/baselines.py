@@ -36,7 +36,7 @@ TYPICAL_AIM_HEIGHT_M = 0.875
 GROUND_PRIOR_WEIGHT = 1e-2
 """Weight of the "target at aim height" plane against one ray (each ray weighs 1 per metre^2)."""
 
-CENTROID_PRIOR_WEIGHT = 1e-4
+CENTROID_PRIOR_WEIGHT = 1e-6
 """Weight pulling the estimate toward the centre of the camera set; keeps the system solvable."""
 
 
@@ -123,10 +123,13 @@ def triangulate_rays(
     Examples:
         >>> o = torch.tensor([[[0.0, -5, 1], [5.0, 0, 1]]])
         >>> d = torch.tensor([[[0.0, 1, 0], [-1.0, 0, 0]]])
-        >>> triangulate_rays(o, d, torch.ones(1, 2), aim_height_m=1.0).round(decimals=3)
+        >>> triangulate_rays(o, d, torch.ones(1, 2), aim_height_m=1.0).abs().round(decimals=3)
         tensor([[0., 0., 1.]])
     """
-    eye = torch.eye(3, dtype=origin_m.dtype, device=origin_m.device)
+    dtype = origin_m.dtype
+    # float64: the priors are 4-6 orders of magnitude weaker than a ray.
+    origin_m, direction, weight = origin_m.double(), direction.double(), weight.double()
+    eye = torch.eye(3, dtype=torch.float64, device=origin_m.device)
     projector = eye - direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
     w = weight[..., None, None]
     a = (w * projector).sum(-3)
@@ -136,7 +139,7 @@ def triangulate_rays(
     centre = torch.cat([centre[..., :2], torch.full_like(centre[..., 2:], aim_height_m)], dim=-1)
     a = a + ground_weight * e_z[:, None] * e_z[None, :] + centroid_weight * eye
     b = b + ground_weight * aim_height_m * e_z + centroid_weight * centre
-    return torch.linalg.solve(a, b[..., None])[..., 0]
+    return torch.linalg.solve(a, b[..., None])[..., 0].to(dtype)
 
 
 class TriangulationController(_PoseSideModule):

@@ -60,11 +60,17 @@ class GatedA2CLoss(A2CLoss):
             at the rollout's steps) instead of recomputing them; exact for A2C, which makes one
             update per batch, so the parameters have not changed since collection. Only the
             values of the ``"next"`` observations are computed.
+        imitation_coeff: weight of an optional imitation term (not in the paper): the negative
+            log-likelihood of the teacher's action (``tensor_keys.teacher_action``) under the
+            trained controller, on the same masked camera-steps. With the learner collecting the
+            data this is DAgger; recipes anneal it to 0 (``loss.imitation_coeff`` is a buffer
+            that can be changed during training). 0 (default): plain gated A2C.
         **a2c_kwargs: passed to :class:`torchrl.objectives.A2CLoss`.
 
     Returns (``forward``): a TensorDict with ``loss_objective``, ``loss_critic``,
-    ``loss_entropy`` (each a mean over the masked camera-steps), ``entropy`` (masked mean, for
-    logging), ``advantage_mean`` and ``masked_fraction`` (share of camera-steps counted).
+    ``loss_entropy`` (each a mean over the masked camera-steps), ``loss_imitation`` (when
+    ``imitation_coeff > 0``), ``entropy`` (masked mean, for logging), ``advantage_mean`` and
+    ``masked_fraction`` (share of camera-steps counted).
 
     Examples:
         >>> from pamc_torchrl.modules.pose import PoseController, make_pose_actor
@@ -88,6 +94,8 @@ class GatedA2CLoss(A2CLoss):
             sample_log_prob: log-probability of the executed action at collection time.
             controller: ``(B, T, N)`` id of the controller that acted.
             loss_mask: where the gated loss writes its ``(B, T, N, 1)`` mask.
+            teacher_action: ``(B, T, N)`` teacher's action for the imitation term (phase 1: the
+                VirtualTracker's proposal, which the gated policy computes for every camera).
         """
 
         advantage: NestedKey = keys.ADVANTAGE
@@ -100,6 +108,7 @@ class GatedA2CLoss(A2CLoss):
         sample_log_prob: NestedKey = keys.SAMPLE_LOG_PROB
         controller: NestedKey = keys.CONTROLLER
         loss_mask: NestedKey = keys.LOSS_MASK
+        teacher_action: NestedKey = keys.VISION_ACTION
 
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
@@ -118,6 +127,7 @@ class GatedA2CLoss(A2CLoss):
         loss_critic_type: str = "l2",
         functional: bool = False,
         reuse_rollout_values: bool = True,
+        imitation_coeff: float = 0.0,
         **a2c_kwargs,
     ) -> None:
         if not 0.0 <= gamma <= 1.0 or not 0.0 <= lmbda <= 1.0:
@@ -137,6 +147,8 @@ class GatedA2CLoss(A2CLoss):
         self._shares_trunk = (not self.functional and isinstance(actor_network, ProbabilisticTensorDictSequential)
                               and actor_network.module[0] is critic_network)
         self._shared_value: torch.Tensor | None = None
+        self._teacher_log_prob: torch.Tensor | None = None
+        self.register_buffer("imitation_coeff", torch.tensor(float(imitation_coeff)))
 
     def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams) -> "GatedA2CLoss":
         """Builds the value estimator (GAE by default); it reads the values :meth:`forward` provides."""
@@ -162,7 +174,8 @@ class GatedA2CLoss(A2CLoss):
             tensordict.set(key, critic(tensordict.select(*critic.in_keys).copy()).get(key))
             next_td.set(key, critic(next_td.select(*critic.in_keys).copy()).get(key))
             return
-        value = tensordict.get(key)
+        value = tensordict.get(key).detach()  # a rollout collected with grad enabled must not leak its graph
+        tensordict.set(key, value)
         done = next_td.get(self.tensor_keys.done)
         batch, steps = tensordict.batch_size
         needed = done.reshape(batch, steps, -1).any(-1)
@@ -189,6 +202,8 @@ class GatedA2CLoss(A2CLoss):
         if action.requires_grad:
             raise RuntimeError(f"tensordict stored {self.tensor_keys.action} requires grad.")
         self._shared_value = td.get(self.tensor_keys.value, None) if self._shares_trunk else None
+        if self.imitation_coeff > 0:
+            self._teacher_log_prob = dist.log_prob(tensordict.get(self.tensor_keys.teacher_action)).unsqueeze(-1)
         return dist.log_prob(action).unsqueeze(-1), dist
 
     def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, float | None]:
@@ -211,7 +226,8 @@ class GatedA2CLoss(A2CLoss):
 
     @property
     def out_keys(self) -> list[str]:
-        return [*super().out_keys, "advantage_mean", "masked_fraction"]
+        extra = ["loss_imitation"] if self.imitation_coeff > 0 else []
+        return [*super().out_keys, *extra, "advantage_mean", "masked_fraction"]
 
     @out_keys.setter
     def out_keys(self, value) -> None:
@@ -239,6 +255,9 @@ class GatedA2CLoss(A2CLoss):
             var = torch.where(mask, (advantage - advantage_mean) ** 2, 0.0).sum() / count
             tensordict.set(self.tensor_keys.advantage, (advantage - advantage_mean) / (var.sqrt() + _ADVANTAGE_STD_EPS))
         out = super().forward(tensordict)
+        teacher_log_prob, self._teacher_log_prob = self._teacher_log_prob, None
+        if teacher_log_prob is not None:
+            out.set("loss_imitation", self._reduce_loss(-self.imitation_coeff * teacher_log_prob, tensordict))
         if "loss_entropy" in out.keys():
             out.set("entropy", (-out.get("loss_entropy") / self.entropy_coeff).detach())
         out.set("advantage_mean", advantage_mean.detach())

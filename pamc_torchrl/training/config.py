@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from pamc_torchrl.modules.pose import PoseControllerConfig
 
 __all__ = [
-    "EnvSettings", "SwitcherSettings", "LossSettings", "OptimSettings", "CollectorSettings",
+    "EnvSettings", "SwitcherSettings", "LossSettings", "ImitationSettings", "OptimSettings", "CollectorSettings",
     "EvalSettings", "CheckpointSettings", "TrainPoseConfig", "EvaluateConfig",
     "train_pose_config", "evaluate_config", "to_dict",
 ]
@@ -77,6 +77,30 @@ class LossSettings:
     critic_coeff: float = 0.5
     normalize_advantage: bool = True
     loss_critic_type: str = "l2"
+
+
+@dataclass
+class ImitationSettings:
+    """Optional DAgger term of the gated loss (not in the paper; see ``GatedA2CLoss.imitation_coeff``).
+
+    The trained controller also maximises the likelihood of the VirtualTracker's action on the
+    camera-steps it drives, with a weight that decays linearly from ``coeff`` to
+    ``final_coeff`` over ``decay_frames``.
+
+    Attributes:
+        coeff: initial weight (0: plain gated A2C, the authors' method).
+        final_coeff: weight after ``decay_frames``.
+        decay_frames: world-steps of the linear decay.
+    """
+
+    coeff: float = 0.0
+    final_coeff: float = 0.0
+    decay_frames: int = 1_000_000
+
+    def weight(self, frames: int) -> float:
+        """The weight after ``frames`` world-steps."""
+        progress = min(max(frames / max(self.decay_frames, 1), 0.0), 1.0)
+        return self.coeff + (self.final_coeff - self.coeff) * progress
 
 
 @dataclass
@@ -168,6 +192,7 @@ class TrainPoseConfig:
     switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
     model: PoseControllerConfig = field(default_factory=PoseControllerConfig)
     loss: LossSettings = field(default_factory=LossSettings)
+    imitation: ImitationSettings = field(default_factory=ImitationSettings)
     optim: OptimSettings = field(default_factory=OptimSettings)
     collector: CollectorSettings = field(default_factory=CollectorSettings)
     eval: EvalSettings = field(default_factory=EvalSettings)

@@ -33,6 +33,11 @@ loss:
   normalize_advantage: true
   loss_critic_type: l2
 
+imitation:              # optional DAgger term (not in the paper): NLL of the VirtualTracker's action
+  coeff: 0.0            # on the blind cameras, decaying linearly to final_coeff; 0 = plain gated A2C
+  final_coeff: 0.0
+  decay_frames: 1000000
+
 optim:
   lr: 1.0e-3            # authors
   lr_final_fraction: 1.0

@@ -1,0 +1,29 @@
+# Evaluation of the phase-1 gated system (recipes/evaluate.py).
+# Schema and field docs: pamc_torchrl/training/config.py (EvaluateConfig).
+policy: pose            # pose | oracle | hold_still | random | triangulation (what drives the blind cameras)
+env: pose               # pose | sapien
+scenario: garden        # garden | urban_city | random_room
+episodes: 20            # parallel worlds, one episode each
+seed: 0
+num_cameras: 4
+max_steps: 500
+checkpoint: checkpoints/pose_controller.pt
+output_dir: runs/evaluate/${policy}_${env}_${scenario}_n${num_cameras}_s${seed}
+device: cpu
+num_threads: 1
+
+switcher:
+  mode: episode         # at each reset 1..N-1 random cameras are blind
+  min_blind: 1
+  max_blind: null       # null = num_cameras - 1
+  see_probability: 0.5
+
+hydra:
+  run:
+    dir: ${output_dir}
+  sweep:
+    dir: runs/evaluate/multirun
+    subdir: ${hydra.job.num}
+  output_subdir: null
+  job:
+    chdir: false

@@ -1,0 +1,69 @@
+"""Pose-side baselines: least-squares triangulation, hold still, random actions."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict
+
+from pamc_torchrl.envs import PoseTrackingEnv, keys
+from pamc_torchrl.modules import HoldStill, RandomActions, TriangulationController, triangulate_rays
+from pamc_torchrl.world.geometry import direction_angles_deg
+from pamc_torchrl.world.rig import ACTION_NAMES
+
+
+def _rays_to(point: torch.Tensor, origins: torch.Tensor) -> torch.Tensor:
+    d = point - origins
+    return d / d.norm(dim=-1, keepdim=True)
+
+
+def test_rays_through_one_point_meet_there():
+    origins = torch.tensor([[[6.0, 0, 3], [0.0, 7, 2.5], [-5.0, -5, 3.5]]])
+    target = torch.tensor([1.0, -2.0, 0.9])
+    estimate = triangulate_rays(origins, _rays_to(target, origins), torch.ones(1, 3))
+    torch.testing.assert_close(estimate[0], target, atol=2e-3, rtol=0)
+
+
+def test_unweighted_rays_are_ignored_and_one_ray_meets_the_aim_height():
+    origins = torch.tensor([[[6.0, 0, 3], [0.0, 7, 2.5]]])
+    target = torch.tensor([1.0, -2.0, 0.875])
+    rays = _rays_to(target, origins)
+    rays[0, 1] = torch.tensor([0.0, 1.0, 0.0])  # a blind camera pointing elsewhere
+    estimate = triangulate_rays(origins, rays, torch.tensor([[1.0, 0.0]]), aim_height_m=0.875)
+    torch.testing.assert_close(estimate[0], target, atol=0.05, rtol=0)
+
+
+def test_blind_camera_turns_toward_the_triangulated_target():
+    target = torch.tensor([0.0, 0.0, 0.875])
+    cameras = torch.tensor([[8.0, 0.0, 3.0], [0.0, 8.0, 3.0], [-8.0, 0.0, 3.0]])
+    pitch, yaw = direction_angles_deg(cameras, target)
+    pose = torch.cat([cameras, pitch[:, None], yaw[:, None], torch.ones(3, 1)], -1)
+    pose[2, 4] -= 40.0  # the blind camera looks 40 deg to the right of the target
+    td = TensorDict({keys.GROUP: TensorDict({"pose": pose[None], "switch_label": torch.tensor([[[1.0], [1.0], [0.0]]])},
+                                            [1, 3])}, [1])
+    controller = TriangulationController()
+    torch.testing.assert_close(controller.estimate_target(td.get(keys.POSE), td.get(keys.SWITCH_LABEL))[0], target,
+                               atol=1e-3, rtol=0)
+    action = controller(td).get(keys.POSE_ACTION)[0]
+    assert ACTION_NAMES[int(action[2])] == "turn_left"  # left = yaw up
+    assert ACTION_NAMES[int(action[0])] in ("keep_still", "zoom_in")  # already on target
+
+
+def test_triangulation_keeps_blind_cameras_on_target_in_the_pose_env():
+    from pamc_torchrl.training import evaluate_gated_system
+
+    common = dict(episodes=4, num_cameras=4, seed=3, max_steps=60, min_blind=1, max_blind=2)
+    tri = evaluate_gated_system(TriangulationController.from_env, "urban_city", **common)["per_controller"]["pose"]
+    still = evaluate_gated_system(lambda env: HoldStill(), "urban_city", **common)["per_controller"]["pose"]
+    assert tri["success_rate"] > 0.95
+    assert tri["mean_error_deg"] < 0.5 * still["mean_error_deg"]
+
+
+def test_hold_still_and_random_actions():
+    env = PoseTrackingEnv("garden", num_envs=5, num_cameras=3, seed=0)
+    td = env.reset()
+    assert (HoldStill()(td.clone()).get(keys.POSE_ACTION) == 0).all()
+    a = RandomActions(seed=1)(td.clone()).get(keys.POSE_ACTION)
+    b = RandomActions(seed=1)(td.clone()).get(keys.POSE_ACTION)
+    assert a.shape == (5, 3) and torch.equal(a, b) and a.min() >= 0 and a.max() <= 10
+    many = RandomActions(seed=2)(PoseTrackingEnv("garden", num_envs=500, seed=0).reset()).get(keys.POSE_ACTION)
+    assert torch.bincount(many.flatten(), minlength=11).min() > 100
