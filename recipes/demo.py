@@ -206,9 +206,6 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
                              shader=cfg.shader, max_steps=cfg.max_steps)
     system = make_system(kind, base, models, cfg)
     env = make_tracking_env(base, system.policy)
-    # Reading the specs first lets the transforms size themselves on the env (the vision
-    # controller's state primer takes the number of cameras from the observation spec).
-    _ = env.observation_spec
     first = env.reset()  # builds the SAPIEN scene and compiles the shaders (the slow part of start-up)
     timings["sapien_start_s"] = time.perf_counter() - start
     print(f"system: {system.name}")

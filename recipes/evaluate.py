@@ -11,6 +11,11 @@ cameras blind; the seeing cameras follow the VirtualTracker and the blind ones a
 * ``triangulation``: the classical baseline (least-squares intersection of the seeing cameras'
   pointing rays, then the greedy action toward that point).
 
+``policy=tld|csrt|kcf|mil`` (``env=sapien``) are the paper's two-stage baselines instead: an OpenCV
+tracker per camera (started from the first frame's ground-truth box, never re-initialised) and a
+heuristic controller drive every camera (``pamc_torchrl.modules.two_stage``; DaSiamRPN needs ONNX
+weights that cannot be downloaded here).
+
 The blind cameras' figures (``per_controller.pose``) are the headline. Episodes run in
 parallel worlds; the env and the switcher are seeded from ``seed``, so every policy sees the same
 starts and the same blind cameras.
@@ -18,8 +23,11 @@ starts and the same blind cameras.
     .venv/bin/python recipes/evaluate.py policy=pose scenario=garden episodes=20 seed=0
     .venv/bin/python recipes/evaluate.py policy=triangulation scenario=urban_city num_cameras=6
     .venv/bin/python recipes/evaluate.py -m policy=pose,oracle,triangulation scenario=garden,urban_city
+    .venv/bin/python recipes/evaluate.py policy=tld env=sapien scenario=urban_city episodes=4
+    .venv/bin/python recipes/evaluate.py env=sapien episodes=2 record=runs/ep.rrd video=runs/ep.mp4
 
-Writes ``<output_dir>/metrics.json`` and prints a table.
+Writes ``<output_dir>/metrics.json`` and prints a table; with ``record=PATH.rrd`` / ``video=PATH.mp4``
+also the first episode (world 0) as a rerun recording / camera-mosaic MP4 (``pamc_torchrl.viz``).
 """
 
 from __future__ import annotations
@@ -36,8 +44,16 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, RandomActions, TriangulationController, VirtualTracker
 from pamc_torchrl.training import evaluate_config, evaluate_gated_system, load_pose_controller
 from pamc_torchrl.training.config import EvaluateConfig, to_dict
+from pamc_torchrl.evaluation import tracking_metrics
+from pamc_torchrl.modules.two_stage import TRACKER_NAMES, TwoStageTracker
+from pamc_torchrl.training.rollouts import make_base_env
+from torchrl.envs import InitTracker, TransformedEnv
+from pamc_torchrl.viz import fixed_map_layout, write_episode
 
 POLICIES: tuple[str, ...] = ("pose", "oracle", "hold_still", "random", "triangulation")
+TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
+"""Two-stage baselines (``env=sapien`` only): an OpenCV tracker per camera + the heuristic controller
+of :mod:`pamc_torchrl.modules.two_stage` drive *every* camera (no gate, no pose controller)."""
 RANDOM_POLICY_SEED_OFFSET = 2
 """The random policy's generator is seeded with ``seed + 2`` (env: ``seed``, switcher: ``seed + 1``)."""
 
@@ -78,16 +94,79 @@ def format_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def write_first_episode(cfg: EvaluateConfig, rollout, result: dict[str, Any]) -> dict[str, Any]:
+    """The ``record=`` / ``video=`` artefacts of world 0's episode (a fixed map's world is drawn too)."""
+    layout = fixed_map_layout(cfg.scenario, cfg.num_cameras)
+    if layout is None:
+        print(f"note: {cfg.scenario} is re-drawn at every reset; the recording shows the cameras and the target "
+              "but not the obstacles")
+    description = (f"`recipes/evaluate.py` policy={cfg.policy} env={cfg.env} scenario={cfg.scenario} seed={cfg.seed}, "
+                   f"world 0: blind cameras follow `{cfg.policy}`, the others the VirtualTracker.  \nAll worlds: "
+                   f"Mean Error {result['mean_error_deg']:.2f} deg, Success Rate {result['success_rate']:.3f}.")
+    artefacts = write_episode(rollout, layout=layout, rrd_path=cfg.record, mp4_path=cfg.video, description=description,
+                              title=f"{cfg.scenario} - {cfg.policy} ({cfg.env} env)")
+    for name, info in artefacts.items():
+        print(f"wrote {info['path']} ({info['mb']:.1f} MB, {info['frames']} steps)"
+              + (f"; open it with: rerun {info['path']}" if name == "recording" else ""))
+    return artefacts
+
+
+def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
+    """``policy=tld|csrt|kcf|mil``: the two-stage baseline on every camera of ``episodes`` SAPIEN worlds.
+
+    Each camera's tracker starts from the ground-truth box of the first frame (the person's
+    segmentation box) and is never re-initialised; the worlds and starts are those of any other
+    policy with the same ``seed``. ``metrics.json`` has the same fields (``per_controller`` is
+    empty: there is no gate) plus ``two_stage``: the tracker's counters.
+    """
+    if cfg.env != "sapien":
+        raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
+    torch.set_num_threads(cfg.num_threads)
+    base = make_base_env(cfg.env, cfg.scenario, num_envs=cfg.episodes, num_cameras=cfg.num_cameras,
+                         max_steps=cfg.max_steps, seed=cfg.seed, device=cfg.device)
+    policy = TwoStageTracker.from_env(base, cfg.policy)
+    with torch.no_grad():
+        rollout = TransformedEnv(base, InitTracker()).rollout(cfg.max_steps, policy, break_when_any_done=False)
+    metrics = tracking_metrics(rollout)
+    result = {
+        "mean_error_deg": metrics["mean_error_deg"],
+        "success_rate": metrics["success_rate"],
+        "blind_cameras": None,
+        "per_camera": metrics["per_camera"],
+        "per_controller": {},
+        "camera_steps": metrics["camera_steps"],
+        "two_stage": dict(policy.stats),
+        "settings": to_dict(cfg),
+    }
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if cfg.record is not None or cfg.video is not None:
+        result["artefacts"] = write_first_episode(cfg, rollout, result)
+    (out / "metrics.json").write_text(json.dumps(result, indent=2))
+    print(format_table(result))
+    print(f"tracker: {result['two_stage']}")
+    print(f"wrote {out / 'metrics.json'}")
+    base.close()
+    return result
+
+
 def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
+    if cfg.policy in TWO_STAGE_POLICIES:
+        return evaluate_two_stage(cfg)
     if cfg.policy not in POLICIES:
         raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: {POLICIES}")
     torch.set_num_threads(cfg.num_threads)
+    recording = cfg.record is not None or cfg.video is not None
     metrics = evaluate_gated_system(
         pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
         max_steps=cfg.max_steps, env_kind=cfg.env, switcher_mode=cfg.switcher.mode,
         min_blind=cfg.switcher.min_blind, max_blind=cfg.switcher.max_blind, device=cfg.device,
+        return_rollout=recording,
     )
+    rollout = None
+    if recording:
+        metrics, rollout = metrics
     result = {
         "mean_error_deg": metrics["mean_error_deg"],
         "success_rate": metrics["success_rate"],
@@ -99,6 +178,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     }
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
+    if rollout is not None:
+        result["artefacts"] = write_first_episode(cfg, rollout, result)
     (out / "metrics.json").write_text(json.dumps(result, indent=2))
     print(format_table(result))
     print(f"wrote {out / 'metrics.json'}")

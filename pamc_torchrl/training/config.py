@@ -219,6 +219,8 @@ class EvaluateConfig:
         switcher: the random blind-camera draw.
         device: torch device.
         num_threads: torch CPU threads.
+        record: write the first episode (world 0) as a rerun recording to this ``.rrd`` path.
+        video: write the first episode's camera mosaic to this ``.mp4`` path.
     """
 
     policy: str = "pose"
@@ -234,6 +236,8 @@ class EvaluateConfig:
     switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
     device: str = "cpu"
     num_threads: int = 1
+    record: str | None = None
+    video: str | None = None
 
 
 def _merge(schema: type, cfg: Any) -> Any:

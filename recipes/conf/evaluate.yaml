@@ -1,6 +1,7 @@
 # Evaluation of the phase-1 gated system (recipes/evaluate.py).
 # Schema and field docs: pamc_torchrl/training/config.py (EvaluateConfig).
 policy: pose            # pose | oracle | hold_still | random | triangulation (what drives the blind cameras)
+                        # or tld | csrt | kcf | mil (env=sapien): a two-stage tracker drives every camera
 env: pose               # pose | sapien
 scenario: garden        # garden | urban_city | random_room
 episodes: 20            # parallel worlds, one episode each
@@ -11,6 +12,8 @@ checkpoint: checkpoints/pose_controller.pt
 output_dir: runs/evaluate/${policy}_${env}_${scenario}_n${num_cameras}_s${seed}
 device: cpu
 num_threads: 1
+record: null            # PATH.rrd: rerun recording of the first episode (world 0); open with `rerun PATH.rrd`
+video: null             # PATH.mp4: camera mosaic of the first episode
 
 switcher:
   mode: episode         # at each reset 1..N-1 random cameras are blind

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 import torch
@@ -23,6 +28,7 @@ from pamc_torchrl.viz import (
     write_episode,
 )
 
+REPO = Path(__file__).resolve().parents[2]
 STEPS = 8
 NUM_CAMERAS = 3
 
@@ -82,3 +88,26 @@ def test_step_by_step_on_the_pose_env(tmp_path):
     np.testing.assert_allclose(mounts, env.world.state.layout.camera_position_m[1].numpy(), atol=1e-5)
     info = read_video_info(mp4)
     assert (info.frames, info.height, info.width) == (5, 64 * 2 + 26, 64 * 2)
+
+
+def test_evaluate_recipe_records_the_first_episode(tmp_path):
+    """`recipes/evaluate.py ... record=PATH.rrd video=PATH.mp4` writes world 0's episode."""
+    spec = importlib.util.spec_from_file_location("evaluate_recipe", REPO / "recipes" / "evaluate.py")
+    recipe = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = recipe
+    spec.loader.exec_module(recipe)
+    from pamc_torchrl.training import evaluate_config
+
+    rrd, mp4 = tmp_path / "ep.rrd", tmp_path / "ep.mp4"
+    cfg = evaluate_config({"policy": "oracle", "env": "pose", "scenario": "urban_city", "episodes": 2,
+                           "max_steps": STEPS, "output_dir": str(tmp_path), "record": str(rrd), "video": str(mp4)})
+    result = recipe.evaluate(cfg)
+    verify_recording(rrd)
+    contents = recording_contents(rrd)
+    assert contents["/world/target"].rows == STEPS
+    assert "Boxes3D:half_sizes" in contents["/world/obstacles/boxes"].components
+    assert {int(v[0]) for _, v in recorded_values(rrd, "plots/controller/camera_0", "Scalars:scalars")} <= {0, 1}
+    assert read_video_info(mp4).frames == STEPS
+    assert result["artefacts"]["recording"]["frames"] == result["artefacts"]["video"]["frames"] == STEPS
+    saved = json.loads((tmp_path / "metrics.json").read_text())
+    assert saved["artefacts"]["video"]["path"] == str(mp4)
