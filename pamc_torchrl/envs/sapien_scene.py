@@ -375,6 +375,22 @@ def _segmentation_picture(shader_dir: str) -> tuple[str, int]:
     raise ValueError(f"shader directory {shader_dir!r} writes no segmentation picture")
 
 
+_RENDER_ENGINE: list = []
+"""Holds SAPIEN's render engine for the life of the process: when its last scene is gone SAPIEN
+frees the engine with its compiled shaders, and the next scene would compile them again
+(5-20 s on lavapipe)."""
+
+
+def _keep_render_engine() -> None:
+    """Creates the process's render engine once, turning "no Vulkan device" into one clear error."""
+    if _RENDER_ENGINE:
+        return
+    try:
+        _RENDER_ENGINE.append(sr.SapienRenderer())
+    except RuntimeError as e:
+        raise VulkanDeviceError(missing_device_message(e)) from None
+
+
 # ----------------------------------------------------------------------------- the scene
 
 _PERSON_PARTS: tuple[str, ...] = ("shirt", "trousers", "skin", "hair", "shoes")
@@ -459,10 +475,8 @@ class TrackingScene:
         sr.set_picture_format("Color", "r8g8b8a8unorm")
         if self._seg_picture == "PositionSegmentation":
             sr.set_picture_format("PositionSegmentation", "r16g16b16a16sint")
-        try:
-            self.scene = sapien.Scene()
-        except RuntimeError as e:
-            raise VulkanDeviceError(missing_device_message(e)) from None
+        _keep_render_engine()
+        self.scene = sapien.Scene()
         self.cameras = []
         for i in range(self.num_cameras):
             entity = sapien.Entity()
