@@ -79,12 +79,14 @@ fi
 # 2a. which system packages are missing (they are installed below, never upgraded)
 missing=()
 for p in "${SYS_PKGS[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep "install ok installed" >/dev/null || missing+=("$p")
 done
 
 # 2b. the bookworm-backports suite, as a separate sources file with the URIs and
 # Signed-By of the machine's own Debian source.
-has_bpo() { apt-cache madison mesa-vulkan-drivers 2>/dev/null | grep -q bookworm-backports; }
+# (grep without -q reads all its input: with pipefail, grep -q exiting early makes the
+# writer die of SIGPIPE and the pipeline fail with 141 although it matched)
+has_bpo() { apt-cache madison mesa-vulkan-drivers 2>/dev/null | grep bookworm-backports >/dev/null; }
 bpo_src=/etc/apt/sources.list.d/bookworm-backports.sources
 if ! has_bpo && [ ! -f "$bpo_src" ]; then
     uris="http://deb.debian.org/debian"
