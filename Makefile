@@ -4,6 +4,7 @@
 #   make test        setup (cheap when done), then pytest with the Vulkan env exported
 #   make demo        recipes/demo.py
 #   make benchmark   recipes/benchmark.py
+#   make table       recipes/make_table.py: docs/results.md/.csv/.png (the paper's Table 1)
 #   make check-render  scripts/check_render.py (RGB + segmentation pictures, timings)
 #   make lock        rewrite requirements/constraints.txt from .venv
 #   make clean       remove caches (.cache, __pycache__, .pytest_cache); keeps .venv
@@ -24,6 +25,7 @@ PIP := $(PY) -m pip
 CONSTRAINTS := requirements/constraints.txt
 VK_DIR := .cache/vulkan
 PYTEST_ARGS ?=
+TABLE_ARGS ?=
 
 hash = $(shell cat $(1) 2>/dev/null | sha256sum | cut -c1-12)
 PY_KEY := $(call hash,pyproject.toml $(CONSTRAINTS))
@@ -38,10 +40,10 @@ WITH_VK := if [ -f $(VK_DIR)/env.sh ]; then . ./$(VK_DIR)/env.sh; fi;
 
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: help setup test demo benchmark check-render lock clean distclean
+.PHONY: help setup test demo benchmark table check-render lock clean distclean
 
 help:
-	@sed -n '3,11s/^#  //p' Makefile
+	@sed -n '3,12s/^#  //p' Makefile
 
 setup: $(PY_STAMP) $(VK_STAMP)
 
@@ -74,6 +76,9 @@ demo: setup
 
 benchmark: setup
 	$(WITH_VK) $(PY) recipes/benchmark.py
+
+table: setup
+	$(WITH_VK) $(PY) recipes/make_table.py $(TABLE_ARGS)
 
 check-render: setup
 	$(WITH_VK) $(PY) scripts/check_render.py

@@ -8,7 +8,7 @@ for each metric a table with one column per method and the rows
 * ``Average``: the mean of the maps' means.
 
 Mean Error is in degrees (lower is better), Success Rate in percent (higher is better); the
-best available method of each row is bold. Methods without results are listed under the
+best available method of each row is bold (reference rows such as the oracle excepted). Methods without results are listed under the
 tables as "not available: <why>", never dropped silently.
 
 Each method's input is a :class:`TableRow`: a name, a label, and per map the ``metrics.json``
@@ -51,6 +51,7 @@ class TableRow:
         metrics: per map name, the ``metrics.json`` dict of that evaluation.
         unavailable: why there are no results (missing checkpoint, ...); ``None`` when available.
         note: a short description for the legend under the tables.
+        reference: a ground-truth reference (the oracle upper bound): shown, never bold.
     """
 
     name: str
@@ -58,6 +59,7 @@ class TableRow:
     metrics: dict[str, dict[str, Any]] = field(default_factory=dict)
     unavailable: str | None = None
     note: str = ""
+    reference: bool = False
 
     @property
     def available(self) -> bool:
@@ -112,15 +114,15 @@ def _metric_table(title: str, rows: Sequence[TableRow], maps: Sequence[str], met
              "|---|---|" + "---:|" * len(available)]
     for map_name, camera in _row_keys(rows, maps):
         cells = [v.get((map_name, camera)) for v in values]
-        numbers = [c[metric] for c in cells if c is not None]
+        numbers = [c[metric] for c, r in zip(cells, available) if c is not None and not r.reference]
         best = (min(numbers) if lower_is_better else max(numbers)) if numbers else None
         texts = []
-        for c in cells:
+        for c, r in zip(cells, available):
             if c is None:
                 texts.append("–")
                 continue
             text = f"{c[metric]:.{decimals}f}"
-            texts.append(f"**{text}**" if best is not None and round(c[metric], decimals) == round(best, decimals)
+            texts.append(f"**{text}**" if best is not None and not r.reference and round(c[metric], decimals) == round(best, decimals)
                          else text)
         env = MAP_LABELS.get(map_name, map_name)
         lines.append(f"| {env if camera in ('Cam_1', '') else ''} | {camera} | " + " | ".join(texts) + " |")
@@ -233,7 +235,8 @@ def write_results(rows: Sequence[TableRow], out_stem: str | os.PathLike, maps: S
 def rows_from_metrics(specs: Sequence[Mapping[str, Any]]) -> list[TableRow]:
     """:class:`TableRow` objects from plain dicts (``name``, ``label``, ``metrics``, ``unavailable``, ``note``)."""
     return [TableRow(name=s["name"], label=s.get("label", s["name"]), metrics=dict(s.get("metrics") or {}),
-                     unavailable=s.get("unavailable"), note=s.get("note", "")) for s in specs]
+                     unavailable=s.get("unavailable"), note=s.get("note", ""),
+                     reference=bool(s.get("reference", False))) for s in specs]
 
 
 __all__.append("rows_from_metrics")

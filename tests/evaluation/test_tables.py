@@ -26,7 +26,7 @@ def rows() -> list[TableRow]:
                                 "urban_city": _metrics([40.0, 20.0, 30.0, 30.0], [0.2, 0.4, 0.3, 0.3])}),
         TableRow("oracle", "Oracle", {"garden": _metrics([2.0, 4.0, 3.0, 3.0], [1.0, 0.9, 0.95, 0.95]),
                                       "urban_city": _metrics([1.0, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0, 1.0])},
-                 note="ground truth"),
+                 note="ground truth", reference=True),
         TableRow("ours", "Ours", unavailable="checkpoints/vision_controller.pt does not exist"),
     ]
 
@@ -49,11 +49,11 @@ def test_markdown_layout(rows):
     table = lines[me_header + 4: me_header + 4 + 11]
     assert [line.split("|")[2].strip() for line in table] == (
         ["Cam_1", "Cam_2", "Cam_3", "Cam_4", "Mean"] * 2 + [""])
-    assert table[0] == "| Garden | Cam_1 | 20.00 | **2.00** |"
+    assert table[0] == "| Garden | Cam_1 | **20.00** | 2.00 |"
     assert table[5].startswith("| Urban City | Cam_1 |")
-    assert table[-1] == "| Average |  | 27.50 | **2.00** |"
+    assert table[-1] == "| Average |  | **27.50** | 2.00 |"
     sr_table = lines[sr_header + 4: sr_header + 4 + 11]
-    assert sr_table[4] == "|  | Mean | 60.00 | **95.00** |"
+    assert sr_table[4] == "|  | Mean | **60.00** | 95.00 |"
     assert "- **Ours** (`ours`): not available: checkpoints/vision_controller.pt does not exist" in lines
     assert "- **Oracle** (`oracle`): ground truth" in lines
 

@@ -24,6 +24,7 @@ from pamc_torchrl.modules.two_stage import (
     projected_body_box,
 )
 from pamc_torchrl.world import ACTION_NAMES
+from pamc_torchrl.world.rig import ACTION_DIRECTIONS
 
 IMAGE_HW = (80, 80)
 SMALL_BOX = 8.0
@@ -131,7 +132,9 @@ def test_module_on_synthetic_frames_follows_a_moving_square():
         assert torch.stack(actions).shape == (6, 1, 2)
         assert module.stats["initialised"] == 2
         assert module.stats["tracked"] + module.stats["lost"] == 10
-        assert {ACTION_NAMES[a] for a in torch.stack(actions)[:, 0, 0].tolist()} == {"turn_right"}, name
+        # Every action turns right (yaw sign -1): the square sits right of centre and moves right.
+        yaw_signs = ACTION_DIRECTIONS[torch.stack(actions)[:, 0, 0], 1]
+        assert yaw_signs.tolist() == [-1.0] * len(frames), name
 
 
 @pytest.mark.sapien

@@ -1,0 +1,47 @@
+# `make table`: every row of the paper's Table 1 (and the extra rows) on both held-out maps.
+# Schema and field docs: recipes/make_table.py (MakeTableConfig, RowSpec).
+maps: [garden, urban_city]
+episodes: 4             # parallel worlds per (row, map), one episode each, same seed for every row
+max_steps: 150          # the paper evaluates 500-step episodes; shortened to fit a shared 2-core machine
+seed: 0
+num_cameras: 4
+workers: 2              # evaluations running at once (one process each)
+output: docs/results    # writes docs/results.md, .csv, .png
+runs_dir: runs/make_table
+heartbeat_s: 30         # progress line while evaluations run
+python: .venv/bin/python
+only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
+
+rows:
+  - {name: ours, label: Ours, env: sapien, requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
+     note: "the full system: vision controller + learned switcher + pose controller"}
+  - {name: sv, label: SV, env: sapien, requires: [checkpoints/ablation_sv.pt],
+     note: "single view: each camera's own vision controller only"}
+  - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],
+     note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU"}
+  - {name: sv_p, label: SV+P, env: sapien, requires: [checkpoints/ablation_sv_p.pt],
+     note: "own vision features + the other cameras' poses (one-layer Bi-GRU), fused by an FC layer, no switcher"}
+  - {name: tld, label: TLD, env: sapien,
+     note: "OpenCV TLD (the paper's) + heuristic controller, ground-truth box at the first frame only"}
+  - {name: csrt, label: CSRT, env: sapien,
+     note: "OpenCV CSRT (closest available to the paper's BACF) + heuristic controller"}
+  - {name: kcf, label: KCF, env: sapien, note: "OpenCV KCF + heuristic controller"}
+  - {name: mil, label: MIL, env: sapien, note: "OpenCV MIL + heuristic controller"}
+  - {name: dasiamrpn, label: DaSiam, env: sapien, evaluable: false,
+     unavailable: "OpenCV's DaSiamRPN needs ONNX weight files that cannot be downloaded on these machines"}
+  - {name: gt_gate, label: "Ours (GT gate)", env: sapien,
+     requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
+     note: "ours with the ground-truth visibility as the switcher"}
+  - {name: oracle, label: Oracle, env: pose, reference: true,
+     note: "VirtualTracker (ground truth) on every camera: the upper bound"}
+  - {name: triangulation, label: Triangulation, env: pose,
+     note: "phase-1 gate: 1-3 random blind cameras steer to the least-squares intersection of the seeing cameras' rays; seeing cameras follow the VirtualTracker"}
+  - {name: random, label: Random, env: pose,
+     note: "phase-1 gate: 1-3 random blind cameras act uniformly at random; seeing cameras follow the VirtualTracker"}
+
+hydra:
+  run:
+    dir: ${runs_dir}
+  output_subdir: null
+  job:
+    chdir: false
