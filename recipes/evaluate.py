@@ -16,6 +16,11 @@ tracker per camera (started from the first frame's ground-truth box, never re-in
 heuristic controller drive every camera (``pamc_torchrl.modules.two_stage``; DaSiamRPN needs ONNX
 weights that cannot be downloaded here).
 
+``policy=ours|sv`` (``env=sapien``) are the phase-2 systems (``vision_checkpoint=``, default the
+shipped ``checkpoints/vision_controller.pt``): ``ours`` is the full system (the learned switcher
+picks, per camera, the vision controller or the pose controller of ``checkpoint=``), ``sv`` the
+vision controller alone on every camera; both report the switcher's accuracy against ``gt_visible``.
+
 The blind cameras' figures (``per_controller.pose``) are the headline. Episodes run in
 parallel worlds; the env and the switcher are seeded from ``seed``, so every policy sees the same
 starts and the same blind cameras.
@@ -25,6 +30,7 @@ starts and the same blind cameras.
     .venv/bin/python recipes/evaluate.py -m policy=pose,oracle,triangulation scenario=garden,urban_city
     .venv/bin/python recipes/evaluate.py policy=tld env=sapien scenario=urban_city episodes=4
     .venv/bin/python recipes/evaluate.py env=sapien episodes=2 record=runs/ep.rrd video=runs/ep.mp4
+    .venv/bin/python recipes/evaluate.py -m policy=ours,sv env=sapien scenario=garden,urban_city episodes=20
 
 Writes ``<output_dir>/metrics.json`` and prints a table; with ``record=PATH.rrd`` / ``video=PATH.mp4``
 also the first episode (world 0) as a rerun recording / camera-mosaic MP4 (``pamc_torchrl.viz``).
@@ -49,6 +55,7 @@ from pamc_torchrl.modules.two_stage import TRACKER_NAMES, TwoStageTracker
 from pamc_torchrl.training.rollouts import make_base_env
 from torchrl.envs import InitTracker, TransformedEnv
 from pamc_torchrl.viz import fixed_map_layout, write_episode
+from pamc_torchrl.training.phase2 import POLICIES as VISION_POLICIES, evaluate_shipped_vision_system
 
 POLICIES: tuple[str, ...] = ("pose", "oracle", "hold_still", "random", "triangulation")
 TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
@@ -83,6 +90,8 @@ def format_table(result: dict[str, Any]) -> str:
              f"{'cameras':<28}{'Mean Error (deg)':>18}{'Success Rate':>14}{'share':>8}"]
     lines.append(f"{'all':<28}{result['mean_error_deg']:>18.2f}{result['success_rate']:>14.3f}{1.0:>8.2f}")
     labels = {"pose": f"blind ({s['policy']})", "vision": "seeing (VirtualTracker)"}
+    if s["policy"] in VISION_POLICIES:
+        labels = {"pose": "pose controller (switcher: 0)", "vision": "vision controller"}
     for name in ("pose", "vision"):
         m = result["per_controller"].get(name)
         if m:
@@ -91,6 +100,10 @@ def format_table(result: dict[str, Any]) -> str:
     per_cam = result["per_camera"]
     for i, (e, r) in enumerate(zip(per_cam["mean_error_deg"], per_cam["success_rate"])):
         lines.append(f"{'  camera_' + str(i):<28}{e:>18.2f}{r:>14.3f}")
+    if "switcher" in result:
+        sw = result["switcher"]
+        lines.append(f"switcher vs gt_visible: accuracy {sw['switcher_accuracy']:.3f}  recall {sw['switcher_recall']:.3f}"
+                     f"  specificity {sw['switcher_specificity']:.3f}  (visible {sw['visible_fraction']:.3f})")
     return "\n".join(lines)
 
 
@@ -101,8 +114,10 @@ def write_first_episode(cfg: EvaluateConfig, rollout, result: dict[str, Any]) ->
         print(f"note: {cfg.scenario} is re-drawn at every reset; the recording shows the cameras and the target "
               "but not the obstacles")
     description = (f"`recipes/evaluate.py` policy={cfg.policy} env={cfg.env} scenario={cfg.scenario} seed={cfg.seed}, "
-                   f"world 0: blind cameras follow `{cfg.policy}`, the others the VirtualTracker.  \nAll worlds: "
-                   f"Mean Error {result['mean_error_deg']:.2f} deg, Success Rate {result['success_rate']:.3f}.")
+                   + ("world 0: the learned switcher picks vision (red) or pose (blue) per camera.  \nAll worlds: "
+                      if cfg.policy in VISION_POLICIES else
+                      f"world 0: blind cameras follow `{cfg.policy}`, the others the VirtualTracker.  \nAll worlds: ")
+                   + f"Mean Error {result['mean_error_deg']:.2f} deg, Success Rate {result['success_rate']:.3f}.")
     artefacts = write_episode(rollout, layout=layout, rrd_path=cfg.record, mp4_path=cfg.video, description=description,
                               title=f"{cfg.scenario} - {cfg.policy} ({cfg.env} env)")
     for name, info in artefacts.items():
@@ -154,16 +169,24 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
     if cfg.policy in TWO_STAGE_POLICIES:
         return evaluate_two_stage(cfg)
-    if cfg.policy not in POLICIES:
-        raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: {POLICIES}")
+    if cfg.policy not in (*POLICIES, *VISION_POLICIES):
+        raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: "
+                         f"{(*POLICIES, *VISION_POLICIES, *TWO_STAGE_POLICIES)}")
     torch.set_num_threads(cfg.num_threads)
     recording = cfg.record is not None or cfg.video is not None
-    metrics = evaluate_gated_system(
-        pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
-        max_steps=cfg.max_steps, env_kind=cfg.env, switcher_mode=cfg.switcher.mode,
-        min_blind=cfg.switcher.min_blind, max_blind=cfg.switcher.max_blind, device=cfg.device,
-        return_rollout=recording,
-    )
+    if cfg.policy in VISION_POLICIES and cfg.env != "sapien":
+        raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
+    if cfg.policy in VISION_POLICIES:
+        metrics = evaluate_shipped_vision_system(
+            cfg.policy, cfg.vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
+            max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording)
+    else:
+        metrics = evaluate_gated_system(
+            pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
+            max_steps=cfg.max_steps, env_kind=cfg.env, switcher_mode=cfg.switcher.mode,
+            min_blind=cfg.switcher.min_blind, max_blind=cfg.switcher.max_blind, device=cfg.device,
+            return_rollout=recording,
+        )
     rollout = None
     if recording:
         metrics, rollout = metrics
@@ -176,6 +199,9 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         "camera_steps": metrics["camera_steps"],
         "settings": to_dict(cfg),
     }
+    if cfg.policy in VISION_POLICIES:
+        result["switcher"] = {k: metrics[k] for k in ("switcher_accuracy", "switcher_recall", "switcher_specificity",
+                                                      "visible_fraction")}
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     if rollout is not None:

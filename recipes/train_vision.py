@@ -126,7 +126,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                                  class_weighting=cfg.switcher_loss.class_weighting,
                                  positive_weight=cfg.switcher_loss.positive_weight,
                                  negative_weight=cfg.switcher_loss.negative_weight)
-    imitation = ImitationLoss(only_visible=cfg.dagger.only_visible, coeff=cfg.dagger.coeff)
+    imitation = ImitationLoss(only_visible=cfg.dagger.only_visible, coeff=cfg.dagger.coeff,
+                              class_weighting=cfg.dagger.class_weighting)
     parameters = [*vision.parameters(), *switcher.parameters()]
     optimizer = torch.optim.Adam(parameters, lr=cfg.optim.lr, eps=cfg.optim.eps)
     learner_keys = [*vision.in_keys, keys.GT_VISIBLE, keys.ORACLE_ACTION]

@@ -67,9 +67,16 @@ class ImitationLoss(LossModule):
     Only camera-steps where the target is visible count by default: elsewhere the image holds no
     information about where the target is, and the pose controller drives those cameras.
 
+    The oracle's labels are dominated by "keep still" once a camera is centred on the target, and
+    a plain cross-entropy then first learns that prior (its argmax is "keep still" everywhere);
+    ``class_weighting="balanced"`` weights each counted camera-step by the inverse frequency of
+    its label in the batch (every present action counts equally), which makes the rarer, informative
+    corrections count from the start.
+
     Args:
         only_visible: count only camera-steps with ``gt_visible`` (else all).
         coeff: factor of ``loss_imitation``.
+        class_weighting: ``"none"`` or ``"balanced"``.
 
     Returns (``forward``): ``loss_imitation`` and the detached ``imitation_accuracy``
     (argmax of the logits equals the label, on the counted camera-steps).
@@ -92,8 +99,13 @@ class ImitationLoss(LossModule):
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
 
-    def __init__(self, *, only_visible: bool = True, coeff: float = 1.0) -> None:
+    CLASS_WEIGHTINGS: tuple[str, ...] = ("none", "balanced")
+
+    def __init__(self, *, only_visible: bool = True, coeff: float = 1.0, class_weighting: str = "none") -> None:
         super().__init__()
+        if class_weighting not in self.CLASS_WEIGHTINGS:
+            raise ValueError(f"class_weighting={class_weighting!r}; valid: {self.CLASS_WEIGHTINGS}")
+        self.class_weighting = class_weighting
         self.only_visible = bool(only_visible)
         self.register_buffer("coeff", torch.tensor(float(coeff)))
 
@@ -109,7 +121,13 @@ class ImitationLoss(LossModule):
         else:
             mask = torch.ones_like(ce)
         count = mask.sum().clamp_min(1.0)
-        loss = (ce * mask).sum() / count
+        weight = mask
+        if self.class_weighting == "balanced":
+            flat = target.flatten()
+            per_class = torch.zeros(logits.shape[-1], dtype=ce.dtype, device=ce.device).index_add_(0, flat, mask)
+            present = (per_class > 0).sum().clamp_min(1)
+            weight = mask * count / (present * per_class.clamp_min(1.0))[flat]
+        loss = (ce * weight).sum() / weight.sum().clamp_min(torch.finfo(ce.dtype).tiny)
         with torch.no_grad():
             accuracy = ((logits.flatten(0, -2).argmax(-1) == target.flatten()).to(ce.dtype) * mask).sum() / count
         return TensorDict({"loss_imitation": self.coeff * loss, "imitation_accuracy": accuracy}, batch_size=[])
@@ -371,7 +389,8 @@ def evaluate_vision_system(
     num_cameras: int = 4,
     env_kwargs: Mapping[str, Any] | None = None,
     device: str | torch.device = "cpu",
-) -> dict[str, Any]:
+    return_rollout: bool = False,
+) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
     Args:
@@ -386,6 +405,7 @@ def evaluate_vision_system(
         env_kwargs: further :class:`~pamc_torchrl.envs.SapienTrackingEnv` arguments
             (``resolution``, ``shader``, ``shadows``).
         device: torch device.
+        return_rollout: also return the rollout TensorDict.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -412,7 +432,7 @@ def evaluate_vision_system(
     metrics.update(switcher_accuracy(rollout, valid))
     metrics["episodes"] = episodes
     metrics["policy"] = policy_name
-    return metrics
+    return (metrics, rollout) if return_rollout else metrics
 
 
 def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, *,
@@ -481,8 +501,9 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
 
 def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os.PathLike,
                                    pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
-                                   max_steps: int, num_cameras: int,
-                                   device: str | torch.device = "cpu") -> dict[str, Any]:
+                                   max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
+                                   return_rollout: bool = False
+                                   ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
     The images are rendered as the vision controller was trained: its ``image_size``, and the
@@ -500,4 +521,4 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
               "shadows": bool(env_settings.get("shadows", False))}
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
-                                  env_kwargs=kwargs, device=device)
+                                  env_kwargs=kwargs, device=device, return_rollout=return_rollout)

@@ -94,6 +94,8 @@ class DAggerSettings:
         updates_per_iteration: gradient steps per collected rollout (the first on the new one).
         coeff: weight of ``loss_imitation``.
         lr: Adam learning rate during the warm start (supervised, so larger than A2C's).
+        class_weighting: imitation cross-entropy weighting, ``"none"`` or ``"balanced"`` (inverse
+            label frequency; the oracle mostly says "keep still").
     """
 
     frames: int = 0
@@ -104,6 +106,7 @@ class DAggerSettings:
     updates_per_iteration: int = 4
     coeff: float = 1.0
     lr: float = 3e-4
+    class_weighting: str = "none"
 
 
 @dataclass

@@ -9,6 +9,7 @@ seed: 0
 num_cameras: 4
 max_steps: 500
 checkpoint: checkpoints/pose_controller.pt
+vision_checkpoint: checkpoints/vision_controller.pt   # policy=ours / sv (vision controller + learned switcher)
 output_dir: runs/evaluate/${policy}_${env}_${scenario}_n${num_cameras}_s${seed}
 device: cpu
 num_threads: 1

@@ -46,6 +46,7 @@ dagger:                 # imitation warm start from the VirtualTracker (not in t
   updates_per_iteration: 4
   coeff: 1.0
   lr: 3.0e-4
+  class_weighting: none # or balanced: inverse label frequency (the oracle mostly says "keep still")
 
 loss:
   gamma: 0.95           # authors
