@@ -23,3 +23,7 @@ from pamc_torchrl.modules.two_stage import (  # noqa: E402
 )
 
 __all__ += ["TRACKER_NAMES", "FirstFrameBoxes", "HeuristicControllerConfig", "TwoStageTracker", "heuristic_actions"]
+
+from pamc_torchrl.modules.ablations import MultiViewHead, PoseFusionHead, make_ablation_head  # noqa: E402
+
+__all__ += ["MultiViewHead", "PoseFusionHead", "make_ablation_head"]
