@@ -14,6 +14,13 @@ are listed in another order (clockwise, shuffled) should be re-ordered counter-c
 it is fed to the model. Because it reads the positions, the model can also tell which cameras
 are neighbours, so moderate deviations from a perfect ring are fine.
 
+Egocentric readout. Besides ``rho_i``, each camera's heads read ``K`` points that the network
+places from ``rho_i`` (in the normalised room frame) as the camera itself sees them: bearing and
+elevation relative to its optical axis, and distance (:func:`egocentric_readout`). This is pure
+geometry on the camera's own pose, no privileged input; it spares the heads from learning
+rotations and lets the network express "the target is there" once, for any camera. It made the
+controller learn several times faster than heads on ``rho_i`` alone (``num_points=0``).
+
 Pose features (``POSE_FEATURE_NAMES``). Positions are taken relative to the centre of the
 camera set and divided by the set's radius (mean horizontal distance of the cameras from the
 centre), which makes the features independent of the room's size: the triangulation the model
@@ -45,6 +52,7 @@ __all__ = [
     "PoseController",
     "make_pose_actor",
     "pose_features",
+    "egocentric_readout",
 ]
 
 #: Per-camera input features of the pose controller, in order.
@@ -55,6 +63,13 @@ POSE_FEATURE_NAMES: tuple[str, ...] = (
 
 MIN_SET_RADIUS_M = 0.5
 """Floor of the camera set's radius, so that co-located cameras do not divide by zero."""
+
+EGOCENTRIC_POINT_FEATURES: tuple[str, ...] = ("sin_bearing", "cos_bearing", "bearing_rad", "elevation_error_rad",
+                                              "log_distance")
+"""Per readout point, seen from the camera: direction, angles relative to the optical axis, distance."""
+
+_DISTANCE_EPS = 1e-3
+"""Floor of distances in set-radius units (a point on the camera itself has no direction)."""
 
 _POLICY_INIT_GAIN = 0.01
 """Scale of the action head's initial weights: near-uniform initial policy (as in CleanRL's A2C/PPO)."""
@@ -91,6 +106,33 @@ def pose_features(pose: torch.Tensor, label: torch.Tensor, min_radius_m: float =
     )
 
 
+def egocentric_readout(points: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+    """Where each camera sees a set of points, relative to its optical axis.
+
+    Args:
+        points: ``(*batch, N, K, 3)`` points per camera in the normalised frame of
+            :func:`pose_features` (``x_rel, y_rel, height_rel``).
+        features: ``(*batch, N, len(POSE_FEATURE_NAMES))`` the cameras' own features.
+
+    Returns:
+        ``(*batch, N, K * len(EGOCENTRIC_POINT_FEATURES))``: for every point its bearing (sine,
+        cosine and angle, 0 = on the optical axis, positive = to the left), its elevation minus
+        the camera's pitch, and the log of its horizontal distance.
+    """
+    f = dict(zip(POSE_FEATURE_NAMES, features.unbind(-1)))
+    camera = torch.stack([f["x_rel"], f["y_rel"], f["height_rel"]], dim=-1)[..., None, :]
+    d = points - camera
+    cos_yaw, sin_yaw = f["cos_yaw"][..., None], f["sin_yaw"][..., None]
+    forward = cos_yaw * d[..., 0] + sin_yaw * d[..., 1]
+    left = -sin_yaw * d[..., 0] + cos_yaw * d[..., 1]
+    horizontal = torch.sqrt(forward**2 + left**2 + _DISTANCE_EPS**2)
+    bearing = torch.atan2(left, forward)
+    pitch = torch.atan2(f["sin_pitch"], f["cos_pitch"])[..., None]
+    elevation_error = torch.atan2(d[..., 2], horizontal) - pitch
+    out = torch.stack([left / horizontal, forward / horizontal, bearing, elevation_error, horizontal.log()], dim=-1)
+    return out.flatten(-2)
+
+
 @dataclass
 class PoseControllerConfig:
     """Architecture of :class:`PoseNet` (stored in checkpoints to rebuild the model).
@@ -100,17 +142,21 @@ class PoseControllerConfig:
         embed_size: width of the per-camera input embedding fed to the GRU.
         hidden_size: GRU hidden size per direction (authors: 128).
         head_size: hidden width of the action and value heads.
+        num_points: points of the egocentric readout (0: the heads read ``rho_i`` only).
     """
 
     num_actions: int = NUM_ACTIONS
     embed_size: int = 128
     hidden_size: int = 128
     head_size: int = 128
+    num_points: int = 8
 
     def __post_init__(self) -> None:
         for name in ("num_actions", "embed_size", "hidden_size", "head_size"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name}={getattr(self, name)} must be >= 1")
+        if int(self.num_points) < 0:
+            raise ValueError(f"num_points={self.num_points} must be >= 0")
 
 
 class PoseNet(nn.Module):
@@ -134,7 +180,8 @@ class PoseNet(nn.Module):
         self.embed = nn.Sequential(nn.Linear(num_features, c.embed_size), nn.ReLU(),
                                    nn.Linear(c.embed_size, c.embed_size), nn.ReLU())
         self.gru = nn.GRU(c.embed_size, c.hidden_size, batch_first=True, bidirectional=True)
-        joint = c.embed_size + 2 * c.hidden_size
+        self.points = nn.Linear(2 * c.hidden_size, 3 * c.num_points) if c.num_points else None
+        joint = c.embed_size + 2 * c.hidden_size + c.num_points * len(EGOCENTRIC_POINT_FEATURES)
         self.policy_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, c.num_actions))
         self.value_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, 1))
         with torch.no_grad():
@@ -147,7 +194,11 @@ class PoseNet(nn.Module):
         lead, n = features.shape[:-2], features.shape[-2]
         x = self.embed(features.reshape(-1, n, features.shape[-1]))
         rho, _ = self.gru(x)
-        joint = torch.cat([x, rho], dim=-1)
+        parts = [x, rho]
+        if self.points is not None:
+            points = self.points(rho).reshape(*rho.shape[:-1], -1, 3)
+            parts.append(egocentric_readout(points, features.reshape(-1, n, features.shape[-1])))
+        joint = torch.cat(parts, dim=-1)
         logits = self.policy_head(joint).reshape(*lead, n, -1)
         value = self.value_head(joint).reshape(*lead, n, 1)
         return logits, value

@@ -24,6 +24,7 @@ model:
   embed_size: 128
   hidden_size: 128      # Bi-GRU hidden size per direction (authors: 128)
   head_size: 128
+  num_points: 8         # egocentric readout points (0 = heads on the Bi-GRU features only)
 
 loss:
   gamma: 0.9            # authors

@@ -1,0 +1,122 @@
+"""recipes/train_pose.py and recipes/evaluate.py: Hydra configs, a 2-iteration run that resumes, metrics.json."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from pamc_torchrl.training import evaluate_config, load_pose_controller, read_csv_log, train_pose_config
+
+REPO = Path(__file__).resolve().parents[2]
+CONF = REPO / "recipes" / "conf"
+NUM_ENVS, ROLLOUT_STEPS = 4, 5
+FRAMES_PER_ITERATION = NUM_ENVS * ROLLOUT_STEPS
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(f"{name}_recipe", REPO / "recipes" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _compose(config_name: str, overrides: list[str]):
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(config_name=config_name, overrides=overrides)
+
+
+def test_train_pose_yaml_matches_its_schema_and_the_authors_settings():
+    cfg = train_pose_config(_compose("train_pose", ["env.num_envs=64", "loss.gamma=0.95"]))
+    assert cfg.env.num_envs == 64 and cfg.loss.gamma == 0.95
+    defaults = train_pose_config(_compose("train_pose", []))
+    assert (defaults.optim.lr, defaults.loss.entropy_coeff, defaults.collector.rollout_steps) == (1e-3, 0.01, 20)
+    assert defaults.model.hidden_size == 128 and defaults.env.scenario == "random_room"
+    with pytest.raises(Exception, match="not_a_field"):
+        train_pose_config(_compose("train_pose", ["+env.not_a_field=1"]))
+
+
+def test_evaluate_yaml_matches_its_schema():
+    cfg = evaluate_config(_compose("evaluate", ["policy=triangulation", "scenario=urban_city", "num_cameras=6"]))
+    assert (cfg.policy, cfg.scenario, cfg.num_cameras, cfg.env) == ("triangulation", "urban_city", 6, "pose")
+    assert cfg.output_dir.endswith("triangulation_pose_urban_city_n6_s0")
+    assert cfg.switcher.mode == "episode" and cfg.episodes >= 20
+
+
+def _tiny(tmp_path: Path, total_frames: int, resume: bool = False):
+    return train_pose_config(_compose("train_pose", [
+        f"output_dir={tmp_path / 'run'}", f"resume={str(resume).lower()}", "progress=false",
+        f"env.num_envs={NUM_ENVS}", "env.num_cameras=3", "env.max_steps=8",
+        "model.embed_size=8", "model.hidden_size=8", "model.head_size=8", "model.num_points=2",
+        f"collector.rollout_steps={ROLLOUT_STEPS}", f"collector.total_frames={total_frames}",
+        "imitation.coeff=0.5", f"imitation.decay_frames={2 * FRAMES_PER_ITERATION}",
+        "eval.every_iters=0", "eval.episodes=2", "eval.max_steps=4", "eval.num_cameras=3",
+        "checkpoint.every_iters=1", f"checkpoint.export_path={tmp_path / 'export' / 'pose.pt'}",
+    ]))
+
+
+def test_two_iterations_write_a_checkpoint_that_resume_continues(tmp_path):
+    recipe = _load("train_pose")
+    summary = recipe.train(_tiny(tmp_path, total_frames=2 * FRAMES_PER_ITERATION))
+    assert (summary["iteration"], summary["frames"]) == (2, 2 * FRAMES_PER_ITERATION)
+    run = tmp_path / "run"
+    for name in ("checkpoint.pt", "metrics.csv", "summary.json", "references.json", "train_curve.png"):
+        assert (run / name).is_file(), name
+    log = read_csv_log(run / "metrics.csv")
+    assert log["iteration"] == [1.0, 2.0]
+    assert log["imitation_coeff"] == [0.5, 0.25]
+    assert 0.0 <= log["eval_garden_success_pose"][-1] <= 1.0
+    saved = torch.load(run / "checkpoint.pt", weights_only=True)
+    assert saved["state"]["iteration"] == 2 and saved["config"]["env"]["num_envs"] == NUM_ENVS
+    weight = saved["model"]["module.policy_head.2.weight"].clone()
+
+    resumed = recipe.train(_tiny(tmp_path, total_frames=3 * FRAMES_PER_ITERATION, resume=True))
+    assert (resumed["iteration"], resumed["frames"]) == (3, 3 * FRAMES_PER_ITERATION)
+    log = read_csv_log(run / "metrics.csv")
+    assert log["iteration"] == [1.0, 2.0, 3.0] and log["imitation_coeff"][-1] == 0.0
+    after = torch.load(run / "checkpoint.pt", weights_only=True)
+    assert after["state"]["iteration"] == 3
+    assert after["optimizer"]["state"][0]["step"] == 3  # Adam continued, not restarted
+    assert not torch.equal(after["model"]["module.policy_head.2.weight"], weight)
+
+    controller, data = load_pose_controller(tmp_path / "export" / "pose.pt")
+    assert controller.config.hidden_size == 8 and data["summary"]["iteration"] == 3
+    assert (tmp_path / "export" / "pose.yaml").is_file()
+
+
+def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path):
+    from pamc_torchrl.training import CheckpointError
+
+    with pytest.raises(CheckpointError, match="does not exist"):
+        _load("train_pose").train(_tiny(tmp_path, total_frames=FRAMES_PER_ITERATION, resume=True))
+
+
+@pytest.mark.parametrize("policy", ["oracle", "triangulation", "hold_still", "random", "pose"])
+def test_evaluate_writes_metrics_json(tmp_path, policy):
+    from pamc_torchrl.modules import PoseController
+    from pamc_torchrl.training import export_pose_controller
+
+    checkpoint = export_pose_controller(tmp_path / "pose.pt", PoseController(embed_size=8, hidden_size=8, head_size=8),
+                                        config={}, summary={})
+    cfg = evaluate_config(_compose("evaluate", [
+        f"policy={policy}", "scenario=urban_city", "episodes=3", "max_steps=30", "num_cameras=3", "seed=5",
+        f"checkpoint={checkpoint}", f"output_dir={tmp_path / 'eval'}",
+    ]))
+    result = _load("evaluate").evaluate(cfg)
+    saved = json.loads((tmp_path / "eval" / "metrics.json").read_text())
+    assert saved["settings"]["policy"] == policy and saved["settings"]["episodes"] == 3
+    assert len(saved["per_camera"]["mean_error_deg"]) == 3
+    blind = saved["per_controller"]["pose"]
+    assert saved["blind_cameras"] == blind
+    share = blind["fraction_of_steps"] + saved["per_controller"]["vision"]["fraction_of_steps"]
+    assert share == pytest.approx(1.0)
+    assert saved["per_controller"]["vision"]["success_rate"] == 1.0  # the VirtualTracker side
+    assert result["mean_error_deg"] == saved["mean_error_deg"]
+    if policy == "oracle":
+        assert blind["mean_error_deg"] < 4.0
