@@ -13,6 +13,7 @@ being run when a file it needs (a trained checkpoint) does not exist, when
     .venv/bin/python recipes/make_table.py                       # what `make table` runs
     .venv/bin/python recipes/make_table.py episodes=20 max_steps=500 workers=2
     .venv/bin/python recipes/make_table.py 'only=[tld,oracle]' output=runs/table_try
+    .venv/bin/python recipes/make_table.py resume=true   # re-run only what failed or changed settings
 """
 
 from __future__ import annotations
@@ -83,6 +84,7 @@ class MakeTableConfig:
         python: interpreter for the evaluations.
         rows: the rows, in column order.
         only: run only these row names (the others are left out of the table); empty: all.
+        resume: reuse an existing ``metrics.json`` whose settings match instead of re-running it.
     """
 
     maps: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
@@ -97,6 +99,7 @@ class MakeTableConfig:
     python: str = ".venv/bin/python"
     rows: list[RowSpec] = field(default_factory=list)
     only: list[str] = field(default_factory=list)
+    resume: bool = False
 
 
 def known_policies() -> tuple[str, ...]:
@@ -126,8 +129,24 @@ def evaluation_command(cfg: MakeTableConfig, row: RowSpec, map_name: str, out_di
             f"num_cameras={cfg.num_cameras}", f"output_dir={out_dir}"]
 
 
+HYDRA_HINT = "Set the environment variable HYDRA_FULL_ERROR"
+RESUME_KEYS = ("policy", "env", "scenario", "episodes", "seed", "max_steps", "num_cameras")
+"""Settings a reused ``metrics.json`` must match (``resume=true``)."""
+
+
+def _reusable(metrics_path: Path, cfg: "MakeTableConfig", row: "RowSpec", map_name: str) -> dict[str, Any] | None:
+    """The metrics of an earlier evaluation with the same settings, or ``None``."""
+    if not metrics_path.exists():
+        return None
+    m = json.loads(metrics_path.read_text())
+    wanted = {"policy": row.name, "env": row.env, "scenario": map_name, "episodes": cfg.episodes,
+              "seed": cfg.seed, "max_steps": cfg.max_steps, "num_cameras": cfg.num_cameras}
+    return m if all(m.get("settings", {}).get(k) == wanted[k] for k in RESUME_KEYS) else None
+
+
 def _last_line(path: Path) -> str:
-    lines = [line for line in path.read_text(errors="replace").splitlines() if line.strip()]
+    lines = [line for line in path.read_text(errors="replace").splitlines()
+             if line.strip() and not line.startswith(HYDRA_HINT)]
     return lines[-1][-ERROR_TAIL_CHARS:] if lines else "no output"
 
 
@@ -149,6 +168,11 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[tuple[RowSpec, str]]) -> di
             row, map_name = pending.pop(0)
             out_dir = Path(cfg.runs_dir) / f"{row.name}_{map_name}"
             out_dir.mkdir(parents=True, exist_ok=True)
+            reused = _reusable(out_dir / "metrics.json", cfg, row, map_name) if cfg.resume else None
+            if reused is not None:
+                results[(row.name, map_name)] = reused
+                print(f"[{len(results)}/{total}] reused {out_dir / 'metrics.json'}", flush=True)
+                continue
             (out_dir / "metrics.json").unlink(missing_ok=True)
             log = (out_dir / "log.txt").open("w")
             proc = subprocess.Popen(evaluation_command(cfg, row, map_name, out_dir), cwd=REPO, stdout=log,

@@ -310,7 +310,8 @@ class TwoStageTracker(TensorDictModuleBase):
     the first call after construction or :meth:`reset_state`) each camera's tracker is
     initialised on the current image with the :class:`FirstFrameBoxes` box; afterwards only the
     images are read. A camera without a first-frame box, or whose tracker reports a failure,
-    keeps still.
+    keeps still. An OpenCV error inside ``update`` (CSRT raises once its search window has left the
+    image) counts as a failure of that step.
 
     Args:
         tracker: one of :data:`TRACKER_NAMES`.
@@ -426,7 +427,10 @@ class TwoStageTracker(TensorDictModuleBase):
             for camera, cv_tracker in enumerate(self._trackers[world]):
                 if cv_tracker is None:
                     continue
-                ok, box = cv_tracker.update(frames[camera])
+                try:
+                    ok, box = cv_tracker.update(frames[camera])
+                except cv2.error:  # CSRT asserts once its search window has left the image
+                    ok, box = False, None
                 self.stats["tracked" if ok else "lost"] += 1
                 if ok:
                     boxes[world, camera] = np.asarray(box, dtype=np.float64) / self.upscale

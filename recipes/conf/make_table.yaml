@@ -10,6 +10,7 @@ output: docs/results    # writes docs/results.md, .csv, .png
 runs_dir: runs/make_table
 heartbeat_s: 30         # progress line while evaluations run
 python: .venv/bin/python
+resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings match
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 
 rows:
