@@ -61,12 +61,15 @@ GROUND_THICKNESS_M = 0.1
 WALL_THICKNESS_M = 0.2
 ROOM_SKY_DIMMING = 0.5
 """In a walled room the sky above the walls is the wall colour times this (a dim ceiling)."""
-SHADOW_MARGIN_M = 10.0
-"""The sun's shadow volume covers the map's bounds plus this margin."""
+SHADOW_MARGIN_M = 2.0
+"""The sun's shadow volume covers the whole ground plus this margin (ground outside it would
+render as if in shadow)."""
 CYLINDER_SEGMENTS = 16
 """Sides of obstacle cylinders. lavapipe's cost grows with triangles (SAPIEN's own sphere and
 capsule have about 1,000 each), so every mesh here is low-poly."""
 LIMB_SEGMENTS = 8
+MIPMAP_LEVELS = 7
+"""Mip levels of every surface texture (64 px down to 1 px): no shimmering on far ground."""
 HEAD_RINGS, HEAD_SEGMENTS = 5, 8
 LAMP_HEAD_EMISSION = (1.6, 1.4, 0.9)
 SKIN_COLOR = (0.86, 0.67, 0.54)
@@ -131,6 +134,8 @@ _KIND_STYLES: dict[str, _KindStyle] = {
     "planter": _KindStyle(None, (0.5, 0.8)),
 }
 _GROUND_TILE_M: dict[str, tuple[float, float]] = {"room": (1.0, 3.0), "grass": (1.5, 2.5), "street": (3.0, 5.0)}
+_GROUND_SECOND_COLOR: dict[str, tuple[float, float, float]] = {"street": (0.44, 0.44, 0.45)}
+"""Contrast colour of a ground's pattern (streets: grey paving bands); others use the default."""
 _WALL_TILE_M = (1.0, 3.0)
 assert set(_KIND_STYLES) == set(OBSTACLE_KINDS) and set(_GROUND_TILE_M) == set(GROUND_KINDS)
 
@@ -506,6 +511,29 @@ class TrackingScene:
         material.set_base_color_texture(texture)
         return _Surface(self._entity(name), material, texture)
 
+    def _add_light(self, extent_m: float) -> None:
+        """(Re)creates the sun; its shadow volume reaches ``extent_m`` around its position.
+
+        SAPIEN reads a light's shadow settings only when the light joins the scene (and the
+        component's default casts shadows with a 2048 px map: 10x slower on lavapipe), so a
+        new shadow volume needs a new light.
+        """
+        old = getattr(self, "_light_entity", None)
+        if old is not None:
+            self.scene.remove_entity(old)
+        self.light = sr.RenderDirectionalLightComponent()
+        self.light.shadow = self.config.shadows
+        if self.config.shadows:
+            self.light.shadow_map_size = self.config.shadow_map_size_px
+            self.light.shadow_half_size = extent_m
+            self.light.shadow_near = -extent_m
+            self.light.shadow_far = extent_m
+        self._shadow_extent_m = extent_m
+        self._light_entity = sapien.Entity()
+        self._light_entity.set_name("sun")
+        self._light_entity.add_component(self.light)
+        self.scene.add_entity(self._light_entity)
+
     def build(self, num_boxes: int, num_cylinders: int) -> None:
         """Creates every entity of the world (once; :meth:`initialize` re-dresses them).
 
@@ -513,15 +541,7 @@ class TrackingScene:
             num_boxes, num_cylinders: obstacle slots of the scenario's layouts (``Mb``, ``Mc``).
         """
         cfg = self.config
-        # Shadow settings only take effect before the light joins the scene (and the
-        # component's default casts shadows with a 2048 px map: 10x slower on lavapipe).
-        self.light = sr.RenderDirectionalLightComponent()
-        self.light.shadow = cfg.shadows
-        self.light.shadow_map_size = cfg.shadow_map_size_px
-        light_entity = sapien.Entity()
-        light_entity.set_name("sun")
-        light_entity.add_component(self.light)
-        self.scene.add_entity(light_entity)
+        self._add_light(extent_m=0.0)
         # Entities are drawn in the order they are added: near, small things first and the
         # sky last lets the depth test skip hidden fragments (shading dominates on lavapipe).
         atlas = sr.RenderTexture2D(np.full((2, len(_PERSON_PARTS), 4), 255, np.uint8), "R8G8B8A8Unorm",
@@ -568,10 +588,14 @@ class TrackingScene:
         seed = int(layout["texture_seed"])
         size = self.config.texture_size_px
 
-        def dress(surface: _Surface, pattern: str, color, stream: int, tile_range) -> float | None:
+        def dress(surface: _Surface, pattern: str, color, stream: int, tile_range, second_color=None) -> float | None:
             """Draws the surface's texture (one random stream per surface); returns its tile length."""
             gen = np.random.default_rng([seed, stream])
-            surface.texture.upload(texture_image(pattern, color, gen, size))
+            # A new texture, not an upload into the old one: SAPIEN builds the mip levels
+            # only when a texture is created.
+            surface.texture = sr.RenderTexture2D(texture_image(pattern, color, gen, size, second_color),
+                                                 "R8G8B8A8Unorm", mipmap_levels=MIPMAP_LEVELS)
+            surface.material.set_base_color_texture(surface.texture)
             return None if tile_range is None else float(gen.uniform(*tile_range))
 
         # light and sky
@@ -579,24 +603,23 @@ class TrackingScene:
         center = np.array([(bounds[0] + bounds[1]) / 2, (bounds[2] + bounds[3]) / 2, 0.0])
         size_x, size_y = bounds[1] - bounds[0], bounds[3] - bounds[2]
         direction = np.asarray(layout["light_direction"], np.float64)
-        self.light.set_entity_pose(sapien.Pose(center, sapien.math.shortest_rotation([1, 0, 0], direction)))
+        wall_h = float(layout["wall_height_m"])
+        margin = WALL_THICKNESS_M if wall_h > 0 else OPEN_GROUND_MARGIN_M
         if self.config.shadows:
-            extent = 0.5 * math.hypot(size_x, size_y) + SHADOW_MARGIN_M
-            self.light.shadow_half_size = extent
-            self.light.shadow_near = -extent
-            self.light.shadow_far = extent
+            extent = math.hypot(size_x / 2 + margin, size_y / 2 + margin) + SHADOW_MARGIN_M
+            if extent != self._shadow_extent_m:
+                self._add_light(extent)
+        self.light.set_entity_pose(sapien.Pose(center, sapien.math.shortest_rotation([1, 0, 0], direction)))
         self._light_color = np.asarray(layout["light_color"], np.float64)
         self.scene.set_ambient_light(np.asarray(layout["ambient_light"], np.float64).tolist())
-        wall_h = float(layout["wall_height_m"])
         self._sky_color = np.asarray(layout["wall_color"], np.float64) * (ROOM_SKY_DIMMING if wall_h > 0 else 1.0)
         self.set_time(0.0)
 
         # ground: a slab whose top is z = 0
         ground_kind = GROUND_KINDS[int(layout["ground_kind"])]
-        margin = WALL_THICKNESS_M if wall_h > 0 else OPEN_GROUND_MARGIN_M
         half = np.array([size_x / 2 + margin, size_y / 2 + margin, GROUND_THICKNESS_M / 2])
         tile = dress(self.ground, TEXTURE_PATTERNS[int(layout["ground_texture"])], layout["ground_color"], 0,
-                     _GROUND_TILE_M[ground_kind])
+                     _GROUND_TILE_M[ground_kind], _GROUND_SECOND_COLOR.get(ground_kind))
         _set_render_body(self.ground.entity, [(_box_mesh(half, tile), self.ground.material)])
         self.ground.entity.set_pose(sapien.Pose([center[0], center[1], -GROUND_THICKNESS_M / 2]))
 

@@ -69,7 +69,7 @@ def _second_color(color: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def texture_image(pattern: str, color: Sequence[float], rng: np.random.Generator,
-                  size: int = TEXTURE_SIZE_PX) -> np.ndarray:
+                  size: int = TEXTURE_SIZE_PX, second_color: Sequence[float] | None = None) -> np.ndarray:
     """One tileable RGBA texture.
 
     Args:
@@ -77,6 +77,8 @@ def texture_image(pattern: str, color: Sequence[float], rng: np.random.Generator
         color: base RGB in ``[0, 1]``.
         rng: draws the pattern's random parameters (stripe count, noise, second colour).
         size: edge length in pixels.
+        second_color: the contrasting colour of stripes, checkers and dots (default: a darker
+            shade of ``color`` pulled towards a random hue).
 
     Returns:
         ``(size, size, 4)`` uint8 image, alpha 255.
@@ -90,6 +92,10 @@ def texture_image(pattern: str, color: Sequence[float], rng: np.random.Generator
         raise ValueError(f"pattern={pattern!r} is not a texture pattern; valid patterns: {ALL_PATTERNS}")
     base = np.clip(np.asarray(color, dtype=np.float64), 0.0, 1.0)
     v, u = np.meshgrid(np.arange(size) / size, np.arange(size) / size, indexing="ij")  # rows, columns
+    other = None if second_color is None else np.clip(np.asarray(second_color, dtype=np.float64), 0.0, 1.0)
+
+    def contrast() -> np.ndarray:
+        return _second_color(base, rng) if other is None else other
     if pattern == "plain":
         rgb = np.broadcast_to(base, (size, size, 3))
     elif pattern == "noise":
@@ -99,18 +105,18 @@ def texture_image(pattern: str, color: Sequence[float], rng: np.random.Generator
         along = u if rng.random() < 0.5 else v
         duty = rng.uniform(0.3, 0.7)
         stripe = (along * count) % 1.0 < duty
-        rgb = np.where(stripe[..., None], base, _second_color(base, rng))
+        rgb = np.where(stripe[..., None], base, contrast())
     elif pattern == "checker":
         cells = int(rng.choice([2, 4]))
         odd = (np.floor(u * cells) + np.floor(v * cells)) % 2 == 1
-        rgb = np.where(odd[..., None], base, _second_color(base, rng))
+        rgb = np.where(odd[..., None], base, contrast())
     elif pattern == "dots":
         cells = int(rng.choice([2, 3, 4]))
         radius = rng.uniform(0.15, 0.35)
         du = (u * cells) % 1.0 - 0.5
         dv = (v * cells) % 1.0 - 0.5
         dot = du * du + dv * dv < radius * radius
-        rgb = np.where(dot[..., None], _second_color(base, rng), base)
+        rgb = np.where(dot[..., None], contrast(), base)
     elif pattern == "windows":
         # One tile is one storey by one window bay: a window in the middle of a wall cell.
         window = (np.abs(u - 0.5) < 0.27) & (v > 0.25) & (v < 0.75)
