@@ -74,6 +74,98 @@ print("poses identical to the pose env's world step:", td[keys.POSE].shape)'''),
     new_code_cell('''sapien_env.close()'''),
 ]
 
+RECIPE = '''import json, subprocess, sys
+from pathlib import Path
+
+REPO = Path.cwd().resolve().parent if Path.cwd().name == "notebooks" else Path.cwd().resolve()
+
+
+def recipe(name, *overrides):
+    """Runs recipes/<name>.py with hydra overrides, as one would from a shell."""
+    cmd = [sys.executable, str(REPO / "recipes" / f"{name}.py"), *overrides]
+    print("$", " ".join(cmd[1:]))
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    print(done.stdout[-2000:])
+    if done.returncode:
+        raise RuntimeError(done.stderr[-3000:])'''
+
+PHASE1 = [
+    new_markdown_cell("""# 02 Phase 1: the pose controller
+
+The paper trains the pose controller first, in the numerical simulator: at each reset a random
+switcher makes 1..N-1 cameras blind; the seeing cameras follow the `VirtualTracker`, the blind
+ones the `PoseController` (a bidirectional GRU over all cameras' poses and switcher labels), and
+the A2C loss counts only the blind cameras. This notebook runs the recipe for a short while,
+plots its log, and evaluates the result beside the baselines."""),
+    new_code_cell(SMALL + "\n" + RECIPE),
+    new_code_cell('''run = REPO / "runs" / "notebook_phase1"
+frames = 2_000 if SMALL else 400_000
+recipe("train_pose", f"output_dir={run}", f"env.num_envs={16 if SMALL else 256}", f"collector.total_frames={frames}",
+       f"eval.every_iters={0 if SMALL else 25}", f"eval.episodes={2 if SMALL else 8}",
+       f"eval.max_steps={50 if SMALL else 500}", "progress=false", f"checkpoint.export_path={run / 'pose.pt'}")'''),
+    new_code_cell('''import matplotlib.pyplot as plt
+from pamc_torchrl.training import read_csv_log
+
+log = read_csv_log(run / "metrics.csv")
+fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.5))
+a.plot(log["frames"], log["reward_pose"]); a.set_xlabel("frames"); a.set_title("reward of the blind cameras")
+b.plot(log["frames"], log["error_pose_deg"]); b.set_xlabel("frames"); b.set_title("error of the blind cameras (deg)")
+plt.tight_layout()'''),
+    new_markdown_cell("""## Evaluation on a held-out map
+
+`policy=pose` is the trained gated system; the others drive the blind cameras with the
+ground-truth oracle (upper bound), a least-squares triangulation of the seeing cameras' rays,
+or by holding still. The figures of the blind (pose-controlled) cameras are the ones that
+matter: the seeing cameras follow the oracle in every row."""),
+    new_code_cell('''shipped = REPO / "checkpoints" / "pose_controller.pt"
+rows = {}
+for policy in ["pose", "oracle", "triangulation", "hold_still"]:
+    out = run / "eval" / policy
+    checkpoint = run / "pose.pt" if SMALL or not shipped.exists() else shipped
+    recipe("evaluate", f"policy={policy}", "scenario=garden", f"episodes={2 if SMALL else 20}",
+           f"max_steps={40 if SMALL else 500}", f"checkpoint={checkpoint}", f"output_dir={out}")
+    rows[policy] = json.loads((out / "metrics.json").read_text())["per_controller"]["pose"]
+for policy, m in rows.items():
+    print(f"{policy:14s} blind cameras: Mean Error {m['mean_error_deg']:6.2f} deg  Success Rate {m['success_rate']:.3f}")'''),
+]
+
+EVALUATE = [
+    new_markdown_cell("""# 03 Evaluate and record the shipped system
+
+`recipes/evaluate.py` runs a policy on a held-out map and writes `metrics.json`; with
+`record=PATH.rrd` and `video=PATH.mp4` it also writes a rerun recording (3D world, camera
+frustums and images, which controller acted: vision red, pose blue) and an MP4 mosaic of the
+first episode. Open the recording with `rerun PATH.rrd`."""),
+    new_code_cell(SMALL + "\n" + RECIPE),
+    new_code_cell('''checkpoints = REPO / "checkpoints"
+if (checkpoints / "vision_controller.pt").exists() and (checkpoints / "pose_controller.pt").exists():
+    policy = "ours"          # vision controller + learned switcher + pose controller
+elif (checkpoints / "pose_controller.pt").exists():
+    policy = "pose"          # phase-1 system: oracle on the seeing cameras, pose controller on the blind ones
+else:
+    policy = "oracle"
+out = REPO / "runs" / "notebook_evaluate"
+recipe("evaluate", f"policy={policy}", "env=sapien", "scenario=garden", f"episodes={1 if SMALL else 4}",
+       f"max_steps={20 if SMALL else 500}", f"output_dir={out}", f"record={out / 'episode.rrd'}",
+       f"video={out / 'episode.mp4'}")
+metrics = json.loads((out / "metrics.json").read_text())
+print(policy, "Mean Error", round(metrics["mean_error_deg"], 2), "deg, Success Rate", round(metrics["success_rate"], 3))
+print("per camera:", [round(e, 1) for e in metrics["per_camera"]["mean_error_deg"]])'''),
+    new_code_cell('''import cv2
+import matplotlib.pyplot as plt
+from pamc_torchrl.viz import read_video_info, recording_contents, verify_recording
+
+print(verify_recording(out / "episode.rrd"))
+print(sorted(recording_contents(out / "episode.rrd"))[:12], "...")
+info = read_video_info(out / "episode.mp4")
+print(info)
+capture = cv2.VideoCapture(str(out / "episode.mp4"))
+capture.set(cv2.CAP_PROP_POS_FRAMES, info.frames // 2)
+ok, frame = capture.read()
+plt.figure(figsize=(12, 5)); plt.imshow(frame[..., ::-1]); plt.axis("off")
+print(f"open the recording with:  rerun {out / 'episode.rrd'}")'''),
+]
+
 
 def write(name: str, cells: list) -> None:
     nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
@@ -83,3 +175,5 @@ def write(name: str, cells: list) -> None:
 
 if __name__ == "__main__":
     write("01_quickstart.ipynb", QUICKSTART)
+    write("02_phase1_pose_controller.ipynb", PHASE1)
+    write("03_evaluate_and_record.ipynb", EVALUATE)
