@@ -54,7 +54,8 @@ class RowSpec:
         note: a one-line description for the table's legend.
         evaluable: ``False`` for rows that cannot run here at all (``unavailable`` says why).
         unavailable: the reason shown for a row with ``evaluable: false``.
-        reference: a ground-truth reference row (the oracle): shown but never bold.
+        reference: a row that reads ground truth (oracle; the phase-1 gate rows, whose seeing cameras
+            follow the VirtualTracker): shown but never bold.
     """
 
     name: str
@@ -85,6 +86,7 @@ class MakeTableConfig:
         rows: the rows, in column order.
         only: run only these row names (the others are left out of the table); empty: all.
         resume: reuse an existing ``metrics.json`` whose settings match instead of re-running it.
+        skip: rows not run this time, name -> reason; they are listed as "not available: <reason>".
     """
 
     maps: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
@@ -100,6 +102,7 @@ class MakeTableConfig:
     rows: list[RowSpec] = field(default_factory=list)
     only: list[str] = field(default_factory=list)
     resume: bool = False
+    skip: dict[str, str] = field(default_factory=dict)
 
 
 def known_policies() -> tuple[str, ...]:
@@ -110,8 +113,10 @@ def known_policies() -> tuple[str, ...]:
     return tuple(getattr(module, "POLICIES", ())) + tuple(getattr(module, "TWO_STAGE_POLICIES", ()))
 
 
-def unavailable_reason(row: RowSpec, policies: Sequence[str]) -> str | None:
+def unavailable_reason(row: RowSpec, policies: Sequence[str], skip: dict[str, str] | None = None) -> str | None:
     """Why ``row`` cannot be evaluated, or ``None`` when it can."""
+    if skip and row.name in skip:
+        return f"not run this time: {skip[row.name]}"
     if not row.evaluable:
         return row.unavailable or "cannot be evaluated here"
     missing = [p for p in row.requires if not (REPO / p).exists()]
@@ -205,7 +210,7 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[tuple[RowSpec, str]]) -> di
 def build_rows(cfg: MakeTableConfig, policies: Sequence[str]) -> tuple[list[TableRow], float]:
     """Evaluates every available row on every map; returns the table rows and the wall time in seconds."""
     specs = [r for r in cfg.rows if not cfg.only or r.name in cfg.only]
-    reasons = {r.name: unavailable_reason(r, policies) for r in specs}
+    reasons = {r.name: unavailable_reason(r, policies, cfg.skip) for r in specs}
     jobs = [(r, m) for r in specs if reasons[r.name] is None for m in cfg.maps]
     for r in specs:
         if reasons[r.name]:

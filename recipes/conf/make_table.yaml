@@ -11,6 +11,7 @@ runs_dir: runs/make_table
 heartbeat_s: 30         # progress line while evaluations run
 python: .venv/bin/python
 resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings match
+skip: {}                # rows not run this time, name: reason (listed as not available)
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 
 rows:
@@ -35,9 +36,9 @@ rows:
      note: "ours with the ground-truth visibility as the switcher"}
   - {name: oracle, label: Oracle, env: pose, reference: true,
      note: "VirtualTracker (ground truth) on every camera: the upper bound"}
-  - {name: triangulation, label: Triangulation, env: pose,
+  - {name: triangulation, label: Triangulation, env: pose, reference: true,
      note: "phase-1 gate: 1-3 random blind cameras steer to the least-squares intersection of the seeing cameras' rays; seeing cameras follow the VirtualTracker"}
-  - {name: random, label: Random, env: pose,
+  - {name: random, label: Random, env: pose, reference: true,
      note: "phase-1 gate: 1-3 random blind cameras act uniformly at random; seeing cameras follow the VirtualTracker"}
 
 hydra:
