@@ -14,12 +14,14 @@ are listed in another order (clockwise, shuffled) should be re-ordered counter-c
 it is fed to the model. Because it reads the positions, the model can also tell which cameras
 are neighbours, so moderate deviations from a perfect ring are fine.
 
-Egocentric readout. Besides ``rho_i``, each camera's heads read ``K`` points that the network
-places from ``rho_i`` (in the normalised room frame) as the camera itself sees them: bearing and
-elevation relative to its optical axis, and distance (:func:`egocentric_readout`). This is pure
-geometry on the camera's own pose, no privileged input; it spares the heads from learning
-rotations and lets the network express "the target is there" once, for any camera. It made the
-controller learn several times faster than heads on ``rho_i`` alone (``num_points=0``).
+Readouts. Besides ``rho_i``, each camera's heads read points in the room as the camera itself
+sees them: bearing and elevation relative to its optical axis, and distance
+(:func:`egocentric_readout`). The points are placed by the network: ``K`` free points from
+``rho_i``, and (``ray_readout``) a target estimate built from the rays of the seeing cameras,
+each of which estimates from its ``rho_j`` how far along its own optical axis the target is
+(the estimate is the confidence-weighted mean of those points). This is fixed geometry on the
+cameras' own poses, with no privileged input; it spares the heads from learning rotations and
+lets the network say "the target is there" once, for every camera.
 
 Pose features (``POSE_FEATURE_NAMES``). Positions are taken relative to the centre of the
 camera set and divided by the set's radius (mean horizontal distance of the cameras from the
@@ -27,10 +29,14 @@ centre), which makes the features independent of the room's size: the triangulat
 has to learn is scale invariant. The height above the ground, divided by the same radius, is
 kept as well, because with a single seeing camera only the ground plane fixes the target's
 depth along its ray. Angles enter as sines and cosines (no wrap-around), zoom as ``log(zoom)``.
+Each camera's own features go to its heads; the Bi-GRU gets every feature except the zoom
+(``PoseControllerConfig.share_zoom``): the seeing cameras' zoom measures the target's distance in
+metres, a cue that misleads on maps of another size.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
@@ -70,6 +76,12 @@ EGOCENTRIC_POINT_FEATURES: tuple[str, ...] = ("sin_bearing", "cos_bearing", "bea
 
 _DISTANCE_EPS = 1e-3
 """Floor of distances in set-radius units (a point on the camera itself has no direction)."""
+
+_UNIT_DEPTH_LOGIT = math.log(math.e - 1.0)
+"""``softplus`` of this is 1: the ray readout starts one set radius in front of each camera."""
+
+_BLIND_CONFIDENCE = -1e4
+"""Confidence logit of blind cameras in the ray readout (their weight is ~0 when any camera sees)."""
 
 _POLICY_INIT_GAIN = 0.01
 """Scale of the action head's initial weights: near-uniform initial policy (as in CleanRL's A2C/PPO)."""
@@ -143,6 +155,13 @@ class PoseControllerConfig:
         hidden_size: GRU hidden size per direction (authors: 128).
         head_size: hidden width of the action and value heads.
         num_points: points of the egocentric readout (0: the heads read ``rho_i`` only).
+        share_zoom: feed every camera's zoom to the Bi-GRU. Off by default: a seeing camera's
+            zoom is a depth cue in metres (the reward asks for zoom ~ distance), which does not
+            transfer from the small training rooms to the larger test maps once positions are
+            scaled by the set radius; each camera's own zoom always reaches its own heads.
+        ray_readout: the network also estimates, for every seeing camera, how far along its
+            optical axis the target is; the label-weighted mean of those points is read out
+            egocentrically by every camera (see the module docstring).
     """
 
     num_actions: int = NUM_ACTIONS
@@ -150,6 +169,8 @@ class PoseControllerConfig:
     hidden_size: int = 128
     head_size: int = 128
     num_points: int = 8
+    share_zoom: bool = False
+    ray_readout: bool = True
 
     def __post_init__(self) -> None:
         for name in ("num_actions", "embed_size", "hidden_size", "head_size"):
@@ -176,28 +197,49 @@ class PoseNet(nn.Module):
         super().__init__()
         self.config = config or PoseControllerConfig()
         c = self.config
-        num_features = len(POSE_FEATURE_NAMES)
+        self.register_buffer("_gru_feature_index", torch.tensor(
+            [i for i, name in enumerate(POSE_FEATURE_NAMES) if c.share_zoom or name != "log_zoom"]), persistent=False)
+        num_features = len(self._gru_feature_index)
         self.embed = nn.Sequential(nn.Linear(num_features, c.embed_size), nn.ReLU(),
                                    nn.Linear(c.embed_size, c.embed_size), nn.ReLU())
         self.gru = nn.GRU(c.embed_size, c.hidden_size, batch_first=True, bidirectional=True)
         self.points = nn.Linear(2 * c.hidden_size, 3 * c.num_points) if c.num_points else None
-        joint = c.embed_size + 2 * c.hidden_size + c.num_points * len(EGOCENTRIC_POINT_FEATURES)
+        self.ray = nn.Linear(2 * c.hidden_size, 2) if c.ray_readout else None
+        joint = (len(POSE_FEATURE_NAMES) + c.embed_size + 2 * c.hidden_size
+                 + (c.num_points + int(c.ray_readout)) * len(EGOCENTRIC_POINT_FEATURES))
         self.policy_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, c.num_actions))
         self.value_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, 1))
         with torch.no_grad():
             self.policy_head[-1].weight.mul_(_POLICY_INIT_GAIN)
             self.policy_head[-1].bias.zero_()
 
+    def _ray_target(self, rho: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+        """``(L, 3)`` target estimate: label-weighted mean of points along the cameras' optical axes."""
+        f = dict(zip(POSE_FEATURE_NAMES, features.unbind(-1)))
+        depth_raw, confidence = self.ray(rho).unbind(-1)
+        depth = nn.functional.softplus(depth_raw + _UNIT_DEPTH_LOGIT)
+        axis = torch.stack([f["cos_pitch"] * f["cos_yaw"], f["cos_pitch"] * f["sin_yaw"], f["sin_pitch"]], dim=-1)
+        origin = torch.stack([f["x_rel"], f["y_rel"], f["height_rel"]], dim=-1)
+        points = origin + depth[..., None] * axis
+        sees = f["label"] > 0.5
+        # blind cameras' axes carry no information; a group with no seeing camera averages all
+        weight = torch.softmax(confidence.masked_fill(~sees, _BLIND_CONFIDENCE), dim=-1)
+        return (weight[..., None] * points).sum(-2)
+
     def forward(self, pose: torch.Tensor, label: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Logits ``(*batch, N, num_actions)`` and values ``(*batch, N, 1)``."""
         features = pose_features(pose, label)
         lead, n = features.shape[:-2], features.shape[-2]
-        x = self.embed(features.reshape(-1, n, features.shape[-1]))
+        features = features.reshape(-1, n, features.shape[-1])
+        x = self.embed(features.index_select(-1, self._gru_feature_index))
         rho, _ = self.gru(x)
-        parts = [x, rho]
+        parts = [features, x, rho]
         if self.points is not None:
             points = self.points(rho).reshape(*rho.shape[:-1], -1, 3)
-            parts.append(egocentric_readout(points, features.reshape(-1, n, features.shape[-1])))
+            parts.append(egocentric_readout(points, features))
+        if self.ray is not None:
+            target = self._ray_target(rho, features)
+            parts.append(egocentric_readout(target[:, None, None, :].expand(-1, n, 1, 3), features))
         joint = torch.cat(parts, dim=-1)
         logits = self.policy_head(joint).reshape(*lead, n, -1)
         value = self.value_head(joint).reshape(*lead, n, 1)

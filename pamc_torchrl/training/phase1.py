@@ -111,6 +111,7 @@ def load_pose_controller(path: str | os.PathLike, *, expected: PoseControllerCon
     data = load_checkpoint(path, kind=POSE_CONTROLLER_KIND, map_location=map_location)
     saved = dict(data["model_config"])
     saved.setdefault("num_points", 0)  # files written before the egocentric readout existed
+    saved.setdefault("share_zoom", True)  # ... and before the zoom was kept out of the Bi-GRU
     if expected is not None:
         check_model_config(saved, asdict(expected), source=f"checkpoint {str(path)!r}")
     try:

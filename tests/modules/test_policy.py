@@ -79,7 +79,7 @@ def test_deterministic_mode_is_the_argmax_and_collectors_sample():
     with set_interaction_type(InteractionType.DETERMINISTIC):
         a = policy(td.clone())
         b = policy(td.clone().set(keys.SWITCH_LABEL, a.get(keys.SWITCH_LABEL)).set(keys.IS_INIT, torch.zeros(64, 1, dtype=torch.bool)))
-    assert torch.equal(a.get(keys.POSE_ACTION), a.get(keys.POSE_LOGITS).argmax(-1))
+    assert torch.equal(a.get(keys.POSE_ACTION), torch.distributions.Categorical(logits=a.get(keys.POSE_LOGITS)).mode)
     assert torch.equal(a.get(keys.ACTION), b.get(keys.ACTION))
     collector = Collector(env, policy, frames_per_batch=64 * 2, total_frames=64 * 2)
     data = next(iter(collector))

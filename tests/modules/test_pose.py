@@ -82,9 +82,12 @@ def test_actor_takes_the_mode_when_deterministic_and_samples_when_random():
     with set_interaction_type(InteractionType.DETERMINISTIC):
         out = actor(td.clone())
     logits = out.get(keys.POSE_LOGITS)
-    assert torch.equal(out.get(keys.POSE_ACTION), logits.argmax(-1))
+    action = out.get(keys.POSE_ACTION)
+    assert torch.equal(action, torch.distributions.Categorical(logits=logits).mode)
+    # the mode is the largest logit (up to ties of the near-uniform initial policy)
+    torch.testing.assert_close(logits.gather(-1, action[..., None]).squeeze(-1), logits.amax(-1), atol=1e-6, rtol=0)
     torch.testing.assert_close(out.get(keys.POSE_LOG_PROB),
-                               logits.log_softmax(-1).gather(-1, logits.argmax(-1, keepdim=True)).squeeze(-1))
+                               logits.log_softmax(-1).gather(-1, action[..., None]).squeeze(-1))
     with set_interaction_type(InteractionType.RANDOM):
         sampled = actor(td.clone()).get(keys.POSE_ACTION)
     # a near-uniform initial policy: most samples differ from the argmax
