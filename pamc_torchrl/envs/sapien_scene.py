@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -137,7 +138,8 @@ _GROUND_TILE_M: dict[str, tuple[float, float]] = {"room": (1.0, 3.0), "grass": (
 _GROUND_SECOND_COLOR: dict[str, tuple[float, float, float]] = {"street": (0.44, 0.44, 0.45)}
 """Contrast colour of a ground's pattern (streets: grey paving bands); others use the default."""
 _WALL_TILE_M = (1.0, 3.0)
-assert set(_KIND_STYLES) == set(OBSTACLE_KINDS) and set(_GROUND_TILE_M) == set(GROUND_KINDS)
+if set(_KIND_STYLES) != set(OBSTACLE_KINDS) or set(_GROUND_TILE_M) != set(GROUND_KINDS):
+    raise RuntimeError("sapien_scene's dressing tables must name every kind of world.scenarios")
 
 
 @dataclass(frozen=True)
@@ -716,7 +718,8 @@ class TrackingScene:
         self.light.set_color((self._light_color * f).tolist())
         self.sky_material.set_emission([*(self._sky_color * (0.4 + 0.6 * f)).tolist(), 1.0])
 
-    def update(self, pose: np.ndarray, target_xy, heading_rad: float, walked_m: float, time_s: float) -> None:
+    def update(self, pose: np.ndarray, target_xy: Sequence[float], heading_rad: float, walked_m: float,
+               time_s: float) -> None:
         """Poses the cameras and the person for one frame.
 
         Args:
@@ -783,6 +786,8 @@ class TrackingScene:
         return np.isin(seg, self.target_ids)
 
     def close(self) -> None:
-        """Drops every SAPIEN object of this world."""
-        self.cameras = []
-        self.scene = None
+        """Drops every SAPIEN object of this world (the process keeps the render engine)."""
+        for name in ("cameras", "person", "obstacles", "lamp_heads", "walls", "ground", "sky_material",
+                     "lamp_material", "light", "_light_entity", "scene"):
+            self.__dict__.pop(name, None)
+        self._built = False

@@ -255,10 +255,12 @@ def test_same_world_as_pose_env(scenario):
     sys.path.insert(0, str(REPO / "recipes"))
     from sapien_consistency import visibility_agreement
 
-    r = visibility_agreement(scenario, episodes=1, steps=40, resolution=MEDIUM, seed=2)
+    # A short version of recipes/sapien_consistency.py (20 episodes of 500 steps per map: 95-98 %).
+    r = visibility_agreement(scenario, episodes=1, steps=100, resolution=(80, 80), seed=5)
     assert r["identical_poses"] and r["identical_targets"]
-    assert r["camera_steps"] == 41 * 4
-    assert r["agreement"] >= 0.85, r
+    assert r["camera_steps"] == 101 * 4
+    assert r["agreement"] >= 0.93, r  # measured 0.958-0.963 for this seed
+    assert 0.5 < r["area_ratio"] < 0.8  # the analytic silhouette (height x 0.45 m) is larger than the person
 
 
 # ----------------------------------------------------------------------------- no Vulkan device
