@@ -130,6 +130,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         save_training_checkpoint(checkpoint_path, controller=controller, optimizer=optimizer, state=state,
                                  config=settings, generators={"torch": torch.get_rng_state()})
 
+    last_eval = None
     if remaining > 0:
         collector = Collector(env, policy, frames_per_batch=frames_per_batch,
                               total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
@@ -168,8 +169,11 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
             over_time = (cfg.collector.max_wall_time_s is not None
                          and state.wall_time_s >= cfg.collector.max_wall_time_s)
             if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
-                row.update(evaluate_maps(cfg, lambda env: controller))
-                errors = [row[f"eval_{m}_error_pose_deg"] for m in cfg.eval.scenarios]
+                eval_start = time.perf_counter()
+                last_eval = evaluate_maps(cfg, lambda env: controller)
+                row.update(last_eval)
+                state.extra["eval_time_s"] = state.extra.get("eval_time_s", 0.0) + time.perf_counter() - eval_start
+                errors = [last_eval[f"eval_{m}_error_pose_deg"] for m in cfg.eval.scenarios]
                 state.best_eval_error_deg = min(state.best_eval_error_deg, sum(errors) / len(errors))
             log.write(row)
             bar.update(1)
@@ -185,11 +189,13 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         bar.close()
         checkpoint()
 
-    # ---- final evaluation, export, curve
-    final = evaluate_maps(cfg, lambda env: controller)
+    # ---- final evaluation (reused when the last iteration just evaluated), export, curve
+    final = last_eval if last_eval is not None else evaluate_maps(cfg, lambda env: controller)
+    training_time_s = state.wall_time_s - state.extra.get("eval_time_s", 0.0)
     summary = {"iteration": state.iteration, "frames": state.frames,
                "camera_frames": state.frames * cfg.env.num_cameras, "wall_time_s": round(state.wall_time_s, 1),
-               "frames_per_s": round(state.frames / max(state.wall_time_s, 1e-9), 1),
+               "eval_time_s": round(state.extra.get("eval_time_s", 0.0), 1),
+               "frames_per_s": round(state.frames / max(training_time_s, 1e-9), 1),
                **{k: round(v, 4) for k, v in final.items()}, "references": references}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     if cfg.checkpoint.export_path:

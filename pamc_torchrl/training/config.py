@@ -36,7 +36,7 @@ class EnvSettings:
 
     kind: str = "pose"
     scenario: str = "random_room"
-    num_envs: int = 256
+    num_envs: int = 64
     num_cameras: int = 4
     max_steps: int = 500
 
@@ -88,13 +88,13 @@ class ImitationSettings:
     ``final_coeff`` over ``decay_frames``.
 
     Attributes:
-        coeff: initial weight (0: plain gated A2C, the authors' method).
+        coeff: initial weight (0: plain gated A2C, the authors' method; 5: the shipped recipe).
         final_coeff: weight after ``decay_frames``.
         decay_frames: world-steps of the linear decay.
     """
 
-    coeff: float = 0.0
-    final_coeff: float = 0.0
+    coeff: float = 5.0
+    final_coeff: float = 5.0
     decay_frames: int = 1_000_000
 
     def weight(self, frames: int) -> float:
@@ -108,14 +108,14 @@ class OptimSettings:
     """Adam.
 
     Attributes:
-        lr: learning rate (authors: 1e-3).
+        lr: learning rate (authors: 1e-3; the shipped recipe: 2e-3).
         lr_final_fraction: the rate decays linearly to ``lr * lr_final_fraction`` at the end.
         max_grad_norm: gradient clipping norm.
         eps: Adam epsilon.
     """
 
-    lr: float = 1e-3
-    lr_final_fraction: float = 1.0
+    lr: float = 2e-3
+    lr_final_fraction: float = 0.1
     max_grad_norm: float = 50.0
     eps: float = 1e-5
 
@@ -131,8 +131,8 @@ class CollectorSettings:
     """
 
     rollout_steps: int = 20
-    total_frames: int = 2_000_000
-    max_wall_time_s: float | None = None
+    total_frames: int = 1_000_000
+    max_wall_time_s: float | None = 600.0
 
 
 @dataclass
@@ -148,7 +148,7 @@ class EvalSettings:
         seed: env/switcher seed (fixed, so the figures are comparable along the run).
     """
 
-    every_iters: int = 50
+    every_iters: int = 100
     scenarios: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
     episodes: int = 8
     max_steps: int = 500
@@ -165,7 +165,7 @@ class CheckpointSettings:
         export_path: at the end, also write the slim model file (no optimiser) here; ``None``: don't.
     """
 
-    every_iters: int = 50
+    every_iters: int = 100
     export_path: str | None = None
 
 

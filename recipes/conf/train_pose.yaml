@@ -10,7 +10,7 @@ progress: true
 env:
   kind: pose
   scenario: random_room
-  num_envs: 256         # parallel worlds
+  num_envs: 64          # parallel worlds: small batches, many updates (what matters on 2 CPU cores)
   num_cameras: 4
   max_steps: 500
 
@@ -34,24 +34,24 @@ loss:
   normalize_advantage: true
   loss_critic_type: l2
 
-imitation:              # optional DAgger term (not in the paper): NLL of the VirtualTracker's action
-  coeff: 0.0            # on the blind cameras, decaying linearly to final_coeff; 0 = plain gated A2C
-  final_coeff: 0.0
+imitation:              # DAgger term (not in the paper): NLL of the VirtualTracker's action on the
+  coeff: 5.0            # blind cameras, decaying linearly to final_coeff. 0 = plain gated A2C, which
+  final_coeff: 5.0      # stays at "keep still" for the whole 10-minute budget (see the issue note)
   decay_frames: 1000000
 
 optim:
-  lr: 1.0e-3            # authors
-  lr_final_fraction: 1.0
+  lr: 2.0e-3            # authors: 1e-3; 2e-3 learns faster with the small batches
+  lr_final_fraction: 0.1  # linear decay to 2e-4 at the end
   max_grad_norm: 50.0
   eps: 1.0e-5
 
 collector:
   rollout_steps: 20     # authors
-  total_frames: 2000000 # world-steps (x num_cameras camera-steps)
-  max_wall_time_s: null
+  total_frames: 1000000 # world-steps (x num_cameras camera-steps)
+  max_wall_time_s: 600  # the 10-minute budget (training + periodic evaluation)
 
 eval:
-  every_iters: 50
+  every_iters: 100
   scenarios: [garden, urban_city]
   episodes: 8
   max_steps: 500
@@ -59,7 +59,7 @@ eval:
   seed: 1000
 
 checkpoint:
-  every_iters: 50
+  every_iters: 100
   export_path: null     # e.g. checkpoints/pose_controller.pt
 
 hydra:

@@ -36,7 +36,10 @@ def test_train_pose_yaml_matches_its_schema_and_the_authors_settings():
     cfg = train_pose_config(_compose("train_pose", ["env.num_envs=64", "loss.gamma=0.95"]))
     assert cfg.env.num_envs == 64 and cfg.loss.gamma == 0.95
     defaults = train_pose_config(_compose("train_pose", []))
-    assert (defaults.optim.lr, defaults.loss.entropy_coeff, defaults.collector.rollout_steps) == (1e-3, 0.01, 20)
+    assert defaults == train_pose_config(None)  # the yaml and the dataclass defaults agree
+    # authors' gamma, entropy, rollout length and Bi-GRU size; lr 2e-3 and DAgger are the tuned recipe
+    assert (defaults.loss.gamma, defaults.loss.entropy_coeff, defaults.collector.rollout_steps) == (0.9, 0.01, 20)
+    assert (defaults.optim.lr, defaults.imitation.coeff) == (2e-3, 5.0)
     assert defaults.model.hidden_size == 128 and defaults.env.scenario == "random_room"
     with pytest.raises(Exception, match="not_a_field"):
         train_pose_config(_compose("train_pose", ["+env.not_a_field=1"]))
