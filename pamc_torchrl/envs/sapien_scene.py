@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
+import tempfile
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -50,6 +52,8 @@ __all__ = [
     "TrackingScene",
     "LAYOUT_FIELDS",
     "camera_quaternion",
+    "DERIVED_SHADERS",
+    "derived_shader_dir",
 ]
 
 # ----------------------------------------------------------------------------- constants
@@ -168,7 +172,8 @@ class SapienRenderConfig:
     """How the worlds are rendered.
 
     Attributes:
-        shader: SAPIEN camera shader, ``"minimal"`` (fast rasteriser), ``"default"``, or a
+        shader: SAPIEN camera shader: ``"minimal"`` (fast rasteriser), ``"minimal_fast"``
+            (the same pixels, about 25 % faster: :data:`DERIVED_SHADERS`), ``"default"``, or a
             shader directory.
         shadows: whether the sun casts shadows (a shadow map per world; the main cost).
         shadow_map_size_px: edge of the sun's shadow map.
@@ -199,14 +204,90 @@ class SapienRenderConfig:
 
     @property
     def shader_dir(self) -> str:
-        """The shader directory SAPIEN loads."""
+        """The shader directory SAPIEN loads (see :data:`DERIVED_SHADERS` for ``minimal_fast``)."""
         if os.path.isdir(self.shader):
             return self.shader
-        path = os.path.join(os.path.dirname(sapien.__file__), "vulkan_shader", self.shader)
+        if self.shader in DERIVED_SHADERS:
+            return derived_shader_dir(self.shader)
+        path = os.path.join(_SAPIEN_SHADERS, self.shader)
         if not os.path.isdir(path):
-            raise ValueError(f"shader={self.shader!r} is neither a SAPIEN shader name (e.g. 'minimal', 'default') "
-                             f"nor a directory")
+            raise ValueError(f"shader={self.shader!r} is neither a SAPIEN shader name (e.g. 'minimal', 'default'), "
+                             f"one of {sorted(DERIVED_SHADERS)}, nor a directory")
         return path
+
+
+_SAPIEN_SHADERS = os.path.join(os.path.dirname(sapien.__file__), "vulkan_shader")
+_COLOR_RAW_DEFAULT_FORMAT = "r32g32b32a32sfloat"
+
+# SAPIEN's minimal shader lights every fragment with image-based lighting from the scene's
+# environment map, then runs a full-screen composite pass that blends the environment map in
+# as background. These scenes set no environment map (it is black) and their sky box covers
+# every pixel, so both add exactly nothing: "minimal_fast" drops the lookups and the
+# composite pass and writes the colour straight from the G-buffer pass as uint8 "ColorRaw".
+# Same pixels (tested), about 25 % less rendering time on lavapipe.
+_DROP = None
+_FAST_EDITS: dict[str, tuple[tuple[str, str], ...] | None] = {
+    "gbuffer.frag": ((
+        "  vec3 wnormal = mat3(cameraBuffer.viewMatrixInverse) * normal;\n"
+        "  color += diffuseIBL(diffuseAlbedo, wnormal);\n"
+        "  color += specularIBL(fresnel, roughness,\n"
+        "                       wnormal,\n"
+        "                       mat3(cameraBuffer.viewMatrixInverse) * camDir);\n",
+        "  // image-based lighting removed (pamc_torchrl: no environment map is set)\n"),),
+    "composite0.frag": _DROP,
+    "composite.vert": _DROP,
+}
+DERIVED_SHADERS: dict[str, tuple[str, dict[str, tuple[tuple[str, str], ...] | None]]] = {
+    "minimal_fast": ("minimal", _FAST_EDITS),
+}
+"""Shaders derived at run time from the installed SAPIEN's own: ``name -> (base, edits per file)``
+(``None`` drops the file)."""
+
+
+def derived_shader_dir(name: str) -> str:
+    """Writes (once) and returns the directory of a derived shader.
+
+    The files are SAPIEN's, with exact text replacements, under
+    ``$XDG_CACHE_HOME/pamc_torchrl/sapien-<version>/`` (default ``~/.cache``), next to a copy
+    of SAPIEN's ``common`` includes. Each folder is written aside and renamed into place, so
+    processes starting together never read a half-written shader. An installed SAPIEN whose
+    shader text differs raises.
+    """
+    base, edits = DERIVED_SHADERS[name]
+    cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    root = os.path.join(cache, "pamc_torchrl", f"sapien-{sapien.__version__}")
+    os.makedirs(root, exist_ok=True)
+
+    def publish(folder: str, write) -> None:
+        if os.path.isdir(os.path.join(root, folder)):
+            return
+        staging = tempfile.mkdtemp(prefix=f".{folder}-", dir=root)
+        os.chmod(staging, 0o755)
+        write(staging)
+        try:
+            os.rename(staging, os.path.join(root, folder))
+        except OSError:  # another process published it first
+            shutil.rmtree(staging, ignore_errors=True)
+
+    def write_shader(staging: str) -> None:
+        for file in os.listdir(os.path.join(_SAPIEN_SHADERS, base)):
+            if file in edits and edits[file] is _DROP:
+                continue
+            with open(os.path.join(_SAPIEN_SHADERS, base, file)) as f:
+                text = f.read()
+            for old, new in edits.get(file) or ():
+                if old not in text:
+                    shutil.rmtree(staging, ignore_errors=True)
+                    raise RuntimeError(f"shader {name!r}: SAPIEN {sapien.__version__}'s {base}/{file} no longer "
+                                       f"holds the code it replaces; use shader={base!r}")
+                text = text.replace(old, new)
+            with open(os.path.join(staging, file), "w") as f:
+                f.write(text)
+
+    publish("common", lambda staging: shutil.copytree(os.path.join(_SAPIEN_SHADERS, "common"), staging,
+                                                      dirs_exist_ok=True))
+    publish(name, write_shader)
+    return os.path.join(root, name)
 
 
 # ----------------------------------------------------------------------------- geometry helpers
@@ -367,6 +448,11 @@ def _rgba(rgb) -> list[float]:
     return [float(rgb[0]), float(rgb[1]), float(rgb[2]), 1.0]
 
 
+def _color_picture(shader_dir: str) -> str:
+    """``"Color"`` (the composite pass's output) or, for shaders without one, ``"ColorRaw"``."""
+    return "Color" if any(f.startswith("composite") for f in os.listdir(shader_dir)) else "ColorRaw"
+
+
 def _segmentation_picture(shader_dir: str) -> tuple[str, int]:
     """The picture and channel holding entity ids for a shader (read from its G-buffer outputs).
 
@@ -478,8 +564,12 @@ class TrackingScene:
                                                                                         LightSchedule())
         shader_dir = self.config.shader_dir
         self._seg_picture, self._seg_channel = _segmentation_picture(shader_dir)
-        # Picture formats apply to cameras created afterwards: uint8 colour, 16-bit ids.
+        self._color_picture = _color_picture(shader_dir)
+        # Picture formats apply to cameras created afterwards: uint8 colour, 16-bit ids. A
+        # composite pass reads ColorRaw, which keeps SAPIEN's float format then.
         sr.set_picture_format("Color", "r8g8b8a8unorm")
+        sr.set_picture_format("ColorRaw", "r8g8b8a8unorm" if self._color_picture == "ColorRaw" else
+                              _COLOR_RAW_DEFAULT_FORMAT)
         if self._seg_picture == "PositionSegmentation":
             sr.set_picture_format("PositionSegmentation", "r16g16b16a16sint")
         _keep_render_engine()
@@ -771,7 +861,7 @@ class TrackingScene:
         pixels = self.height * self.width
         id_range = self._target_id_range
         for i, camera in enumerate(self.cameras):
-            rgb_out[i] = camera.get_picture("Color")[..., :3].transpose(2, 0, 1)
+            rgb_out[i] = camera.get_picture(self._color_picture)[..., :3].transpose(2, 0, 1)
             seg = camera.get_picture(self._seg_picture)[..., self._seg_channel]
             if id_range is not None:
                 hits = np.count_nonzero((seg >= id_range[0]) & (seg <= id_range[1]))

@@ -149,6 +149,15 @@ def test_same_seed_same_pixels_rewards_poses():
     assert not torch.equal(a["next", keys.PIXELS], c["next", keys.PIXELS])
 
 
+@pytest.mark.sapien
+def test_minimal_fast_shader_gives_the_same_pixels():
+    def run(shader):
+        env = SapienTrackingEnv("garden", num_cameras=4, resolution=SMALL, seed=1, shader=shader)
+        return env.rollout(4, VirtualTracker.from_env(env))["next", keys.PIXELS]
+
+    assert torch.equal(run("minimal"), run("minimal_fast"))
+
+
 # ----------------------------------------------------------------------------- scene randomisation
 
 
