@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import time
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -128,9 +129,11 @@ def resolve_system(cfg: DemoConfig) -> str:
     has_vision, has_pose = Path(cfg.vision_checkpoint).is_file(), Path(cfg.pose_checkpoint).is_file()
     if cfg.system == "auto":
         if has_vision and not has_pose:
-            raise FileNotFoundError(f"{cfg.vision_checkpoint} exists but the full system also needs the pose "
-                                    f"controller {cfg.pose_checkpoint}, which is missing")
-        return "full" if has_vision else "phase1" if has_pose else "oracle"
+            # A half-shipped state must not break `make demo`: say so and run the upper bound.
+            warnings.warn(f"{cfg.vision_checkpoint} exists but the full system also needs the pose controller "
+                          f"{cfg.pose_checkpoint}, which is missing: running the VirtualTracker instead")
+            return "oracle"
+        return "full" if has_vision and has_pose else "phase1" if has_pose else "oracle"
     needed = {"full": [cfg.vision_checkpoint, cfg.pose_checkpoint], "phase1": [cfg.pose_checkpoint], "oracle": []}
     missing = [p for p in needed[cfg.system] if not Path(p).is_file()]
     if missing:
