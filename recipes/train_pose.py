@@ -34,7 +34,7 @@ from tqdm import tqdm
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, PoseController, RandomSwitcher, TriangulationController, VirtualTracker
 from pamc_torchrl.modules.policy import make_phase1_policy
-from pamc_torchrl.objectives import GatedA2CLoss
+from pamc_torchrl.objectives import GatedA2CLoss, TargetEstimateLoss
 from pamc_torchrl.training import (
     CsvLogger,
     TrainingState,
@@ -50,8 +50,8 @@ from pamc_torchrl.training import (
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
 from pamc_torchrl.training.plots import plot_training_curve
 
-LOSS_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "loss_imitation", "entropy", "advantage_mean",
-               "masked_fraction")
+LOSS_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "loss_imitation", "loss_target", "target_error_rel",
+               "entropy", "advantage_mean", "masked_fraction")
 BATCH_FIELDS = ("reward_pose", "error_pose_deg", "in_view_pose", "reward_all", "episodes_done")
 REFERENCE_SIDES = {
     "oracle": lambda env: VirtualTracker.from_env(env, out_keys=[keys.POSE_ACTION]),
@@ -99,6 +99,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     policy = make_phase1_policy(base_env, controller, switcher=switcher)
     env = make_tracking_env(base_env, policy)
     loss_fn = GatedA2CLoss(policy.pose, controller, **asdict(cfg.loss))
+    target_loss = TargetEstimateLoss(controller, cfg.auxiliary.target_coeff) if cfg.auxiliary.target_coeff else None
     optimizer = torch.optim.Adam(controller.parameters(), lr=cfg.optim.lr, eps=cfg.optim.eps)
 
     # ---- resume: weights, optimiser, counters; fresh episodes with a seed that moves on
@@ -144,6 +145,8 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
             # ---- one A2C update on the 20-step rollout of every world
             loss_fn.imitation_coeff.fill_(cfg.imitation.weight(state.frames))
             losses = loss_fn(data)
+            if target_loss is not None:
+                losses.update(target_loss(data))
             total = sum(v for k, v in losses.items() if k.startswith("loss_"))
             optimizer.zero_grad()
             total.backward()
@@ -204,8 +207,12 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         export.with_suffix(".yaml").write_text(yaml.safe_dump({"settings": settings, "summary": summary},
                                                               sort_keys=False))
     if state.iteration > 0:
+        method = "gated A2C" + (f" + DAgger (weight {cfg.imitation.coeff:g})" if cfg.imitation.coeff else "")
         plot_training_curve(out / "metrics.csv", out / "train_curve.png",
-                            references={k: v for k, v in references.items() if k != "hold_still"})
+                            references={k: v for k, v in references.items() if k != "hold_still"},
+                            title=f"Phase 1: pose controller, {method}; {cfg.env.num_envs} worlds x "
+                                  f"{cfg.env.num_cameras} cameras, {state.frames / 1e6:.2f} M frames in "
+                                  f"{state.wall_time_s:.0f} s")
     print(json.dumps({k: v for k, v in summary.items() if k != "references"}, indent=2))
     return summary
 

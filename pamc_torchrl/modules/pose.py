@@ -59,6 +59,8 @@ __all__ = [
     "make_pose_actor",
     "pose_features",
     "egocentric_readout",
+    "camera_set_frame",
+    "to_set_frame",
 ]
 
 #: Per-camera input features of the pose controller, in order.
@@ -77,6 +79,9 @@ EGOCENTRIC_POINT_FEATURES: tuple[str, ...] = ("sin_bearing", "cos_bearing", "bea
 _DISTANCE_EPS = 1e-3
 """Floor of distances in set-radius units (a point on the camera itself has no direction)."""
 
+_LEAN_HEAD_FEATURES: tuple[str, ...] = ("label", "sin_pitch", "cos_pitch", "log_zoom")
+"""Own features the lean action head reads besides the readouts (nothing that depends on the room's size)."""
+
 _UNIT_DEPTH_LOGIT = math.log(math.e - 1.0)
 """``softplus`` of this is 1: the ray readout starts one set radius in front of each camera."""
 
@@ -85,6 +90,26 @@ _BLIND_CONFIDENCE = -1e4
 
 _POLICY_INIT_GAIN = 0.01
 """Scale of the action head's initial weights: near-uniform initial policy (as in CleanRL's A2C/PPO)."""
+
+
+def camera_set_frame(pose: torch.Tensor, min_radius_m: float = MIN_SET_RADIUS_M) -> tuple[torch.Tensor, torch.Tensor]:
+    """Centre ``(*batch, 1, 3)`` and radius ``(*batch, 1, 1)`` of each camera group (see :func:`pose_features`)."""
+    position = pose[..., 0:3]
+    centre = position.mean(dim=-2, keepdim=True)
+    radius = (position[..., :2] - centre[..., :2]).norm(dim=-1, keepdim=True).mean(dim=-2, keepdim=True)
+    return centre, radius.clamp_min(min_radius_m)
+
+
+def to_set_frame(points_m: torch.Tensor, pose: torch.Tensor) -> torch.Tensor:
+    """World points ``(*batch, 3)`` in the normalised frame of the readouts (``x_rel, y_rel, height_rel``).
+
+    Args:
+        points_m: one point per camera group, in metres.
+        pose: ``(*batch, N, 6)`` the group's poses.
+    """
+    centre, radius = camera_set_frame(pose)
+    centre, radius = centre[..., 0, :], radius[..., 0, :]
+    return torch.cat([(points_m[..., :2] - centre[..., :2]) / radius, points_m[..., 2:3] / radius], dim=-1)
 
 
 def pose_features(pose: torch.Tensor, label: torch.Tensor, min_radius_m: float = MIN_SET_RADIUS_M) -> torch.Tensor:
@@ -105,9 +130,7 @@ def pose_features(pose: torch.Tensor, label: torch.Tensor, min_radius_m: float =
         tensor([1.0000, 1.0000, 0.0000, 0.0000, 0.6000])
     """
     position = pose[..., 0:3]
-    centre = position.mean(dim=-2, keepdim=True)
-    radius = (position[..., :2] - centre[..., :2]).norm(dim=-1, keepdim=True).mean(dim=-2, keepdim=True)
-    radius = radius.clamp_min(min_radius_m)
+    centre, radius = camera_set_frame(pose, min_radius_m)
     rel = (position - centre) / radius
     height = position[..., 2:3] / radius
     pitch = torch.deg2rad(pose[..., 3:4])
@@ -162,6 +185,9 @@ class PoseControllerConfig:
         ray_readout: the network also estimates, for every seeing camera, how far along its
             optical axis the target is; the label-weighted mean of those points is read out
             egocentrically by every camera (see the module docstring).
+        lean_policy_head: the action head reads only the readouts and the camera's own label,
+            pitch and zoom (scale-free inputs), not ``rho_i`` and the position features; the value
+            head always reads everything.
     """
 
     num_actions: int = NUM_ACTIONS
@@ -171,6 +197,7 @@ class PoseControllerConfig:
     num_points: int = 8
     share_zoom: bool = False
     ray_readout: bool = True
+    lean_policy_head: bool = True
 
     def __post_init__(self) -> None:
         for name in ("num_actions", "embed_size", "hidden_size", "head_size"):
@@ -205,9 +232,15 @@ class PoseNet(nn.Module):
         self.gru = nn.GRU(c.embed_size, c.hidden_size, batch_first=True, bidirectional=True)
         self.points = nn.Linear(2 * c.hidden_size, 3 * c.num_points) if c.num_points else None
         self.ray = nn.Linear(2 * c.hidden_size, 2) if c.ray_readout else None
-        joint = (len(POSE_FEATURE_NAMES) + c.embed_size + 2 * c.hidden_size
-                 + (c.num_points + int(c.ray_readout)) * len(EGOCENTRIC_POINT_FEATURES))
-        self.policy_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, c.num_actions))
+        readouts = (c.num_points + int(c.ray_readout)) * len(EGOCENTRIC_POINT_FEATURES)
+        joint = len(POSE_FEATURE_NAMES) + c.embed_size + 2 * c.hidden_size + readouts
+        if c.lean_policy_head and not readouts:
+            raise ValueError("lean_policy_head needs a readout (num_points > 0 or ray_readout)")
+        self.register_buffer("_lean_feature_index", torch.tensor(
+            [POSE_FEATURE_NAMES.index(n) for n in _LEAN_HEAD_FEATURES]), persistent=False)
+        policy_in = len(_LEAN_HEAD_FEATURES) + readouts if c.lean_policy_head else joint
+        self.policy_head = nn.Sequential(nn.Linear(policy_in, c.head_size), nn.ReLU(),
+                                         nn.Linear(c.head_size, c.num_actions))
         self.value_head = nn.Sequential(nn.Linear(joint, c.head_size), nn.ReLU(), nn.Linear(c.head_size, 1))
         with torch.no_grad():
             self.policy_head[-1].weight.mul_(_POLICY_INIT_GAIN)
@@ -226,6 +259,16 @@ class PoseNet(nn.Module):
         weight = torch.softmax(confidence.masked_fill(~sees, _BLIND_CONFIDENCE), dim=-1)
         return (weight[..., None] * points).sum(-2)
 
+    def target_estimate(self, pose: torch.Tensor, label: torch.Tensor) -> torch.Tensor:
+        """``(*batch, 3)`` the ray readout's target estimate, in the frame of :func:`to_set_frame`."""
+        if self.ray is None:
+            raise RuntimeError("this PoseNet has no ray readout (ray_readout=False)")
+        features = pose_features(pose, label)
+        lead, n = features.shape[:-2], features.shape[-2]
+        features = features.reshape(-1, n, features.shape[-1])
+        rho, _ = self.gru(self.embed(features.index_select(-1, self._gru_feature_index)))
+        return self._ray_target(rho, features).reshape(*lead, 3)
+
     def forward(self, pose: torch.Tensor, label: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Logits ``(*batch, N, num_actions)`` and values ``(*batch, N, 1)``."""
         features = pose_features(pose, label)
@@ -233,15 +276,19 @@ class PoseNet(nn.Module):
         features = features.reshape(-1, n, features.shape[-1])
         x = self.embed(features.index_select(-1, self._gru_feature_index))
         rho, _ = self.gru(x)
-        parts = [features, x, rho]
+        readouts = []
         if self.points is not None:
             points = self.points(rho).reshape(*rho.shape[:-1], -1, 3)
-            parts.append(egocentric_readout(points, features))
+            readouts.append(egocentric_readout(points, features))
         if self.ray is not None:
             target = self._ray_target(rho, features)
-            parts.append(egocentric_readout(target[:, None, None, :].expand(-1, n, 1, 3), features))
-        joint = torch.cat(parts, dim=-1)
-        logits = self.policy_head(joint).reshape(*lead, n, -1)
+            readouts.append(egocentric_readout(target[:, None, None, :].expand(-1, n, 1, 3), features))
+        joint = torch.cat([features, x, rho, *readouts], dim=-1)
+        if self.config.lean_policy_head:
+            policy_in = torch.cat([features.index_select(-1, self._lean_feature_index), *readouts], dim=-1)
+        else:
+            policy_in = joint
+        logits = self.policy_head(policy_in).reshape(*lead, n, -1)
         value = self.value_head(joint).reshape(*lead, n, 1)
         return logits, value
 

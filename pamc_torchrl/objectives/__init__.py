@@ -1,6 +1,7 @@
-"""LossModules of the camera network: the gated A2C objective and the switcher's BCE."""
+"""LossModules of the camera network: the gated A2C objective, the switcher's BCE, the pose controller's auxiliary loss."""
 
 from pamc_torchrl.objectives.gated_a2c import GatedA2CLoss
 from pamc_torchrl.objectives.switcher_loss import SwitcherLoss
+from pamc_torchrl.objectives.target_estimate import TargetEstimateLoss
 
-__all__ = ["GatedA2CLoss", "SwitcherLoss"]
+__all__ = ["GatedA2CLoss", "SwitcherLoss", "TargetEstimateLoss"]

@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 from pamc_torchrl.modules.pose import PoseControllerConfig
 
 __all__ = [
-    "EnvSettings", "SwitcherSettings", "LossSettings", "ImitationSettings", "OptimSettings", "CollectorSettings",
+    "EnvSettings", "SwitcherSettings", "LossSettings", "ImitationSettings", "AuxiliarySettings", "OptimSettings", "CollectorSettings",
     "EvalSettings", "CheckpointSettings", "TrainPoseConfig", "EvaluateConfig",
     "train_pose_config", "evaluate_config", "to_dict",
 ]
@@ -101,6 +101,18 @@ class ImitationSettings:
         """The weight after ``frames`` world-steps."""
         progress = min(max(frames / max(self.decay_frames, 1), 0.0), 1.0)
         return self.coeff + (self.final_coeff - self.coeff) * progress
+
+
+@dataclass
+class AuxiliarySettings:
+    """Auxiliary loss of the pose controller (not in the paper; see :class:`~pamc_torchrl.objectives.TargetEstimateLoss`).
+
+    Attributes:
+        target_coeff: weight of the regression of the ray readout's target estimate on the
+            ground-truth target position (0: off; 1: the shipped recipe).
+    """
+
+    target_coeff: float = 1.0
 
 
 @dataclass
@@ -193,6 +205,7 @@ class TrainPoseConfig:
     model: PoseControllerConfig = field(default_factory=PoseControllerConfig)
     loss: LossSettings = field(default_factory=LossSettings)
     imitation: ImitationSettings = field(default_factory=ImitationSettings)
+    auxiliary: AuxiliarySettings = field(default_factory=AuxiliarySettings)
     optim: OptimSettings = field(default_factory=OptimSettings)
     collector: CollectorSettings = field(default_factory=CollectorSettings)
     eval: EvalSettings = field(default_factory=EvalSettings)

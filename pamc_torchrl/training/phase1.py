@@ -112,6 +112,8 @@ def load_pose_controller(path: str | os.PathLike, *, expected: PoseControllerCon
     saved = dict(data["model_config"])
     saved.setdefault("num_points", 0)  # files written before the egocentric readout existed
     saved.setdefault("share_zoom", True)  # ... and before the zoom was kept out of the Bi-GRU
+    saved.setdefault("ray_readout", False)
+    saved.setdefault("lean_policy_head", False)
     if expected is not None:
         check_model_config(saved, asdict(expected), source=f"checkpoint {str(path)!r}")
     try:

@@ -25,6 +25,9 @@ model:
   hidden_size: 128      # Bi-GRU hidden size per direction (authors: 128)
   head_size: 128
   num_points: 8         # egocentric readout points (0 = heads on the Bi-GRU features only)
+  share_zoom: false     # keep the cameras' zoom (a depth cue in metres) out of the Bi-GRU
+  ray_readout: true     # target estimate from the seeing cameras' optical axes, read out by every camera
+  lean_policy_head: true   # action head on the readouts + own label/pitch/zoom only (generalises better)
 
 loss:
   gamma: 0.9            # authors
@@ -38,6 +41,9 @@ imitation:              # DAgger term (not in the paper): NLL of the VirtualTrac
   coeff: 5.0            # blind cameras, decaying linearly to final_coeff. 0 = plain gated A2C, which
   final_coeff: 5.0      # stays at "keep still" for the whole 10-minute budget (see the issue note)
   decay_frames: 1000000
+
+auxiliary:              # not in the paper: regress the ray readout's target estimate on gt_target_position
+  target_coeff: 1.0     # (privileged ground truth in the loss only, never an input)
 
 optim:
   lr: 2.0e-3            # authors: 1e-3; 2e-3 learns faster with the small batches
