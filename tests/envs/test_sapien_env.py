@@ -20,7 +20,7 @@ from torchrl.envs.utils import check_env_specs, step_mdp
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.envs.textures import ALL_PATTERNS, texture_image
 from pamc_torchrl.modules import VirtualTracker
-from pamc_torchrl.world import ACTION_NAMES, Scenario, WorldConfig, get_scenario
+from pamc_torchrl.world import ACTION_NAMES, Layout, Scenario, WorldConfig, get_scenario
 
 pytest.importorskip("sapien")
 
@@ -39,9 +39,9 @@ OCCLUDER = {"on": True}
 """Whether the staged world has the box between camera 0 and the person (read at each reset)."""
 
 
-def _staged_layout(num_envs: int, num_cameras: int, gen: torch.Generator, device) -> "Layout":  # noqa: F821
+def _staged_layout(num_envs: int, num_cameras: int, gen: torch.Generator, device: torch.device) -> Layout:
     """The garden's look, no obstacles but an optional box, cameras on a circle around a person
-    who stands (walks a 2 mm loop) at the origin."""
+    who stands (walks a 1 mm loop) at the origin."""
     layout = get_scenario("garden").sample(num_envs, num_cameras, gen, device)
     angle = torch.arange(num_cameras, dtype=torch.float32) * 2 * math.pi / num_cameras
     cameras = torch.stack([STAGE_CAMERA_RADIUS_M * angle.cos(), STAGE_CAMERA_RADIUS_M * angle.sin(),
@@ -67,13 +67,12 @@ NO_NOISE = WorldConfig(init_pitch_noise_deg=0.0, init_yaw_noise_deg=0.0)
 """Cameras start aimed exactly at the person's centre."""
 
 
-def _staged_env(occluder: bool, **kwargs) -> SapienTrackingEnv:
+def _staged_env(occluder: bool) -> SapienTrackingEnv:
     OCCLUDER["on"] = occluder
-    return SapienTrackingEnv(STAGE, num_cameras=4, resolution=kwargs.pop("resolution", MEDIUM), seed=0,
-                             config=NO_NOISE, **kwargs)
+    return SapienTrackingEnv(STAGE, num_cameras=4, resolution=MEDIUM, seed=0, config=NO_NOISE)
 
 
-def _step(env, td, actions: list[int]):
+def _step(env: SapienTrackingEnv, td, actions: list[int]):
     td.set(keys.ACTION, torch.tensor([actions]))
     return step_mdp(env.step(td))
 
