@@ -58,7 +58,7 @@ def _tiny(tmp_path: Path, total_frames: int, resume: bool = False):
         f"env.num_envs={NUM_ENVS}", "env.num_cameras=3", "env.max_steps=8",
         "model.embed_size=8", "model.hidden_size=8", "model.head_size=8", "model.num_points=2",
         f"collector.rollout_steps={ROLLOUT_STEPS}", f"collector.total_frames={total_frames}",
-        "imitation.coeff=0.5", f"imitation.decay_frames={2 * FRAMES_PER_ITERATION}",
+        "imitation.coeff=0.5", "imitation.final_coeff=0.0", f"imitation.decay_frames={2 * FRAMES_PER_ITERATION}",
         "eval.every_iters=0", "eval.episodes=2", "eval.max_steps=4", "eval.num_cameras=3",
         "checkpoint.every_iters=1", f"checkpoint.export_path={tmp_path / 'export' / 'pose.pt'}",
     ]))
