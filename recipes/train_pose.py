@@ -207,7 +207,8 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         export.with_suffix(".yaml").write_text(yaml.safe_dump({"settings": settings, "summary": summary},
                                                               sort_keys=False))
     if state.iteration > 0:
-        method = "gated A2C" + (f" + DAgger (weight {cfg.imitation.coeff:g})" if cfg.imitation.coeff else "")
+        method = ("gated A2C" + (f" + DAgger x{cfg.imitation.coeff:g}" if cfg.imitation.coeff else "")
+                  + (f" + target loss x{cfg.auxiliary.target_coeff:g}" if cfg.auxiliary.target_coeff else ""))
         plot_training_curve(out / "metrics.csv", out / "train_curve.png",
                             references={k: v for k, v in references.items() if k != "hold_still"},
                             title=f"Phase 1: pose controller, {method}; {cfg.env.num_envs} worlds x "
