@@ -456,7 +456,7 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
     import matplotlib.pyplot as plt
 
     from pamc_torchrl.training.csvlog import read_csv_log
-    from pamc_torchrl.training.plots import _SMOOTHING_WINDOW, _smooth
+    from pamc_torchrl.training.plots import _SMOOTHING_WINDOW, _smooth, save_figure
 
     log = read_csv_log(csv_path)
     frames = [f / 1e3 for f in log["frames"]]
@@ -490,13 +490,7 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
     ax_s.set_xlabel("frames (k world-steps)")
     ax_s.legend(fontsize=7)
     ax_s.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    png_path = Path(png_path)
-    png_path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png_path, dpi=110)
-    plt.close(fig)
-    return png_path
+    return save_figure(fig, title, png_path)
 
 
 def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os.PathLike,

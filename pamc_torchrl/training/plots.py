@@ -69,6 +69,13 @@ def plot_training_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike
     ax_e.set_ylabel("Mean Error of blind cameras (deg)")
     ax_e.legend(fontsize=7)
     ax_e.grid(alpha=0.3, which="both")
+    return save_figure(fig, title, png_path)
+
+
+def save_figure(fig, title: str, png_path: str | os.PathLike) -> Path:
+    """Titles, lays out and writes a training-curve figure to ``png_path`` (parents created), then closes it."""
+    import matplotlib.pyplot as plt
+
     fig.suptitle(title)
     fig.tight_layout()
     png_path = Path(png_path)
