@@ -31,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pamc_torchrl.envs import PoseTrackingEnv  # noqa: E402
 from pamc_torchrl.modules import VirtualTracker  # noqa: E402
 from pamc_torchrl.modules.oracle import greedy_actions  # noqa: E402
+from pamc_torchrl.runtime import configure_cpu  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -96,7 +97,7 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
 
 @hydra.main(config_path="conf", config_name="benchmark", version_base=None)
 def main(cfg: DictConfig) -> None:
-    torch.set_num_threads(int(cfg.threads))
+    configure_cpu(int(cfg.threads), keep_freed_memory=bool(cfg.keep_heap))
     rows: list[dict] = []
     if "pose" in cfg.suites:
         rows += bench_pose(cfg.pose, int(cfg.repeats))

@@ -41,6 +41,7 @@ from pamc_torchrl.evaluation import tracking_metrics
 from pamc_torchrl.modules import SwitchGatedPolicy, VirtualTracker, make_pose_actor
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
 from pamc_torchrl.viz import VideoConfig, write_episode
+from pamc_torchrl.runtime import configure_cpu
 
 SYSTEMS: tuple[str, ...] = ("auto", "full", "phase1", "oracle")
 
@@ -191,7 +192,7 @@ def format_table(metrics: dict[str, Any], system: DemoSystem) -> str:
 
 def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     """Runs one episode, prints the table, writes the artefacts; returns what ``metrics.json`` holds."""
-    torch.set_num_threads(cfg.num_threads)
+    configure_cpu(cfg.num_threads)
     started = time.perf_counter()
     timings: dict[str, float] = {}
     kind = resolve_system(cfg)

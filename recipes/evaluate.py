@@ -56,6 +56,7 @@ from pamc_torchrl.training.rollouts import make_base_env
 from torchrl.envs import InitTracker, TransformedEnv
 from pamc_torchrl.viz import fixed_map_layout, write_episode
 from pamc_torchrl.training.phase2 import POLICIES as VISION_POLICIES, evaluate_shipped_vision_system
+from pamc_torchrl.runtime import configure_cpu
 
 POLICIES: tuple[str, ...] = ("pose", "oracle", "hold_still", "random", "triangulation")
 TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
@@ -136,7 +137,7 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
     """
     if cfg.env != "sapien":
         raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
-    torch.set_num_threads(cfg.num_threads)
+    configure_cpu(cfg.num_threads)
     base = make_base_env(cfg.env, cfg.scenario, num_envs=cfg.episodes, num_cameras=cfg.num_cameras,
                          max_steps=cfg.max_steps, seed=cfg.seed, device=cfg.device)
     policy = TwoStageTracker.from_env(base, cfg.policy)
@@ -172,7 +173,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.policy not in (*POLICIES, *VISION_POLICIES):
         raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: "
                          f"{(*POLICIES, *VISION_POLICIES, *TWO_STAGE_POLICIES)}")
-    torch.set_num_threads(cfg.num_threads)
+    configure_cpu(cfg.num_threads)
     recording = cfg.record is not None or cfg.video is not None
     if cfg.policy in VISION_POLICIES and cfg.env != "sapien":
         raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")

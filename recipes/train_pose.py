@@ -49,6 +49,7 @@ from pamc_torchrl.training import (
 )
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
 from pamc_torchrl.training.plots import plot_training_curve
+from pamc_torchrl.runtime import configure_cpu
 
 LOSS_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "loss_imitation", "loss_target", "target_error_rel",
                "entropy", "advantage_mean", "masked_fraction")
@@ -81,7 +82,7 @@ def evaluate_maps(cfg: TrainPoseConfig, pose_side) -> dict[str, float]:
 
 def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     """Runs (or continues) a phase-1 training; returns the final summary."""
-    torch.set_num_threads(cfg.num_threads)
+    configure_cpu(cfg.num_threads)
     torch.manual_seed(cfg.seed)
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)

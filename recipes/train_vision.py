@@ -57,6 +57,7 @@ from pamc_torchrl.training.phase2 import (
     save_phase2_checkpoint,
 )
 from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
+from pamc_torchrl.runtime import configure_cpu
 
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
 A2C_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "masked_fraction")
@@ -95,7 +96,7 @@ def evaluate_maps(cfg: TrainVisionConfig, vision, switcher, pose) -> dict[str, f
 
 def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     """Runs (or continues) a phase-2 training; returns the final summary."""
-    torch.set_num_threads(cfg.num_threads)
+    configure_cpu(cfg.num_threads)
     torch.manual_seed(cfg.seed)
     rng = random.Random(cfg.seed)
     out = Path(cfg.output_dir)

@@ -69,6 +69,7 @@ class TrackingEnvBase(EnvBase):
         self.world = TrackingWorld(scenario, num_envs, num_cameras, config, self.device)
         self.config = self.world.config
         self._generator = torch.Generator(device=self.device)
+        self._zero_reset_td: TensorDictBase | None = None
         self._make_specs()
         self.set_seed(seed)
 
@@ -200,13 +201,19 @@ class TrackingEnvBase(EnvBase):
         # keeps the other worlds' entries from the input tensordict.
         m = self.world.measure(idx)
         visible, extra = self._sense(m, idx)
-        target = self.world.state.target if idx is None else self.world.state.target[idx]
+        target = self.world.state.target
+        position, velocity = target.position_m, target.velocity_mps
+        if idx is not None:
+            position, velocity = position[idx], velocity[idx]
         false = torch.zeros(visible.shape[0], 1, dtype=torch.bool, device=self.device)
-        td = self._pack(m, self.world.pose(idx), visible, extra, None, false, false, false,
-                        target.position_m, target.velocity_mps)
+        td = self._pack(m, self.world.pose(idx), visible, extra, None, false, false, false, position, velocity)
         if idx is None:
             return td
-        full = self.full_observation_spec.zero().update(self.full_done_spec.zero())
+        # TorchRL only reads the reset worlds' rows; the others are zeros (one copy of a
+        # cached template is several times cheaper than building it from the specs).
+        if self._zero_reset_td is None:
+            self._zero_reset_td = self.full_observation_spec.zero().update(self.full_done_spec.zero())
+        full = self._zero_reset_td.clone()
         full[idx] = td
         return full
 

@@ -204,8 +204,10 @@ class TrackingWorld:
 
     def pose(self, idx: torch.Tensor | None = None) -> torch.Tensor:
         """``(B, N, 6)`` camera poses (fields :data:`POSE_FIELDS`), or those of worlds ``idx``."""
-        s = self.state if idx is None else self.state[idx]
-        return torch.cat([s.layout.camera_position_m, s.orientation], dim=-1)
+        position, orientation = self.state.layout.camera_position_m, self.state.orientation
+        if idx is not None:
+            position, orientation = position[idx], orientation[idx]
+        return torch.cat([position, orientation], dim=-1)
 
     def measure(self, idx: torch.Tensor | None = None) -> Measurement:
         """Geometry of every camera with respect to the target (no rendering).

@@ -162,22 +162,23 @@ def step_target(state: TargetState, layout: Layout, config: TargetConfig, gen: t
     else:
         progress = state.route_progress_m
         to_goal = state.goal_xy_m - xy
-        dist = to_goal.norm(dim=-1)
+        dist = torch.hypot(to_goal[:, 0], to_goal[:, 1])
         step = torch.minimum(state.speed_mps * dt, dist)
-        direction = to_goal / dist.clamp_min(1e-9)[:, None]
-        new_xy = xy + direction * step[:, None]
+        new_xy = xy + to_goal * (step / dist.clamp_min(1e-9))[:, None]
         reached = (dist - step) < config.waypoint_tolerance_m
-        goal, speed = state.goal_xy_m, state.speed_mps
+        goal, speed, heading = state.goal_xy_m, state.speed_mps, state.heading_rad
         idx = reached.nonzero().squeeze(-1)
         if idx.numel():
             # Draw new waypoints only for the worlds that need one: cheap at thousands of worlds.
-            new_goal, found = _sample_free_points(layout[idx], config, gen, new_xy[idx])
+            # The heading is the direction of the current leg, so it only changes here.
+            from_xy = new_xy[idx]
+            new_goal, found = _sample_free_points(layout[idx], config, gen, from_xy)
             new_speed = _random_speed(config, (idx.numel(),), gen, xy.device)
-            goal, speed = goal.clone(), speed.clone()
+            d = new_goal - from_xy
+            goal, speed, heading = goal.clone(), speed.clone(), heading.clone()
             goal[idx] = torch.where(found[:, None], new_goal, goal[idx])
             speed[idx] = torch.where(found, new_speed, speed[idx])
-        moving = step > 1e-6
-        heading = torch.where(moving, torch.atan2(direction[:, 1], direction[:, 0]), state.heading_rad)
+            heading[idx] = torch.where(found, torch.atan2(d[:, 1], d[:, 0]), heading[idx])
     velocity_xy = (new_xy - xy) / dt
     zeros = torch.zeros(B, 1, device=xy.device)
     return TargetState(

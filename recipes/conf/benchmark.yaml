@@ -2,6 +2,7 @@
 suites: [pose, sapien]   # which parts to run
 repeats: 5               # timed runs per row; the table reports the median
 threads: 2               # torch intra-op threads (the CI machine has 2 cores)
+keep_heap: true          # pamc_torchrl.runtime.keep_heap: freed memory stays in the process (no page faults)
 output: docs/benchmark.json
 pose:
   scenario: random_room
