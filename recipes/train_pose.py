@@ -28,7 +28,6 @@ import hydra
 import torch
 import yaml
 from omegaconf import DictConfig
-from torchrl.collectors import Collector
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
@@ -42,11 +41,11 @@ from pamc_torchrl.training import (
     evaluate_gated_system,
     export_pose_controller,
     make_base_env,
-    make_tracking_env,
     resume_training,
     save_training_checkpoint,
     train_pose_config,
 )
+from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector, worlds_by_time
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
 from pamc_torchrl.training.plots import plot_training_curve
 from pamc_torchrl.runtime import configure_cpu
@@ -90,15 +89,15 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     settings = to_dict(cfg)
 
     # ---- env, policy (VirtualTracker | PoseController, random switcher), loss, optimiser
-    base_env = make_base_env(cfg.env.kind, cfg.env.scenario, num_envs=cfg.env.num_envs,
-                             num_cameras=cfg.env.num_cameras, max_steps=cfg.env.max_steps, seed=cfg.seed,
-                             device=cfg.device)
+    # One world, only to build the policy (rig, reward constants, cameras): the collector's
+    # workers build the training envs (TrackingEnvFactory below).
+    spec_env = make_base_env(cfg.env.kind, cfg.env.scenario, num_envs=1, num_cameras=cfg.env.num_cameras,
+                             max_steps=cfg.env.max_steps, seed=cfg.seed, device=cfg.device)
     controller = PoseController(cfg.model).to(cfg.device)
     switcher = RandomSwitcher(cfg.env.num_cameras, mode=cfg.switcher.mode, min_blind=cfg.switcher.min_blind,
                               max_blind=cfg.switcher.max_blind, see_probability=cfg.switcher.see_probability,
                               seed=cfg.seed + 1)
-    policy = make_phase1_policy(base_env, controller, switcher=switcher)
-    env = make_tracking_env(base_env, policy)
+    policy = make_phase1_policy(spec_env, controller, switcher=switcher)
     loss_fn = GatedA2CLoss(policy.pose, controller, **asdict(cfg.loss))
     target_loss = TargetEstimateLoss(controller, cfg.auxiliary.target_coeff) if cfg.auxiliary.target_coeff else None
     optimizer = torch.optim.Adam(controller.parameters(), lr=cfg.optim.lr, eps=cfg.optim.eps)
@@ -108,14 +107,19 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     if cfg.resume:
         state, saved = resume_training(checkpoint_path, controller=controller, optimizer=optimizer)
         torch.set_rng_state(saved["generators"]["torch"])
-        base_env.set_seed(cfg.seed + state.iteration)
         switcher.set_seed(cfg.seed + 1 + state.iteration)
         changed = sorted(k for k in settings if k != "resume" and settings[k] != saved["config"].get(k))
         if changed:
             warnings.warn(f"resuming {checkpoint_path} with changed settings: {changed}", stacklevel=2)
         print(f"resumed {checkpoint_path} at iteration {state.iteration}, {state.frames} frames")
 
-    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps
+    # Every worker (one with the single backend) steps env.num_envs worlds; a resumed run
+    # continues with fresh episodes from a seed that moved on.
+    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.workers
+    env_fn = TrackingEnvFactory(cfg.env.kind, cfg.env.scenario, policy=policy, seed=cfg.seed + state.iteration,
+                                num_threads=cfg.collector.worker_threads if cfg.collector.workers > 1 else None,
+                                num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
+                                max_steps=cfg.env.max_steps, device=cfg.device)
     remaining = cfg.collector.total_frames - state.frames
     total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
     log = CsvLogger(out / "metrics.csv", log_fields(cfg), resume_iteration=state.iteration if cfg.resume else None)
@@ -134,15 +138,16 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
 
     last_eval = None
     if remaining > 0:
-        collector = Collector(env, policy, frames_per_batch=frames_per_batch,
-                              total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
-                              device=cfg.device)
+        collector = make_collector(env_fn, policy, frames_per_batch=frames_per_batch,
+                                   total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
+                                   backend=cfg.collector.backend_settings(), device=cfg.device)
         bar = tqdm(total=total_iterations, initial=state.iteration, unit="it", disable=not cfg.progress,
                    dynamic_ncols=True)
         session_start = time.perf_counter()
         session_start_wall = state.wall_time_s
         tick = time.perf_counter()
         for data in collector:
+            data = worlds_by_time(data)
             # ---- one A2C update on the 20-step rollout of every world
             loss_fn.imitation_coeff.fill_(cfg.imitation.weight(state.frames))
             losses = loss_fn(data)
@@ -157,6 +162,8 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
             for group in optimizer.param_groups:
                 group["lr"] = lr
             optimizer.step()
+            if cfg.collector.workers > 1:
+                collector.update_policy_weights_()  # workers act with the new weights
 
             # ---- bookkeeping, log, periodic evaluation and checkpoint
             now = time.perf_counter()

@@ -35,13 +35,13 @@ import hydra
 import torch
 import yaml
 from omegaconf import DictConfig
-from torchrl.collectors import Collector
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, VirtualTracker, VisionController
 from pamc_torchrl.objectives import SwitcherLoss
-from pamc_torchrl.training import CsvLogger, TrainingState, load_pose_controller, make_base_env, make_tracking_env
+from pamc_torchrl.training import CsvLogger, TrainingState, load_pose_controller
+from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector, worlds_by_time
 from pamc_torchrl.training.config import to_dict
 from pamc_torchrl.training.phase2 import (
     DAggerPolicy,
@@ -107,8 +107,6 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     # ---- env, system (vision actor | learned switcher | frozen pose actor), DAgger mixture
     pose, _ = load_pose_controller(cfg.pose_checkpoint, map_location=cfg.device)
     freeze(pose.to(cfg.device))
-    base_env = make_base_env("sapien", cfg.env.scenario, num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
-                             max_steps=cfg.env.max_steps, seed=cfg.seed, device=cfg.device, **env_kwargs(cfg))
     vision = VisionController(cfg.model).to(cfg.device)
     if tuple(cfg.env.resolution) != vision.config.image_size:
         raise ValueError(f"model.image_size={vision.config.image_size} must equal env.resolution={cfg.env.resolution}")
@@ -116,10 +114,10 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                                threshold=cfg.switcher.threshold,
                                detach_features=cfg.switcher.detach_features).to(cfg.device)
     policy = make_phase2_policy(vision, switcher, pose)
-    oracle = VirtualTracker.from_env(base_env, out_keys=[keys.ORACLE_ACTION])
+    # The oracle uses the env's rig and reward constants, which are the defaults here.
+    oracle = VirtualTracker(out_keys=[keys.ORACLE_ACTION])
     behaviour = DAggerPolicy(policy, oracle, beta=cfg.dagger.beta_start if cfg.dagger.frames > 0 else 0.0,
                              seed=cfg.seed + 2)
-    env = make_tracking_env(base_env, behaviour)
 
     # ---- losses and optimiser
     a2c = VisionA2CLoss(policy.vision, vision, **asdict(cfg.loss))
@@ -138,13 +136,18 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     if cfg.resume:
         state, saved = resume_phase2(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer)
         torch.set_rng_state(saved["generators"]["torch"])
-        base_env.set_seed(cfg.seed + state.iteration)
         changed = sorted(k for k in settings if k != "resume" and settings[k] != saved["config"].get(k))
         if changed:
             warnings.warn(f"resuming {checkpoint_path} with changed settings: {changed}", stacklevel=2)
         print(f"resumed {checkpoint_path} at iteration {state.iteration}, {state.frames} frames")
 
-    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps
+    # Every worker (one with the single backend) renders env.num_envs worlds; a resumed run
+    # continues with fresh episodes from a seed that moved on.
+    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.workers
+    env_fn = TrackingEnvFactory("sapien", cfg.env.scenario, policy=behaviour, seed=cfg.seed + state.iteration,
+                                num_threads=cfg.collector.worker_threads if cfg.collector.workers > 1 else None,
+                                num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
+                                max_steps=cfg.env.max_steps, device=cfg.device, **env_kwargs(cfg))
     remaining = cfg.collector.total_frames - state.frames
     total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
     log = CsvLogger(out / "metrics.csv", log_fields(cfg), resume_iteration=state.iteration if cfg.resume else None)
@@ -169,14 +172,15 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
 
     behaviour.beta = beta_at(state.frames)
     if remaining > 0:
-        collector = Collector(env, behaviour, frames_per_batch=frames_per_batch,
-                              total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
-                              device=cfg.device)
+        collector = make_collector(env_fn, behaviour, frames_per_batch=frames_per_batch,
+                                   total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
+                                   backend=cfg.collector.backend_settings(), device=cfg.device)
         bar = tqdm(total=total_iterations, initial=state.iteration, unit="it", disable=not cfg.progress,
                    dynamic_ncols=True)
         session_start, session_start_wall = time.perf_counter(), state.wall_time_s
         tick = time.perf_counter()
         for data in collector:
+            data = worlds_by_time(data)
             dagger_stage = state.frames < cfg.dagger.frames
             row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "beta": behaviour.beta}
             if dagger_stage:
@@ -211,6 +215,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
             state.frames += data.numel()
             state.wall_time_s = session_start_wall + (now - session_start)
             behaviour.beta = beta_at(state.frames)
+            if cfg.collector.workers > 1:
+                collector.update_policy_weights_()  # weights and beta to the workers
             row.update({"iteration": state.iteration, "frames": state.frames,
                         "camera_frames": state.frames * cfg.env.num_cameras,
                         "wall_time_s": round(state.wall_time_s, 2), "fps": round(data.numel() / (now - tick), 2),
@@ -254,7 +260,6 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     if state.iteration > 0:
         plot_vision_curve(out / "metrics.csv", out / "train_curve.png")
     print(json.dumps(summary, indent=2))
-    env.close()
     return summary
 
 

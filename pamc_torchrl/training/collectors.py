@@ -12,7 +12,9 @@ All three are TorchRL collectors (``torchrl.collectors.Collector`` with its ``ba
   GPUs, so SAPIEN workers can be placed on GPU nodes. Needs ``pip install -e .[distributed]``.
 
 Each worker builds its own env from ``env_fn(worker_index)``, so every worker gets its own
-seed.
+seed. The training recipes choose the backend with ``collector.backend`` (see
+:class:`~pamc_torchrl.training.config.CollectorSettings`) and build workers with
+:class:`TrackingEnvFactory`.
 """
 
 from __future__ import annotations
@@ -23,10 +25,14 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
+import torch.multiprocessing
 from torchrl.collectors import Collector
+from tensordict import TensorDictBase
 from torchrl.envs import EnvBase
+from torchrl.weight_update import SharedMemWeightSyncScheme
 
-__all__ = ["COLLECTOR_BACKENDS", "CollectorBackend", "SeededEnvFactory", "make_collector"]
+__all__ = ["COLLECTOR_BACKENDS", "CollectorBackend", "SeededEnvFactory", "TrackingEnvFactory", "make_collector",
+           "worlds_by_time"]
 
 COLLECTOR_BACKENDS: tuple[str, ...] = ("single", "multiprocess", "ray")
 _has_ray = importlib.util.find_spec("ray") is not None
@@ -80,6 +86,45 @@ class SeededEnvFactory:
         return self.env_cls(seed=self.seed + worker_index, **self.kwargs)
 
 
+class TrackingEnvFactory:
+    """Picklable ``worker_index -> env`` for the training recipes.
+
+    Builds ``make_tracking_env(make_base_env(kind, scenario, seed=seed + worker_index, ...),
+    policy)``: the tracking env with the transforms ``policy`` needs (``InitTracker`` and its
+    recurrent-state primers). In a worker it first sets torch's thread count, so that several
+    workers on a few cores do not oversubscribe them.
+
+    Args:
+        kind: ``"pose"`` or ``"sapien"`` (:data:`~pamc_torchrl.training.rollouts.ENV_KINDS`).
+        scenario: map.
+        policy: the collection policy (only its transform needs are read here).
+        seed: worker 0's env seed.
+        num_threads: torch threads in each worker (``None``: leave them).
+        **env_kwargs: ``num_envs``, ``num_cameras``, ``max_steps``, ``device`` and the env's
+            own arguments (``resolution``, ``shader``, ...).
+
+    Examples:
+        >>> from pamc_torchrl.modules import VirtualTracker
+        >>> env_fn = TrackingEnvFactory("pose", "garden", policy=VirtualTracker(), seed=0, num_envs=8,
+        ...                             num_cameras=4, max_steps=100)
+        >>> env_fn(1).batch_size
+        torch.Size([8])
+    """
+
+    def __init__(self, kind: str, scenario: str, *, policy: Any, seed: int, num_threads: int | None = None,
+                 **env_kwargs: Any) -> None:
+        self.kind, self.scenario, self.policy, self.seed = kind, scenario, policy, int(seed)
+        self.num_threads, self.env_kwargs = num_threads, env_kwargs
+
+    def __call__(self, worker_index: int = 0) -> EnvBase:
+        from pamc_torchrl.runtime import configure_cpu
+        from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
+
+        configure_cpu(self.num_threads)
+        base = make_base_env(self.kind, self.scenario, seed=self.seed + worker_index, **self.env_kwargs)
+        return make_tracking_env(base, self.policy)
+
+
 def make_collector(
     env_fn: Callable[[int], EnvBase],
     policy: Any,
@@ -115,6 +160,13 @@ def make_collector(
                          **collector_kwargs)
     workers = [partial(env_fn, i) for i in range(backend.num_workers)]
     if backend.backend == "multiprocess":
+        # With torch's default "file_descriptor" sharing, workers fail to map the policy's shared
+        # weights on these machines ("unable to resize file ... Invalid argument"); named shared
+        # memory files work. The setting is process-wide and only affects how tensors are sent.
+        torch.multiprocessing.set_sharing_strategy("file_system")
+        # Atomic: workers keep their own copy and take new weights at update_policy_weights_(),
+        # never half of an optimiser step (TorchRL's default from 0.16).
+        collector_kwargs.setdefault("weight_sync_schemes", {"policy": SharedMemWeightSyncScheme(atomic=True)})
         return Collector(workers, policy, backend="process", num_collectors=backend.num_workers, sync=True,
                          frames_per_batch=frames_per_batch, total_frames=total_frames, **collector_kwargs)
     if not _has_ray:
@@ -129,3 +181,15 @@ def make_collector(
     return Collector(workers, policy, backend="ray", num_collectors=backend.num_workers, sync=True,
                      frames_per_batch=frames_per_batch, total_frames=total_frames,
                      backend_options={"ray_init_config": init, "remote_configs": remote}, **collector_kwargs)
+
+
+def worlds_by_time(batch: TensorDictBase) -> TensorDictBase:
+    """A collected batch as ``(worlds, time)``, whatever the backend.
+
+    One env yields ``(B, T)``; several workers yield ``(workers, B, T)``. The losses, the
+    statistics and the replay of the recipes all read ``(B, T)``, so the worker and world
+    dimensions are merged (the time dimension stays last, as GAE needs).
+    """
+    if batch.ndim < 2:
+        raise ValueError(f"a collected batch has a world and a time dimension, got batch_size={tuple(batch.shape)}")
+    return batch.reshape(-1, batch.shape[-1]) if batch.ndim > 2 else batch

@@ -157,12 +157,24 @@ class DAggerPolicy(TensorDictModuleBase):
         self.policy = policy
         self.oracle = oracle
         self.label_key = label_key
-        self.beta = float(beta)
+        # A buffer, so that collectors' weight updates carry it to worker processes.
+        self.register_buffer("mixing_probability", torch.tensor(float(beta)))
         self.in_keys = list(dict.fromkeys([*policy.in_keys, *oracle.in_keys]))
         self.out_keys = list(dict.fromkeys([*policy.out_keys, label_key]))
         self._generator = torch.Generator()
         if seed is not None:
             self._generator.manual_seed(int(seed))
+
+    @property
+    def beta(self) -> float:
+        """Probability that the oracle's action is executed."""
+        return float(self.mixing_probability)
+
+    @beta.setter
+    def beta(self, value: float) -> None:
+        if not 0.0 <= float(value) <= 1.0:
+            raise ValueError(f"beta={value} must be in [0, 1]")
+        self.mixing_probability.fill_(float(value))
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict = self.policy(tensordict)

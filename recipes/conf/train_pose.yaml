@@ -55,6 +55,13 @@ collector:
   rollout_steps: 20     # authors
   total_frames: 1000000 # world-steps (x num_cameras camera-steps)
   max_wall_time_s: 600  # the 10-minute budget (training + periodic evaluation)
+  backend: single       # single | multiprocess | ray (pamc_torchrl/training/collectors.py)
+  num_workers: 2        # multiprocess / ray: env workers, each with env.num_envs worlds
+  worker_threads: 1     # torch threads per worker process
+  ray_address: null     # null: start a local Ray cluster; "auto" or "ray://head:10001": join one
+  ray_num_cpus: 1.0     # per Ray worker
+  ray_num_gpus: 0.0     # per Ray worker (1 for a SAPIEN worker on a GPU node)
+  ray_memory_gib: 2.0   # per Ray worker
 
 eval:
   every_iters: 100

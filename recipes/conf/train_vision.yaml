@@ -66,6 +66,13 @@ collector:
   rollout_steps: 20     # authors
   total_frames: 200000  # world-steps (x num_cameras camera-steps)
   max_wall_time_s: null
+  backend: single       # single | multiprocess | ray (pamc_torchrl/training/collectors.py)
+  num_workers: 2        # multiprocess / ray: SAPIEN workers, each rendering env.num_envs worlds
+  worker_threads: 1     # torch threads per worker process
+  ray_address: null     # null: start a local Ray cluster; "auto" or "ray://head:10001": join one
+  ray_num_cpus: 1.0     # per Ray worker
+  ray_num_gpus: 0.0     # per Ray worker: 1 puts each SAPIEN worker on a GPU of the cluster
+  ray_memory_gib: 2.0   # per Ray worker
 
 eval:
   every_iters: 100

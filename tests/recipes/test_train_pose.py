@@ -123,3 +123,39 @@ def test_evaluate_writes_metrics_json(tmp_path, policy):
     assert result["mean_error_deg"] == saved["mean_error_deg"]
     if policy == "oracle":
         assert blind["mean_error_deg"] < 4.0
+
+
+
+def test_two_worker_processes_train(tmp_path):
+    """collector.backend=multiprocess: each batch holds both workers' worlds."""
+    cfg = _tiny(tmp_path, total_frames=2 * 2 * FRAMES_PER_ITERATION)
+    cfg.collector.backend, cfg.collector.num_workers = "multiprocess", 2
+    summary = _load("train_pose").train(cfg)
+    assert (summary["iteration"], summary["frames"]) == (2, 2 * 2 * FRAMES_PER_ITERATION)
+
+
+def test_workers_act_with_the_learners_new_weights():
+    """What the recipes rely on after each update: ``update_policy_weights_`` reaches the workers."""
+    from pamc_torchrl.envs import keys
+    from pamc_torchrl.modules import PoseController
+    from pamc_torchrl.modules.policy import make_phase1_policy
+    from pamc_torchrl.training import make_base_env
+    from pamc_torchrl.training.collectors import CollectorBackend, TrackingEnvFactory, make_collector
+
+    controller = PoseController(embed_size=8, hidden_size=8, head_size=8, num_points=2)
+    spec_env = make_base_env("pose", "garden", num_envs=1, num_cameras=3, max_steps=8, seed=0)
+    policy = make_phase1_policy(spec_env, controller, seed=0)
+    env_fn = TrackingEnvFactory("pose", "garden", policy=policy, seed=0, num_threads=1, num_envs=2,
+                                num_cameras=3, max_steps=8)
+    collector = make_collector(env_fn, policy, frames_per_batch=2 * 2 * 3, total_frames=-1,
+                               backend=CollectorBackend("multiprocess", 2))
+    try:
+        batches = iter(collector)
+        assert torch.any(next(batches)[keys.POSE_STATE_VALUE] != 0)
+        with torch.no_grad():
+            for parameter in controller.parameters():
+                parameter.zero_()  # the value head now says 0 everywhere
+        collector.update_policy_weights_()
+        assert torch.all(next(batches)[keys.POSE_STATE_VALUE] == 0), "the workers still act with the old weights"
+    finally:
+        collector.shutdown()

@@ -77,3 +77,17 @@ def test_two_iterations_write_a_checkpoint_that_resumes(tmp_path):
     assert not torch.equal(after["model"]["module.policy_head.weight"], weight)  # it trained on
     assert json.loads((run / "summary.json").read_text())["iteration"] == 3
     assert keys.VISION_STATE_VALUE  # the value key the A2C stage trained
+
+
+def test_one_sapien_worker_on_a_local_ray_cluster(tmp_path):
+    """collector.backend=ray: the SAPIEN env renders in a Ray worker (loopback-only local cluster)."""
+    ray = pytest.importorskip("ray")
+    cfg = tiny_config(tmp_path, total_frames=2 * FRAMES_PER_ITERATION)
+    cfg.collector.backend, cfg.collector.num_workers, cfg.collector.ray_memory_gib = "ray", 1, 0.5
+    try:
+        summary = load_recipe().train(cfg)
+    finally:
+        ray.shutdown()
+    assert summary["iteration"] == 2 and summary["frames"] == 2 * FRAMES_PER_ITERATION
+    log = read_csv_log(tmp_path / "run" / "metrics.csv")
+    assert log["dagger_stage"] == [1.0, 0.0]
