@@ -4,7 +4,8 @@ Pose env: camera-steps/s of ``PoseTrackingEnv.rollout`` driven by the ``VirtualT
 against the raw world loop that does the same work without TorchRL (``TrackingWorld.step``
 + ``measure`` + reward + termination + partial resets + the same greedy actions).
 SAPIEN env (``recipes/bench_sapien.py``): env-steps/s and camera-frames/s against the raw
-SAPIEN render loop on the same scene.
+SAPIEN render loop on the same scene. Collectors (``recipes/bench_collectors.py``): frames/s
+with 1 and 2 env workers (processes, Ray) against one in-process env, and start-up seconds.
 
 Every row is the median of ``repeats`` timed runs after one warm-up run. Prints a table and
 writes JSON (``output``).
@@ -108,6 +109,10 @@ def main(cfg: DictConfig) -> None:
             print(f"sapien suite skipped: {exc}")
         else:
             rows += benchmark_sapien(**OmegaConf.to_container(cfg.sapien), repeats=int(cfg.repeats))
+    if "collectors" in cfg.suites:
+        from bench_collectors import benchmark_collectors
+
+        rows += benchmark_collectors(**OmegaConf.to_container(cfg.collectors), repeats=int(cfg.repeats))
     out = {
         "machine": {"platform": platform.platform(), "processor": platform.processor(),
                     "cpu_count": torch.get_num_threads(), "torch": torch.__version__},

@@ -1,5 +1,5 @@
 # Throughput benchmark: `python recipes/benchmark.py` (hydra overrides, e.g. `pose.num_envs=[64,4096]`).
-suites: [pose, sapien]   # which parts to run
+suites: [pose, sapien, collectors]   # which parts to run
 repeats: 5               # timed runs per row; the table reports the median
 threads: 2               # torch intra-op threads (the CI machine has 2 cores)
 keep_heap: true          # pamc_torchrl.runtime.keep_heap: freed memory stays in the process (no page faults)
@@ -14,6 +14,12 @@ sapien:
   resolutions: [80, 160]
   shadows: [false, true]
   steps: 100
+collectors:
+  kinds: [pose, sapien]
+  batches: 5             # timed batches per run
+  pose_num_envs: 1024    # worlds per worker
+  sapien_num_envs: 4
+  rollout_steps: 20
 hydra:
   run:
     dir: outputs/benchmark/${now:%Y-%m-%d_%H-%M-%S}

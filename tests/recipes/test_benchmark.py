@@ -1,0 +1,22 @@
+"""recipes/benchmark.py runs end to end at a tiny size and writes well-formed JSON."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_pose_suite_writes_rows_with_ratios(tmp_path):
+    out = tmp_path / "bench.json"
+    subprocess.run([sys.executable, str(REPO / "recipes" / "benchmark.py"), "suites=[pose]", "repeats=1",
+                    "pose.num_envs=[2,8]", "pose.steps=3", f"output={out}", f"hydra.run.dir={tmp_path}"],
+                   check=True, cwd=REPO, capture_output=True, timeout=300)
+    result = json.loads(out.read_text())
+    rows = result["rows"]
+    assert [r["num_envs"] for r in rows] == [2, 8]
+    for r in rows:
+        assert r["env_camera_steps_per_s"] > 0 and r["raw_camera_steps_per_s"] > 0
+        assert abs(r["env_over_raw"] - r["raw_ms_per_step"] / r["env_ms_per_step"]) < 1e-6
+    assert result["config"]["keep_heap"] is True
