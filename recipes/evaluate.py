@@ -16,10 +16,11 @@ tracker per camera (started from the first frame's ground-truth box, never re-in
 heuristic controller drive every camera (``pamc_torchrl.modules.two_stage``; DaSiamRPN needs ONNX
 weights that cannot be downloaded here).
 
-``policy=ours|sv`` (``env=sapien``) are the phase-2 systems (``vision_checkpoint=``, default the
-shipped ``checkpoints/vision_controller.pt``): ``ours`` is the full system (the learned switcher
+``policy=ours|sv|gt_gate`` (``env=sapien``) are the phase-2 systems (``vision_checkpoint=``, default
+the shipped ``checkpoints/vision_controller.pt``): ``ours`` is the full system (the learned switcher
 picks, per camera, the vision controller or the pose controller of ``checkpoint=``), ``sv`` the
-vision controller alone on every camera; both report the switcher's accuracy against ``gt_visible``.
+vision controller alone on every camera, ``gt_gate`` ours with the ground-truth visibility as the
+gate; all report the learned switcher's accuracy against ``gt_visible``.
 
 The blind cameras' figures (``per_controller.pose``) are the headline. Episodes run in
 parallel worlds; the env and the switcher are seeded from ``seed``, so every policy sees the same

@@ -26,7 +26,7 @@ from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 
-__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "SWITCH_PROB_THRESHOLD"]
+__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "GroundTruthSwitcher", "SWITCH_PROB_THRESHOLD"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
 #: ``"step"``: labels redrawn at every step (the paper's text).
@@ -254,3 +254,29 @@ class LearnedSwitcher(TensorDictModuleBase):
 
     def extra_repr(self) -> str:
         return f"feature_size={self.feature_size}, hidden_sizes={self.hidden_sizes}, threshold={self.threshold}"
+
+
+class GroundTruthSwitcher(TensorDictModuleBase):
+    """The ideal switcher: the label is the env's ground-truth visibility ``gt_visible``.
+
+    It reads privileged ground truth, like the VirtualTracker, so it is an evaluation
+    reference (the "ours with a ground-truth gate" row), never a deployable component.
+
+    Args:
+        visible_key: the env's ``(*batch, N, 1)`` bool visibility.
+        label_key: output key.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> td = TensorDict({keys.GT_VISIBLE: torch.tensor([[True], [False]])}, batch_size=[2])
+        >>> GroundTruthSwitcher()(td)[keys.SWITCH_LABEL].squeeze(-1)
+        tensor([1., 0.])
+    """
+
+    def __init__(self, visible_key=keys.GT_VISIBLE, label_key=keys.SWITCH_LABEL) -> None:
+        super().__init__()
+        self.in_keys = [visible_key]
+        self.out_keys = [label_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return tensordict.set(self.out_keys[0], tensordict.get(self.in_keys[0]).float())

@@ -250,7 +250,8 @@ class EvaluateConfig:
     Attributes:
         policy: ``pose``, ``oracle``, ``hold_still``, ``random`` or ``triangulation``: what drives
             the blind cameras of the phase-1 system (the seeing ones follow the VirtualTracker);
-            ``ours`` (full phase-2 system) or ``sv`` (vision controller alone): ``env=sapien`` only.
+            ``ours`` (full phase-2 system), ``sv`` (vision controller alone) or ``gt_gate`` (ours with
+            the ground-truth gate): ``env=sapien`` only.
         env: ``pose`` (or ``sapien``).
         scenario: map.
         episodes: episodes (parallel worlds).
@@ -258,7 +259,7 @@ class EvaluateConfig:
         num_cameras: cameras per world.
         max_steps: episode length.
         checkpoint: the pose controller (``policy=pose``, and the pose side of ``policy=ours``).
-        vision_checkpoint: the vision controller + learned switcher (``policy=ours`` / ``sv``, ``env=sapien``).
+        vision_checkpoint: the vision controller + learned switcher (``policy=ours`` / ``sv`` / ``gt_gate``, ``env=sapien``).
         output_dir: ``metrics.json`` goes here.
         switcher: the random blind-camera draw.
         device: torch device.

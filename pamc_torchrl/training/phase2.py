@@ -33,7 +33,7 @@ from pamc_torchrl.evaluation.metrics import tracking_metrics, valid_step_mask
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import VISION_SIDE, SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
-from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, LearnedSwitcher
+from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, make_vision_actor
 from pamc_torchrl.objectives import GatedA2CLoss
 from pamc_torchrl.training.checkpoint import (
@@ -47,6 +47,7 @@ from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
 
 __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss", "make_phase2_policy", "make_sv_policy",
+    "make_gt_gate_policy",
     "freeze", "save_phase2_checkpoint", "resume_phase2", "export_vision_system", "load_vision_system",
     "evaluate_vision_system", "evaluate_shipped_vision_system", "switcher_accuracy", "phase2_batch_statistics",
     "plot_vision_curve",
@@ -55,8 +56,9 @@ __all__ = [
 VISION_SYSTEM_KIND = "vision_system"
 """Checkpoint kind: vision controller + learned switcher (``model`` and ``switcher`` state dicts)."""
 
-POLICIES: tuple[str, ...] = ("ours", "sv")
-"""``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone."""
+POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate")
+"""``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone;
+``gt_gate``: ours with the ground-truth visibility as the gate (the learned switcher still runs, for its accuracy)."""
 
 
 class ImitationLoss(LossModule):
@@ -269,6 +271,18 @@ def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = 
 # ---------------------------------------------------------------------- checkpoints
 
 
+def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController) -> SwitchGatedPolicy:
+    """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
+
+    The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
+    is reported for the same episodes; its label is then replaced by the ground truth.
+    """
+    from tensordict.nn import TensorDictSequential
+
+    return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
+                             make_pose_actor(pose))
+
+
 def _payload(vision: VisionController, switcher: LearnedSwitcher, **extra) -> dict[str, Any]:
     return {"model_config": asdict(vision.config), "model": vision.state_dict(),
             "switcher_config": switcher.config, "switcher": switcher.state_dict(), **extra}
@@ -425,10 +439,10 @@ def evaluate_vision_system(
     """
     if policy_name not in POLICIES:
         raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
-    if policy_name == "ours":
+    if policy_name in ("ours", "gt_gate"):
         if pose is None:
-            raise ValueError("policy='ours' needs the pose controller")
-        policy = make_phase2_policy(vision, switcher, pose)
+            raise ValueError(f"policy={policy_name!r} needs the pose controller")
+        policy = (make_phase2_policy if policy_name == "ours" else make_gt_gate_policy)(vision, switcher, pose)
     else:
         policy = make_sv_policy(vision, switcher)
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
@@ -517,7 +531,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     """
     vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device)
     pose = None
-    if policy_name == "ours":
+    if policy_name in ("ours", "gt_gate"):
         from pamc_torchrl.training.phase1 import load_pose_controller
 
         pose, _ = load_pose_controller(pose_checkpoint, map_location=device)

@@ -1,0 +1,41 @@
+"""The phase-2 systems evaluated on a tiny SAPIEN env: the gates do what their names say."""
+
+import importlib.util
+
+import pytest
+import torch
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
+from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
+from pamc_torchrl.training.phase2 import POLICIES, evaluate_vision_system
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
+
+
+@pytest.fixture(scope="module")
+def models():
+    torch.manual_seed(0)
+    vision = VisionController(VisionControllerConfig(image_size=(32, 32), channels=(4, 4), kernel_sizes=(3, 3),
+                                                     strides=(2, 1), pools=(2, 2), feature_size=16, hidden_size=16))
+    switcher = LearnedSwitcher(feature_size=16, hidden_sizes=(16,))
+    pose = PoseController(embed_size=8, hidden_size=8, head_size=8)
+    return vision.eval(), switcher.eval(), pose.eval()
+
+
+@pytest.mark.parametrize("policy", POLICIES)
+def test_each_system_runs_and_gates_as_named(models, policy):
+    vision, switcher, pose = models
+    metrics, rollout = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=2, seed=0,
+                                              max_steps=4, num_cameras=3, env_kwargs={"resolution": (32, 32)},
+                                              return_rollout=True)
+    assert 0.0 <= metrics["success_rate"] <= 1.0 and 0.0 <= metrics["switcher_accuracy"] <= 1.0
+    controller = rollout[keys.CONTROLLER]
+    if policy == "gt_gate":
+        visible = rollout[keys.GT_VISIBLE].squeeze(-1)
+        assert torch.equal(controller == VISION_SIDE, visible)
+        assert torch.equal(controller == POSE_SIDE, ~visible)
+    elif policy == "sv":
+        assert torch.all(controller == VISION_SIDE)
+    else:  # ours: the learned switcher's own label
+        assert torch.equal(controller == VISION_SIDE, rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5)
