@@ -20,7 +20,8 @@ weights that cannot be downloaded here).
 the shipped ``checkpoints/vision_controller.pt``): ``ours`` is the full system (the learned switcher
 picks, per camera, the vision controller or the pose controller of ``checkpoint=``), ``sv`` the
 vision controller alone on every camera, ``gt_gate`` ours with the ground-truth visibility as the
-gate; all report the learned switcher's accuracy against ``gt_visible``.
+gate; ``mv`` / ``sv_p`` the ablations (default ``vision_checkpoint``: ``checkpoints/ablation_mv.pt`` /
+``ablation_sv_p.pt``); all report the learned switcher's accuracy against ``gt_visible``.
 
 The blind cameras' figures (``per_controller.pose``) are the headline. Episodes run in
 parallel worlds; the env and the switcher are seeded from ``seed``, so every policy sees the same
@@ -56,10 +57,12 @@ from pamc_torchrl.modules.two_stage import TRACKER_NAMES, TwoStageTracker
 from pamc_torchrl.training.rollouts import make_base_env
 from torchrl.envs import InitTracker, TransformedEnv
 from pamc_torchrl.viz import fixed_map_layout, write_episode
-from pamc_torchrl.training.phase2 import POLICIES as VISION_POLICIES, evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import ABLATION_POLICIES, POLICIES as VISION_POLICIES, evaluate_shipped_vision_system
 from pamc_torchrl.runtime import configure_cpu
 
 POLICIES: tuple[str, ...] = ("pose", "oracle", "hold_still", "random", "triangulation")
+ABLATION_CHECKPOINT = "checkpoints/ablation_{}.pt"
+"""Default ``vision_checkpoint`` of ``policy=mv`` / ``sv_p``."""
 TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
 """Two-stage baselines (``env=sapien`` only): an OpenCV tracker per camera + the heuristic controller
 of :mod:`pamc_torchrl.modules.two_stage` drive *every* camera (no gate, no pose controller)."""
@@ -179,8 +182,11 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.policy in VISION_POLICIES and cfg.env != "sapien":
         raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
     if cfg.policy in VISION_POLICIES:
+        vision_checkpoint = cfg.vision_checkpoint
+        if cfg.policy in ABLATION_POLICIES and vision_checkpoint == EvaluateConfig.vision_checkpoint:
+            vision_checkpoint = ABLATION_CHECKPOINT.format(cfg.policy)  # the shipped ablation, not ours
         metrics = evaluate_shipped_vision_system(
-            cfg.policy, cfg.vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
+            cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording)
     else:
         metrics = evaluate_gated_system(

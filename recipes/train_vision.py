@@ -38,7 +38,7 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules import LearnedSwitcher, VirtualTracker, VisionController
+from pamc_torchrl.modules import LearnedSwitcher, VirtualTracker, VisionController, make_vision_actor
 from pamc_torchrl.objectives import SwitcherLoss
 from pamc_torchrl.training import CsvLogger, TrainingState, load_pose_controller
 from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector, worlds_by_time
@@ -51,10 +51,12 @@ from pamc_torchrl.training.phase2 import (
     export_vision_system,
     freeze,
     make_phase2_policy,
+    make_sv_policy,
     phase2_batch_statistics,
     plot_vision_curve,
     resume_phase2,
     save_phase2_checkpoint,
+    warm_start_vision_system,
 )
 from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
 from pamc_torchrl.runtime import configure_cpu
@@ -84,7 +86,8 @@ def evaluate_maps(cfg: TrainVisionConfig, vision, switcher, pose) -> dict[str, f
     row = {}
     vision.eval()
     for scenario in cfg.eval.scenarios:
-        m = evaluate_vision_system("ours", vision, switcher, pose, scenario, episodes=cfg.eval.episodes,
+        system = "sv" if vision.config.head != "own" else "ours"
+        m = evaluate_vision_system(system, vision, switcher, pose, scenario, episodes=cfg.eval.episodes,
                                    seed=cfg.eval.seed, max_steps=cfg.eval.max_steps, num_cameras=cfg.eval.num_cameras,
                                    env_kwargs=env_kwargs(cfg), device=cfg.device)
         row[f"eval_{scenario}_error_deg"] = m["mean_error_deg"]
@@ -113,14 +116,20 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     switcher = LearnedSwitcher(feature_size=vision.config.hidden_size, hidden_sizes=tuple(cfg.switcher.hidden_sizes),
                                threshold=cfg.switcher.threshold,
                                detach_features=cfg.switcher.detach_features).to(cfg.device)
-    policy = make_phase2_policy(vision, switcher, pose)
+    ablation = vision.config.head != "own"
+    if cfg.init_checkpoint and not cfg.resume:
+        fresh = warm_start_vision_system(cfg.init_checkpoint, vision, switcher, map_location=cfg.device)
+        print(f"warm start from {cfg.init_checkpoint}; freshly initialised: {fresh or 'nothing'}")
+    # The ablations (MV, SV+P) have no switcher in the loop: vision drives every camera (the
+    # switcher is still trained and reported, as for SV).
+    policy = make_sv_policy(vision, switcher) if ablation else make_phase2_policy(vision, switcher, pose)
     # The oracle uses the env's rig and reward constants, which are the defaults here.
     oracle = VirtualTracker(out_keys=[keys.ORACLE_ACTION])
     behaviour = DAggerPolicy(policy, oracle, beta=cfg.dagger.beta_start if cfg.dagger.frames > 0 else 0.0,
                              seed=cfg.seed + 2)
 
     # ---- losses and optimiser
-    a2c = VisionA2CLoss(policy.vision, vision, **asdict(cfg.loss))
+    a2c = VisionA2CLoss(make_vision_actor(vision), vision, **asdict(cfg.loss))
     switcher_loss = SwitcherLoss(switcher, coeff=cfg.switcher_loss.coeff,
                                  class_weighting=cfg.switcher_loss.class_weighting,
                                  positive_weight=cfg.switcher_loss.positive_weight,

@@ -11,9 +11,10 @@ value per camera; there is no switcher:
 * :class:`PoseFusionHead` (SV+P): a camera's own ``psi`` plus the poses of the group encoded by a
   one-layer Bi-GRU across the cameras, fused by one fully connected layer.
 
-These are architectures only: training them with the same budget as the full system (the
-``train_vision`` recipe with the head swapped in) has not been done yet, so their Table-1
-rows are "not available" until checkpoints exist.
+A vision controller takes one of these heads with ``VisionControllerConfig(head="mv" | "sv_p")``
+(the head then replaces the per-camera action and value heads); ``recipes/train_vision.py
+model.head=mv init_checkpoint=...`` trains it and ``recipes/evaluate.py policy=mv`` evaluates it
+with vision on every camera.
 """
 
 from __future__ import annotations

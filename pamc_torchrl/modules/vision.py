@@ -47,7 +47,7 @@ from torchrl.modules import recurrent_mode
 from pamc_torchrl.envs import keys
 from pamc_torchrl.world.rig import NUM_ACTIONS
 
-__all__ = ["VisionControllerConfig", "VisionNet", "VisionController", "make_vision_actor"]
+__all__ = ["VisionControllerConfig", "VisionNet", "VisionController", "make_vision_actor", "HEADS"]
 
 PIXEL_SCALE = 1.0 / 255.0
 """uint8 -> [0, 1]."""
@@ -57,6 +57,8 @@ _POLICY_INIT_GAIN = 0.01
 """Scale of the action head's initial weights: near-uniform initial policy."""
 _ROOT_RESET_KEY = "_reset"
 _IMAGE_DIMS = 3  # (3, H, W) per camera
+HEADS: tuple[str, ...] = ("own", "mv", "sv_p")
+"""``VisionControllerConfig.head`` choices."""
 
 
 @dataclass
@@ -72,6 +74,11 @@ class VisionControllerConfig:
         feature_size: width of the linear layer after the CNN (the LSTM's input).
         hidden_size: LSTM hidden size (authors: 256); also the size of psi.
         num_actions: size of the action head (the rig's 11 actions).
+        head: what turns psi into action logits and a value: ``"own"`` (each camera's own
+            linear heads, the paper's vision controller), or an ablation of the paper's
+            Table 1 (:mod:`pamc_torchrl.modules.ablations`): ``"mv"`` (all cameras' psi fused by
+            a Bi-GRU) or ``"sv_p"`` (own psi + the group's poses; the controller then also reads
+            ``("agents", "pose")``).
     """
 
     image_size: tuple[int, int] = (80, 80)
@@ -82,8 +89,11 @@ class VisionControllerConfig:
     feature_size: int = 256
     hidden_size: int = 256
     num_actions: int = NUM_ACTIONS
+    head: str = "own"
 
     def __post_init__(self) -> None:
+        if self.head not in HEADS:
+            raise ValueError(f"head={self.head!r} is not known; valid: {HEADS}")
         self.image_size = tuple(int(s) for s in self.image_size)
         self.channels = tuple(int(c) for c in self.channels)
         self.kernel_sizes = tuple(int(k) for k in self.kernel_sizes)
@@ -136,6 +146,13 @@ class VisionNet(nn.Module):
         with torch.no_grad():
             self.policy_head.weight.mul_(_POLICY_INIT_GAIN)
             self.policy_head.bias.zero_()
+        # An ablation head works across the cameras of a world, so VisionController applies it
+        # to psi once the camera dimension is back (the own heads above are then unused).
+        self.ablation_head: nn.Module | None = None
+        if c.head != "own":
+            from pamc_torchrl.modules.ablations import ABLATION_HEADS
+
+            self.ablation_head = ABLATION_HEADS[c.head](c.hidden_size, num_actions=c.num_actions)
 
     def encode(self, pixels: torch.Tensor) -> torch.Tensor:
         """``(M, 3, H, W)`` uint8 (or float in [0, 255]) -> ``(M, feature_size)`` appearance features."""
@@ -231,6 +248,8 @@ class VisionController(TensorDictModule):
         if len(out_keys) != 5:
             raise ValueError(f"VisionController needs 5 out_keys (logits, value, features, next hidden, next cell), "
                              f"got {out_keys}")
+        if config.head == "sv_p":
+            in_keys.append(keys.POSE)  # SV+P fuses the group's poses
         super().__init__(VisionNet(config), in_keys=in_keys, out_keys=out_keys)
 
     @property
@@ -247,7 +266,7 @@ class VisionController(TensorDictModule):
         return cls(image_size=tuple(pixels.shape[-2:]), num_actions=num_actions, **kwargs)
 
     def forward(self, tensordict: TensorDictBase, *args, **kwargs) -> TensorDictBase:
-        pixels_key, init_key, hidden_key, cell_key = self.in_keys
+        pixels_key, init_key, hidden_key, cell_key = self.in_keys[:4]
         pixels = tensordict.get(pixels_key)
         if pixels.ndim < 4:
             raise ValueError(f"{pixels_key} must be (*lead, N, 3, H, W), got shape {tuple(pixels.shape)}")
@@ -274,6 +293,9 @@ class VisionController(TensorDictModule):
             outputs = self._sequence(net, pixels, is_init, hidden, cell, lead, num_cameras)
         else:
             outputs = self._step(net, pixels, is_init, hidden, cell, lead, num_cameras)
+        if net.ablation_head is not None:  # (*lead, N, H) psi -> logits and value across the cameras
+            extra = [tensordict.get(self.in_keys[4])] if self.config.head == "sv_p" else []
+            outputs[0], outputs[1] = net.ablation_head(outputs[2], *extra)
         for key, value in zip(self.out_keys, outputs):
             tensordict.set(key, value)
         return tensordict
@@ -302,7 +324,7 @@ class VisionController(TensorDictModule):
 
     def make_tensordict_primer(self) -> TensorDictPrimer:
         """The primer that registers the zero LSTM states in the env's specs (torchrl convention)."""
-        return _GroupStatePrimer([_as_tuple(k) for k in self.in_keys[2:]], self.config.hidden_size)
+        return _GroupStatePrimer([_as_tuple(k) for k in self.in_keys[2:4]], self.config.hidden_size)
 
 
 _NUM_CAMERAS_PLACEHOLDER = 1

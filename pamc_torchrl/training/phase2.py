@@ -46,8 +46,8 @@ from pamc_torchrl.training.checkpoint import (
 from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
 
 __all__ = [
-    "VISION_SYSTEM_KIND", "POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss", "make_phase2_policy", "make_sv_policy",
-    "make_gt_gate_policy",
+    "VISION_SYSTEM_KIND", "POLICIES", "ABLATION_POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss", "make_phase2_policy", "make_sv_policy",
+    "make_gt_gate_policy", "warm_start_vision_system",
     "freeze", "save_phase2_checkpoint", "resume_phase2", "export_vision_system", "load_vision_system",
     "evaluate_vision_system", "evaluate_shipped_vision_system", "switcher_accuracy", "phase2_batch_statistics",
     "plot_vision_curve",
@@ -56,9 +56,12 @@ __all__ = [
 VISION_SYSTEM_KIND = "vision_system"
 """Checkpoint kind: vision controller + learned switcher (``model`` and ``switcher`` state dicts)."""
 
-POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate")
+POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
 """``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone;
-``gt_gate``: ours with the ground-truth visibility as the gate (the learned switcher still runs, for its accuracy)."""
+``gt_gate``: ours with the ground-truth visibility as the gate (the learned switcher still runs, for its accuracy);
+``mv`` / ``sv_p``: the Table-1 ablations, a vision controller with that ``head`` on every camera."""
+ABLATION_POLICIES: tuple[str, ...] = ("mv", "sv_p")
+"""Systems whose vision controller has an ablation head (``VisionControllerConfig.head``)."""
 
 
 class ImitationLoss(LossModule):
@@ -350,6 +353,30 @@ def _load_weights(vision: VisionController, switcher: LearnedSwitcher, data: Map
         raise CheckpointError(f"the weights in {str(path)!r} do not fit the vision system: {err}") from err
 
 
+def warm_start_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher,
+                             map_location: str | torch.device = "cpu") -> list[str]:
+    """Copies every weight of a vision-system file whose name and shape fit (e.g. the CNN + LSTM
+    of the shipped controller into an ablation with another head).
+
+    Returns:
+        the names of the parameters and buffers that kept their fresh initialisation.
+
+    Raises:
+        CheckpointError: unreadable file, or not even the CNN fits (another image size or CNN).
+    """
+    data = load_checkpoint(path, kind=VISION_SYSTEM_KIND, map_location=map_location)
+    fresh = []
+    for prefix, module, saved in (("", vision, data["model"]), ("switcher.", switcher, data["switcher"])):
+        own = module.state_dict()
+        fits = {k: v for k, v in saved.items() if k in own and own[k].shape == v.shape}
+        if prefix == "" and not any(".cnn." in k for k in fits):
+            raise CheckpointError(f"no CNN weight of {str(path)!r} fits this vision controller "
+                                  f"(model_config there: {data['model_config']})")
+        module.load_state_dict(fits, strict=False)
+        fresh += [prefix + k for k in own if k not in fits]
+    return fresh
+
+
 def _jsonable(config: Mapping[str, Any]) -> dict[str, Any]:
     return {k: list(v) if isinstance(v, tuple) else v for k, v in config.items()}
 
@@ -443,6 +470,9 @@ def evaluate_vision_system(
         if pose is None:
             raise ValueError(f"policy={policy_name!r} needs the pose controller")
         policy = (make_phase2_policy if policy_name == "ours" else make_gt_gate_policy)(vision, switcher, pose)
+    elif policy_name in ABLATION_POLICIES and vision.config.head != policy_name:
+        raise ValueError(f"policy={policy_name!r} needs a vision controller with head={policy_name!r}; this one has "
+                         f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
     else:
         policy = make_sv_policy(vision, switcher)
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,

@@ -121,6 +121,9 @@ class TrainVisionConfig:
         num_threads: torch CPU threads.
         progress: tqdm bar.
         pose_checkpoint: the shipped phase-1 pose controller (frozen).
+        init_checkpoint: start a new run from the weights of this vision-system file wherever
+            names and shapes fit (e.g. the shipped CNN + LSTM under an ablation head,
+            ``model.head=mv``); ignored when resuming.
     """
 
     seed: int = 0
@@ -130,6 +133,7 @@ class TrainVisionConfig:
     num_threads: int = 1
     progress: bool = True
     pose_checkpoint: str = "checkpoints/pose_controller.pt"
+    init_checkpoint: str | None = None
     env: SapienEnvSettings = field(default_factory=SapienEnvSettings)
     model: VisionControllerConfig = field(default_factory=VisionControllerConfig)
     switcher: SwitcherModelSettings = field(default_factory=SwitcherModelSettings)

@@ -1,6 +1,6 @@
 # Evaluation of the phase-1 gated system (recipes/evaluate.py).
 # Schema and field docs: pamc_torchrl/training/config.py (EvaluateConfig).
-policy: pose            # pose | oracle | hold_still | random | triangulation (what drives the blind cameras); ours | sv | gt_gate (env=sapien)
+policy: pose            # pose | oracle | hold_still | random | triangulation (what drives the blind cameras); ours | sv | gt_gate | mv | sv_p (env=sapien)
                         # or tld | csrt | kcf | mil (env=sapien): a two-stage tracker drives every camera
 env: pose               # pose | sapien
 scenario: garden        # garden | urban_city | random_room

@@ -1,8 +1,8 @@
 # `make table`: every row of the paper's Table 1 (and the extra rows) on both held-out maps.
 # Schema and field docs: recipes/make_table.py (MakeTableConfig, RowSpec).
 maps: [garden, urban_city]
-episodes: 4             # parallel worlds per (row, map), one episode each, same seed for every row
-max_steps: 150          # the paper evaluates 500-step episodes; shortened to fit a shared 2-core machine
+episodes: 20            # parallel worlds per (row, map), one episode each, same seed for every row
+max_steps: 150          # the paper evaluates 500-step episodes; the trackers (TLD, CSRT) make 20 x 500 hours of CPU here
 seed: 0
 num_cameras: 4
 workers: 2              # evaluations running at once (one process each)
@@ -11,14 +11,15 @@ runs_dir: runs/make_table
 heartbeat_s: 30         # progress line while evaluations run
 python: .venv/bin/python
 resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings match
-skip: {}                # rows not run this time, name: reason (listed as not available)
+skip:                   # rows not run, name: reason (listed as not available)
+  mil: "OpenCV MIL's update took over 14 min per map for 4 episodes x 150 steps on the 2-core machine (not run)"
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 
 rows:
   - {name: ours, label: Ours, env: sapien, requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
      note: "the full system: vision controller + learned switcher + pose controller"}
-  - {name: sv, label: SV, env: sapien, requires: [checkpoints/ablation_sv.pt],
-     note: "single view: each camera's own vision controller only"}
+  - {name: sv, label: SV, env: sapien, requires: [checkpoints/vision_controller.pt],
+     note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}
   - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],
      note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU"}
   - {name: sv_p, label: SV+P, env: sapien, requires: [checkpoints/ablation_sv_p.pt],

@@ -7,6 +7,7 @@ device: cpu
 num_threads: 1          # the machine is shared; SAPIEN's software renderer uses the other core
 progress: true
 pose_checkpoint: checkpoints/pose_controller.pt   # shipped phase-1 model, loaded and frozen
+init_checkpoint: null   # warm start from a vision-system file where names/shapes fit (ablations: the shipped controller)
 
 env:
   scenario: random_room
@@ -25,6 +26,7 @@ model:                  # VisionController (authors: conv 32-32-64-64 with max-p
   pools: [2, 2, 2, 1]
   feature_size: 256
   hidden_size: 256
+  head: own             # own | mv | sv_p: the paper's controller, or a Table-1 ablation (no switcher, vision on every camera)
 
 switcher:
   hidden_sizes: [256, 256]   # authors: MLP 256-256-2 (one logit here)

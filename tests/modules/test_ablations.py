@@ -56,3 +56,42 @@ def test_tensordict_factory():
         assert out[keys.VISION_STATE_VALUE].shape == (3, 4, 1)
     with pytest.raises(ValueError, match="SV is the vision controller"):
         make_ablation_head("sv", FEATURES)
+
+
+@pytest.mark.parametrize("head", ["mv", "sv_p"])
+def test_vision_controller_with_an_ablation_head(head):
+    """``head=mv|sv_p`` replaces the per-camera heads: cameras now influence each other's logits."""
+    from tensordict import TensorDict
+
+    from pamc_torchrl.envs import keys
+    from pamc_torchrl.modules import VisionController
+
+    torch.manual_seed(0)
+    controller = VisionController(image_size=(16, 16), channels=(4,), kernel_sizes=(3,), strides=(2,), pools=(2,),
+                                  feature_size=8, hidden_size=8, head=head)
+    assert (keys.POSE in controller.in_keys) == (head == "sv_p")
+    pixels = torch.randint(0, 255, (2, 5, 3, 3, 16, 16), dtype=torch.uint8)  # (B, T, N, 3, H, W)
+    pose = torch.randn(2, 5, 3, 6)
+    td = TensorDict({keys.PIXELS: pixels, keys.POSE: pose}, batch_size=[2, 5])
+    out = controller(td.clone())
+    assert out[keys.VISION_LOGITS].shape == (2, 5, 3, 11) and out[keys.VISION_STATE_VALUE].shape == (2, 5, 3, 1)
+    # Changing camera 2's input changes camera 0's logits: for MV through psi, for SV+P through its pose.
+    changed = td.clone()
+    if head == "mv":
+        changed[keys.PIXELS][..., 2, :, :, :] = 255 - changed[keys.PIXELS][..., 2, :, :, :]
+    else:
+        changed[keys.POSE][..., 2, :] += 5.0
+    out2 = controller(changed)
+    assert not torch.allclose(out[keys.VISION_LOGITS][..., 0, :], out2[keys.VISION_LOGITS][..., 0, :])
+    # the own per-camera heads would not do that
+    own = VisionController(image_size=(16, 16), channels=(4,), kernel_sizes=(3,), strides=(2,), pools=(2,),
+                           feature_size=8, hidden_size=8)
+    a, b = own(td.clone()), own(changed)
+    assert torch.allclose(a[keys.VISION_LOGITS][..., 0, :], b[keys.VISION_LOGITS][..., 0, :])
+
+
+def test_unknown_vision_head_is_a_clear_error():
+    from pamc_torchrl.modules import VisionControllerConfig
+
+    with pytest.raises(ValueError, match="head='gnn' is not known; valid: \\('own', 'mv', 'sv_p'\\)"):
+        VisionControllerConfig(head="gnn")

@@ -91,3 +91,27 @@ def test_one_sapien_worker_on_a_local_ray_cluster(tmp_path):
     assert summary["iteration"] == 2 and summary["frames"] == 2 * FRAMES_PER_ITERATION
     log = read_csv_log(tmp_path / "run" / "metrics.csv")
     assert log["dagger_stage"] == [1.0, 0.0]
+
+
+@pytest.mark.parametrize("head", ["mv", "sv_p"])
+def test_an_ablation_head_trains_from_a_warm_started_encoder(tmp_path, head):
+    """model.head=mv|sv_p with init_checkpoint: the CNN + LSTM start from the file, the head is new,
+    vision drives every camera, and the export rebuilds the same architecture."""
+    from pamc_torchrl.modules import LearnedSwitcher, VisionController
+    from pamc_torchrl.training.phase2 import export_vision_system
+
+    cfg = tiny_config(tmp_path, total_frames=FRAMES_PER_ITERATION, dagger_frames=FRAMES_PER_ITERATION)
+    torch.manual_seed(1)
+    source = VisionController(cfg.model)
+    init = export_vision_system(tmp_path / "init.pt", source, LearnedSwitcher(feature_size=16, hidden_sizes=(16,)),
+                                config={}, summary={})
+    cfg.init_checkpoint, cfg.model.head = str(init), head
+    summary = load_recipe().train(cfg)
+    assert summary["iteration"] == 1
+    vision, _, _ = load_vision_system(tmp_path / "export" / "vision_controller.pt")
+    assert vision.config.head == head and vision.module.ablation_head is not None
+    log = read_csv_log(tmp_path / "run" / "metrics.csv")
+    assert log["vision_fraction"] == [1.0]  # no switcher in the loop
+    # one DAgger iteration moved the warm-started CNN only a little from the source
+    first = "module.cnn.0.weight"
+    assert torch.allclose(vision.state_dict()[first], source.state_dict()[first], atol=0.05)

@@ -8,24 +8,24 @@ import torch
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
-from pamc_torchrl.training.phase2 import POLICIES, evaluate_vision_system
+from pamc_torchrl.training.phase2 import ABLATION_POLICIES, POLICIES, evaluate_vision_system
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
 
 
-@pytest.fixture(scope="module")
-def models():
+def _models(head: str = "own"):
     torch.manual_seed(0)
     vision = VisionController(VisionControllerConfig(image_size=(32, 32), channels=(4, 4), kernel_sizes=(3, 3),
-                                                     strides=(2, 1), pools=(2, 2), feature_size=16, hidden_size=16))
+                                                     strides=(2, 1), pools=(2, 2), feature_size=16, hidden_size=16,
+                                                     head=head))
     switcher = LearnedSwitcher(feature_size=16, hidden_sizes=(16,))
     pose = PoseController(embed_size=8, hidden_size=8, head_size=8)
     return vision.eval(), switcher.eval(), pose.eval()
 
 
 @pytest.mark.parametrize("policy", POLICIES)
-def test_each_system_runs_and_gates_as_named(models, policy):
-    vision, switcher, pose = models
+def test_each_system_runs_and_gates_as_named(policy):
+    vision, switcher, pose = _models(policy if policy in ABLATION_POLICIES else "own")
     metrics, rollout = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=2, seed=0,
                                               max_steps=4, num_cameras=3, env_kwargs={"resolution": (32, 32)},
                                               return_rollout=True)
@@ -35,7 +35,14 @@ def test_each_system_runs_and_gates_as_named(models, policy):
         visible = rollout[keys.GT_VISIBLE].squeeze(-1)
         assert torch.equal(controller == VISION_SIDE, visible)
         assert torch.equal(controller == POSE_SIDE, ~visible)
-    elif policy == "sv":
+    elif policy in ("sv", *ABLATION_POLICIES):
         assert torch.all(controller == VISION_SIDE)
     else:  # ours: the learned switcher's own label
         assert torch.equal(controller == VISION_SIDE, rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5)
+
+
+def test_an_ablation_needs_its_head():
+    vision, switcher, pose = _models("own")
+    with pytest.raises(ValueError, match="policy='mv' needs a vision controller with head='mv'"):
+        evaluate_vision_system("mv", vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=2,
+                               num_cameras=2, env_kwargs={"resolution": (32, 32)})
