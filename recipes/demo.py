@@ -38,7 +38,7 @@ from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation import tracking_metrics
-from pamc_torchrl.modules import SwitchGatedPolicy, VirtualTracker, make_pose_actor
+from pamc_torchrl.modules import GroundTruthSwitcher, SwitchGatedPolicy, VirtualTracker, make_pose_actor
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
@@ -99,23 +99,6 @@ class DemoSystem:
     policy: TensorDictModuleBase
     name: str
     sides: dict[str, str] | None
-
-
-class GroundTruthSwitcher(TensorDictModuleBase):
-    """Labels ``g = gt_visible``: the phase-1 demo's stand-in for the learned switcher.
-
-    Args:
-        visible_key: the env's ground-truth visibility ``(*batch, N, 1)``.
-        label_key: where :class:`~pamc_torchrl.modules.SwitchGatedPolicy` reads the labels.
-    """
-
-    def __init__(self, visible_key=keys.GT_VISIBLE, label_key=keys.SWITCH_LABEL) -> None:
-        super().__init__()
-        self.in_keys = [visible_key]
-        self.out_keys = [label_key]
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        return tensordict.set(self.out_keys[0], tensordict.get(self.in_keys[0]).float())
 
 
 def resolve_system(cfg: DemoConfig) -> str:
