@@ -247,6 +247,26 @@ def preamble(cfg: MakeTableConfig, wall_s: float) -> str:
     )
 
 
+README_START, README_END = "<!-- results:start (written by make table) -->", "<!-- results:end -->"
+
+
+def readme_block(results_md: str, image_dir: str = "docs/") -> str:
+    """The README's copy of ``results.md``: everything under its title, images relative to the README."""
+    body = results_md.split("\n", 1)[1].lstrip("\n") if results_md.startswith("# ") else results_md
+    return body.replace("](results.png)", f"]({image_dir}results.png)").rstrip("\n")
+
+
+def update_readme(readme: Path, results_md: str) -> bool:
+    """Replaces the text between the README's results markers; ``False`` when it has none."""
+    text = readme.read_text()
+    if README_START not in text or README_END not in text:
+        return False
+    head, rest = text.split(README_START, 1)
+    _, tail = rest.split(README_END, 1)
+    readme.write_text(f"{head}{README_START}\n{readme_block(results_md)}\n{README_END}{tail}")
+    return True
+
+
 @hydra.main(version_base="1.3", config_path="conf", config_name="make_table")
 def main(raw: DictConfig) -> None:
     cfg_dict = OmegaConf.to_container(raw, resolve=True)
@@ -260,6 +280,9 @@ def main(raw: DictConfig) -> None:
     rows, wall_s = build_rows(cfg, policies)
     paths = write_results(rows, REPO / cfg.output if not Path(cfg.output).is_absolute() else cfg.output, cfg.maps,
                           title="Results: the paper's Table 1 on the held-out maps", preamble=preamble(cfg, wall_s))
+    if Path(paths["md"]).resolve().parent == (REPO / "docs").resolve() and update_readme(REPO / "README.md",
+                                                                                         Path(paths["md"]).read_text()):
+        print("make table: README.md results section updated", flush=True)
     summary = {"wall_s": wall_s, "settings": {k: v for k, v in asdict(cfg).items() if k != "rows"}}
     (Path(cfg.runs_dir) / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"make table: {wall_s:.0f} s; wrote {', '.join(str(p) for p in paths.values())}", flush=True)
