@@ -1,0 +1,110 @@
+settings:
+  seed: 0
+  output_dir: runs/ablation_sv_p
+  resume: false
+  device: cpu
+  num_threads: 1
+  progress: false
+  pose_checkpoint: checkpoints/pose_controller.pt
+  init_checkpoint: null
+  env:
+    scenario: random_room
+    num_envs: 4
+    num_cameras: 4
+    max_steps: 500
+    resolution:
+    - 80
+    - 80
+    shader: minimal
+    shadows: false
+  model:
+    image_size:
+    - 80
+    - 80
+    channels:
+    - 32
+    - 32
+    - 64
+    - 64
+    kernel_sizes:
+    - 5
+    - 3
+    - 3
+    - 3
+    strides:
+    - 2
+    - 1
+    - 1
+    - 1
+    pools:
+    - 2
+    - 2
+    - 2
+    - 1
+    feature_size: 256
+    hidden_size: 256
+    num_actions: 11
+    head: sv_p
+  switcher:
+    hidden_sizes:
+    - 256
+    - 256
+    threshold: 0.5
+    detach_features: false
+  switcher_loss:
+    coeff: 1.0
+    class_weighting: balanced
+    positive_weight: 1.0
+    negative_weight: 1.0
+  dagger:
+    frames: 30000
+    beta_start: 0.6
+    beta_end: 0.1
+    only_visible: false
+    replay_batches: 32
+    updates_per_iteration: 4
+    coeff: 1.0
+    lr: 0.001
+    class_weighting: balanced
+  loss:
+    gamma: 0.95
+    lmbda: 1.0
+    entropy_coeff: 0.001
+    critic_coeff: 0.5
+    normalize_advantage: true
+    loss_critic_type: l2
+  optim:
+    lr: 0.0001
+    lr_final_fraction: 1.0
+    max_grad_norm: 50.0
+    eps: 1.0e-05
+  collector:
+    rollout_steps: 20
+    total_frames: 28800
+    max_wall_time_s: null
+    backend: single
+    num_workers: 2
+    worker_threads: 1
+    ray_address: null
+    ray_num_cpus: 1.0
+    ray_num_gpus: 0.0
+    ray_memory_gib: 2.0
+  eval:
+    every_iters: 0
+    scenarios:
+    - garden
+    - urban_city
+    episodes: 2
+    max_steps: 100
+    num_cameras: 4
+    seed: 1000
+  checkpoint:
+    every_iters: 20
+    export_path: checkpoints/ablation_sv_p.pt
+summary:
+  iteration: 360
+  frames: 28800
+  camera_frames: 115200
+  wall_time_s: 983.2
+  frames_per_s: 29.29
+  best_eval_error_deg: 19.72675532221794
