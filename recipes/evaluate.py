@@ -66,6 +66,8 @@ ABLATION_CHECKPOINT = "checkpoints/ablation_{}.pt"
 TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
 """Two-stage baselines (``env=sapien`` only): an OpenCV tracker per camera + the heuristic controller
 of :mod:`pamc_torchrl.modules.two_stage` drive *every* camera (no gate, no pose controller)."""
+ALL_POLICIES: tuple[str, ...] = (*POLICIES, *VISION_POLICIES, *TWO_STAGE_POLICIES)
+"""Every ``policy=`` this recipe evaluates (``recipes/make_table.py`` reads it)."""
 RANDOM_POLICY_SEED_OFFSET = 2
 """The random policy's generator is seeded with ``seed + 2`` (env: ``seed``, switcher: ``seed + 1``)."""
 
@@ -175,8 +177,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.policy in TWO_STAGE_POLICIES:
         return evaluate_two_stage(cfg)
     if cfg.policy not in (*POLICIES, *VISION_POLICIES):
-        raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: "
-                         f"{(*POLICIES, *VISION_POLICIES, *TWO_STAGE_POLICIES)}")
+        raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: {ALL_POLICIES}")
     configure_cpu(cfg.num_threads)
     recording = cfg.record is not None or cfg.video is not None
     if cfg.policy in VISION_POLICIES and cfg.env != "sapien":

@@ -106,11 +106,11 @@ class MakeTableConfig:
 
 
 def known_policies() -> tuple[str, ...]:
-    """The ``policy=`` names ``recipes/evaluate.py`` accepts (its ``POLICIES`` and ``TWO_STAGE_POLICIES``)."""
+    """The ``policy=`` names ``recipes/evaluate.py`` accepts (its ``ALL_POLICIES``)."""
     spec = importlib.util.spec_from_file_location("_evaluate_recipe", EVALUATE)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    return tuple(getattr(module, "POLICIES", ())) + tuple(getattr(module, "TWO_STAGE_POLICIES", ()))
+    return tuple(module.ALL_POLICIES)
 
 
 def unavailable_reason(row: RowSpec, policies: Sequence[str], skip: dict[str, str] | None = None) -> str | None:
