@@ -77,6 +77,9 @@ MIN_MASK_PIXELS = 4
 """A first-frame segmentation mask with fewer pixels is too small to initialise a tracker on."""
 MIN_BOX_PX = 2.0
 """Boxes are widened to at least this many pixels (OpenCV trackers reject empty boxes)."""
+MIN_BOX_PX_BY_TRACKER: dict[str, float] = {"mil": 8.0}
+"""Larger minimum first boxes, grown about their centre: OpenCV MIL's update does not return for
+minutes on a 2 x 4 px box, and takes ~60 ms from 6 px up (measured on the 2-core CI machine)."""
 _UNSET = -1
 
 
@@ -394,6 +397,10 @@ class TwoStageTracker(TensorDictModuleBase):
                 self.stats["uninitialised"] += 1
                 continue
             x, y, w, h = (box * self.upscale).tolist()
+            grown = MIN_BOX_PX_BY_TRACKER.get(self.tracker_name)
+            if grown is not None:  # keep the box centred on the person
+                x, y = x - max(grown - w, 0.0) / 2, y - max(grown - h, 0.0) / 2
+                w, h = max(w, grown), max(h, grown)
             w, h = max(w, MIN_BOX_PX), max(h, MIN_BOX_PX)
             cv_tracker = make_cv_tracker(self.tracker_name)
             cv_tracker.init(frame, (int(round(x)), int(round(y)), int(round(w)), int(round(h))))

@@ -11,8 +11,7 @@ runs_dir: runs/make_table
 heartbeat_s: 30         # progress line while evaluations run
 python: .venv/bin/python
 resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings match
-skip:                   # rows not run, name: reason (listed as not available)
-  mil: "OpenCV MIL's update took over 14 min per map for 4 episodes x 150 steps on the 2-core machine (not run)"
+skip: {}                # rows not run, name: reason (listed as not available)
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 
 rows:

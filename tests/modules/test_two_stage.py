@@ -139,9 +139,7 @@ def test_module_on_synthetic_frames_follows_a_moving_square():
 
 @pytest.mark.sapien
 @pytest.mark.skipif(not _has_sapien, reason="needs sapien")
-@pytest.mark.parametrize("tracker", [pytest.param(name, marks=pytest.mark.skip(
-    reason="OpenCV MIL's update runs for minutes on the rendered person's few-pixel boxes (open issue)"))
-    if name == "mil" else name for name in TRACKER_NAMES])
+@pytest.mark.parametrize("tracker", TRACKER_NAMES)
 def test_each_tracker_runs_an_episode_on_sapien(tracker):
     steps = 8
     base = SapienTrackingEnv("garden", resolution=(64, 64), seed=0, max_steps=steps)
