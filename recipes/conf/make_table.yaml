@@ -31,7 +31,7 @@ rows:
   - {name: mil, label: MIL, env: sapien, note: "OpenCV MIL + heuristic controller"}
   - {name: dasiamrpn, label: DaSiam, env: sapien, evaluable: false,
      unavailable: "OpenCV's DaSiamRPN needs ONNX weight files that cannot be downloaded on these machines"}
-  - {name: gt_gate, label: "Ours (GT gate)", env: sapien,
+  - {name: gt_gate, label: "Ours (GT gate)", env: sapien, reference: true,
      requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
      note: "ours with the ground-truth visibility as the switcher"}
   - {name: oracle, label: Oracle, env: pose, reference: true,
