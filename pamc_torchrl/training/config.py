@@ -8,7 +8,7 @@ built in Python without Hydra (``TrainPoseConfig(env=EnvSettings(num_envs=64))``
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -134,38 +134,25 @@ class OptimSettings:
 
 
 @dataclass
-class CollectorSettings:
-    """Data collection.
+class CollectorSettings(CollectorBackend):
+    """Data collection: how much, and where the env workers run.
+
+    The worker fields (``backend``, ``num_workers``, ``ray_address``, ``ray_num_cpus``,
+    ``ray_num_gpus``, ``ray_memory_gib``) are those of
+    :class:`~pamc_torchrl.training.collectors.CollectorBackend`; with several workers each runs
+    ``env.num_envs`` worlds, so one batch holds ``num_workers x num_envs x rollout_steps`` frames.
 
     Attributes:
         rollout_steps: steps per world per iteration (authors: 20).
         total_frames: world-steps to train for (camera-steps = frames x cameras).
         max_wall_time_s: stop earlier after this much training time (``None``: no limit).
-        backend: where the env workers run: ``single`` (the env in the training process),
-            ``multiprocess`` (local worker processes) or ``ray`` (TorchRL's Ray collector; a
-            local cluster, or ``ray_address``). See :mod:`pamc_torchrl.training.collectors`.
-        num_workers: env workers for ``multiprocess`` and ``ray``; each runs ``env.num_envs``
-            worlds, so one batch holds ``num_workers x num_envs x rollout_steps`` frames.
         worker_threads: torch threads in each worker process.
-        ray_address: ``null`` starts a local Ray cluster; ``auto`` or ``ray://host:10001``
-            joins an existing one.
-        ray_num_cpus, ray_num_gpus, ray_memory_gib: what each Ray worker reserves (a SAPIEN
-            worker on a GPU node: ``ray_num_gpus=1``).
     """
 
     rollout_steps: int = 20
     total_frames: int = 1_000_000
     max_wall_time_s: float | None = 600.0
-    backend: str = "single"
-    num_workers: int = 2
     worker_threads: int = 1
-    ray_address: str | None = None
-    ray_num_cpus: float = 1.0
-    ray_num_gpus: float = 0.0
-    ray_memory_gib: float = 2.0
-
-    def __post_init__(self) -> None:
-        self.backend_settings()  # validates backend and num_workers
 
     @property
     def workers(self) -> int:
@@ -173,9 +160,8 @@ class CollectorSettings:
         return 1 if self.backend == "single" else self.num_workers
 
     def backend_settings(self) -> CollectorBackend:
-        """The :class:`~pamc_torchrl.training.collectors.CollectorBackend` these settings describe."""
-        return CollectorBackend(self.backend, self.num_workers, self.ray_address, self.ray_num_cpus,
-                                self.ray_num_gpus, self.ray_memory_gib)
+        """Just the :class:`~pamc_torchrl.training.collectors.CollectorBackend` part."""
+        return CollectorBackend(**{f.name: getattr(self, f.name) for f in fields(CollectorBackend)})
 
 
 @dataclass
