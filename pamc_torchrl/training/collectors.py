@@ -26,8 +26,8 @@ from functools import partial
 from typing import Any
 
 import torch.multiprocessing
-from torchrl.collectors import Collector
 from tensordict import TensorDictBase
+from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
