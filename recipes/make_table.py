@@ -90,7 +90,7 @@ class MakeTableConfig:
     """
 
     maps: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
-    episodes: int = 4
+    episodes: int = 20
     max_steps: int = 150
     seed: int = 0
     num_cameras: int = 4
@@ -236,7 +236,7 @@ def preamble(cfg: MakeTableConfig, wall_s: float) -> str:
         f"Made by `make table` (`recipes/make_table.py`, settings in `recipes/conf/make_table.yaml`): every row runs "
         f"`recipes/evaluate.py` on each held-out map with **{cfg.episodes} episodes of {cfg.max_steps} steps**, "
         f"seed {cfg.seed}, {cfg.num_cameras} cameras, 80x80 SAPIEN images (minimal shader, no shadows); every "
-        f"step counts. The paper evaluates 500-step episodes; these are shorter and fewer so that the whole table "
+        f"step counts. The paper evaluates 500-step episodes; these are shorter so that the whole table "
         f"runs on a 2-core CPU machine ({wall_s / 60:.1f} min wall time for the evaluations this run made, "
         f"{cfg.workers} at once; rows reused with `resume=true` are not counted), so differences of a few "
         f"degrees between rows are within the noise.\n\n"
