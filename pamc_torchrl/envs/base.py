@@ -135,6 +135,16 @@ class TrackingEnvBase(EnvBase):
 
     # ------------------------------------------------------------------ sensing
 
+    def _start_sensing(self, idx: torch.Tensor | None = None) -> None:
+        """Called right after the world moved, before it is measured: renderers start here.
+
+        :meth:`_sense` follows once the world's measurement is done, so a renderer that works
+        in another thread overlaps its pictures with the measurement. No-op by default.
+
+        Args:
+            idx: the worlds that moved (after a partial reset), ``None`` for all.
+        """
+
     def _sense(self, m: Measurement, idx: torch.Tensor | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         """Visibility ``(B, N)`` and extra per-camera observations for the current state.
 
@@ -197,6 +207,7 @@ class TrackingEnvBase(EnvBase):
             if mask is not None:
                 mask = mask.reshape(self.num_envs)
         idx = self.world.reset(self._generator, mask)
+        self._start_sensing(idx)
         # After a partial reset only the reset worlds are measured (and rendered): TorchRL
         # keeps the other worlds' entries from the input tensordict.
         m = self.world.measure(idx)
@@ -227,6 +238,7 @@ class TrackingEnvBase(EnvBase):
             )
         validate_actions(action)
         self.world.step(action, self._generator)
+        self._start_sensing()
         # Visibility is only known after sensing, so the reward and termination follow it.
         m = self.world.measure()
         visible, extra = self._sense(m)

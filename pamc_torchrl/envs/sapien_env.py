@@ -102,6 +102,8 @@ class SapienTrackingEnv(TrackingEnvBase):
         super().__init__(scenario=scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, early_termination=early_termination, config=config)
         rig = self.config.rig
+        self._rendering: list[int] | None = None
+        """Worlds whose pictures were submitted and not read yet."""
         self.scenes = [TrackingScene(num_cameras, self.resolution, rig.fov_h_deg, rig.fov_v_deg,
                                      self.render_config, self.scenario.name) for _ in range(num_envs)]
 
@@ -111,8 +113,13 @@ class SapienTrackingEnv(TrackingEnvBase):
 
     # ------------------------------------------------------------------ sensing
 
-    def _sense(self, m: Measurement, idx: torch.Tensor | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-        """Renders the worlds ``idx`` (all by default) and reads visibility from the segmentation."""
+    def _start_sensing(self, idx: torch.Tensor | None = None) -> None:
+        """Poses the worlds ``idx`` (all by default) and submits their pictures.
+
+        SAPIEN's ``take_picture`` only submits the frame: the renderer draws it in its own
+        threads while the base env measures the world, and :meth:`_sense` reads the pictures
+        (waiting for them) afterwards. Fresh episodes are re-dressed first.
+        """
         worlds = list(range(self.num_envs)) if idx is None else idx.tolist()
         state = self.world.state if idx is None else self.world.state[idx]
         target = state.target
@@ -130,6 +137,13 @@ class SapienTrackingEnv(TrackingEnvBase):
             self.scenes[b].update(pose[row], motion[row, :2], float(motion[row, 2]), walked_m,
                                   float(motion[row, 4]) * step_s)
             self.scenes[b].render()
+        self._rendering = worlds
+
+    def _sense(self, m: Measurement, idx: torch.Tensor | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """Reads the pictures :meth:`_start_sensing` submitted; visibility from the segmentation."""
+        if self._rendering is None:
+            self._start_sensing(idx)
+        worlds, self._rendering = self._rendering, None
         rgb = np.empty((len(worlds), self.num_cameras, 3, *self.resolution), dtype=np.uint8)
         fraction = np.empty((len(worlds), self.num_cameras))
         for row, b in enumerate(worlds):

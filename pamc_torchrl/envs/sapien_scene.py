@@ -28,6 +28,7 @@ import os
 import shutil
 import tempfile
 import warnings
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -248,12 +249,14 @@ def derived_shader_dir(name: str) -> str:
     """Writes (once) and returns the directory of a derived shader.
 
     The files are SAPIEN's, with exact text replacements, under
-    ``$XDG_CACHE_HOME/pamc_torchrl/sapien-<version>/`` (default ``~/.cache``), next to a copy
+    ``$XDG_CACHE_HOME/pamc_torchrl/sapien-<version>/<name>-<checksum of the edits>/`` (default
+    ``~/.cache``), next to a copy
     of SAPIEN's ``common`` includes. Each folder is written aside and renamed into place, so
     processes starting together never read a half-written shader. An installed SAPIEN whose
     shader text differs raises.
     """
     base, edits = DERIVED_SHADERS[name]
+    folder = f"{name}-{zlib.crc32(repr(sorted(edits.items())).encode()):08x}"  # new edits: a new folder
     cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     root = os.path.join(cache, "pamc_torchrl", f"sapien-{sapien.__version__}")
     os.makedirs(root, exist_ok=True)
@@ -286,8 +289,8 @@ def derived_shader_dir(name: str) -> str:
 
     publish("common", lambda staging: shutil.copytree(os.path.join(_SAPIEN_SHADERS, "common"), staging,
                                                       dirs_exist_ok=True))
-    publish(name, write_shader)
-    return os.path.join(root, name)
+    publish(folder, write_shader)
+    return os.path.join(root, folder)
 
 
 # ----------------------------------------------------------------------------- geometry helpers
