@@ -1,8 +1,8 @@
 """Procedural, tileable surface textures (numpy only; no texture data set is needed).
 
 The paper randomises surface textures with pictures from a texture data set; none can be
-downloaded here, so :func:`texture_image` draws them: value noise, stripes, checkers and
-dots in :data:`~pamc_torchrl.world.scenarios.TEXTURE_PATTERNS`, plus two dressings used by
+downloaded here, so :func:`texture_image` draws them: value noise, stripes, checkers, dots
+and grids of rectangles in :data:`~pamc_torchrl.world.scenarios.TEXTURE_PATTERNS`, plus two dressings used by
 the renderer for obstacle kinds (``"windows"`` for building facades, ``"car"`` for car
 bodies). Every image tiles seamlessly (the renderer repeats it every few metres), and the
 same ``numpy.random.Generator`` state always gives the same image.
@@ -117,6 +117,14 @@ def texture_image(pattern: str, color: Sequence[float], rng: np.random.Generator
         dv = (v * cells) % 1.0 - 0.5
         dot = du * du + dv * dv < radius * radius
         rgb = np.where(dot[..., None], contrast(), base)
+    elif pattern == "grid":
+        # Rectangles of random size in a regular array, darker or lighter than the surface: the
+        # small, high-contrast blobs (panels, tiles, openings) a person detector must ignore.
+        cols, rows = int(rng.integers(1, 5)), int(rng.integers(1, 5))
+        half_u, half_v = rng.uniform(0.12, 0.4), rng.uniform(0.12, 0.4)
+        cell = (np.abs((u * cols) % 1.0 - 0.5) < half_u) & (np.abs((v * rows) % 1.0 - 0.5) < half_v)
+        fill = contrast() if rng.random() < 0.5 else np.clip(1.0 - 0.7 * contrast(), 0.0, 1.0)
+        rgb = np.where(cell[..., None], fill, base)
     elif pattern == "windows":
         # One tile is one storey by one window bay: a window in the middle of a wall cell.
         window = (np.abs(u - 0.5) < 0.27) & (v > 0.25) & (v < 0.75)

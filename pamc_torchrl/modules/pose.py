@@ -19,9 +19,12 @@ sees them: bearing and elevation relative to its optical axis, and distance
 (:func:`egocentric_readout`). The points are placed by the network: ``K`` free points from
 ``rho_i``, and (``ray_readout``) a target estimate built from the rays of the seeing cameras,
 each of which estimates from its ``rho_j`` how far along its own optical axis the target is
-(the estimate is the confidence-weighted mean of those points). This is fixed geometry on the
-cameras' own poses, with no privileged input; it spares the heads from learning rotations and
-lets the network say "the target is there" once, for every camera.
+(the estimate is the confidence-weighted mean of those points), and (``triangulation_readout``)
+the least-squares point closest to the seeing cameras' optical axes
+(:func:`~pamc_torchrl.modules.baselines.triangulate_rays`, the classical baseline's estimate),
+which the heads can trust or correct. This is fixed geometry on the cameras' own poses and
+labels, with no privileged input; it spares the heads from learning rotations and lets the
+network say "the target is there" once, for every camera.
 
 Pose features (``POSE_FEATURE_NAMES``). Positions are taken relative to the centre of the
 camera set and divided by the set's radius (mean horizontal distance of the cameras from the
@@ -49,6 +52,8 @@ from tensordict.nn import (
 from torch import nn
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.baselines import triangulate_rays
+from pamc_torchrl.world.geometry import camera_axes
 from pamc_torchrl.world.rig import NUM_ACTIONS
 
 __all__ = [
@@ -75,6 +80,15 @@ MIN_SET_RADIUS_M = 0.5
 EGOCENTRIC_POINT_FEATURES: tuple[str, ...] = ("sin_bearing", "cos_bearing", "bearing_rad", "elevation_error_rad",
                                               "log_distance")
 """Per readout point, seen from the camera: direction, angles relative to the optical axis, distance."""
+
+ZOOMED_POINT_FEATURES: tuple[str, ...] = ("bearing_zoomed", "elevation_error_zoomed")
+"""With ``zoomed_readout``: the two angles times the camera's zoom (and :data:`ZOOMED_ANGLE_SCALE`).
+Every turn moves the camera by a fixed angle divided by its zoom, so "is the point more than half
+a turn off-axis?" is one threshold on these features at every zoom, which the action head would
+otherwise have to learn as a product of two inputs."""
+
+ZOOMED_ANGLE_SCALE = 4.0
+"""Per radian: one unit is about 14 deg at zoom 1 (the rig's yaw turn is 15 deg)."""
 
 _DISTANCE_EPS = 1e-3
 """Floor of distances in set-radius units (a point on the camera itself has no direction)."""
@@ -141,18 +155,20 @@ def pose_features(pose: torch.Tensor, label: torch.Tensor, min_radius_m: float =
     )
 
 
-def egocentric_readout(points: torch.Tensor, features: torch.Tensor) -> torch.Tensor:
+def egocentric_readout(points: torch.Tensor, features: torch.Tensor, zoomed: bool = False) -> torch.Tensor:
     """Where each camera sees a set of points, relative to its optical axis.
 
     Args:
         points: ``(*batch, N, K, 3)`` points per camera in the normalised frame of
             :func:`pose_features` (``x_rel, y_rel, height_rel``).
         features: ``(*batch, N, len(POSE_FEATURE_NAMES))`` the cameras' own features.
+        zoomed: also return :data:`ZOOMED_POINT_FEATURES` for every point.
 
     Returns:
-        ``(*batch, N, K * len(EGOCENTRIC_POINT_FEATURES))``: for every point its bearing (sine,
-        cosine and angle, 0 = on the optical axis, positive = to the left), its elevation minus
-        the camera's pitch, and the log of its horizontal distance.
+        ``(*batch, N, K * F)``: for every point its bearing (sine, cosine and angle, 0 = on the
+        optical axis, positive = to the left), its elevation minus the camera's pitch, and the
+        log of its horizontal distance (:data:`EGOCENTRIC_POINT_FEATURES`), then with ``zoomed``
+        the two angles scaled by the zoom.
     """
     f = dict(zip(POSE_FEATURE_NAMES, features.unbind(-1)))
     camera = torch.stack([f["x_rel"], f["y_rel"], f["height_rel"]], dim=-1)[..., None, :]
@@ -164,8 +180,11 @@ def egocentric_readout(points: torch.Tensor, features: torch.Tensor) -> torch.Te
     bearing = torch.atan2(left, forward)
     pitch = torch.atan2(f["sin_pitch"], f["cos_pitch"])[..., None]
     elevation_error = torch.atan2(d[..., 2], horizontal) - pitch
-    out = torch.stack([left / horizontal, forward / horizontal, bearing, elevation_error, horizontal.log()], dim=-1)
-    return out.flatten(-2)
+    columns = [left / horizontal, forward / horizontal, bearing, elevation_error, horizontal.log()]
+    if zoomed:
+        zoom = f["log_zoom"].exp()[..., None] * ZOOMED_ANGLE_SCALE
+        columns += [bearing * zoom, elevation_error * zoom]
+    return torch.stack(columns, dim=-1).flatten(-2)
 
 
 @dataclass
@@ -188,6 +207,11 @@ class PoseControllerConfig:
         lean_policy_head: the action head reads only the readouts and the camera's own label,
             pitch and zoom (scale-free inputs), not ``rho_i`` and the position features; the value
             head always reads everything.
+        triangulation_readout: every camera also reads the least-squares intersection of the
+            seeing cameras' optical axes (see the module docstring).
+        zoomed_readout: the readouts also hold the angles times the zoom
+            (:data:`ZOOMED_POINT_FEATURES`). Checkpoints saved before these two fields existed
+            were trained without them.
     """
 
     num_actions: int = NUM_ACTIONS
@@ -198,6 +222,8 @@ class PoseControllerConfig:
     share_zoom: bool = False
     ray_readout: bool = True
     lean_policy_head: bool = True
+    triangulation_readout: bool = True
+    zoomed_readout: bool = True
 
     def __post_init__(self) -> None:
         for name in ("num_actions", "embed_size", "hidden_size", "head_size"):
@@ -232,7 +258,8 @@ class PoseNet(nn.Module):
         self.gru = nn.GRU(c.embed_size, c.hidden_size, batch_first=True, bidirectional=True)
         self.points = nn.Linear(2 * c.hidden_size, 3 * c.num_points) if c.num_points else None
         self.ray = nn.Linear(2 * c.hidden_size, 2) if c.ray_readout else None
-        readouts = (c.num_points + int(c.ray_readout)) * len(EGOCENTRIC_POINT_FEATURES)
+        point_features = len(EGOCENTRIC_POINT_FEATURES) + (len(ZOOMED_POINT_FEATURES) if c.zoomed_readout else 0)
+        readouts = (c.num_points + int(c.ray_readout) + int(c.triangulation_readout)) * point_features
         joint = len(POSE_FEATURE_NAMES) + c.embed_size + 2 * c.hidden_size + readouts
         if c.lean_policy_head and not readouts:
             raise ValueError("lean_policy_head needs a readout (num_points > 0 or ray_readout)")
@@ -269,20 +296,33 @@ class PoseNet(nn.Module):
         rho, _ = self.gru(self.embed(features.index_select(-1, self._gru_feature_index)))
         return self._ray_target(rho, features).reshape(*lead, 3)
 
+    @staticmethod
+    def triangulated_target(pose: torch.Tensor, label: torch.Tensor) -> torch.Tensor:
+        """``(*batch, 3)`` least-squares intersection of the seeing cameras' axes, in the frame of :func:`to_set_frame`."""
+        with torch.no_grad():
+            forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
+            target_m = triangulate_rays(pose[..., :3], forward, label.reshape(pose.shape[:-1]).to(pose.dtype))
+            return to_set_frame(target_m, pose)
+
     def forward(self, pose: torch.Tensor, label: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Logits ``(*batch, N, num_actions)`` and values ``(*batch, N, 1)``."""
         features = pose_features(pose, label)
         lead, n = features.shape[:-2], features.shape[-2]
         features = features.reshape(-1, n, features.shape[-1])
+        pose = pose.reshape(-1, n, pose.shape[-1])
+        zoomed = self.config.zoomed_readout
         x = self.embed(features.index_select(-1, self._gru_feature_index))
         rho, _ = self.gru(x)
         readouts = []
         if self.points is not None:
             points = self.points(rho).reshape(*rho.shape[:-1], -1, 3)
-            readouts.append(egocentric_readout(points, features))
+            readouts.append(egocentric_readout(points, features, zoomed))
         if self.ray is not None:
             target = self._ray_target(rho, features)
-            readouts.append(egocentric_readout(target[:, None, None, :].expand(-1, n, 1, 3), features))
+            readouts.append(egocentric_readout(target[:, None, None, :].expand(-1, n, 1, 3), features, zoomed))
+        if self.config.triangulation_readout:
+            target = self.triangulated_target(pose, label.reshape(*pose.shape[:-1], 1))
+            readouts.append(egocentric_readout(target[:, None, None, :].expand(-1, n, 1, 3), features, zoomed))
         joint = torch.cat([features, x, rho, *readouts], dim=-1)
         if self.config.lean_policy_head:
             policy_in = torch.cat([features.index_select(-1, self._lean_feature_index), *readouts], dim=-1)

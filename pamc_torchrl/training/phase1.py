@@ -114,6 +114,8 @@ def load_pose_controller(path: str | os.PathLike, *, expected: PoseControllerCon
     saved.setdefault("share_zoom", True)  # ... and before the zoom was kept out of the Bi-GRU
     saved.setdefault("ray_readout", False)
     saved.setdefault("lean_policy_head", False)
+    saved.setdefault("triangulation_readout", False)
+    saved.setdefault("zoomed_readout", False)
     if expected is not None:
         check_model_config(saved, asdict(expected), source=f"checkpoint {str(path)!r}")
     try:

@@ -60,7 +60,7 @@ KIND = {name: i for i, name in enumerate(OBSTACLE_KINDS)}
 GROUND_KINDS: tuple[str, ...] = ("room", "grass", "street")
 
 #: Procedural texture patterns a renderer may draw (``*_texture`` fields index this).
-TEXTURE_PATTERNS: tuple[str, ...] = ("plain", "noise", "stripes", "checker", "dots")
+TEXTURE_PATTERNS: tuple[str, ...] = ("plain", "noise", "stripes", "checker", "dots", "grid")
 
 
 @tensorclass
@@ -246,26 +246,40 @@ def get_scenario(name: str) -> Scenario:
 
 # --------------------------------------------------------------------------- random_room
 
-ROOM_SIZE_M = ((12.0, 18.0), (10.0, 16.0))
-ROOM_WALL_HEIGHT_M = 4.0
-ROOM_CAMERA_HEIGHT_M = (2.0, 3.5)
+ROOM_SIZE_M = ((12.0, 40.0), (10.0, 36.0))
+"""Ranges of the room's length and width. Drawn log-uniformly, so that small rooms stay as
+frequent as in the first releases (12-18 x 10-16 m) while large ones reach the test maps' size
+(garden 28 x 22 m, urban_city 36 x 36 m) and the person appears as small as it does there."""
+ROOM_WALL_HEIGHT_M = (4.0, 8.0)
+ROOM_CAMERA_HEIGHT_M = (2.0, 6.0)
+"""Camera mounts; each stays at least ``ROOM_CAMERA_BELOW_WALL_M`` below its room's walls."""
+ROOM_CAMERA_BELOW_WALL_M = 0.5
 ROOM_MAX_BOXES = 6
 ROOM_MAX_PILLARS = 4
+ROOM_BOX_HALF_SIZE_M = ((0.25, 2.5), (0.4, 2.5))
+"""Half extents of the boxes: horizontal (each axis), vertical. Large ones hide the person the
+way buildings and big stones do; drawn log-uniformly (most boxes stay small)."""
 ROOM_OBSTACLE_CLEARANCE_M = 1.5
 """Obstacles keep this far from the walls, so cameras are never boxed in."""
 
 
+def _log_rand(gen: torch.Generator, shape, low: float, high: float, device) -> torch.Tensor:
+    return torch.exp(_rand(gen, shape, math.log(low), math.log(high), device))
+
+
 def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, device: torch.device) -> Layout:
     B, N, Mb, Mc = num_envs, num_cameras, ROOM_MAX_BOXES, ROOM_MAX_PILLARS
-    size_x = _rand(gen, (B,), *ROOM_SIZE_M[0], device)
-    size_y = _rand(gen, (B,), *ROOM_SIZE_M[1], device)
+    size_x = _log_rand(gen, (B,), *ROOM_SIZE_M[0], device)
+    size_y = _log_rand(gen, (B,), *ROOM_SIZE_M[1], device)
     bounds = torch.stack([-size_x / 2, size_x / 2, -size_y / 2, size_y / 2], dim=-1)
+    wall_height = _rand(gen, (B,), *ROOM_WALL_HEIGHT_M, device)
 
     # Cameras: stratified along the walls, so they surround the room in counter-clockwise order.
     frac = (torch.arange(N, device=device)[None] + _rand(gen, (B, N), 0.15, 0.85, device)) / N
     frac = frac + _rand(gen, (B, 1), 0.0, 1.0, device)
     cam_xy = _perimeter_points(bounds, frac, inset_m=0.3)
-    cam_z = _rand(gen, (B, N, 1), *ROOM_CAMERA_HEIGHT_M, device)
+    cam_top = (wall_height - ROOM_CAMERA_BELOW_WALL_M).clamp(max=ROOM_CAMERA_HEIGHT_M[1])[:, None, None]
+    cam_z = ROOM_CAMERA_HEIGHT_M[0] + _rand(gen, (B, N, 1), 0.0, 1.0, device) * (cam_top - ROOM_CAMERA_HEIGHT_M[0])
     cameras = torch.cat([cam_xy, cam_z], dim=-1)
 
     def inside(shape):
@@ -276,9 +290,10 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
 
     n_box = torch.randint(2, Mb + 1, (B, 1), generator=gen, device=device)
     box_valid = torch.arange(Mb, device=device)[None] < n_box
+    (h_lo, h_hi), (v_lo, v_hi) = ROOM_BOX_HALF_SIZE_M
     box_half = torch.stack(
-        [_rand(gen, (B, Mb), 0.25, 1.2, device), _rand(gen, (B, Mb), 0.25, 1.2, device),
-         _rand(gen, (B, Mb), 0.4, 1.25, device)], dim=-1)
+        [_log_rand(gen, (B, Mb), h_lo, h_hi, device), _log_rand(gen, (B, Mb), h_lo, h_hi, device),
+         _log_rand(gen, (B, Mb), v_lo, v_hi, device)], dim=-1)
     box_xy = inside((B, Mb))
     box_center = torch.cat([box_xy, box_half[..., 2:3]], dim=-1)
     box_center = torch.where(box_valid[..., None], box_center, torch.full_like(box_center, _FAR_BELOW_M))
@@ -298,7 +313,7 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
                        _rand(gen, (B,), -3.0, -1.0, device)], dim=-1)
     return Layout(
         bounds_xy_m=bounds,
-        wall_height_m=torch.full((B,), ROOM_WALL_HEIGHT_M, device=device),
+        wall_height_m=wall_height,
         camera_position_m=cameras,
         box_center_m=box_center, box_half_size_m=box_half, box_yaw_rad=box_yaw,
         box_kind=torch.full((B, Mb), KIND["block"], dtype=torch.long, device=device), box_valid=box_valid,

@@ -28,6 +28,8 @@ model:
   share_zoom: false     # keep the cameras' zoom (a depth cue in metres) out of the Bi-GRU
   ray_readout: true     # target estimate from the seeing cameras' optical axes, read out by every camera
   lean_policy_head: true   # action head on the readouts + own label/pitch/zoom only (generalises better)
+  triangulation_readout: true  # least-squares intersection of the seeing cameras' axes, read out by every camera
+  zoomed_readout: true  # readout angles also times the zoom (a turn is a fixed angle divided by the zoom)
 
 loss:
   gamma: 0.9            # authors

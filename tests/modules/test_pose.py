@@ -101,3 +101,52 @@ def test_keyword_overrides_and_bad_keys():
         PoseController(in_keys=[keys.POSE])
     with pytest.raises(ValueError, match="hidden_size"):
         PoseControllerConfig(hidden_size=0)
+
+
+def test_triangulation_readout_is_the_baselines_estimate_seen_by_each_camera():
+    from pamc_torchrl.modules.baselines import triangulate_rays
+    from pamc_torchrl.modules.pose import PoseNet, egocentric_readout, to_set_frame
+    from pamc_torchrl.world.geometry import camera_axes
+
+    # Cameras on a ring aimed at a target at (1, 2, 0.875): the readout must find it.
+    target = torch.tensor([1.0, 2.0, 0.875])
+    angle = torch.linspace(0, 2 * math.pi, 5)[:4]
+    position = torch.stack([10 * angle.cos(), 8 * angle.sin(), torch.full((4,), 3.0)], -1)
+    d = target - position
+    pitch = torch.rad2deg(torch.atan2(d[:, 2], d[:, :2].norm(dim=-1)))
+    yaw = torch.rad2deg(torch.atan2(d[:, 1], d[:, 0]))
+    pose = torch.cat([position, pitch[:, None], yaw[:, None], torch.full((4, 1), 2.0)], -1)[None]
+    label = torch.tensor([[[1.0], [0.0], [1.0], [0.0]]])
+    estimate = PoseNet.triangulated_target(pose, label)
+    torch.testing.assert_close(estimate, to_set_frame(target[None], pose), atol=1e-3, rtol=0)
+    forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
+    torch.testing.assert_close(estimate, to_set_frame(triangulate_rays(pose[..., :3], forward, label[..., 0]), pose))
+    # ... and every camera reads it on its own axis: bearing and elevation error ~0 for the seeing ones.
+    readout = egocentric_readout(estimate[:, None, None, :].expand(1, 4, 1, 3), pose_features(pose, label))
+    assert readout[0, [0, 2], 2].abs().max() < 1e-3 and readout[0, [0, 2], 3].abs().max() < 1e-3
+
+
+def test_zoomed_readout_scales_the_angles_by_the_zoom():
+    from pamc_torchrl.modules.pose import EGOCENTRIC_POINT_FEATURES, ZOOMED_ANGLE_SCALE, ZOOMED_POINT_FEATURES
+    from pamc_torchrl.modules.pose import egocentric_readout
+
+    pose = _group(2, 4).get(keys.POSE)
+    features = pose_features(pose, torch.ones(2, 4, 1))
+    points = torch.randn(2, 4, 3, 3)
+    plain = egocentric_readout(points, features).unflatten(-1, (3, len(EGOCENTRIC_POINT_FEATURES)))
+    zoomed = egocentric_readout(points, features, zoomed=True).unflatten(
+        -1, (3, len(EGOCENTRIC_POINT_FEATURES) + len(ZOOMED_POINT_FEATURES)))
+    torch.testing.assert_close(zoomed[..., :len(EGOCENTRIC_POINT_FEATURES)], plain)
+    zoom = pose[..., 5:6]
+    torch.testing.assert_close(zoomed[..., -2], plain[..., 2] * zoom * ZOOMED_ANGLE_SCALE)  # bearing
+    torch.testing.assert_close(zoomed[..., -1], plain[..., 3] * zoom * ZOOMED_ANGLE_SCALE)  # elevation error
+
+
+@pytest.mark.parametrize("readouts", [dict(triangulation_readout=False, zoomed_readout=False),
+                                      dict(triangulation_readout=True, zoomed_readout=False),
+                                      dict(triangulation_readout=True, zoomed_readout=True)])
+def test_readout_options_build_and_run(readouts):
+    controller = PoseController(SMALL, **readouts)
+    td = controller(_group(3, 5))
+    assert td.get(keys.POSE_LOGITS).shape == (3, 5, 11)
+    assert torch.isfinite(td.get(keys.POSE_LOGITS)).all()

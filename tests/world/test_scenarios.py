@@ -53,6 +53,23 @@ def test_random_room_changes_every_sample():
     assert (y >= a.bounds_xy_m[:, 2:3]).all() and (y <= a.bounds_xy_m[:, 3:4]).all()
 
 
+def test_random_room_spans_small_rooms_to_the_test_maps_size():
+    from pamc_torchrl.world.scenarios import (ROOM_BOX_HALF_SIZE_M, ROOM_CAMERA_BELOW_WALL_M, ROOM_CAMERA_HEIGHT_M,
+                                              ROOM_SIZE_M)
+
+    layout = get_scenario("random_room").sample(4096, 4, torch.Generator().manual_seed(1), torch.device("cpu"))
+    size_x = layout.bounds_xy_m[:, 1] - layout.bounds_xy_m[:, 0]
+    assert size_x.min() >= ROOM_SIZE_M[0][0] - 1e-4 and size_x.max() <= ROOM_SIZE_M[0][1] + 1e-4
+    # log-uniform: as many rooms below 18 m as in the first releases' whole range, and some as big as urban_city
+    assert 0.3 < (size_x < 18.0).float().mean() < 0.5 and (size_x > 34.0).any()
+    z = layout.camera_position_m[..., 2]
+    assert z.min() >= ROOM_CAMERA_HEIGHT_M[0] and z.max() <= ROOM_CAMERA_HEIGHT_M[1]
+    assert (z <= layout.wall_height_m[:, None] - ROOM_CAMERA_BELOW_WALL_M + 1e-5).all()  # never above the walls
+    half = layout.box_half_size_m[layout.box_valid]
+    assert half[:, :2].min() >= ROOM_BOX_HALF_SIZE_M[0][0] - 1e-5 and half[:, :2].max() <= ROOM_BOX_HALF_SIZE_M[0][1]
+    assert (half[:, :2] > 2.0).any()  # some boxes wide enough to hide the person from far away
+
+
 def test_random_target_walks_around_obstacles():
     sc = get_scenario("random_room")
     gen = torch.Generator().manual_seed(3)
