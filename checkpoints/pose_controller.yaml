@@ -1,6 +1,6 @@
 settings:
   seed: 0
-  output_dir: runs/train_pose
+  output_dir: runs/p1_tz
   resume: false
   device: cpu
   num_threads: 1
@@ -25,6 +25,8 @@ settings:
     share_zoom: false
     ray_readout: true
     lean_policy_head: true
+    triangulation_readout: true
+    zoomed_readout: true
   loss:
     gamma: 0.9
     lmbda: 1.0
@@ -44,9 +46,16 @@ settings:
     max_grad_norm: 50.0
     eps: 1.0e-05
   collector:
+    backend: single
+    num_workers: 2
+    ray_address: null
+    ray_num_cpus: 1.0
+    ray_num_gpus: 0.0
+    ray_memory_gib: 2.0
     rollout_steps: 20
     total_frames: 1000000
-    max_wall_time_s: 600.0
+    max_wall_time_s: 900.0
+    worker_threads: 1
   eval:
     every_iters: 100
     scenarios:
@@ -58,18 +67,18 @@ settings:
     seed: 1000
   checkpoint:
     every_iters: 100
-    export_path: checkpoints/pose_controller.pt
+    export_path: runs/p1_tz/pose_controller.pt
 summary:
   iteration: 782
   frames: 1000960
   camera_frames: 4003840
-  wall_time_s: 372.0
-  eval_time_s: 30.9
-  frames_per_s: 2934.7
-  eval_garden_error_pose_deg: 6.6984
-  eval_garden_success_pose: 0.9849
-  eval_urban_city_error_pose_deg: 5.5769
-  eval_urban_city_success_pose: 0.998
+  wall_time_s: 569.9
+  eval_time_s: 58.4
+  frames_per_s: 1957.0
+  eval_garden_error_pose_deg: 4.1116
+  eval_garden_success_pose: 0.9871
+  eval_urban_city_error_pose_deg: 3.1115
+  eval_urban_city_success_pose: 1.0
   references:
     oracle:
       garden: 1.6852658471107482

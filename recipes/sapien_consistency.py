@@ -45,7 +45,7 @@ _FULL_VIEW_TOLERANCE = 1e-4
 
 
 def _analytic_area(pose: torch.Tensor, error_deg: torch.Tensor, distance_m: torch.Tensor, height_m: float,
-                   body_width_m: float, tan_h0: float, tan_v0: float) -> torch.Tensor:
+                   width_m: float, tan_h0: float, tan_v0: float) -> torch.Tensor:
     """The analytic silhouette fraction with every sample point seen (``area`` in ``TrackingWorld.measure``)."""
     pitch = torch.deg2rad(pose[..., 3])
     target_pitch = pitch + torch.deg2rad(error_deg[..., 0])
@@ -53,7 +53,7 @@ def _analytic_area(pose: torch.Tensor, error_deg: torch.Tensor, distance_m: torc
     cos_angle = torch.cos(pitch) * torch.cos(target_pitch) * torch.cos(d_yaw) + torch.sin(pitch) * torch.sin(target_pitch)
     depth = (distance_m * cos_angle).clamp_min(0.1)
     zoom = pose[..., 5]
-    return (height_m * body_width_m / (4 * depth * depth * (tan_h0 / zoom) * (tan_v0 / zoom))).clamp(max=1.0)
+    return (height_m * width_m / (4 * depth * depth * (tan_h0 / zoom) * (tan_v0 / zoom))).clamp(max=1.0)
 
 
 def visibility_agreement(scenario: str, episodes: int, steps: int, resolution: tuple[int, int] = (80, 80),
@@ -98,7 +98,7 @@ def visibility_agreement(scenario: str, episodes: int, steps: int, resolution: t
             frac_s, frac_p = ts[keys.GT_VISIBLE_FRACTION][..., 0], tp[keys.GT_VISIBLE_FRACTION][..., 0]
             in_view = tp[keys.GT_IN_VIEW][..., 0]
             area = _analytic_area(tp[keys.POSE], tp[keys.GT_ERROR], tp[keys.GT_DISTANCE][..., 0], height,
-                                  cfg.target.body_width_m, tan_h0, tan_v0)
+                                  cfg.target.body_width_m * cfg.target.silhouette_fill, tan_h0, tan_v0)
             full = (frac_p - area).abs() <= _FULL_VIEW_TOLERANCE * area
             ratios += (frac_s[full & (frac_s > 0)] / frac_p[full & (frac_s > 0)]).tolist()
             counts["total"] += vis_s.numel()
@@ -108,6 +108,7 @@ def visibility_agreement(scenario: str, episodes: int, steps: int, resolution: t
                 direction = "rendered_only" if bool(vis_s[i]) else "analytic_only"
                 if float(frac_s[i]) > 0 and float(frac_p[i]) > 0:
                     cause = "size"
+
                 elif not bool(in_view[i]):
                     cause = "frame_edge"
                 else:

@@ -4,9 +4,9 @@ A scenario turns a random generator into a batched :class:`Layout` (one row per 
 Both renderers read the same layout: :class:`~pamc_torchrl.envs.PoseTrackingEnv` uses its
 geometry only, :class:`~pamc_torchrl.envs.SapienTrackingEnv` also its appearance fields.
 
-* ``random_room`` (training): a walled room whose size, obstacles (boxes and pillars of
-  random shape, size and place), camera mounts, textures, light and target appearance are
-  re-drawn at every reset. The target walks between random waypoints at random speeds.
+* ``random_room`` (training): a room (walled, or open under the sky) whose size, obstacles
+  (boxes and pillars of random shape, size and place), camera mounts, textures, light and
+  target appearance are re-drawn at every reset. The target walks between random waypoints at random speeds.
 * ``garden`` (held-out test map): grass, trees (trunk + canopy), fences, big stones and
   bushes; strong light; the target walks a fixed loop.
 * ``urban_city`` (held-out test map): a city block with buildings, a street loop, street
@@ -251,11 +251,16 @@ ROOM_SIZE_M = ((12.0, 40.0), (10.0, 36.0))
 frequent as in the first releases (12-18 x 10-16 m) while large ones reach the test maps' size
 (garden 28 x 22 m, urban_city 36 x 36 m) and the person appears as small as it does there."""
 ROOM_WALL_HEIGHT_M = (4.0, 8.0)
+ROOM_OPEN_PROBABILITY = 0.35
+"""Share of rooms without walls: open ground under the sky, as on the test maps."""
 ROOM_CAMERA_HEIGHT_M = (2.0, 6.0)
-"""Camera mounts; each stays at least ``ROOM_CAMERA_BELOW_WALL_M`` below its room's walls."""
+"""Camera mounts; in walled rooms each stays at least ``ROOM_CAMERA_BELOW_WALL_M`` below the walls."""
 ROOM_CAMERA_BELOW_WALL_M = 0.5
 ROOM_MAX_BOXES = 6
 ROOM_MAX_PILLARS = 4
+ROOM_PILLAR_RADIUS_M = (0.05, 0.8)
+"""Log-uniform: from thin poles (which look like a far person's outline) to thick columns."""
+ROOM_PILLAR_TOP_M = (1.0, 6.0)
 ROOM_BOX_HALF_SIZE_M = ((0.25, 2.5), (0.4, 2.5))
 """Half extents of the boxes: horizontal (each axis), vertical. Large ones hide the person the
 way buildings and big stones do; drawn log-uniformly (most boxes stay small)."""
@@ -272,13 +277,15 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
     size_x = _log_rand(gen, (B,), *ROOM_SIZE_M[0], device)
     size_y = _log_rand(gen, (B,), *ROOM_SIZE_M[1], device)
     bounds = torch.stack([-size_x / 2, size_x / 2, -size_y / 2, size_y / 2], dim=-1)
-    wall_height = _rand(gen, (B,), *ROOM_WALL_HEIGHT_M, device)
+    walled = torch.rand((B,), generator=gen, device=device) >= ROOM_OPEN_PROBABILITY
+    wall_height = torch.where(walled, _rand(gen, (B,), *ROOM_WALL_HEIGHT_M, device), torch.zeros(B, device=device))
 
     # Cameras: stratified along the walls, so they surround the room in counter-clockwise order.
     frac = (torch.arange(N, device=device)[None] + _rand(gen, (B, N), 0.15, 0.85, device)) / N
     frac = frac + _rand(gen, (B, 1), 0.0, 1.0, device)
     cam_xy = _perimeter_points(bounds, frac, inset_m=0.3)
-    cam_top = (wall_height - ROOM_CAMERA_BELOW_WALL_M).clamp(max=ROOM_CAMERA_HEIGHT_M[1])[:, None, None]
+    cam_top = torch.where(walled, wall_height - ROOM_CAMERA_BELOW_WALL_M, torch.full_like(wall_height, math.inf))
+    cam_top = cam_top.clamp(max=ROOM_CAMERA_HEIGHT_M[1])[:, None, None]
     cam_z = ROOM_CAMERA_HEIGHT_M[0] + _rand(gen, (B, N, 1), 0.0, 1.0, device) * (cam_top - ROOM_CAMERA_HEIGHT_M[0])
     cameras = torch.cat([cam_xy, cam_z], dim=-1)
 
@@ -303,8 +310,9 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
     n_cyl = torch.randint(1, Mc + 1, (B, 1), generator=gen, device=device)
     cyl_valid = torch.arange(Mc, device=device)[None] < n_cyl
     cyl_xy = torch.where(cyl_valid[..., None], inside((B, Mc)), torch.full((B, Mc, 2), _FAR_BELOW_M, device=device))
-    cyl_r = torch.where(cyl_valid, _rand(gen, (B, Mc), 0.2, 0.8, device), torch.zeros(B, Mc, device=device))
-    cyl_top = _rand(gen, (B, Mc), 1.0, 3.5, device)
+    cyl_r = torch.where(cyl_valid, _log_rand(gen, (B, Mc), *ROOM_PILLAR_RADIUS_M, device),
+                        torch.zeros(B, Mc, device=device))
+    cyl_top = _rand(gen, (B, Mc), *ROOM_PILLAR_TOP_M, device)
     cyl_z = torch.stack([torch.zeros_like(cyl_top), cyl_top], dim=-1)
     cyl_z = torch.where(cyl_valid[..., None], cyl_z, torch.full_like(cyl_z, _FAR_BELOW_M))
 

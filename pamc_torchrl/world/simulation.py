@@ -239,7 +239,7 @@ class TrackingWorld:
         blocked = sightlines_blocked_batch_last(layout, cx, cy, cz, tx, ty, rz)
         seen = (inside & ~blocked).float().mean(1)  # (N, B)
         depth = forward[:, aim].clamp_min(_MIN_DEPTH_M)
-        silhouette_m2 = layout.target_height_m * cfg.target.body_width_m
+        silhouette_m2 = layout.target_height_m * (cfg.target.body_width_m * cfg.target.silhouette_fill)
         area = (silhouette_m2 / (4 * depth * depth * tan_h * tan_v)).clamp(max=1.0)
         visible_fraction = area * seen
         distance = torch.sqrt(horizontal * horizontal + rz[:, aim] * rz[:, aim])

@@ -32,6 +32,9 @@ class TargetConfig:
         camera_clearance_m: waypoints keep this far (horizontally) from every camera.
         waypoint_candidates: candidates drawn per new waypoint (the first valid one is used).
         body_width_m: shoulder width, used for the projected size of the person.
+        silhouette_fill: share of the ``height x body_width_m`` rectangle the person's outline
+            covers (head, arms, legs and the gaps between them); the rendered mask measures
+            0.63-0.71 on the three maps (``area_ratio`` of ``recipes/sapien_consistency.py``).
     """
 
     step_s: float = 0.2
@@ -42,6 +45,7 @@ class TargetConfig:
     camera_clearance_m: float = 2.0
     waypoint_candidates: int = 16
     body_width_m: float = 0.45
+    silhouette_fill: float = 0.67
 
     def __post_init__(self) -> None:
         lo, hi = self.speed_range_mps
@@ -50,6 +54,8 @@ class TargetConfig:
         for name in ("step_s", "route_speed_mps", "waypoint_candidates"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"{name}={getattr(self, name)} must be > 0")
+        if not 0 < self.silhouette_fill <= 1:
+            raise ValueError(f"silhouette_fill={self.silhouette_fill} must be in (0, 1]")
 
 
 @tensorclass

@@ -64,10 +64,14 @@ def test_random_room_spans_small_rooms_to_the_test_maps_size():
     assert 0.3 < (size_x < 18.0).float().mean() < 0.5 and (size_x > 34.0).any()
     z = layout.camera_position_m[..., 2]
     assert z.min() >= ROOM_CAMERA_HEIGHT_M[0] and z.max() <= ROOM_CAMERA_HEIGHT_M[1]
-    assert (z <= layout.wall_height_m[:, None] - ROOM_CAMERA_BELOW_WALL_M + 1e-5).all()  # never above the walls
+    walled = layout.wall_height_m > 0
+    assert 0.5 < walled.float().mean() < 0.8  # some rooms are open ground under the sky
+    assert (z[walled] <= layout.wall_height_m[walled, None] - ROOM_CAMERA_BELOW_WALL_M + 1e-5).all()  # below the walls
     half = layout.box_half_size_m[layout.box_valid]
     assert half[:, :2].min() >= ROOM_BOX_HALF_SIZE_M[0][0] - 1e-5 and half[:, :2].max() <= ROOM_BOX_HALF_SIZE_M[0][1]
     assert (half[:, :2] > 2.0).any()  # some boxes wide enough to hide the person from far away
+    radius = layout.cyl_radius_m[layout.cyl_valid]
+    assert (radius < 0.1).any() and (radius > 0.6).any()  # thin poles and thick columns
 
 
 def test_random_target_walks_around_obstacles():
