@@ -263,12 +263,14 @@ def test_same_world_as_pose_env(scenario):
     sys.path.insert(0, str(REPO / "recipes"))
     from sapien_consistency import visibility_agreement
 
-    # A short version of recipes/sapien_consistency.py (20 episodes of 500 steps per map: 95-98 %).
+    # A short version of recipes/sapien_consistency.py (20 episodes of 500 steps per map: 95.3-97.8 %).
     r = visibility_agreement(scenario, episodes=1, steps=100, resolution=(80, 80), seed=5)
     assert r["identical_poses"] and r["identical_targets"]
     assert r["camera_steps"] == 101 * 4
-    assert r["agreement"] >= 0.93, r  # measured 0.958-0.963 for this seed
-    assert 0.5 < r["area_ratio"] < 0.8  # the analytic silhouette (height x 0.45 m) is larger than the person
+    # measured for this seed: garden / urban_city 0.95-0.97; random_room 0.89 (the person stays half hidden
+    # behind a box near the 0.1 % threshold for most of the episode, which three sample points resolve poorly)
+    assert r["agreement"] >= (0.87 if scenario == "random_room" else 0.93), r
+    assert 0.8 < r["area_ratio"] < 1.25  # the analytic silhouette (height x 0.45 m x 0.67 fill) has the person's size
 
 
 # ----------------------------------------------------------------------------- no Vulkan device

@@ -1,0 +1,90 @@
+"""Phase-2 quality table: the shipped full system against vision-only and the ground-truth gate.
+
+Runs ``recipes/evaluate.py``'s evaluation in the SAPIEN env for ``ours`` (vision controller +
+learned switcher + pose controller), ``sv`` (the vision controller on every camera) and
+``gt_gate`` (ours with the ground-truth visibility as the gate) on both held-out maps,
+``--workers`` evaluations at a time (one process each), and writes one JSON file (the shipped
+one is ``checkpoints/vision_controller_eval.json``) with each run's metrics and the switcher's
+accuracy against ``gt_visible``.
+
+    python recipes/eval_vision.py --output checkpoints/vision_controller_eval.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from tqdm import tqdm
+
+REPO = Path(__file__).resolve().parents[1]
+POLICIES = ("ours", "sv", "gt_gate")
+MAPS = ("garden", "urban_city")
+
+__all__ = ["vision_table"]
+
+
+def _summary(result: dict) -> dict:
+    out = {"mean_error_deg": round(result["mean_error_deg"], 3), "success_rate": round(result["success_rate"], 3)}
+    out.update({k: round(v, 3) for k, v in result.get("switcher", {}).items()})
+    out["per_controller"] = {name: {k: round(v, 3) for k, v in c.items()} for name, c in result["per_controller"].items()}
+    out["per_camera"] = {k: [round(x, 2) for x in v] for k, v in result["per_camera"].items()}
+    return out
+
+
+def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLICIES, maps=MAPS, episodes: int = 20,
+                 max_steps: int = 500, seed: int = 0, workers: int = 2) -> dict[str, dict]:
+    """``{"<policy>/<map>": metrics}``; each evaluation runs ``recipes/evaluate.py`` in its own process."""
+    jobs = [(p, m) for p in policies for m in maps]
+    with tempfile.TemporaryDirectory() as tmp:
+        def run(job):
+            policy, scenario = job
+            out = Path(tmp) / f"{policy}_{scenario}"
+            start = time.perf_counter()
+            subprocess.run([sys.executable, str(REPO / "recipes" / "evaluate.py"), f"policy={policy}", "env=sapien",
+                            f"scenario={scenario}", f"episodes={episodes}", f"max_steps={max_steps}", f"seed={seed}",
+                            f"checkpoint={pose_checkpoint}", f"vision_checkpoint={vision_checkpoint}",
+                            f"output_dir={out}"], check=True, cwd=REPO, stdout=subprocess.DEVNULL)
+            result = _summary(json.loads((out / "metrics.json").read_text()))
+            result["seconds"] = round(time.perf_counter() - start, 1)
+            return f"{policy}/{scenario}", result
+
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            results = dict(tqdm(pool.map(run, jobs), total=len(jobs), desc="vision table", unit="eval"))
+    return {f"{p}/{m}": results[f"{p}/{m}"] for p, m in jobs}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--vision-checkpoint", default="checkpoints/vision_controller.pt")
+    parser.add_argument("--pose-checkpoint", default="checkpoints/pose_controller.pt")
+    parser.add_argument("--output", type=Path, default=Path("runs/eval_vision.json"))
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--max-steps", type=int, default=500)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    results = vision_table(args.vision_checkpoint, args.pose_checkpoint, episodes=args.episodes,
+                           max_steps=args.max_steps, seed=args.seed, workers=args.workers)
+    print(f"\n{'run':20s} {'Mean Error':>10s} {'Success':>8s} {'switcher acc (recall / specificity)':>36s}")
+    for name, r in results.items():
+        sw = (f"{r['switcher_accuracy']:.3f} ({r['switcher_recall']:.3f} / {r['switcher_specificity']:.3f})"
+              if "switcher_accuracy" in r else "-")
+        print(f"{name:20s} {r['mean_error_deg']:10.2f} {r['success_rate']:8.3f} {sw:>36s}")
+    note = (f"recipes/eval_vision.py --vision-checkpoint {args.vision_checkpoint} --pose-checkpoint "
+            f"{args.pose_checkpoint}: recipes/evaluate.py policy=<ours|sv|gt_gate> env=sapien scenario=<map> "
+            f"episodes={args.episodes} max_steps={args.max_steps} seed={args.seed} (80x80, the shader of the "
+            "vision controller's training settings, no shadows)")
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.write_text(json.dumps({"note": note, "results": results}, indent=1))
+    print(f"wrote {args.output}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,26 @@
+"""recipes/eval_vision.py: the phase-2 quality table runs recipes/evaluate.py per (policy, map)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.sapien
+def test_vision_table_runs_the_shipped_system_and_reports_the_switcher():
+    spec = importlib.util.spec_from_file_location("eval_vision_recipe", REPO / "recipes" / "eval_vision.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    results = module.vision_table(str(REPO / "checkpoints" / "vision_controller.pt"),
+                                  str(REPO / "checkpoints" / "pose_controller.pt"), policies=("ours",),
+                                  maps=("garden",), episodes=1, max_steps=5, workers=1)
+    assert list(results) == ["ours/garden"]
+    r = results["ours/garden"]
+    assert 0.0 <= r["switcher_accuracy"] <= 1.0 and 0.0 <= r["success_rate"] <= 1.0
+    assert set(r["per_controller"]) <= {"pose", "vision"} and len(r["per_camera"]["mean_error_deg"]) == 4
