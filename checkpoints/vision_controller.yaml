@@ -1,11 +1,12 @@
 settings:
-  seed: 0
-  output_dir: runs/p2_dagger
-  resume: true
+  seed: 3
+  output_dir: runs/p2_o
+  resume: false
   device: cpu
   num_threads: 1
   progress: false
-  pose_checkpoint: runs/p2_tmp/pose_np0.pt
+  pose_checkpoint: checkpoints/pose_controller.pt
+  init_checkpoint: runs/p2_g_init.pt
   env:
     scenario: random_room
     num_envs: 4
@@ -43,6 +44,7 @@ settings:
     feature_size: 256
     hidden_size: 256
     num_actions: 11
+    head: own
   switcher:
     hidden_sizes:
     - 256
@@ -50,19 +52,19 @@ settings:
     threshold: 0.5
     detach_features: false
   switcher_loss:
-    coeff: 1.0
+    coeff: 2.0
     class_weighting: balanced
     positive_weight: 1.0
     negative_weight: 1.0
   dagger:
     frames: 30000
-    beta_start: 0.6
+    beta_start: 0.2
     beta_end: 0.1
     only_visible: true
     replay_batches: 32
     updates_per_iteration: 4
     coeff: 1.0
-    lr: 0.001
+    lr: 0.0003
     class_weighting: balanced
   loss:
     gamma: 0.95
@@ -77,9 +79,16 @@ settings:
     max_grad_norm: 50.0
     eps: 1.0e-05
   collector:
+    backend: single
+    num_workers: 2
+    ray_address: null
+    ray_num_cpus: 1.0
+    ray_num_gpus: 0.0
+    ray_memory_gib: 2.0
     rollout_steps: 20
-    total_frames: 60000
-    max_wall_time_s: 4500.0
+    total_frames: 30000
+    max_wall_time_s: 1800.0
+    worker_threads: 1
   eval:
     every_iters: 100
     scenarios:
@@ -91,14 +100,18 @@ settings:
     seed: 1000
   checkpoint:
     every_iters: 20
-    export_path: runs/p2_dagger/export/vision_controller.pt
+    export_path: null
 summary:
-  source: 'runs/p2_dagger iteration 360: end of the DAgger stage (beta 0.12); the
-    A2C stage that followed (iterations 376-420) is in the log, not shipped'
-  iteration: 360
-  frames: 28800
-  camera_frames: 115200
-  wall_time_s: 3103.7
-  frames_per_s: 9.28
-  pose_controller_during_training: early phase-1 checkpoint (runs/p1_a, ~hold-still
-    level)
+  source: '4 consecutive DAgger runs of recipes/train_vision.py, each warm-started
+    from the previous one''s last checkpoint (init_checkpoint=...); shipped: the final
+    checkpoint of the last run'
+  stages:
+  - 'p2_dagger up to iteration 360: from scratch: DAgger, old random_room (12-18 m
+    rooms)'
+  - 'p2_ft up to iteration 140: fine-tune: rooms up to 40 x 36 m, big boxes'
+  - 'p2_g up to iteration 200: fine-tune: + grid texture'
+  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2'
+  frames: 86000
+  camera_frames: 344000
+  pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4:
+    the previous shipped pose controller (without the triangulation readout)'
