@@ -1,12 +1,12 @@
 settings:
-  seed: 0
-  output_dir: runs/ablation_sv_p
+  seed: 4
+  output_dir: runs/abl_sv_p_ft
   resume: false
   device: cpu
   num_threads: 1
   progress: false
   pose_checkpoint: checkpoints/pose_controller.pt
-  init_checkpoint: null
+  init_checkpoint: checkpoints/ablation_sv_p.pt
   env:
     scenario: random_room
     num_envs: 4
@@ -57,14 +57,14 @@ settings:
     positive_weight: 1.0
     negative_weight: 1.0
   dagger:
-    frames: 30000
-    beta_start: 0.6
+    frames: 57200
+    beta_start: 0.2
     beta_end: 0.1
     only_visible: false
     replay_batches: 32
     updates_per_iteration: 4
     coeff: 1.0
-    lr: 0.001
+    lr: 0.0003
     class_weighting: balanced
   loss:
     gamma: 0.95
@@ -79,18 +79,18 @@ settings:
     max_grad_norm: 50.0
     eps: 1.0e-05
   collector:
-    rollout_steps: 20
-    total_frames: 28800
-    max_wall_time_s: null
     backend: single
     num_workers: 2
-    worker_threads: 1
     ray_address: null
     ray_num_cpus: 1.0
     ray_num_gpus: 0.0
     ray_memory_gib: 2.0
+    rollout_steps: 20
+    total_frames: 57200
+    max_wall_time_s: 2400.0
+    worker_threads: 1
   eval:
-    every_iters: 0
+    every_iters: 200
     scenarios:
     - garden
     - urban_city
@@ -100,11 +100,17 @@ settings:
     seed: 1000
   checkpoint:
     every_iters: 20
-    export_path: checkpoints/ablation_sv_p.pt
+    export_path: null
 summary:
-  iteration: 360
-  frames: 28800
-  camera_frames: 115200
-  wall_time_s: 983.2
-  frames_per_s: 29.29
-  best_eval_error_deg: 19.72675532221794
+  source: '2 DAgger runs of recipes/train_vision.py model.head=sv_p: from scratch
+    on the first release''s random_room (28.8k world-steps, seed 0), then warm-started
+    from it (init_checkpoint=) on the current random_room (57200 world-steps, seed
+    4); 86k world-steps in all, the full system''s budget; shipped: the final checkpoint'
+  frames: 86000
+  first_stage:
+    iteration: 360
+    frames: 28800
+    camera_frames: 115200
+    wall_time_s: 983.2
+    frames_per_s: 29.29
+    best_eval_error_deg: 19.72675532221794
