@@ -1,12 +1,12 @@
 settings:
-  seed: 3
-  output_dir: runs/p2_o
+  seed: 5
+  output_dir: runs/p2_s5
   resume: false
   device: cpu
   num_threads: 1
   progress: false
   pose_checkpoint: checkpoints/pose_controller.pt
-  init_checkpoint: runs/p2_g_init.pt
+  init_checkpoint: runs/p2_o_init.pt
   env:
     scenario: random_room
     num_envs: 4
@@ -58,13 +58,13 @@ settings:
     negative_weight: 1.0
   dagger:
     frames: 30000
-    beta_start: 0.2
-    beta_end: 0.1
+    beta_start: 0.1
+    beta_end: 0.0
     only_visible: true
     replay_batches: 32
     updates_per_iteration: 4
     coeff: 1.0
-    lr: 0.0003
+    lr: 0.0001
     class_weighting: balanced
   loss:
     gamma: 0.95
@@ -87,10 +87,10 @@ settings:
     ray_memory_gib: 2.0
     rollout_steps: 20
     total_frames: 30000
-    max_wall_time_s: 1800.0
+    max_wall_time_s: 1500.0
     worker_threads: 1
   eval:
-    every_iters: 100
+    every_iters: 1000
     scenarios:
     - garden
     - urban_city
@@ -102,16 +102,20 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '4 consecutive DAgger runs of recipes/train_vision.py, each warm-started
+  source: '5 consecutive DAgger runs of recipes/train_vision.py, each warm-started
     from the previous one''s last checkpoint (init_checkpoint=...); shipped: the final
     checkpoint of the last run'
   stages:
-  - 'p2_dagger up to iteration 360: from scratch: DAgger, old random_room (12-18 m
-    rooms)'
+  - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room
+    (12-18 m rooms)'
   - 'p2_ft up to iteration 140: fine-tune: rooms up to 40 x 36 m, big boxes'
   - 'p2_g up to iteration 200: fine-tune: + grid texture'
-  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2'
-  frames: 86000
-  camera_frames: 344000
+  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2
+    (beta 0.2 -> 0.1, lr 3e-4)'
+  - 'p2_s5 up to iteration 375: fine-tune: beta 0.1 -> 0 (the learner drives), lr
+    1e-4'
+  frames: 116000
+  camera_frames: 464000
   pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4:
-    the previous shipped pose controller (without the triangulation readout)'
+    the previous shipped pose controller (without the triangulation readout); stage
+    5: checkpoints/pose_controller.pt'
