@@ -1,12 +1,12 @@
 settings:
-  seed: 4
-  output_dir: runs/abl_mv_ft
+  seed: 5
+  output_dir: runs/abl_mv_s5
   resume: false
   device: cpu
   num_threads: 1
   progress: false
   pose_checkpoint: checkpoints/pose_controller.pt
-  init_checkpoint: checkpoints/ablation_mv.pt
+  init_checkpoint: runs/abl_mv_init5.pt
   env:
     scenario: random_room
     num_envs: 4
@@ -57,14 +57,14 @@ settings:
     positive_weight: 1.0
     negative_weight: 1.0
   dagger:
-    frames: 57200
-    beta_start: 0.2
-    beta_end: 0.1
+    frames: 30000
+    beta_start: 0.1
+    beta_end: 0.0
     only_visible: false
     replay_batches: 32
     updates_per_iteration: 4
     coeff: 1.0
-    lr: 0.0003
+    lr: 0.0001
     class_weighting: balanced
   loss:
     gamma: 0.95
@@ -86,11 +86,11 @@ settings:
     ray_num_gpus: 0.0
     ray_memory_gib: 2.0
     rollout_steps: 20
-    total_frames: 57200
-    max_wall_time_s: 2400.0
+    total_frames: 30000
+    max_wall_time_s: 1200.0
     worker_threads: 1
   eval:
-    every_iters: 200
+    every_iters: 1000
     scenarios:
     - garden
     - urban_city
@@ -102,15 +102,18 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '2 DAgger runs of recipes/train_vision.py model.head=mv: from scratch on
-    the first release''s random_room (28.8k world-steps, seed 0), then warm-started
-    from it (init_checkpoint=) on the current random_room (57200 world-steps, seed
-    4); 86k world-steps in all, the full system''s budget; shipped: the final checkpoint'
-  frames: 86000
-  first_stage:
-    iteration: 360
+  source: '3 DAgger runs of recipes/train_vision.py model.head=mv, each warm-started
+    from the previous one''s last checkpoint: 28.8k world-steps from scratch on the
+    first release''s random_room (seed 0); 57.2k on the current random_room (beta
+    0.2 -> 0.1, lr 3e-4, seed 4); 30000 with beta 0.1 -> 0 and lr 1e-4 (seed 5): the
+    full system''s budget and last stage; shipped: the final checkpoint'
+  frames: 116000
+  stages:
+  - iteration: 360
     frames: 28800
     camera_frames: 115200
     wall_time_s: 976.9
     frames_per_s: 29.48
     best_eval_error_deg: 28.99281058296561
+  - 'stage 2: runs/abl_mv_ft (57.2k)'
+  - 'stage 3: runs/abl_mv_s5 (30000)'
