@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from recipe_loading import load_recipe
+
 from pamc_torchrl.evaluation.tables import TableRow, results_markdown, table_values, write_results
 
 REPO = Path(__file__).resolve().parents[2]
@@ -80,19 +82,8 @@ def test_committed_results_have_every_row_and_both_maps():
     assert (REPO / "docs" / "results.csv").exists() and (REPO / "docs" / "results.png").exists()
 
 
-def _make_table_module():
-    import importlib.util
-    import sys
-
-    spec = importlib.util.spec_from_file_location("make_table_recipe", REPO / "recipes" / "make_table.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_readme_block_is_replaced_between_the_markers(tmp_path):
-    mt = _make_table_module()
+    mt = load_recipe("make_table")
     readme = tmp_path / "README.md"
     readme.write_text(f"# x\n\nintro\n{mt.README_START}\nold table\n{mt.README_END}\n\nafter\n")
     assert mt.update_readme(readme, "# Results\n\nnew ![p](results.png)\n")
@@ -103,7 +94,7 @@ def test_readme_block_is_replaced_between_the_markers(tmp_path):
 
 
 def test_the_readme_shows_the_committed_table():
-    mt = _make_table_module()
+    mt = load_recipe("make_table")
     readme = (REPO / "README.md").read_text()
     block = readme.split(mt.README_START, 1)[1].split(mt.README_END, 1)[0].strip("\n")
     assert block == mt.readme_block((REPO / "docs" / "results.md").read_text())

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
+from recipe_loading import load_recipe
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController
 from pamc_torchrl.training import export_pose_controller
@@ -27,15 +26,7 @@ TINY_HIDDEN = 32
 """Width of the untrained stand-in models: the test checks the wiring, not the weights."""
 
 
-def _load_demo():
-    spec = importlib.util.spec_from_file_location("demo_recipe", REPO / "recipes" / "demo.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while the file executes
-    spec.loader.exec_module(module)
-    return module
-
-
-demo = _load_demo()
+demo = load_recipe("demo")
 
 
 def _run(tmp_path: Path, *overrides: str) -> tuple[dict, Path]:

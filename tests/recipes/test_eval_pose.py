@@ -2,23 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
+
+from recipe_loading import load_recipe
 
 REPO = Path(__file__).resolve().parents[2]
 
 
-def _recipe():
-    spec = importlib.util.spec_from_file_location("eval_pose_recipe", REPO / "recipes" / "eval_pose.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_pose_table_rows_rank_the_shipped_controller_between_oracle_and_random():
-    rows = _recipe().pose_table(str(REPO / "checkpoints" / "pose_controller.pt"), cameras=(3,), maps=("garden",),
+    rows = load_recipe("eval_pose").pose_table(str(REPO / "checkpoints" / "pose_controller.pt"), cameras=(3,), maps=("garden",),
                                 policies=("pose", "oracle", "random"), episodes=4, max_steps=60)
     assert [(r["n"], r["map"], r["policy"]) for r in rows] == [(3, "garden", p) for p in ("pose", "oracle", "random")]
     err = {r["policy"]: r["blind_err"] for r in rows}

@@ -2,21 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
+from recipe_loading import load_recipe
 
 REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.sapien
 def test_vision_table_runs_the_shipped_system_and_reports_the_switcher():
-    spec = importlib.util.spec_from_file_location("eval_vision_recipe", REPO / "recipes" / "eval_vision.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
+    module = load_recipe("eval_vision")
     results = module.vision_table(str(REPO / "checkpoints" / "vision_controller.pt"),
                                   str(REPO / "checkpoints" / "pose_controller.pt"), policies=("ours",),
                                   maps=("garden",), episodes=1, max_steps=5, workers=1)

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from recipe_loading import load_recipe
 
 from pamc_torchrl.training import evaluate_config, load_pose_controller, read_csv_log, train_pose_config
 
@@ -17,14 +16,6 @@ REPO = Path(__file__).resolve().parents[2]
 CONF = REPO / "recipes" / "conf"
 NUM_ENVS, ROLLOUT_STEPS = 4, 5
 FRAMES_PER_ITERATION = NUM_ENVS * ROLLOUT_STEPS
-
-
-def _load(name: str):
-    spec = importlib.util.spec_from_file_location(f"{name}_recipe", REPO / "recipes" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def _compose(config_name: str, overrides: list[str]):
@@ -65,7 +56,7 @@ def _tiny(tmp_path: Path, total_frames: int, resume: bool = False):
 
 
 def test_two_iterations_write_a_checkpoint_that_resume_continues(tmp_path):
-    recipe = _load("train_pose")
+    recipe = load_recipe("train_pose")
     summary = recipe.train(_tiny(tmp_path, total_frames=2 * FRAMES_PER_ITERATION))
     assert (summary["iteration"], summary["frames"]) == (2, 2 * FRAMES_PER_ITERATION)
     run = tmp_path / "run"
@@ -97,7 +88,7 @@ def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path):
     from pamc_torchrl.training import CheckpointError
 
     with pytest.raises(CheckpointError, match="does not exist"):
-        _load("train_pose").train(_tiny(tmp_path, total_frames=FRAMES_PER_ITERATION, resume=True))
+        load_recipe("train_pose").train(_tiny(tmp_path, total_frames=FRAMES_PER_ITERATION, resume=True))
 
 
 @pytest.mark.parametrize("policy", ["oracle", "triangulation", "hold_still", "random", "pose"])
@@ -111,7 +102,7 @@ def test_evaluate_writes_metrics_json(tmp_path, policy):
         f"policy={policy}", "scenario=urban_city", "episodes=3", "max_steps=30", "num_cameras=3", "seed=5",
         f"checkpoint={checkpoint}", f"output_dir={tmp_path / 'eval'}",
     ]))
-    result = _load("evaluate").evaluate(cfg)
+    result = load_recipe("evaluate").evaluate(cfg)
     saved = json.loads((tmp_path / "eval" / "metrics.json").read_text())
     assert saved["settings"]["policy"] == policy and saved["settings"]["episodes"] == 3
     assert len(saved["per_camera"]["mean_error_deg"]) == 3
@@ -130,7 +121,7 @@ def test_two_worker_processes_train(tmp_path):
     """collector.backend=multiprocess: each batch holds both workers' worlds."""
     cfg = _tiny(tmp_path, total_frames=2 * 2 * FRAMES_PER_ITERATION)
     cfg.collector.backend, cfg.collector.num_workers = "multiprocess", 2
-    summary = _load("train_pose").train(cfg)
+    summary = load_recipe("train_pose").train(cfg)
     assert (summary["iteration"], summary["frames"]) == (2, 2 * 2 * FRAMES_PER_ITERATION)
 
 

@@ -14,19 +14,12 @@ from pamc_torchrl.modules import PoseController
 from pamc_torchrl.training import export_pose_controller, read_csv_log
 from pamc_torchrl.training.phase2 import load_vision_system
 from pamc_torchrl.training.vision_config import train_vision_config
+from recipe_loading import load_recipe
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
 
-RECIPE = Path(__file__).resolve().parents[2] / "recipes" / "train_vision.py"
 NUM_ENVS, ROLLOUT_STEPS = 2, 4
 FRAMES_PER_ITERATION = NUM_ENVS * ROLLOUT_STEPS
-
-
-def load_recipe():
-    spec = importlib.util.spec_from_file_location("train_vision_recipe", RECIPE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_frames: int = 8):
@@ -49,7 +42,7 @@ def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_
 
 
 def test_two_iterations_write_a_checkpoint_that_resumes(tmp_path):
-    recipe = load_recipe()
+    recipe = load_recipe("train_vision")
     # iteration 1: DAgger (8 frames), iteration 2: A2C
     summary = recipe.train(tiny_config(tmp_path, total_frames=2 * FRAMES_PER_ITERATION))
     assert summary["iteration"] == 2 and summary["frames"] == 2 * FRAMES_PER_ITERATION
@@ -85,7 +78,7 @@ def test_one_sapien_worker_on_a_local_ray_cluster(tmp_path):
     cfg = tiny_config(tmp_path, total_frames=2 * FRAMES_PER_ITERATION)
     cfg.collector.backend, cfg.collector.num_workers, cfg.collector.ray_memory_gib = "ray", 1, 0.5
     try:
-        summary = load_recipe().train(cfg)
+        summary = load_recipe("train_vision").train(cfg)
     finally:
         ray.shutdown()
     assert summary["iteration"] == 2 and summary["frames"] == 2 * FRAMES_PER_ITERATION
@@ -106,7 +99,7 @@ def test_an_ablation_head_trains_from_a_warm_started_encoder(tmp_path, head):
     init = export_vision_system(tmp_path / "init.pt", source, LearnedSwitcher(feature_size=16, hidden_sizes=(16,)),
                                 config={}, summary={})
     cfg.init_checkpoint, cfg.model.head = str(init), head
-    summary = load_recipe().train(cfg)
+    summary = load_recipe("train_vision").train(cfg)
     assert summary["iteration"] == 1
     vision, _, _ = load_vision_system(tmp_path / "export" / "vision_controller.pt")
     assert vision.config.head == head and vision.module.ablation_head is not None

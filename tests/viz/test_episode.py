@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
+from recipe_loading import load_recipe
 from torchrl.envs.utils import step_mdp
 
 from pamc_torchrl.envs import PoseTrackingEnv
@@ -28,7 +26,6 @@ from pamc_torchrl.viz import (
     write_episode,
 )
 
-REPO = Path(__file__).resolve().parents[2]
 STEPS = 8
 NUM_CAMERAS = 3
 
@@ -92,10 +89,7 @@ def test_step_by_step_on_the_pose_env(tmp_path):
 
 def test_evaluate_recipe_records_the_first_episode(tmp_path):
     """`recipes/evaluate.py ... record=PATH.rrd video=PATH.mp4` writes world 0's episode."""
-    spec = importlib.util.spec_from_file_location("evaluate_recipe", REPO / "recipes" / "evaluate.py")
-    recipe = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = recipe
-    spec.loader.exec_module(recipe)
+    recipe = load_recipe("evaluate")
     from pamc_torchrl.training import evaluate_config
 
     rrd, mp4 = tmp_path / "ep.rrd", tmp_path / "ep.mp4"
