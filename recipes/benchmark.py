@@ -38,7 +38,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _median_seconds(fn, repeats: int) -> tuple[float, list[float]]:
-    fn()  # warm-up (allocations, first reset)
+    fn()  # warm-up (allocations, first reset, torch.compile)
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -48,10 +48,15 @@ def _median_seconds(fn, repeats: int) -> tuple[float, list[float]]:
 
 
 def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
-    """Camera-steps/s of the pose env through ``env.rollout`` and through the raw world."""
+    """Camera-steps/s of the pose env through ``env.rollout`` and through the raw world.
+
+    Each ``num_envs`` runs once per ``cfg.compile_geometry`` value; compiled rows carry
+    ``over_eager``, their env camera-steps/s over the eager row's of the same run.
+    """
     rows = []
-    for num_envs in cfg.num_envs:
-        env = PoseTrackingEnv(cfg.scenario, num_envs=int(num_envs), num_cameras=cfg.num_cameras, seed=0)
+    for num_envs, compile_geometry in [(n, bool(c)) for n in cfg.num_envs for c in cfg.compile_geometry]:
+        env = PoseTrackingEnv(cfg.scenario, num_envs=int(num_envs), num_cameras=cfg.num_cameras, seed=0,
+                              compile_geometry=compile_geometry)
         oracle = VirtualTracker.from_env(env)
         steps = int(cfg.steps)
 
@@ -81,7 +86,7 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
         t_raw, all_raw = _median_seconds(raw, repeats)
         rows.append({
             "suite": "pose", "scenario": cfg.scenario, "num_envs": int(num_envs), "num_cameras": cfg.num_cameras,
-            "steps": steps,
+            "steps": steps, "compile_geometry": compile_geometry,
             "env_camera_steps_per_s": camera_steps / t_env,
             "raw_camera_steps_per_s": camera_steps / t_raw,
             "env_over_raw": t_raw / t_env,
@@ -90,9 +95,13 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
             "runs_s": {"env": all_env, "raw": all_raw},
         })
         r = rows[-1]
-        print(f"pose  {cfg.scenario:12s} worlds={r['num_envs']:5d}  env {r['env_camera_steps_per_s']:12,.0f} cam-steps/s"
-              f"  raw {r['raw_camera_steps_per_s']:12,.0f}  env/raw {r['env_over_raw']:.2f}"
-              f"  ({r['env_ms_per_step']:.2f} ms/step)", flush=True)
+        eager = [e for e in rows if e["num_envs"] == r["num_envs"] and not e["compile_geometry"]]
+        if compile_geometry and eager:
+            r["over_eager"] = r["env_camera_steps_per_s"] / eager[0]["env_camera_steps_per_s"]
+        vs = f"  x{r['over_eager']:.2f} eager" if "over_eager" in r else ""
+        print(f"pose  {cfg.scenario:12s} worlds={r['num_envs']:5d} {'compiled' if compile_geometry else 'eager   '}"
+              f"  env {r['env_camera_steps_per_s']:12,.0f} cam-steps/s  raw {r['raw_camera_steps_per_s']:12,.0f}"
+              f"  env/raw {r['env_over_raw']:.2f}  ({r['env_ms_per_step']:.2f} ms/step){vs}", flush=True)
     return rows
 
 

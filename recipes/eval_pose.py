@@ -47,7 +47,9 @@ def pose_table(checkpoint: str, *, cameras=(4, 3, 6), maps=("garden", "urban_cit
             blind = r["blind_cameras"]
             rows.append({"n": n, "map": m, "policy": p, "blind_err": round(blind["mean_error_deg"], 4),
                          "blind_sr": round(blind["success_rate"], 4), "all_err": round(r["mean_error_deg"], 4),
-                         "all_sr": round(r["success_rate"], 4)})
+                         "all_sr": round(r["success_rate"], 4),
+                         "blind_err_by_seeing": {k: round(v["mean_error_deg"], 4)
+                                                 for k, v in r["blind_by_seeing"].items()}})
     return rows
 
 
@@ -63,11 +65,13 @@ def main() -> None:
     rows = pose_table(args.checkpoint, cameras=args.cameras, episodes=args.episodes, seed=args.seed,
                       max_steps=args.max_steps)
     oracle = {(r["n"], r["map"]): r["blind_err"] for r in rows if r["policy"] == "oracle"}
-    print(f"\n{'N':>2} {'map':11s} {'policy':14s} {'blind err':>9s} {'x oracle':>8s} {'blind SR':>8s} {'all err':>8s}")
+    print(f"\n{'N':>2} {'map':11s} {'policy':14s} {'blind err':>9s} {'x oracle':>8s} {'blind SR':>8s} {'all err':>8s}"
+          "  blind err with 1 / 2 / ... cameras seeing")
     for r in rows:
         ratio = r["blind_err"] / oracle[(r["n"], r["map"])]
+        by_seeing = " / ".join(f"{v:.2f}" for _, v in sorted(r["blind_err_by_seeing"].items(), key=lambda kv: int(kv[0])))
         print(f"{r['n']:>2} {r['map']:11s} {r['policy']:14s} {r['blind_err']:9.2f} {ratio:8.2f} {r['blind_sr']:8.3f} "
-              f"{r['all_err']:8.2f}")
+              f"{r['all_err']:8.2f}  {by_seeing}")
     source = (f"recipes/eval_pose.py --checkpoint {args.checkpoint} (pose env, {args.episodes} episodes of "
               f"{args.max_steps} steps per map, seed {args.seed}, switcher: 1..N-1 random blind cameras per "
               "episode); blind = cameras driven by `policy`, the others follow the VirtualTracker")

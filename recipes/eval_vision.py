@@ -8,6 +8,7 @@ one is ``checkpoints/vision_controller_eval.json``) with each run's metrics and 
 accuracy against ``gt_visible``.
 
     python recipes/eval_vision.py --output checkpoints/vision_controller_eval.json
+    python recipes/eval_vision.py --maps random_room --policies ours --seed 1000   # a validation set
 """
 
 from __future__ import annotations
@@ -69,16 +70,21 @@ def main() -> None:
     parser.add_argument("--max-steps", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--policies", nargs="+", default=list(POLICIES), choices=POLICIES)
+    parser.add_argument("--maps", nargs="+", default=list(MAPS),
+                        help="held-out maps (default); random_room with another --seed is a validation set "
+                             "for choosing between checkpoints without looking at the test maps")
     args = parser.parse_args()
-    results = vision_table(args.vision_checkpoint, args.pose_checkpoint, episodes=args.episodes,
-                           max_steps=args.max_steps, seed=args.seed, workers=args.workers)
+    results = vision_table(args.vision_checkpoint, args.pose_checkpoint, policies=args.policies, maps=args.maps,
+                           episodes=args.episodes, max_steps=args.max_steps, seed=args.seed, workers=args.workers)
     print(f"\n{'run':20s} {'Mean Error':>10s} {'Success':>8s} {'switcher acc (recall / specificity)':>36s}")
     for name, r in results.items():
         sw = (f"{r['switcher_accuracy']:.3f} ({r['switcher_recall']:.3f} / {r['switcher_specificity']:.3f})"
               if "switcher_accuracy" in r else "-")
         print(f"{name:20s} {r['mean_error_deg']:10.2f} {r['success_rate']:8.3f} {sw:>36s}")
     note = (f"recipes/eval_vision.py --vision-checkpoint {args.vision_checkpoint} --pose-checkpoint "
-            f"{args.pose_checkpoint}: recipes/evaluate.py policy=<ours|sv|gt_gate> env=sapien scenario=<map> "
+            f"{args.pose_checkpoint}: recipes/evaluate.py policy=<{'|'.join(args.policies)}> env=sapien "
+            f"scenario=<{'|'.join(args.maps)}> "
             f"episodes={args.episodes} max_steps={args.max_steps} seed={args.seed} (80x80, the shader of the "
             "vision controller's training settings, no shadows)")
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -104,6 +104,8 @@ def format_table(result: dict[str, Any]) -> str:
         if m:
             lines.append(f"{labels[name]:<28}{m['mean_error_deg']:>18.2f}{m['success_rate']:>14.3f}"
                          f"{m['fraction_of_steps']:>8.2f}")
+    for k, m in result.get("blind_by_seeing", {}).items():
+        lines.append(f"{'  blind, ' + k + ' seeing':<28}{m['mean_error_deg']:>18.2f}{m['success_rate']:>14.3f}")
     per_cam = result["per_camera"]
     for i, (e, r) in enumerate(zip(per_cam["mean_error_deg"], per_cam["success_rate"])):
         lines.append(f"{'  camera_' + str(i):<28}{e:>18.2f}{r:>14.3f}")
@@ -208,6 +210,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         "camera_steps": metrics["camera_steps"],
         "settings": to_dict(cfg),
     }
+    if "blind_by_seeing" in metrics:  # phase-1 runs: blind cameras by how many cameras see
+        result["blind_by_seeing"] = {str(k): v for k, v in metrics["blind_by_seeing"].items()}
     if cfg.policy in VISION_POLICIES:
         result["switcher"] = {k: metrics[k] for k in ("switcher_accuracy", "switcher_recall", "switcher_specificity",
                                                       "visible_fraction")}

@@ -38,6 +38,11 @@ class TrackingEnvBase(EnvBase):
             cameras have seen the target in the last ``config.lost_patience_steps`` steps.
             ``None`` (default) enables it on training maps only.
         config: task constants (rig, reward, target motion, visibility threshold).
+        compile_geometry: run the world's per-step geometry through ``torch.compile``
+            (``TrackingWorld(compile=True)``): faster at thousands of worlds, some seconds of
+            compilation at the first step, eager fallback without a C++ compiler. (Not TorchRL's
+            own ``compile=`` kwarg, which traces the whole env step and is slower here: the
+            step has data-dependent shapes and host syncs that break its graph.)
     """
 
     batch_locked = True
@@ -52,6 +57,7 @@ class TrackingEnvBase(EnvBase):
         device: torch.device | str = "cpu",
         early_termination: bool | None = None,
         config: WorldConfig | None = None,
+        compile_geometry: bool = False,
     ) -> None:
         scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
         if not isinstance(num_envs, int) or num_envs < 1:
@@ -66,7 +72,7 @@ class TrackingEnvBase(EnvBase):
         self.num_cameras = num_cameras
         self.max_steps = max_steps
         self.early_termination = scenario.training if early_termination is None else bool(early_termination)
-        self.world = TrackingWorld(scenario, num_envs, num_cameras, config, self.device)
+        self.world = TrackingWorld(scenario, num_envs, num_cameras, config, self.device, compile=compile_geometry)
         self.config = self.world.config
         self._generator = torch.Generator(device=self.device)
         self._zero_reset_td: TensorDictBase | None = None

@@ -18,7 +18,7 @@ from tensordict import TensorDictBase
 
 from pamc_torchrl.envs import keys
 
-__all__ = ["TrackingMetrics", "tracking_metrics", "valid_step_mask"]
+__all__ = ["TrackingMetrics", "blind_metrics_by_seeing", "tracking_metrics", "valid_step_mask"]
 
 
 def valid_step_mask(done: torch.Tensor) -> torch.Tensor:
@@ -121,3 +121,36 @@ def tracking_metrics(rollout: TensorDictBase, controller_key: Any = keys.CONTROL
     metrics = TrackingMetrics(nxt.get(keys.GT_ERROR).shape[-2])
     metrics.update(nxt, valid, rollout.get(controller_key, None))
     return metrics.compute()
+
+
+def blind_metrics_by_seeing(rollout: TensorDictBase, label_key: Any = keys.SWITCH_LABEL) -> dict[int, dict[str, Any]]:
+    """Mean Error and Success Rate of the blind cameras, by how many cameras of the world see.
+
+    A camera-step is blind when its switcher label is 0; it is grouped by the number of cameras
+    of its world that have label 1 at that step. With one seeing camera only the ground plane
+    fixes the target's depth along that camera's ray, so these groups separate what the pose
+    controller can know from what it does with it. Figures pool the group's camera-steps
+    (like ``per_controller`` of :func:`tracking_metrics`); steps after a world's first ``done``
+    are left out.
+
+    Args:
+        rollout: ``(B, T)`` rollout with ``label_key`` ``(B, T, N, 1)`` and the ground truth.
+        label_key: where the labels fed to the pose controller are.
+
+    Returns:
+        ``{seeing_count: {"mean_error_deg", "success_rate", "camera_steps"}}``, ascending.
+    """
+    nxt = rollout.get("next")
+    valid = valid_step_mask(nxt.get("done"))
+    seeing = rollout.get(label_key)[..., 0] > 0.5  # (B, T, N)
+    error = nxt.get(keys.GT_ERROR).abs().mean(-1).double()
+    in_view = nxt.get(keys.GT_IN_VIEW)[..., 0].double()
+    blind = ~seeing & valid[..., None]
+    count = seeing.sum(-1, keepdim=True).expand_as(seeing)
+    out = {}
+    for k in count[blind].unique().tolist():
+        sel = blind & (count == k)
+        n = int(sel.sum())
+        out[int(k)] = {"mean_error_deg": float(error[sel].mean()), "success_rate": float(in_view[sel].mean()),
+                       "camera_steps": n}
+    return out

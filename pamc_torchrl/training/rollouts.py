@@ -19,7 +19,7 @@ from torchrl.envs import EnvBase, TransformedEnv
 from torchrl.modules.utils import get_env_transforms_from_module
 
 from pamc_torchrl.envs import PoseTrackingEnv, TrackingEnvBase, keys
-from pamc_torchrl.evaluation.metrics import tracking_metrics
+from pamc_torchrl.evaluation.metrics import blind_metrics_by_seeing, tracking_metrics
 from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.switcher import RandomSwitcher
 
@@ -95,7 +95,8 @@ def evaluate_gated_system(
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` output (with ``per_controller``
-        entries ``"pose"`` = blind cameras and ``"vision"`` = seeing cameras), plus ``episodes``.
+        entries ``"pose"`` = blind cameras and ``"vision"`` = seeing cameras), plus ``episodes``
+        and ``blind_by_seeing`` (:func:`~pamc_torchrl.evaluation.metrics.blind_metrics_by_seeing`).
     """
     base = make_base_env(env_kind, scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device)
@@ -107,6 +108,7 @@ def evaluate_gated_system(
         rollout = env.rollout(max_steps, policy, break_when_any_done=False)
     metrics = tracking_metrics(rollout)
     metrics["episodes"] = episodes
+    metrics["blind_by_seeing"] = blind_metrics_by_seeing(rollout)
     return (metrics, rollout) if return_rollout else metrics
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import zlib
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import torch
 from tensordict import tensorclass
@@ -46,6 +46,9 @@ __all__ = [
     "segments_blocked",
     "sightlines_blocked",
     "sightlines_blocked_batch_last",
+    "sightlines_blocked_components",
+    "obstacle_components",
+    "ObstacleComponents",
 ]
 
 #: Obstacle kinds (index = id stored in ``Layout.box_kind`` / ``Layout.cyl_kind``) so that a
@@ -530,25 +533,53 @@ register_scenario(Scenario("urban_city", False, _fixed_layout(URBAN_CITY),
                            "held-out test map: buildings, street loop, trees, street furniture"))
 
 
-def _xy_intervals(layout: Layout, ox: torch.Tensor, oy: torch.Tensor, dx: torch.Tensor, dy: torch.Tensor,
+class ObstacleComponents(NamedTuple):
+    """A layout's obstacles as batch-innermost tensors (the sight-line kernel's input).
+
+    Box fields are ``(Mb, B)``, cylinder fields ``(Mc, B)``, the height ranges ``(Mb + Mc, B)``
+    (boxes first). Built by :func:`obstacle_components`; plain tensors only, so a kernel that
+    reads them can be handed to ``torch.compile``.
+    """
+
+    box_cx: torch.Tensor
+    box_cy: torch.Tensor
+    box_half_x: torch.Tensor
+    box_half_y: torch.Tensor
+    box_cos_yaw: torch.Tensor
+    box_sin_yaw: torch.Tensor
+    cyl_cx: torch.Tensor
+    cyl_cy: torch.Tensor
+    cyl_radius: torch.Tensor
+    z_low: torch.Tensor
+    z_high: torch.Tensor
+
+
+def obstacle_components(layout: Layout) -> ObstacleComponents:
+    """The obstacles of ``layout`` (batch ``(B,)``) with the world batch innermost."""
+    bcx, bcy, _ = batch_last_components(layout.box_center_m)
+    bhx, bhy, _ = batch_last_components(layout.box_half_size_m)
+    yaw = layout.box_yaw_rad.T.contiguous()
+    ccx, ccy = batch_last_components(layout.cyl_center_m)
+    z_low, z_high = _z_ranges(layout)
+    return ObstacleComponents(bcx, bcy, bhx, bhy, yaw.cos(), yaw.sin(), ccx, ccy,
+                              layout.cyl_radius_m.T.contiguous(), z_low, z_high)
+
+
+def _xy_intervals(o: ObstacleComponents, ox: torch.Tensor, oy: torch.Tensor, dx: torch.Tensor, dy: torch.Tensor,
                   inflate_m: float) -> tuple[torch.Tensor, torch.Tensor]:
     """Footprint intervals of rays in every obstacle, batch innermost.
 
     Args:
-        layout: batch ``(B,)``.
+        o: the obstacles of a batch ``(B,)`` of layouts.
         ox, oy, dx, dy: ray origins and directions, ``(R, 1, B)``.
         inflate_m: grows every obstacle horizontally by this much.
 
     Returns:
         ``(R, Mb + Mc, B)`` ``t_in`` and ``t_out``.
     """
-    bcx, bcy, _ = batch_last_components(layout.box_center_m)  # (Mb, B)
-    bhx, bhy, _ = batch_last_components(layout.box_half_size_m)
-    yaw = layout.box_yaw_rad.T.contiguous()
-    b_in, b_out = box_xy_interval(ox, oy, dx, dy, bcx, bcy, bhx + inflate_m, bhy + inflate_m, yaw.cos(), yaw.sin())
-    ccx, ccy = batch_last_components(layout.cyl_center_m)  # (Mc, B)
-    radius = layout.cyl_radius_m.T.contiguous() + inflate_m
-    c_in, c_out = circle_xy_interval(ox, oy, dx, dy, ccx, ccy, radius)
+    b_in, b_out = box_xy_interval(ox, oy, dx, dy, o.box_cx, o.box_cy, o.box_half_x + inflate_m,
+                                  o.box_half_y + inflate_m, o.box_cos_yaw, o.box_sin_yaw)
+    c_in, c_out = circle_xy_interval(ox, oy, dx, dy, o.cyl_cx, o.cyl_cy, o.cyl_radius + inflate_m)
     return torch.cat([b_in, c_in], dim=1), torch.cat([b_out, c_out], dim=1)
 
 
@@ -581,9 +612,9 @@ def segments_blocked(layout: Layout, start: torch.Tensor, end: torch.Tensor, inf
     """
     ox, oy, oz = (c[:, None] for c in batch_last_components(start))  # (R, 1, B)
     dx, dy, dz = (c[:, None] for c in batch_last_components(end - start))
-    xy_in, xy_out = _xy_intervals(layout, ox, oy, dx, dy, inflate_m)
-    z_low, z_high = _z_ranges(layout)
-    z_in, z_out = z_interval(oz, dz, z_low, z_high)
+    o = obstacle_components(layout)
+    xy_in, xy_out = _xy_intervals(o, ox, oy, dx, dy, inflate_m)
+    z_in, z_out = z_interval(oz, dz, o.z_low, o.z_high)
     blocked = segment_blocked(torch.maximum(xy_in, z_in), torch.minimum(xy_out, z_out), _SEGMENT_MARGIN)
     return blocked.any(1).T
 
@@ -612,7 +643,7 @@ def sightlines_blocked(layout: Layout, camera_m: torch.Tensor, points_m: torch.T
 
 def sightlines_blocked_batch_last(layout: Layout, cx: torch.Tensor, cy: torch.Tensor, cz: torch.Tensor,
                                   tx: torch.Tensor, ty: torch.Tensor, rz: torch.Tensor) -> torch.Tensor:
-    """:func:`sightlines_blocked` on batch-innermost components (the simulator's hot path).
+    """:func:`sightlines_blocked` on batch-innermost components.
 
     Args:
         layout: batch ``(B,)``.
@@ -623,12 +654,23 @@ def sightlines_blocked_batch_last(layout: Layout, cx: torch.Tensor, cy: torch.Te
     Returns:
         ``(N, S, B)`` bool.
     """
+    return sightlines_blocked_components(obstacle_components(layout), cx, cy, cz, tx, ty, rz)
+
+
+def sightlines_blocked_components(obstacles: ObstacleComponents, cx: torch.Tensor, cy: torch.Tensor,
+                                  cz: torch.Tensor, tx: torch.Tensor, ty: torch.Tensor,
+                                  rz: torch.Tensor) -> torch.Tensor:
+    """The sight-line test on tensors only (the simulator's hot path; ``torch.compile``-able).
+
+    Same arguments as :func:`sightlines_blocked_batch_last`, with the layout already turned into
+    :class:`ObstacleComponents`.
+    """
+    o = obstacles
     cx, cy, cz = cx[:, None], cy[:, None], cz[:, None]  # (N, 1, B)
-    xy_in, xy_out = _xy_intervals(layout, cx, cy, tx - cx, ty - cy, 0.0)  # (N, M, B)
+    xy_in, xy_out = _xy_intervals(o, cx, cy, tx - cx, ty - cy, 0.0)  # (N, M, B)
     t_lo = xy_in.clamp_min(_SEGMENT_MARGIN)
     t_hi = xy_out.clamp_max(1.0 - _SEGMENT_MARGIN)
-    z_low, z_high = _z_ranges(layout)  # (M, B)
-    below, above = z_low - cz, z_high - cz  # obstacle bottom/top relative to the camera, (N, M, B)
+    below, above = o.z_low - cz, o.z_high - cz  # obstacle bottom/top relative to the camera, (N, M, B)
     # For t in [t_lo, t_hi]: (h - z_cam) in [below / t, above / t]; the union over t is one
     # band, and min/max pick its ends whatever the signs. Branch-free and reduced with amax
     # on floats: torch.where and bool any are many times slower on CPU.

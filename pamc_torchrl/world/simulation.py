@@ -9,6 +9,8 @@ the SAPIEN env only replaces the analytic visibility with the rendered segmentat
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import torch
@@ -24,10 +26,17 @@ from pamc_torchrl.world.geometry import (
 )
 from pamc_torchrl.world.reward import RewardConfig, expected_zoom, tracking_reward
 from pamc_torchrl.world.rig import RigConfig, apply_actions
-from pamc_torchrl.world.scenarios import Layout, Scenario, get_scenario, sightlines_blocked_batch_last
+from pamc_torchrl.world.scenarios import (
+    Layout,
+    ObstacleComponents,
+    Scenario,
+    get_scenario,
+    obstacle_components,
+    sightlines_blocked_components,
+)
 from pamc_torchrl.world.target import TargetConfig, TargetState, reset_target, step_target
 
-__all__ = ["WorldConfig", "WorldState", "Measurement", "TrackingWorld", "POSE_FIELDS"]
+__all__ = ["WorldConfig", "WorldState", "Measurement", "TrackingWorld", "POSE_FIELDS", "measure_kernel"]
 
 _MIN_DEPTH_M = 0.1
 """Depth floor for the silhouette-size estimate (a target touching the lens fills the image)."""
@@ -114,6 +123,76 @@ class Measurement:
     """``(B, N)`` each camera's zoom scale."""
 
 
+
+def compiled_or_eager(fn: Callable) -> Callable:
+    """``torch.compile(fn)`` that falls back to ``fn`` (with one warning) if compilation fails.
+
+    The fallback covers machines where inductor cannot build its kernels (no C++ compiler,
+    an unsupported platform): the results are the same, only slower.
+    """
+    compiled = torch.compile(fn, dynamic=False)
+    state = {"fn": compiled}
+
+    def call(*args, **kwargs):
+        if state["fn"] is compiled:
+            try:
+                return compiled(*args, **kwargs)
+            except Exception as error:  # noqa: BLE001  (inductor raises many kinds)
+                warnings.warn(f"torch.compile of {fn.__name__} failed ({type(error).__name__}: "
+                              f"{str(error).splitlines()[0][:200] if str(error) else ''}); running it eagerly",
+                              RuntimeWarning, stacklevel=2)
+                state["fn"] = fn
+        return state["fn"](*args, **kwargs)
+
+    call.__wrapped__ = fn
+    return call
+
+
+def measure_kernel(
+    cx: torch.Tensor, cy: torch.Tensor, cz: torch.Tensor,
+    pitch_deg: torch.Tensor, yaw_deg: torch.Tensor, zoom: torch.Tensor,
+    heights_m: torch.Tensor, tx: torch.Tensor, ty: torch.Tensor, target_height_m: torch.Tensor,
+    obstacles: ObstacleComponents, aim_index: int, fov_h_deg: float, fov_v_deg: float, silhouette_width_m: float,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """The geometry of :meth:`TrackingWorld.measure` on plain tensors, world batch innermost.
+
+    Pure tensor code (no tensorclass, no Python branching on values), so ``TrackingWorld(...,
+    compile=True)`` can hand it to ``torch.compile``, which fuses its ~150 elementwise kernels.
+
+    Args:
+        cx, cy, cz: ``(N, B)`` camera centres.
+        pitch_deg, yaw_deg, zoom: ``(N, B)`` camera orientations and zoom scales.
+        heights_m: ``(S, B)`` heights of the sampled body points.
+        tx, ty: ``(B,)`` the target's ground position.
+        target_height_m: ``(B,)`` the person's height.
+        obstacles: the layout's obstacles (:func:`~pamc_torchrl.world.scenarios.obstacle_components`).
+        aim_index: which body point the angle errors aim at.
+        fov_h_deg, fov_v_deg: half fields of view at zoom 1.
+        silhouette_width_m: effective width of the silhouette (body width x fill).
+
+    Returns:
+        ``(B, N, 2)`` error (pitch, yaw, degrees), ``(B, N)`` in view (bool), ``(B, N)`` visible
+        fraction of the image, ``(B, N)`` distance to the aim point in metres.
+    """
+    rx, ry = tx - cx, ty - cy  # (N, B)
+    rz = heights_m - cz[:, None]  # (N, S, B)
+    horizontal = torch.hypot(rx, ry)
+    target_pitch = torch.rad2deg(torch.atan2(rz[:, aim_index], horizontal))
+    target_yaw = torch.rad2deg(torch.atan2(ry, rx))
+    error = torch.stack([target_pitch - pitch_deg, wrap_deg(target_yaw - yaw_deg)], dim=-1)  # (N, B, 2)
+
+    forward, left, up = camera_coordinates(rx[:, None], ry[:, None], rz, pitch_deg[:, None], yaw_deg[:, None])
+    tan_h, tan_v = tan_half_fov(zoom, fov_h_deg, fov_v_deg)  # (N, B)
+    inside = frustum_contains(forward, left, up, tan_h[:, None], tan_v[:, None])  # (N, S, B)
+    blocked = sightlines_blocked_components(obstacles, cx, cy, cz, tx, ty, rz)
+    seen = (inside & ~blocked).float().mean(1)  # (N, B)
+    depth = forward[:, aim_index].clamp_min(_MIN_DEPTH_M)
+    area = (target_height_m * silhouette_width_m / (4 * depth * depth * tan_h * tan_v)).clamp(max=1.0)
+    distance = torch.sqrt(horizontal * horizontal + rz[:, aim_index] * rz[:, aim_index])
+    t = lambda x: x.transpose(0, 1).contiguous()  # noqa: E731  (N, B, ...) -> (B, N, ...)
+    return t(error), t(inside[:, aim_index]), t(area * seen), t(distance)
+
+
 class TrackingWorld:
     """Batched worlds of one scenario: ``num_envs`` worlds x ``num_cameras`` cameras.
 
@@ -123,6 +202,10 @@ class TrackingWorld:
         num_cameras: cameras per world ``N >= 2``.
         config: task constants.
         device: torch device of every tensor.
+        compile: run the full-batch :meth:`measure` through ``torch.compile`` (inductor fuses its
+            elementwise kernels: several times faster at thousands of worlds on CPU, after a
+            one-off compilation of a few seconds the first time it is called). Needs a C++
+            compiler on CPU; without a working one the world warns once and stays eager.
 
     Examples:
         >>> world = TrackingWorld("garden", num_envs=8, num_cameras=4)
@@ -134,7 +217,8 @@ class TrackingWorld:
     """
 
     def __init__(self, scenario: str | Scenario, num_envs: int, num_cameras: int,
-                 config: WorldConfig | None = None, device: torch.device | str = "cpu") -> None:
+                 config: WorldConfig | None = None, device: torch.device | str = "cpu",
+                 compile: bool = False) -> None:
         self.scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
         if int(num_cameras) < 2:
             raise ValueError(f"num_cameras={num_cameras} is not allowed; the camera network needs num_cameras >= 2")
@@ -146,6 +230,8 @@ class TrackingWorld:
         self.device = torch.device(device)
         self._sample_fractions = torch.tensor(self.config.body_sample_fractions, device=self.device)
         self.state: WorldState | None = None
+        self.compiled = bool(compile)
+        self._measure_kernel = compiled_or_eager(measure_kernel) if compile else measure_kernel
 
     # ------------------------------------------------------------------ dynamics
 
@@ -224,31 +310,15 @@ class TrackingWorld:
         pitch, yaw, zoom = batch_last_components(s.orientation)
         heights = self._sample_fractions[:, None] * layout.target_height_m  # (S, B)
         tx, ty = s.target.position_m[:, 0], s.target.position_m[:, 1]
-        rx, ry = tx - cx, ty - cy  # (N, B)
-        rz = heights - cz[:, None]  # (N, S, B)
-        aim = cfg.aim_index
-
-        horizontal = torch.hypot(rx, ry)
-        target_pitch = torch.rad2deg(torch.atan2(rz[:, aim], horizontal))
-        target_yaw = torch.rad2deg(torch.atan2(ry, rx))
-        error = torch.stack([target_pitch - pitch, wrap_deg(target_yaw - yaw)], dim=-1)  # (N, B, 2)
-
-        forward, left, up = camera_coordinates(rx[:, None], ry[:, None], rz, pitch[:, None], yaw[:, None])
-        tan_h, tan_v = tan_half_fov(zoom, cfg.rig.fov_h_deg, cfg.rig.fov_v_deg)  # (N, B)
-        inside = frustum_contains(forward, left, up, tan_h[:, None], tan_v[:, None])  # (N, S, B)
-        blocked = sightlines_blocked_batch_last(layout, cx, cy, cz, tx, ty, rz)
-        seen = (inside & ~blocked).float().mean(1)  # (N, B)
-        depth = forward[:, aim].clamp_min(_MIN_DEPTH_M)
-        silhouette_m2 = layout.target_height_m * (cfg.target.body_width_m * cfg.target.silhouette_fill)
-        area = (silhouette_m2 / (4 * depth * depth * tan_h * tan_v)).clamp(max=1.0)
-        visible_fraction = area * seen
-        distance = torch.sqrt(horizontal * horizontal + rz[:, aim] * rz[:, aim])
-        t = lambda x: x.transpose(0, 1).contiguous()  # noqa: E731  (N, B, ...) -> (B, N, ...)
-        visible_fraction, distance = t(visible_fraction), t(distance)
+        # Subsets (freshly reset worlds) have another batch size: eager, not a recompile.
+        kernel = self._measure_kernel if idx is None else measure_kernel
+        error, in_view, visible_fraction, distance = kernel(
+            cx, cy, cz, pitch, yaw, zoom, heights, tx, ty, layout.target_height_m, obstacle_components(layout),
+            cfg.aim_index, cfg.rig.fov_h_deg, cfg.rig.fov_v_deg, cfg.target.body_width_m * cfg.target.silhouette_fill)
         points = torch.stack([tx[:, None].expand_as(heights.T), ty[:, None].expand_as(heights.T), heights.T], -1)
         return Measurement(
-            error_deg=t(error),
-            in_view=t(inside[:, aim]),
+            error_deg=error,
+            in_view=in_view,
             visible=visible_fraction > cfg.min_visible_fraction,
             visible_fraction=visible_fraction,
             distance_m=distance,

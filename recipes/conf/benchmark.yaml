@@ -9,6 +9,7 @@ pose:
   num_cameras: 4
   num_envs: [1, 64, 1024, 4096]
   steps: 100             # env steps per timed run
+  compile_geometry: [false, true]   # PoseTrackingEnv(compile_geometry=...): eager baseline, then torch.compile'd geometry
 sapien:
   scenarios: [random_room, garden, urban_city]
   resolutions: [80, 160]

@@ -56,3 +56,21 @@ def test_wrong_camera_count_is_an_error():
     with pytest.raises(ValueError, match="2 cameras"):
         acc.update(_rollout(torch.zeros(1, 1, 2, 2), torch.ones(1, 1, 2, dtype=torch.bool),
                             torch.zeros(1, 1, dtype=torch.bool))["next"])
+
+
+def test_blind_metrics_by_seeing_groups_blind_camera_steps_by_seeing_count():
+    from pamc_torchrl.evaluation import blind_metrics_by_seeing
+
+    # 1 world, 3 steps, 3 cameras; labels: step 0 one camera sees, step 1 two see, step 2 (after done) ignored
+    errors = torch.tensor([[[[1.0, 1.0], [3.0, 5.0], [7.0, 7.0]],
+                            [[2.0, 2.0], [4.0, 4.0], [9.0, 11.0]],
+                            [[0.0, 0.0], [100.0, 100.0], [100.0, 100.0]]]])
+    in_view = torch.tensor([[[True, True, False], [True, True, True], [True, False, False]]])
+    done = torch.tensor([[False, True, False]])
+    rollout = _rollout(errors, in_view, done)
+    label = torch.tensor([[[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 0.0]]])[..., None]
+    rollout.set(("agents", "switch_label"), label)
+    out = blind_metrics_by_seeing(rollout)
+    assert sorted(out) == [1, 2]
+    assert out[1] == {"mean_error_deg": pytest.approx((4.0 + 7.0) / 2), "success_rate": 0.5, "camera_steps": 2}
+    assert out[2] == {"mean_error_deg": pytest.approx(10.0), "success_rate": 1.0, "camera_steps": 1}

@@ -11,7 +11,7 @@ REPO = Path(__file__).resolve().parents[2]
 def test_pose_suite_writes_rows_with_ratios(tmp_path):
     out = tmp_path / "bench.json"
     subprocess.run([sys.executable, str(REPO / "recipes" / "benchmark.py"), "suites=[pose]", "repeats=1",
-                    "pose.num_envs=[2,8]", "pose.steps=3", f"output={out}", f"hydra.run.dir={tmp_path}"],
+                    "pose.num_envs=[2,8]", "pose.compile_geometry=[false]", "pose.steps=3", f"output={out}", f"hydra.run.dir={tmp_path}"],
                    check=True, cwd=REPO, capture_output=True, timeout=300)
     result = json.loads(out.read_text())
     rows = result["rows"]
@@ -20,3 +20,14 @@ def test_pose_suite_writes_rows_with_ratios(tmp_path):
         assert r["env_camera_steps_per_s"] > 0 and r["raw_camera_steps_per_s"] > 0
         assert abs(r["env_over_raw"] - r["raw_ms_per_step"] / r["env_ms_per_step"]) < 1e-6
     assert result["config"]["keep_heap"] is True
+
+
+def test_pose_suite_compiled_rows_carry_their_ratio_to_eager(tmp_path):
+    out = tmp_path / "bench.json"
+    subprocess.run([sys.executable, str(REPO / "recipes" / "benchmark.py"), "suites=[pose]", "repeats=1",
+                    "pose.num_envs=[8]", "pose.steps=3", f"output={out}", f"hydra.run.dir={tmp_path}"],
+                   check=True, cwd=REPO, capture_output=True, timeout=300)
+    rows = json.loads(out.read_text())["rows"]
+    assert [(r["num_envs"], r["compile_geometry"]) for r in rows] == [(8, False), (8, True)]
+    assert "over_eager" not in rows[0]
+    assert abs(rows[1]["over_eager"] - rows[1]["env_camera_steps_per_s"] / rows[0]["env_camera_steps_per_s"]) < 1e-9
