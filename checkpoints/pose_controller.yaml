@@ -1,6 +1,6 @@
 settings:
   seed: 0
-  output_dir: runs/p1_tz
+  output_dir: runs/p1_zr
   resume: false
   device: cpu
   num_threads: 1
@@ -27,6 +27,7 @@ settings:
     lean_policy_head: true
     triangulation_readout: true
     zoomed_readout: true
+    zoom_range_readout: true
   loss:
     gamma: 0.9
     lmbda: 1.0
@@ -67,25 +68,25 @@ settings:
     seed: 1000
   checkpoint:
     every_iters: 100
-    export_path: runs/p1_tz/pose_controller.pt
+    export_path: runs/p1_zr/pose_controller.pt
 summary:
   iteration: 782
   frames: 1000960
   camera_frames: 4003840
-  wall_time_s: 569.9
-  eval_time_s: 58.4
-  frames_per_s: 1957.0
-  eval_garden_error_pose_deg: 4.1116
-  eval_garden_success_pose: 0.9871
-  eval_urban_city_error_pose_deg: 3.1115
-  eval_urban_city_success_pose: 1.0
+  wall_time_s: 404.5
+  eval_time_s: 41.1
+  frames_per_s: 2754.7
+  eval_garden_error_pose_deg: 3.3161
+  eval_garden_success_pose: 0.9904
+  eval_urban_city_error_pose_deg: 3.144
+  eval_urban_city_success_pose: 0.9992
   references:
     oracle:
       garden: 1.6852658471107482
       urban_city: 1.2750235707600912
     triangulation:
-      garden: 4.255716561460495
-      urban_city: 2.8575373153686523
+      garden: 3.2586504907608034
+      urban_city: 2.7453105086008707
     hold_still:
       garden: 25.533463497638703
       urban_city: 19.74693030643463

@@ -1,7 +1,7 @@
 """TensorDict modules of the camera network, reusable in any TorchRL project."""
 
 from pamc_torchrl.modules.oracle import VirtualTracker, greedy_actions
-from pamc_torchrl.modules.baselines import HoldStill, RandomActions, TriangulationController, triangulate_rays
+from pamc_torchrl.modules.baselines import HoldStill, RandomActions, TriangulationController, triangulate_poses, triangulate_rays
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, PoseNet, make_pose_actor, pose_features
 from pamc_torchrl.modules.switcher import RandomSwitcher
@@ -10,7 +10,7 @@ from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig
 
 __all__ = [
     "VirtualTracker", "greedy_actions",
-    "HoldStill", "RandomActions", "TriangulationController", "triangulate_rays",
+    "HoldStill", "RandomActions", "TriangulationController", "triangulate_poses", "triangulate_rays",
     "POSE_SIDE", "VISION_SIDE", "SwitchGatedPolicy", "make_phase1_policy",
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher",

@@ -8,7 +8,9 @@ replace it inside :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy`:
 * :class:`RandomActions`: a uniformly random action.
 * :class:`TriangulationController`: classical multi-view geometry on the *same inputs* as the
   pose controller (poses and labels, no ground truth): the blind cameras steer toward the
-  point closest, in the least-squares sense, to the pointing rays of the cameras that see.
+  point closest, in the least-squares sense, to the pointing rays of the cameras that see
+  (:func:`triangulate_poses`), completed by the person's aim height and by the distance the
+  seeing cameras' zoom implies.
 """
 
 from __future__ import annotations
@@ -22,10 +24,10 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.world.geometry import angle_error_deg, camera_axes, direction_angles_deg
-from pamc_torchrl.world.reward import RewardConfig, expected_zoom
+from pamc_torchrl.world.reward import RewardConfig, distance_from_zoom, expected_zoom
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS, RigConfig
 
-__all__ = ["HoldStill", "RandomActions", "TriangulationController", "triangulate_rays",
+__all__ = ["HoldStill", "RandomActions", "TriangulationController", "triangulate_poses", "triangulate_rays",
            "TYPICAL_AIM_HEIGHT_M"]
 
 KEEP_STILL = ACTION_NAMES.index("keep_still")
@@ -38,6 +40,19 @@ GROUND_PRIOR_WEIGHT = 1e-2
 
 CENTROID_PRIOR_WEIGHT = 1e-6
 """Weight pulling the estimate toward the centre of the camera set; keeps the system solvable."""
+
+POSE_GROUND_PRIOR_WEIGHT = 30.0
+"""Aim-height plane weight of :func:`triangulate_poses` (with the zoom range prior).
+
+The person's aim point varies by a few centimetres in height while a ray's sideways error is
+tens of centimetres (about 1.6 deg of tracking error at 10 m), so the plane deserves more weight
+than a ray. With :data:`RANGE_PRIOR_WEIGHT`, chosen on ``random_room`` validation episodes
+(seed 1000, VirtualTracker-driven seeing cameras, none of the test maps): the estimate's angular
+error seen from the blind cameras fell from 3.63 to 2.28 deg (one seeing camera 4.93 -> 3.09,
+two 1.90 -> 1.17, three 1.64 -> 1.09), against the plane alone at weight 1e-2."""
+
+RANGE_PRIOR_WEIGHT = 0.3
+"""Weight of "the target is where the seeing camera's zoom says" along each seeing ray."""
 
 
 class _PoseSideModule(TensorDictModuleBase):
@@ -101,13 +116,15 @@ def triangulate_rays(
     aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
     ground_weight: float = GROUND_PRIOR_WEIGHT,
     centroid_weight: float = CENTROID_PRIOR_WEIGHT,
+    range_m: torch.Tensor | None = None,
+    range_weight: torch.Tensor | float = 0.0,
 ) -> torch.Tensor:
-    """Least-squares point closest to a set of rays, with a weak "aim height" prior.
+    """Least-squares point closest to a set of rays, with weak "aim height" and range priors.
 
-    Minimises ``sum_i w_i |(I - d_i d_i^T)(p - c_i)|^2 + ground_weight (p_z - h)^2 +
-    centroid_weight |p - c_bar|^2``. With two or more non-parallel rays the rays decide; with
-    one ray the plane ``z = h`` fixes the depth along it (the point where the ray meets the
-    person's aim height); with none the estimate is the centre of the cameras at height ``h``.
+    Minimises ``sum_i w_i |(I - d_i d_i^T)(p - c_i)|^2 + sum_i w_i r_i (d_i . (p - c_i) - R_i)^2
+    + ground_weight (p_z - h)^2 + centroid_weight |p - c_bar|^2``. With two or more non-parallel
+    rays the rays decide; with one ray the plane ``z = h`` (and the range ``R_i``, if given) fixes
+    the depth along it; with none the estimate is the centre of the cameras at height ``h``.
 
     Args:
         origin_m: ``(*batch, N, 3)`` ray origins (camera centres).
@@ -116,6 +133,8 @@ def triangulate_rays(
         aim_height_m: height ``h`` of the plane prior.
         ground_weight: weight of the plane prior.
         centroid_weight: weight of the centroid prior.
+        range_m: ``(*batch, N)`` expected distance ``R_i`` of the point along each ray, or ``None``.
+        range_weight: ``r_i``, scalar or ``(*batch, N)`` (0 where a ray's range is unknown).
 
     Returns:
         ``(*batch, 3)`` the estimated target point in metres.
@@ -130,10 +149,14 @@ def triangulate_rays(
     # float64: the priors are 4-6 orders of magnitude weaker than a ray.
     origin_m, direction, weight = origin_m.double(), direction.double(), weight.double()
     eye = torch.eye(3, dtype=torch.float64, device=origin_m.device)
-    projector = eye - direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
+    along = direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
     w = weight[..., None, None]
-    a = (w * projector).sum(-3)
-    b = (w * projector @ origin_m[..., None]).sum(-3)[..., 0]
+    a = (w * (eye - along)).sum(-3)
+    b = (w * (eye - along) @ origin_m[..., None]).sum(-3)[..., 0]
+    if range_m is not None:
+        wr = (weight * torch.as_tensor(range_weight, dtype=torch.float64, device=origin_m.device))[..., None]
+        a = a + (wr[..., None] * along).sum(-3)
+        b = b + (wr * ((along @ origin_m[..., None])[..., 0] + range_m.double()[..., None] * direction)).sum(-2)
     e_z = eye[2]
     centre = origin_m.mean(-2)
     centre = torch.cat([centre[..., :2], torch.full_like(centre[..., 2:], aim_height_m)], dim=-1)
@@ -142,11 +165,52 @@ def triangulate_rays(
     return torch.linalg.solve(a, b[..., None])[..., 0].to(dtype)
 
 
+def triangulate_poses(
+    pose: torch.Tensor,
+    label: torch.Tensor,
+    *,
+    use_zoom: bool = True,
+    reward: RewardConfig | None = None,
+    zoom_range: tuple[float, float] | None = None,
+    aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+) -> torch.Tensor:
+    """The target a camera group's poses and labels point at (no ground truth).
+
+    The seeing cameras' (label 1) optical axes are intersected by :func:`triangulate_rays`. With
+    ``use_zoom`` a seeing camera's zoom also says how far along its axis the target is (the
+    reward asks for zoom = distance / ``reward.zoom_reference_distance_m``, see
+    :func:`~pamc_torchrl.world.reward.distance_from_zoom`; a zoom at either limit says nothing)
+    and the aim-height plane weighs :data:`POSE_GROUND_PRIOR_WEIGHT`; without it, the rays and a
+    weak plane only (the estimate pose controllers trained before the range prior read).
+
+    Args:
+        pose: ``(*batch, N, 6)`` poses (:data:`~pamc_torchrl.world.simulation.POSE_FIELDS`).
+        label: ``(*batch, N)`` or ``(*batch, N, 1)`` switcher labels.
+        use_zoom: add the zoom range prior (and the stronger plane).
+        reward, zoom_range: the zoom rule (defaults: ``RewardConfig()`` and ``RigConfig().zoom_range``).
+        aim_height_m: height of the plane prior.
+
+    Returns:
+        ``(*batch, 3)`` target estimate in metres.
+    """
+    forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
+    weight = label.reshape(pose.shape[:-1]).to(pose.dtype)
+    if not use_zoom:
+        return triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m)
+    reward = reward or RewardConfig()
+    zoom_range = zoom_range or RigConfig().zoom_range
+    range_m, informative = distance_from_zoom(pose[..., 5], reward, zoom_range)
+    return triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m,
+                            ground_weight=POSE_GROUND_PRIOR_WEIGHT, range_m=range_m,
+                            range_weight=informative.to(pose.dtype) * RANGE_PRIOR_WEIGHT)
+
+
 class TriangulationController(_PoseSideModule):
     """Classical pose-only baseline: steer toward the triangulated target.
 
     The seeing cameras (label 1) are assumed to point at the target; their optical axes are
-    intersected in the least-squares sense (:func:`triangulate_rays`), and each camera takes the
+    intersected in the least-squares sense, with the aim-height plane and (``use_zoom``) the
+    distance their zoom implies (:func:`triangulate_poses`), and each camera takes the
     action that best reduces its pitch, yaw and zoom error toward that point, with the same
     greedy rule as the :class:`~pamc_torchrl.modules.VirtualTracker` (the expected zoom follows
     the reward's distance rule). Reads only poses and labels, like the pose controller.
@@ -155,6 +219,7 @@ class TriangulationController(_PoseSideModule):
         rig: the env's camera rig (step sizes, limits).
         reward: the env's reward constants (error weights, expected zoom rule).
         aim_height_m: height of the plane prior for the one-seeing-camera case.
+        use_zoom: read the seeing cameras' zoom as a range (the reward's zoom rule).
         in_keys: ``[pose, switch_label]``.
         out_keys: ``[pose_action]``.
 
@@ -171,6 +236,7 @@ class TriangulationController(_PoseSideModule):
         rig: RigConfig | None = None,
         reward: RewardConfig | None = None,
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+        use_zoom: bool = True,
         in_keys: Sequence = (keys.POSE, keys.SWITCH_LABEL),
         out_keys: Sequence = (keys.POSE_ACTION,),
     ) -> None:
@@ -180,6 +246,7 @@ class TriangulationController(_PoseSideModule):
         self.rig = rig or RigConfig()
         self.reward = reward or RewardConfig()
         self.aim_height_m = float(aim_height_m)
+        self.use_zoom = bool(use_zoom)
 
     @classmethod
     def from_env(cls, env, **kwargs) -> "TriangulationController":
@@ -188,9 +255,8 @@ class TriangulationController(_PoseSideModule):
 
     def estimate_target(self, pose: torch.Tensor, label: torch.Tensor) -> torch.Tensor:
         """``(*batch, 3)`` triangulated target from ``(*batch, N, 6)`` poses and ``(*batch, N, 1)`` labels."""
-        forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
-        return triangulate_rays(pose[..., :3], forward, label.reshape(pose.shape[:-1]).to(pose.dtype),
-                                aim_height_m=self.aim_height_m)
+        return triangulate_poses(pose, label, use_zoom=self.use_zoom, reward=self.reward,
+                                 zoom_range=self.rig.zoom_range, aim_height_m=self.aim_height_m)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         pose, label = (tensordict.get(k) for k in self.in_keys)

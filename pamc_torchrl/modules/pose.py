@@ -21,7 +21,7 @@ sees them: bearing and elevation relative to its optical axis, and distance
 each of which estimates from its ``rho_j`` how far along its own optical axis the target is
 (the estimate is the confidence-weighted mean of those points), and (``triangulation_readout``)
 the least-squares point closest to the seeing cameras' optical axes
-(:func:`~pamc_torchrl.modules.baselines.triangulate_rays`, the classical baseline's estimate),
+(:func:`~pamc_torchrl.modules.baselines.triangulate_poses`, the classical baseline's estimate),
 which the heads can trust or correct. This is fixed geometry on the cameras' own poses and
 labels, with no privileged input; it spares the heads from learning rotations and lets the
 network say "the target is there" once, for every camera.
@@ -52,8 +52,7 @@ from tensordict.nn import (
 from torch import nn
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.baselines import triangulate_rays
-from pamc_torchrl.world.geometry import camera_axes
+from pamc_torchrl.modules.baselines import triangulate_poses
 from pamc_torchrl.world.rig import NUM_ACTIONS
 
 __all__ = [
@@ -212,6 +211,10 @@ class PoseControllerConfig:
         zoomed_readout: the readouts also hold the angles times the zoom
             (:data:`ZOOMED_POINT_FEATURES`). Checkpoints saved before these two fields existed
             were trained without them.
+        zoom_range_readout: the triangulation readout also reads each seeing camera's zoom as
+            the distance the reward's zoom rule implies, with a firmer aim-height plane
+            (:func:`~pamc_torchrl.modules.baselines.triangulate_poses`); checkpoints saved before
+            this field existed read the rays-only estimate.
     """
 
     num_actions: int = NUM_ACTIONS
@@ -224,6 +227,7 @@ class PoseControllerConfig:
     lean_policy_head: bool = True
     triangulation_readout: bool = True
     zoomed_readout: bool = True
+    zoom_range_readout: bool = True
 
     def __post_init__(self) -> None:
         for name in ("num_actions", "embed_size", "hidden_size", "head_size"):
@@ -296,12 +300,14 @@ class PoseNet(nn.Module):
         rho, _ = self.gru(self.embed(features.index_select(-1, self._gru_feature_index)))
         return self._ray_target(rho, features).reshape(*lead, 3)
 
-    @staticmethod
-    def triangulated_target(pose: torch.Tensor, label: torch.Tensor) -> torch.Tensor:
-        """``(*batch, 3)`` least-squares intersection of the seeing cameras' axes, in the frame of :func:`to_set_frame`."""
+    def triangulated_target(self, pose: torch.Tensor, label: torch.Tensor) -> torch.Tensor:
+        """``(*batch, 3)`` :func:`~pamc_torchrl.modules.baselines.triangulate_poses` in the frame of :func:`to_set_frame`.
+
+        Uses the seeing cameras' zoom as a range when ``config.zoom_range_readout`` (with the
+        default reward's zoom rule and rig's zoom limits).
+        """
         with torch.no_grad():
-            forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
-            target_m = triangulate_rays(pose[..., :3], forward, label.reshape(pose.shape[:-1]).to(pose.dtype))
+            target_m = triangulate_poses(pose, label, use_zoom=self.config.zoom_range_readout)
             return to_set_frame(target_m, pose)
 
     def forward(self, pose: torch.Tensor, label: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -116,6 +116,7 @@ def load_pose_controller(path: str | os.PathLike, *, expected: PoseControllerCon
     saved.setdefault("lean_policy_head", False)
     saved.setdefault("triangulation_readout", False)
     saved.setdefault("zoomed_readout", False)
+    saved.setdefault("zoom_range_readout", False)
     if expected is not None:
         check_model_config(saved, asdict(expected), source=f"checkpoint {str(path)!r}")
     try:

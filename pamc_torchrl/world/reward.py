@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import torch
 
-__all__ = ["RewardConfig", "expected_zoom", "tracking_reward"]
+__all__ = ["RewardConfig", "distance_from_zoom", "expected_zoom", "tracking_reward"]
 
 
 @dataclass
@@ -40,6 +40,18 @@ class RewardConfig:
 def expected_zoom(distance_m: torch.Tensor, config: RewardConfig, zoom_range: tuple[float, float]) -> torch.Tensor:
     """The zoom scale the reward asks for at a camera-target distance."""
     return (distance_m / config.zoom_reference_distance_m).clamp(*zoom_range)
+
+
+def distance_from_zoom(zoom: torch.Tensor, config: RewardConfig, zoom_range: tuple[float, float],
+                       margin: float = 1e-3) -> tuple[torch.Tensor, torch.Tensor]:
+    """Inverse of :func:`expected_zoom`: the distance a camera zoomed as the reward asks implies.
+
+    Returns:
+        ``distance_m`` (same shape as ``zoom``) and ``informative``: whether the zoom lies strictly
+        inside ``zoom_range`` (a zoom at either limit only bounds the distance from one side).
+    """
+    informative = (zoom > zoom_range[0] + margin) & (zoom < zoom_range[1] - margin)
+    return zoom * config.zoom_reference_distance_m, informative
 
 
 def tracking_reward(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 from tensordict import TensorDict
 
@@ -30,6 +31,38 @@ def test_unweighted_rays_are_ignored_and_one_ray_meets_the_aim_height():
     rays[0, 1] = torch.tensor([0.0, 1.0, 0.0])  # a blind camera pointing elsewhere
     estimate = triangulate_rays(origins, rays, torch.tensor([[1.0, 0.0]]), aim_height_m=0.875)
     torch.testing.assert_close(estimate[0], target, atol=0.05, rtol=0)
+
+
+def test_range_prior_fixes_the_depth_along_a_single_ray():
+    origin = torch.tensor([[[0.0, 0.0, 3.0]]])
+    target = torch.tensor([8.0, 0.0, 1.2])  # not at the plane's height: the plane alone would misplace it
+    ray = _rays_to(target, origin)
+    plane_only = triangulate_rays(origin, ray, torch.ones(1, 1), aim_height_m=0.875)
+    ranged = triangulate_rays(origin, ray, torch.ones(1, 1), aim_height_m=0.875, range_m=(target - origin).norm(dim=-1),
+                              range_weight=10.0)
+    assert (plane_only[0] - target).norm() > 1.0
+    torch.testing.assert_close(ranged[0], target, atol=0.01, rtol=0)
+
+
+def test_triangulate_poses_reads_the_zoom_only_inside_the_zoom_range():
+    from pamc_torchrl.modules import triangulate_poses
+    from pamc_torchrl.modules.baselines import POSE_GROUND_PRIOR_WEIGHT
+    from pamc_torchrl.world.reward import RewardConfig, distance_from_zoom
+
+    distance, informative = distance_from_zoom(torch.tensor([1.0, 1.5, 3.3]), RewardConfig(), (1.0, 3.3))
+    assert distance.tolist() == [6.0, 9.0, pytest.approx(19.8)] and informative.tolist() == [False, True, False]
+    camera = torch.tensor([0.0, 0.0, 3.0])
+    target = torch.tensor([12.0, 0.0, 1.4])
+    pitch, yaw = direction_angles_deg(camera, target)
+    pose = torch.cat([camera, pitch[None], yaw[None], (target - camera).norm()[None] / 6.0])[None, None]
+    with_zoom = triangulate_poses(pose, torch.ones(1, 1))
+    rays_only = triangulate_poses(pose, torch.ones(1, 1), use_zoom=False)
+    assert (with_zoom[0] - target).norm() < 0.5 * (rays_only[0] - target).norm()
+    saturated = pose.clone()
+    saturated[..., 5] = 3.3  # at the zoom limit the distance is only bounded: no range term
+    torch.testing.assert_close(triangulate_poses(saturated, torch.ones(1, 1)),
+                               triangulate_rays(pose[..., :3], _rays_to(target, camera)[None, None], torch.ones(1, 1),
+                                                ground_weight=POSE_GROUND_PRIOR_WEIGHT), atol=1e-4, rtol=0)
 
 
 def test_blind_camera_turns_toward_the_triangulated_target():

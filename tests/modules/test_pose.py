@@ -104,7 +104,7 @@ def test_keyword_overrides_and_bad_keys():
 
 
 def test_triangulation_readout_is_the_baselines_estimate_seen_by_each_camera():
-    from pamc_torchrl.modules.baselines import triangulate_rays
+    from pamc_torchrl.modules.baselines import triangulate_poses, triangulate_rays
     from pamc_torchrl.modules.pose import PoseNet, egocentric_readout, to_set_frame
     from pamc_torchrl.world.geometry import camera_axes
 
@@ -115,12 +115,18 @@ def test_triangulation_readout_is_the_baselines_estimate_seen_by_each_camera():
     d = target - position
     pitch = torch.rad2deg(torch.atan2(d[:, 2], d[:, :2].norm(dim=-1)))
     yaw = torch.rad2deg(torch.atan2(d[:, 1], d[:, 0]))
-    pose = torch.cat([position, pitch[:, None], yaw[:, None], torch.full((4, 1), 2.0)], -1)[None]
+    zoom = d.norm(dim=-1, keepdim=True) / 6.0  # zoomed as the reward asks: the zoom says the distance
+    pose = torch.cat([position, pitch[:, None], yaw[:, None], zoom], -1)[None]
     label = torch.tensor([[[1.0], [0.0], [1.0], [0.0]]])
-    estimate = PoseNet.triangulated_target(pose, label)
-    torch.testing.assert_close(estimate, to_set_frame(target[None], pose), atol=1e-3, rtol=0)
+    for zoom_range_readout in (False, True):
+        net = PoseNet(PoseControllerConfig(zoom_range_readout=zoom_range_readout))
+        estimate = net.triangulated_target(pose, label)
+        torch.testing.assert_close(estimate, to_set_frame(target[None], pose), atol=1e-3, rtol=0)
+        torch.testing.assert_close(estimate, to_set_frame(triangulate_poses(pose, label, use_zoom=zoom_range_readout),
+                                                          pose))
     forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
-    torch.testing.assert_close(estimate, to_set_frame(triangulate_rays(pose[..., :3], forward, label[..., 0]), pose))
+    torch.testing.assert_close(PoseNet(PoseControllerConfig(zoom_range_readout=False)).triangulated_target(pose, label),
+                               to_set_frame(triangulate_rays(pose[..., :3], forward, label[..., 0]), pose))
     # ... and every camera reads it on its own axis: bearing and elevation error ~0 for the seeing ones.
     readout = egocentric_readout(estimate[:, None, None, :].expand(1, 4, 1, 3), pose_features(pose, label))
     assert readout[0, [0, 2], 2].abs().max() < 1e-3 and readout[0, [0, 2], 3].abs().max() < 1e-3
