@@ -1,12 +1,12 @@
 settings:
-  seed: 5
-  output_dir: runs/p2_s5
+  seed: 6
+  output_dir: runs/p2_s6
   resume: false
   device: cpu
   num_threads: 1
   progress: false
   pose_checkpoint: checkpoints/pose_controller.pt
-  init_checkpoint: runs/p2_o_init.pt
+  init_checkpoint: checkpoints/vision_controller.pt
   env:
     scenario: random_room
     num_envs: 4
@@ -57,8 +57,8 @@ settings:
     positive_weight: 1.0
     negative_weight: 1.0
   dagger:
-    frames: 30000
-    beta_start: 0.1
+    frames: 60000
+    beta_start: 0.0
     beta_end: 0.0
     only_visible: true
     replay_batches: 32
@@ -86,8 +86,8 @@ settings:
     ray_num_gpus: 0.0
     ray_memory_gib: 2.0
     rollout_steps: 20
-    total_frames: 30000
-    max_wall_time_s: 1500.0
+    total_frames: 60000
+    max_wall_time_s: 2700.0
     worker_threads: 1
   eval:
     every_iters: 1000
@@ -102,20 +102,22 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '5 consecutive DAgger runs of recipes/train_vision.py, each warm-started
-    from the previous one''s last checkpoint (init_checkpoint=...); shipped: the final
-    checkpoint of the last run'
+  source: '6 consecutive DAgger runs of recipes/train_vision.py, each warm-started from the
+    previous one''s last checkpoint (init_checkpoint=...); shipped: the final checkpoint of
+    the last run'
   stages:
-  - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room
-    (12-18 m rooms)'
+  - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room (12-18
+    m rooms)'
   - 'p2_ft up to iteration 140: fine-tune: rooms up to 40 x 36 m, big boxes'
   - 'p2_g up to iteration 200: fine-tune: + grid texture'
-  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2
-    (beta 0.2 -> 0.1, lr 3e-4)'
-  - 'p2_s5 up to iteration 375: fine-tune: beta 0.1 -> 0 (the learner drives), lr
-    1e-4'
-  frames: 116000
-  camera_frames: 464000
-  pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4:
-    the previous shipped pose controller (without the triangulation readout); stage
-    5: checkpoints/pose_controller.pt'
+  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2 (beta 0.2
+    -> 0.1, lr 3e-4)'
+  - 'p2_s5 up to iteration 375: fine-tune: beta 0.1 -> 0 (the learner drives), lr 1e-4'
+  - 'p2_s6 up to iteration 750: fine-tune: beta 0 throughout (the learner drives), lr 1e-4,
+    60k world-steps'
+  frames: 176000
+  camera_frames: 704000
+  pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4: the previous
+    shipped pose controller (without the triangulation readout); stage 5: checkpoints/pose_controller.pt;
+    stage 6: the same (the release before the zoom range readout). Evaluated and shipped with
+    the retrained checkpoints/pose_controller.pt'

@@ -525,8 +525,10 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
             points = [(f, v) for f, v in zip(frames, log[key]) if not math.isnan(v)]
             if points:
                 ax_e.plot(*zip(*points), marker="o", ms=3, label=f"{key[5:-10]} (eval, deterministic)")
-    stage = log.get("beta", [])
-    switch = [f for f, b, b_next in zip(frames, stage, stage[1:]) if b > 0 and b_next == 0]
+    # DAgger -> A2C where the logged stage flag drops (not where beta reaches 0: a DAgger stage
+    # may run with beta 0, the learner driving alone)
+    stage = log.get("dagger_stage", [])
+    switch = [f for f, d, d_next in zip(frames, stage, stage[1:]) if d > 0 and d_next == 0]
     for ax in (ax_e, ax_s):
         for f in switch:
             ax.axvline(f, color="grey", ls="--", lw=1)
