@@ -1,12 +1,12 @@
 settings:
-  seed: 5
-  output_dir: runs/abl_mv_s5
+  seed: 6
+  output_dir: runs/abl_mv_s6
   resume: false
   device: cpu
   num_threads: 1
   progress: false
   pose_checkpoint: checkpoints/pose_controller.pt
-  init_checkpoint: runs/abl_mv_init5.pt
+  init_checkpoint: checkpoints/ablation_mv.pt
   env:
     scenario: random_room
     num_envs: 4
@@ -57,8 +57,8 @@ settings:
     positive_weight: 1.0
     negative_weight: 1.0
   dagger:
-    frames: 30000
-    beta_start: 0.1
+    frames: 60000
+    beta_start: 0.0
     beta_end: 0.0
     only_visible: false
     replay_batches: 32
@@ -86,8 +86,8 @@ settings:
     ray_num_gpus: 0.0
     ray_memory_gib: 2.0
     rollout_steps: 20
-    total_frames: 30000
-    max_wall_time_s: 1200.0
+    total_frames: 60000
+    max_wall_time_s: 2700.0
     worker_threads: 1
   eval:
     every_iters: 1000
@@ -102,12 +102,13 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '3 DAgger runs of recipes/train_vision.py model.head=mv, each warm-started
+  source: '4 DAgger runs of recipes/train_vision.py model.head=mv, each warm-started
     from the previous one''s last checkpoint: 28.8k world-steps from scratch on the
     first release''s random_room (seed 0); 57.2k on the current random_room (beta
-    0.2 -> 0.1, lr 3e-4, seed 4); 30000 with beta 0.1 -> 0 and lr 1e-4 (seed 5): the
-    full system''s budget and last stage; shipped: the final checkpoint'
-  frames: 116000
+    0.2 -> 0.1, lr 3e-4, seed 4); 30k with beta 0.1 -> 0 and lr 1e-4 (seed 5); 60000
+    with beta 0 and lr 1e-4 (seed 6): the full system''s budget and last two stages;
+    shipped: the final checkpoint'
+  frames: 176000
   stages:
   - iteration: 360
     frames: 28800
@@ -117,3 +118,4 @@ summary:
     best_eval_error_deg: 28.99281058296561
   - 'stage 2: runs/abl_mv_ft (57.2k)'
   - 'stage 3: runs/abl_mv_s5 (30000)'
+  - 'stage 4: runs/abl_mv_s6 (60000)'

@@ -36,7 +36,7 @@ from pamc_torchrl.world.scenarios import (
 )
 from pamc_torchrl.world.target import TargetConfig, TargetState, reset_target, step_target
 
-__all__ = ["WorldConfig", "WorldState", "Measurement", "TrackingWorld", "POSE_FIELDS", "measure_kernel"]
+__all__ = ["WorldConfig", "WorldState", "Measurement", "TrackingWorld", "POSE_FIELDS", "compiled_or_eager", "measure_kernel"]
 
 _MIN_DEPTH_M = 0.1
 """Depth floor for the silhouette-size estimate (a target touching the lens fills the image)."""
@@ -121,7 +121,6 @@ class Measurement:
     """``(B, S, 3)`` the sampled body points in the world frame."""
     zoom: torch.Tensor
     """``(B, N)`` each camera's zoom scale."""
-
 
 
 def compiled_or_eager(fn: Callable) -> Callable:
