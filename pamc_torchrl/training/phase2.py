@@ -50,7 +50,7 @@ __all__ = [
     "make_gt_gate_policy", "warm_start_vision_system",
     "freeze", "save_phase2_checkpoint", "resume_phase2", "export_vision_system", "load_vision_system",
     "evaluate_vision_system", "evaluate_shipped_vision_system", "switcher_accuracy", "phase2_batch_statistics",
-    "plot_vision_curve",
+    "plot_vision_curve", "dagger_to_a2c_frames",
 ]
 
 VISION_SYSTEM_KIND = "vision_system"
@@ -491,6 +491,16 @@ def evaluate_vision_system(
     return (metrics, rollout) if return_rollout else metrics
 
 
+def dagger_to_a2c_frames(log: dict[str, list[float]]) -> list[float]:
+    """Frames of a phase-2 log (``read_csv_log`` of ``metrics.csv``) where DAgger hands over to A2C.
+
+    The switch is where the logged ``dagger_stage`` flag drops from 1 to 0, not where beta reaches
+    0: a DAgger stage may run with beta 0 (the learner driving alone) and still imitate.
+    """
+    stage, frames = log.get("dagger_stage", []), log.get("frames", [])
+    return [f for f, d, d_next in zip(frames, stage, stage[1:]) if d > 0 and d_next == 0]
+
+
 def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, *,
                       title: str = "Phase 2: vision controller + learned switcher (SAPIEN random_room)") -> Path:
     """Training batch and periodic evaluation of a phase-2 run versus frames.
@@ -525,10 +535,7 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
             points = [(f, v) for f, v in zip(frames, log[key]) if not math.isnan(v)]
             if points:
                 ax_e.plot(*zip(*points), marker="o", ms=3, label=f"{key[5:-10]} (eval, deterministic)")
-    # DAgger -> A2C where the logged stage flag drops (not where beta reaches 0: a DAgger stage
-    # may run with beta 0, the learner driving alone)
-    stage = log.get("dagger_stage", [])
-    switch = [f for f, d, d_next in zip(frames, stage, stage[1:]) if d > 0 and d_next == 0]
+    switch = [f / 1e3 for f in dagger_to_a2c_frames(log)]
     for ax in (ax_e, ax_s):
         for f in switch:
             ax.axvline(f, color="grey", ls="--", lw=1)
