@@ -128,7 +128,7 @@ def blind_metrics_by_seeing(rollout: TensorDictBase, label_key: Any = keys.SWITC
 
     A camera-step is blind when its switcher label is 0; it is grouped by the number of cameras
     of its world that have label 1 at that step. With one seeing camera only the ground plane
-    fixes the target's depth along that camera's ray, so these groups separate what the pose
+    and the zoom fix the target's depth along that camera's ray, so these groups separate what the pose
     controller can know from what it does with it. Figures pool the group's camera-steps
     (like ``per_controller`` of :func:`tracking_metrics`); steps after a world's first ``done``
     are left out.

@@ -146,13 +146,13 @@ def triangulate_rays(
         tensor([[0., 0., 1.]])
     """
     dtype = origin_m.dtype
-    # float64: the priors are 4-6 orders of magnitude weaker than a ray.
+    # float64: the centroid prior is 6 orders of magnitude weaker than a ray.
     origin_m, direction, weight = origin_m.double(), direction.double(), weight.double()
     eye = torch.eye(3, dtype=torch.float64, device=origin_m.device)
     along = direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
-    w = weight[..., None, None]
-    a = (w * (eye - along)).sum(-3)
-    b = (w * (eye - along) @ origin_m[..., None]).sum(-3)[..., 0]
+    weighted = weight[..., None, None] * (eye - along)  # w_i (I - d_i d_i^T)
+    a = weighted.sum(-3)
+    b = (weighted @ origin_m[..., None]).sum(-3)[..., 0]
     if range_m is not None:
         wr = (weight * torch.as_tensor(range_weight, dtype=torch.float64, device=origin_m.device))[..., None]
         a = a + (wr[..., None] * along).sum(-3)
