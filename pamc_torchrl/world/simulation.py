@@ -202,8 +202,9 @@ class TrackingWorld:
         config: task constants.
         device: torch device of every tensor.
         compile: run the full-batch :meth:`measure` through ``torch.compile`` (inductor fuses its
-            elementwise kernels: several times faster at thousands of worlds on CPU, after a
-            one-off compilation of a few seconds the first time it is called). Needs a C++
+            elementwise kernels: the sight-line test about 4x faster at 4,096 worlds on CPU, a
+            whole env step 1.1-1.4x, see ``recipes/benchmark.py``; a one-off compilation of a few
+            seconds the first time it is called). Needs a C++
             compiler on CPU; without a working one the world warns once and stays eager.
 
     Examples:
