@@ -8,7 +8,8 @@ one is ``checkpoints/vision_controller_eval.json``) with each run's metrics and 
 accuracy against ``gt_visible``.
 
     python recipes/eval_vision.py --output checkpoints/vision_controller_eval.json
-    python recipes/eval_vision.py --maps random_room --policies ours --seed 1000   # a validation set
+    python recipes/eval_vision.py --maps random_room --policies ours --seed 1000 --no-early-termination
+                                                       # a validation set (episodes run on after a loss)
 """
 
 from __future__ import annotations
@@ -40,9 +41,14 @@ def _summary(result: dict) -> dict:
 
 
 def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLICIES, maps=MAPS, episodes: int = 20,
-                 max_steps: int = 500, seed: int = 0, workers: int = 2) -> dict[str, dict]:
-    """``{"<policy>/<map>": metrics}``; each evaluation runs ``recipes/evaluate.py`` in its own process."""
+                 max_steps: int = 500, seed: int = 0, workers: int = 2,
+                 early_termination: bool | None = None) -> dict[str, dict]:
+    """``{"<policy>/<map>": metrics}``; each evaluation runs ``recipes/evaluate.py`` in its own process.
+
+    ``early_termination``: the env's rule (``None``: each map's default; the test maps never end early).
+    """
     jobs = [(p, m) for p in policies for m in maps]
+    extra = [] if early_termination is None else [f"early_termination={str(bool(early_termination)).lower()}"]
     with tempfile.TemporaryDirectory() as tmp:
         def run(job):
             policy, scenario = job
@@ -51,7 +57,7 @@ def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLIC
             subprocess.run([sys.executable, str(REPO / "recipes" / "evaluate.py"), f"policy={policy}", "env=sapien",
                             f"scenario={scenario}", f"episodes={episodes}", f"max_steps={max_steps}", f"seed={seed}",
                             f"checkpoint={pose_checkpoint}", f"vision_checkpoint={vision_checkpoint}",
-                            f"output_dir={out}"], check=True, cwd=REPO, stdout=subprocess.DEVNULL)
+                            f"output_dir={out}", *extra], check=True, cwd=REPO, stdout=subprocess.DEVNULL)
             result = _summary(json.loads((out / "metrics.json").read_text()))
             result["seconds"] = round(time.perf_counter() - start, 1)
             return f"{policy}/{scenario}", result
@@ -74,9 +80,14 @@ def main() -> None:
     parser.add_argument("--maps", nargs="+", default=list(MAPS),
                         help="held-out maps (default); random_room with another --seed is a validation set "
                              "for choosing between checkpoints without looking at the test maps")
+    parser.add_argument("--early-termination", action=argparse.BooleanOptionalAction, default=None,
+                        help="end episodes once fewer than two cameras track (default: each map's own rule; "
+                             "random_room ends them, the test maps never do); --no-early-termination on random_room "
+                             "keeps the lost-target stretches that dominate the test maps' errors")
     args = parser.parse_args()
     results = vision_table(args.vision_checkpoint, args.pose_checkpoint, policies=args.policies, maps=args.maps,
-                           episodes=args.episodes, max_steps=args.max_steps, seed=args.seed, workers=args.workers)
+                           episodes=args.episodes, max_steps=args.max_steps, seed=args.seed, workers=args.workers,
+                           early_termination=args.early_termination)
     print(f"\n{'run':20s} {'Mean Error':>10s} {'Success':>8s} {'switcher acc (recall / specificity)':>36s}")
     for name, r in results.items():
         sw = (f"{r['switcher_accuracy']:.3f} ({r['switcher_recall']:.3f} / {r['switcher_specificity']:.3f})"
@@ -85,7 +96,9 @@ def main() -> None:
     note = (f"recipes/eval_vision.py --vision-checkpoint {args.vision_checkpoint} --pose-checkpoint "
             f"{args.pose_checkpoint}: recipes/evaluate.py policy=<{'|'.join(args.policies)}> env=sapien "
             f"scenario=<{'|'.join(args.maps)}> "
-            f"episodes={args.episodes} max_steps={args.max_steps} seed={args.seed} (80x80, the shader of the "
+            f"episodes={args.episodes} max_steps={args.max_steps} seed={args.seed}"
+            + ("" if args.early_termination is None else f" early_termination={str(args.early_termination).lower()}")
+            + " (80x80, the shader of the "
             "vision controller's training settings, no shadows)")
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text(json.dumps({"note": note, "results": results}, indent=1))

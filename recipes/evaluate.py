@@ -147,7 +147,8 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
         raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
     configure_cpu(cfg.num_threads)
     base = make_base_env(cfg.env, cfg.scenario, num_envs=cfg.episodes, num_cameras=cfg.num_cameras,
-                         max_steps=cfg.max_steps, seed=cfg.seed, device=cfg.device)
+                         max_steps=cfg.max_steps, seed=cfg.seed, device=cfg.device,
+                         early_termination=cfg.early_termination)
     policy = TwoStageTracker.from_env(base, cfg.policy)
     with torch.no_grad():
         rollout = TransformedEnv(base, InitTracker()).rollout(cfg.max_steps, policy, break_when_any_done=False)
@@ -190,13 +191,14 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             vision_checkpoint = ABLATION_CHECKPOINT.format(cfg.policy)  # the shipped ablation, not ours
         metrics = evaluate_shipped_vision_system(
             cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
-            max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording)
+            max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
+            early_termination=cfg.early_termination)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
             max_steps=cfg.max_steps, env_kind=cfg.env, switcher_mode=cfg.switcher.mode,
             min_blind=cfg.switcher.min_blind, max_blind=cfg.switcher.max_blind, device=cfg.device,
-            return_rollout=recording,
+            return_rollout=recording, early_termination=cfg.early_termination,
         )
     rollout = None
     if recording:

@@ -60,6 +60,7 @@ from pamc_torchrl.training.phase2 import (
 )
 from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
 from pamc_torchrl.runtime import configure_cpu
+from pamc_torchrl.world import WorldConfig
 
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
 A2C_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "masked_fraction")
@@ -79,6 +80,11 @@ def log_fields(cfg: TrainVisionConfig) -> list[str]:
 def env_kwargs(cfg: TrainVisionConfig) -> dict[str, Any]:
     """Rendering settings shared by training and evaluation envs."""
     return {"resolution": tuple(cfg.env.resolution), "shader": cfg.env.shader, "shadows": cfg.env.shadows}
+
+
+def training_world_config(cfg: TrainVisionConfig) -> WorldConfig:
+    """The training env's task settings: the defaults plus the optional aim disturbances."""
+    return WorldConfig(aim_kick_probability=cfg.env.aim_kick_probability, aim_kick_deg=tuple(cfg.env.aim_kick_deg))
 
 
 def evaluate_maps(cfg: TrainVisionConfig, vision, switcher, pose) -> dict[str, float]:
@@ -156,7 +162,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     env_fn = TrackingEnvFactory("sapien", cfg.env.scenario, policy=behaviour, seed=cfg.seed + state.iteration,
                                 num_threads=cfg.collector.worker_threads if cfg.collector.workers > 1 else None,
                                 num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
-                                max_steps=cfg.env.max_steps, device=cfg.device, **env_kwargs(cfg))
+                                max_steps=cfg.env.max_steps, early_termination=cfg.env.early_termination,
+                                config=training_world_config(cfg), device=cfg.device, **env_kwargs(cfg))
     remaining = cfg.collector.total_frames - state.frames
     total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
     log = CsvLogger(out / "metrics.csv", log_fields(cfg), resume_iteration=state.iteration if cfg.resume else None)

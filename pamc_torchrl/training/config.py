@@ -252,6 +252,8 @@ class EvaluateConfig:
         num_threads: torch CPU threads.
         record: write the first episode (world 0) as a rerun recording to this ``.rrd`` path.
         video: write the first episode's camera mosaic to this ``.mp4`` path.
+        early_termination: end episodes once fewer than two cameras track (``None``: the map's
+            default: on for random_room, off on the test maps).
     """
 
     policy: str = "pose"
@@ -269,6 +271,7 @@ class EvaluateConfig:
     num_threads: int = 1
     record: str | None = None
     video: str | None = None
+    early_termination: bool | None = None
 
 
 def _merge(schema: type, cfg: Any) -> Any:

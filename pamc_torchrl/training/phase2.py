@@ -561,12 +561,14 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
 def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os.PathLike,
                                    pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
                                    max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
-                                   return_rollout: bool = False
+                                   return_rollout: bool = False, early_termination: bool | None = None
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
     The images are rendered as the vision controller was trained: its ``image_size``, and the
-    shader and shadows of the training settings stored in the file.
+    shader and shadows of the training settings stored in the file. ``early_termination`` is the
+    env's rule (``None``: the map's default, off on the test maps; ``False`` on random_room makes
+    a validation set whose episodes, like the test maps', run on after the target is lost).
     """
     vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device)
     pose = None
@@ -577,7 +579,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
         freeze(pose.to(device))
     env_settings = dict(data.get("config", {}).get("env", {}))
     kwargs = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
-              "shadows": bool(env_settings.get("shadows", False))}
+              "shadows": bool(env_settings.get("shadows", False)), "early_termination": early_termination}
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout)

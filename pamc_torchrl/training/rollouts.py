@@ -73,6 +73,7 @@ def evaluate_gated_system(
     max_blind: int | None = None,
     device: str | torch.device = "cpu",
     return_rollout: bool = False,
+    early_termination: bool | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """Phase-1 system on a map: VirtualTracker on the seeing cameras, ``pose_side`` on the blind ones.
 
@@ -92,6 +93,7 @@ def evaluate_gated_system(
         switcher_mode, min_blind, max_blind: the random switcher (see :class:`RandomSwitcher`).
         device: torch device.
         return_rollout: also return the rollout TensorDict.
+        early_termination: the env's rule (``None``: the map's default, off on the test maps).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` output (with ``per_controller``
@@ -99,7 +101,7 @@ def evaluate_gated_system(
         and ``blind_by_seeing`` (:func:`~pamc_torchrl.evaluation.metrics.blind_metrics_by_seeing`).
     """
     base = make_base_env(env_kind, scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
-                         seed=seed, device=device)
+                         seed=seed, device=device, early_termination=early_termination)
     switcher = RandomSwitcher(num_cameras, mode=switcher_mode, min_blind=min_blind, max_blind=max_blind,
                               seed=seed + 1)
     policy = make_phase1_policy(base, pose_side(base), switcher=switcher)

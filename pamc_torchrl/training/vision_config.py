@@ -38,6 +38,12 @@ class SapienEnvSettings:
         resolution: ``[height, width]`` in pixels (authors: 80 x 80).
         shader: ``"minimal"`` (fast) or ``"default"``.
         shadows: sun shadows (a third slower).
+        early_termination: end a training episode once fewer than two cameras still track
+            (the env's rule); ``None`` keeps the scenario's default (on for the training
+            map). ``False`` lets training see what the held-out maps show all the time:
+            cameras that lost the target for hundreds of steps, looking far from it.
+        aim_kick_probability, aim_kick_deg: training-time disturbances that turn a camera
+            away from the target (:class:`~pamc_torchrl.world.WorldConfig`); 0 = off.
     """
 
     scenario: str = "random_room"
@@ -47,6 +53,9 @@ class SapienEnvSettings:
     resolution: list[int] = field(default_factory=lambda: [80, 80])
     shader: str = "minimal"
     shadows: bool = False
+    early_termination: bool | None = None
+    aim_kick_probability: float = 0.0
+    aim_kick_deg: list[float] = field(default_factory=lambda: [30.0, 90.0])
 
 
 @dataclass

@@ -63,6 +63,11 @@ class WorldConfig:
             steps without seeing it.
         min_tracking_cameras: episodes may end early when fewer cameras than this are
             still tracking (see ``early_termination`` of the envs).
+        aim_kick_probability: chance per camera and step that a disturbance turns the camera
+            away from where its action left it (a training-time perturbation, 0 = off): it
+            puts the cameras in the states the held-out maps produce, looking far from the
+            target, where a controller must tell "not visible" and recover.
+        aim_kick_deg: ``(low, high)`` size of a kick's yaw turn, uniform, random sign.
     """
 
     rig: RigConfig = field(default_factory=RigConfig)
@@ -74,6 +79,8 @@ class WorldConfig:
     init_yaw_noise_deg: float = 20.0
     lost_patience_steps: int = 10
     min_tracking_cameras: int = 2
+    aim_kick_probability: float = 0.0
+    aim_kick_deg: tuple[float, float] = (30.0, 90.0)
 
     def __post_init__(self) -> None:
         if len(self.body_sample_fractions) % 2 != 1:
@@ -81,6 +88,11 @@ class WorldConfig:
                              "(the middle one is the aim point)")
         if not 0 <= self.min_visible_fraction < 1:
             raise ValueError(f"min_visible_fraction={self.min_visible_fraction} must be in [0, 1)")
+        if not 0 <= self.aim_kick_probability <= 1:
+            raise ValueError(f"aim_kick_probability={self.aim_kick_probability} must be in [0, 1]")
+        low, high = self.aim_kick_deg
+        if not 0 <= low <= high <= 180:
+            raise ValueError(f"aim_kick_deg={tuple(self.aim_kick_deg)} must be (low, high) with 0 <= low <= high <= 180")
 
     @property
     def aim_index(self) -> int:
@@ -270,8 +282,20 @@ class TrackingWorld:
         """Applies one action per camera (``(B, N)`` ids), then moves the target."""
         s = self.state
         s.orientation = apply_actions(s.orientation, action, self.config.rig)
+        if self.config.aim_kick_probability > 0:
+            s.orientation = self._kick(s.orientation, gen)
         s.target = step_target(s.target, s.layout, self.config.target, gen)
         s.step_count = s.step_count + 1
+
+    def _kick(self, orientation: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+        """``orientation`` with the yaw of randomly chosen cameras turned by a random kick."""
+        shape = orientation.shape[:-1]
+        rand = lambda: torch.rand(shape, generator=gen, device=self.device)  # noqa: E731
+        low, high = self.config.aim_kick_deg
+        kicked = rand() < self.config.aim_kick_probability
+        turn = (low + (high - low) * rand()) * torch.where(rand() < 0.5, -1.0, 1.0)
+        yaw = wrap_deg(orientation[..., 1] + torch.where(kicked, turn, torch.zeros_like(turn)))
+        return torch.stack([orientation[..., 0], yaw, orientation[..., 2]], dim=-1)
 
     def update_lost(self, visible: torch.Tensor) -> torch.Tensor:
         """Counts consecutive unseen steps per camera; returns ``(B,)`` "too few cameras track"."""

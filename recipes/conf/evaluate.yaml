@@ -15,6 +15,7 @@ device: cpu
 num_threads: 1
 record: null            # PATH.rrd: rerun recording of the first episode (world 0); open with `rerun PATH.rrd`
 video: null             # PATH.mp4: camera mosaic of the first episode
+early_termination: null # null: the map's default (random_room ends episodes once < 2 cameras track; test maps never)
 
 switcher:
   mode: episode         # at each reset 1..N-1 random cameras are blind

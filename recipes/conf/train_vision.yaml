@@ -17,6 +17,9 @@ env:
   resolution: [80, 80]  # authors
   shader: minimal
   shadows: false
+  early_termination: null   # null: the map's default (random_room ends episodes once < 2 cameras track)
+  aim_kick_probability: 0.0  # per camera-step chance of a disturbance turning the camera away (0 = off)
+  aim_kick_deg: [30.0, 90.0] # the kick's yaw turn, uniform, random sign
 
 model:                  # VisionController (authors: conv 32-32-64-64 with max-pool, LSTM 256)
   image_size: [80, 80]

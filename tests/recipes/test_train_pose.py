@@ -116,6 +116,17 @@ def test_evaluate_writes_metrics_json(tmp_path, policy):
         assert blind["mean_error_deg"] < 4.0
 
 
+def test_evaluate_early_termination_off_keeps_lost_episodes_running(tmp_path):
+    """random_room ends an episode once < 2 cameras track; early_termination=false runs it to max_steps."""
+    steps = {}
+    for flag in ("null", "false"):
+        cfg = evaluate_config(_compose("evaluate", [
+            "policy=random", "scenario=random_room", "episodes=6", "max_steps=60", "num_cameras=4", "seed=0",
+            "switcher.min_blind=3", f"early_termination={flag}", f"output_dir={tmp_path / flag}"]))
+        steps[flag] = load_recipe("evaluate").evaluate(cfg)["camera_steps"]
+    assert steps["false"] == 6 * 60 * 4
+    assert steps["null"] < steps["false"]  # three randomly turning cameras lose the target: episodes end
+
 
 def test_two_worker_processes_train(tmp_path):
     """collector.backend=multiprocess: each batch holds both workers' worlds."""

@@ -30,7 +30,8 @@ def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_
                                summary={})
     return train_vision_config({
         "output_dir": str(tmp_path / "run"), "resume": resume, "progress": False, "pose_checkpoint": str(pose_path),
-        "env": {"num_envs": NUM_ENVS, "num_cameras": 2, "resolution": [32, 32], "max_steps": 6},
+        "env": {"num_envs": NUM_ENVS, "num_cameras": 2, "resolution": [32, 32], "max_steps": 6,
+                "early_termination": False, "aim_kick_probability": 0.5},
         "model": {"image_size": [32, 32], "channels": [4, 4], "kernel_sizes": [3, 3], "strides": [2, 1],
                   "pools": [2, 2], "feature_size": 16, "hidden_size": 16},
         "switcher": {"hidden_sizes": [16]},
@@ -70,6 +71,14 @@ def test_two_iterations_write_a_checkpoint_that_resumes(tmp_path):
     assert not torch.equal(after["model"]["module.policy_head.weight"], weight)  # it trained on
     assert json.loads((run / "summary.json").read_text())["iteration"] == 3
     assert keys.VISION_STATE_VALUE  # the value key the A2C stage trained
+
+
+def test_training_env_settings_reach_the_world(tmp_path):
+    recipe = load_recipe("train_vision")
+    world = recipe.training_world_config(tiny_config(tmp_path, total_frames=8))
+    assert world.aim_kick_probability == 0.5 and world.aim_kick_deg == (30.0, 90.0)
+    with pytest.raises(ValueError, match="aim_kick_probability"):
+        recipe.training_world_config(train_vision_config({"env": {"aim_kick_probability": 2.0}}))
 
 
 def test_one_sapien_worker_on_a_local_ray_cluster(tmp_path):
