@@ -1,6 +1,6 @@
 settings:
-  seed: 6
-  output_dir: runs/p2_s6
+  seed: 7
+  output_dir: runs/p2_s7b
   resume: false
   device: cpu
   num_threads: 1
@@ -17,6 +17,11 @@ settings:
     - 80
     shader: minimal
     shadows: false
+    early_termination: false
+    aim_kick_probability: 0.01
+    aim_kick_deg:
+    - 30.0
+    - 90.0
   model:
     image_size:
     - 80
@@ -87,7 +92,7 @@ settings:
     ray_memory_gib: 2.0
     rollout_steps: 20
     total_frames: 60000
-    max_wall_time_s: 2700.0
+    max_wall_time_s: 3000.0
     worker_threads: 1
   eval:
     every_iters: 1000
@@ -102,22 +107,22 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '6 consecutive DAgger runs of recipes/train_vision.py, each warm-started from the
-    previous one''s last checkpoint (init_checkpoint=...); shipped: the final checkpoint of
-    the last run'
+  source: '7 consecutive DAgger runs of recipes/train_vision.py, each warm-started from the previous one''s
+    last checkpoint (init_checkpoint=...); shipped: the final checkpoint of the last run'
   stages:
-  - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room (12-18
-    m rooms)'
+  - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room (12-18 m rooms)'
   - 'p2_ft up to iteration 140: fine-tune: rooms up to 40 x 36 m, big boxes'
   - 'p2_g up to iteration 200: fine-tune: + grid texture'
-  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2 (beta 0.2
-    -> 0.1, lr 3e-4)'
+  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2 (beta 0.2 -> 0.1,
+    lr 3e-4)'
   - 'p2_s5 up to iteration 375: fine-tune: beta 0.1 -> 0 (the learner drives), lr 1e-4'
-  - 'p2_s6 up to iteration 750: fine-tune: beta 0 throughout (the learner drives), lr 1e-4,
-    60k world-steps'
-  frames: 176000
-  camera_frames: 704000
-  pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4: the previous
-    shipped pose controller (without the triangulation readout); stage 5: checkpoints/pose_controller.pt;
-    stage 6: the same (the release before the zoom range readout). Evaluated and shipped with
-    the retrained checkpoints/pose_controller.pt'
+  - 'p2_s6 up to iteration 750: fine-tune: beta 0 throughout (the learner drives), lr 1e-4, 60k world-steps'
+  - 'p2_s7b up to iteration 750: fine-tune: beta 0 throughout, lr 1e-4, 60k world-steps, training episodes
+    run on after a loss (env.early_termination=false) and aim kicks (env.aim_kick_probability=0.01: a
+    camera is turned 30-90 deg away about every 100 of its steps)'
+  frames: 236000
+  camera_frames: 944000
+  pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4: the previous shipped
+    pose controller (without the triangulation readout); stage 5: checkpoints/pose_controller.pt; stage
+    6: the same (the release before the zoom range readout). Evaluated and shipped with the retrained
+    checkpoints/pose_controller.pt; stage 7: checkpoints/pose_controller.pt (the shipped one)'
