@@ -15,7 +15,8 @@ def test_vision_table_runs_the_shipped_system_and_reports_the_switcher():
     module = load_recipe("eval_vision")
     results = module.vision_table(str(REPO / "checkpoints" / "vision_controller.pt"),
                                   str(REPO / "checkpoints" / "pose_controller.pt"), policies=("ours",),
-                                  maps=("garden",), episodes=1, max_steps=5, workers=1)
+                                  maps=("garden",), episodes=1, max_steps=5, workers=1,
+                                  early_termination=False)  # the override evaluate.py accepts (garden never ends early)
     assert list(results) == ["ours/garden"]
     r = results["ours/garden"]
     assert 0.0 <= r["switcher_accuracy"] <= 1.0 and 0.0 <= r["success_rate"] <= 1.0
