@@ -1,6 +1,6 @@
 settings:
-  seed: 6
-  output_dir: runs/abl_sv_p_s6
+  seed: 7
+  output_dir: runs/abl_sv_p_s7
   resume: false
   device: cpu
   num_threads: 1
@@ -17,6 +17,11 @@ settings:
     - 80
     shader: minimal
     shadows: false
+    early_termination: false
+    aim_kick_probability: 0.01
+    aim_kick_deg:
+    - 30.0
+    - 90.0
   model:
     image_size:
     - 80
@@ -87,7 +92,7 @@ settings:
     ray_memory_gib: 2.0
     rollout_steps: 20
     total_frames: 60000
-    max_wall_time_s: 2700.0
+    max_wall_time_s: 3000.0
     worker_threads: 1
   eval:
     every_iters: 1000
@@ -102,13 +107,13 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '4 DAgger runs of recipes/train_vision.py model.head=sv_p, each warm-started
-    from the previous one''s last checkpoint: 28.8k world-steps from scratch on the
-    first release''s random_room (seed 0); 57.2k on the current random_room (beta
-    0.2 -> 0.1, lr 3e-4, seed 4); 30k with beta 0.1 -> 0 and lr 1e-4 (seed 5); 60000
-    with beta 0 and lr 1e-4 (seed 6): the full system''s budget and last two stages;
-    shipped: the final checkpoint'
-  frames: 176000
+  source: '5 DAgger runs of recipes/train_vision.py model.head=sv_p, each warm-started from the previous
+    one''s last checkpoint: 28.8k world-steps from scratch on the first release''s random_room (seed 0);
+    57.2k on the current random_room (beta 0.2 -> 0.1, lr 3e-4, seed 4); 30k with beta 0.1 -> 0 and lr
+    1e-4 (seed 5); 60000 with beta 0 and lr 1e-4 (seed 6); 60000 with beta 0, lr 1e-4, episodes that run
+    on after a loss and 1 % aim kicks (seed 7, env.early_termination=false env.aim_kick_probability=0.01):
+    the full system''s budget and last three stages; shipped: the final checkpoint'
+  frames: 236000
   stages:
   - iteration: 360
     frames: 28800
@@ -119,3 +124,4 @@ summary:
   - 'stage 2: runs/abl_sv_p_ft (57.2k)'
   - 'stage 3: runs/abl_sv_p_s5 (30000)'
   - 'stage 4: runs/abl_sv_p_s6 (60000)'
+  - 'stage 5: runs/abl_sv_p_s7 (60000)'
