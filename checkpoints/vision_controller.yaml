@@ -1,6 +1,6 @@
 settings:
-  seed: 7
-  output_dir: runs/p2_s7b
+  seed: 8
+  output_dir: runs/p2_s8a
   resume: false
   device: cpu
   num_threads: 1
@@ -92,7 +92,7 @@ settings:
     ray_memory_gib: 2.0
     rollout_steps: 20
     total_frames: 60000
-    max_wall_time_s: 3000.0
+    max_wall_time_s: 2100.0
     worker_threads: 1
   eval:
     every_iters: 1000
@@ -107,7 +107,7 @@ settings:
     every_iters: 20
     export_path: null
 summary:
-  source: '7 consecutive DAgger runs of recipes/train_vision.py, each warm-started from the previous one''s
+  source: '8 consecutive DAgger runs of recipes/train_vision.py, each warm-started from the previous one''s
     last checkpoint (init_checkpoint=...); shipped: the final checkpoint of the last run'
   stages:
   - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room (12-18 m rooms)'
@@ -120,9 +120,11 @@ summary:
   - 'p2_s7b up to iteration 750: fine-tune: beta 0 throughout, lr 1e-4, 60k world-steps, training episodes
     run on after a loss (env.early_termination=false) and aim kicks (env.aim_kick_probability=0.01: a
     camera is turned 30-90 deg away about every 100 of its steps)'
-  frames: 236000
-  camera_frames: 944000
+  - 'p2_s8a up to iteration 750: stage 7 repeated (beta 0, lr 1e-4, 60k world-steps, no early termination,
+    aim kicks 0.01), seed 8'
+  frames: 296000
+  camera_frames: 1184000
   pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4: the previous shipped
     pose controller (without the triangulation readout); stage 5: checkpoints/pose_controller.pt; stage
     6: the same (the release before the zoom range readout). Evaluated and shipped with the retrained
-    checkpoints/pose_controller.pt; stage 7: checkpoints/pose_controller.pt (the shipped one)'
+    checkpoints/pose_controller.pt; stages 7 and 8: checkpoints/pose_controller.pt (the shipped one)'

@@ -20,7 +20,7 @@ rows:
   - {name: sv, label: SV, env: sapien, requires: [checkpoints/vision_controller.pt],
      note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}
   - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],
-     note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU, no switcher; DAgger with the full system's budget and last three stages (236k world-steps: 28.8k from scratch, 57.2k fine-tuning on the current random_room, 30k with beta 0.1 -> 0, 60k with beta 0, 60k with beta 0 on episodes that run on after a loss, with aim kicks) but imitating on every camera-step"}
+     note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU, no switcher; DAgger as the full system up to its stage 7 (236k world-steps: 28.8k from scratch, 57.2k fine-tuning on the current random_room, 30k with beta 0.1 -> 0, 60k with beta 0, 60k with beta 0 on episodes that run on after a loss, with aim kicks; the full system has one more such stage, 296k) but imitating on every camera-step"}
   - {name: sv_p, label: SV+P, env: sapien, requires: [checkpoints/ablation_sv_p.pt],
      note: "own vision features + the other cameras' poses (one-layer Bi-GRU), fused by an FC layer, no switcher; trained as MV"}
   - {name: tld, label: TLD, env: sapien,
