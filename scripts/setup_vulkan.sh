@@ -16,8 +16,9 @@
 #    VK_ICD_FILENAMES=<repo>/.cache/vulkan/icd.json alone is enough for a process to
 #    render; pamc_torchrl sets it itself before importing sapien when it is unset.
 #
-# Environment: PAMC_APT_ALLOW_UPGRADE=1 lets apt upgrade installed packages when the
-# packages it installs need newer ones (CI sets it; by default the script refuses).
+# Missing system packages are installed; an installed one is never upgraded unless you say
+# so: when installing would upgrade one, the script stops, names the packages and the command
+# that allows it (PAMC_APT_ALLOW_UPGRADE=1 make setup). A fresh Debian 12 needs no upgrade.
 set -euo pipefail
 
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -127,9 +128,15 @@ has_bpo || die "apt does not see bookworm-backports after apt-get update"
 if [ ${#missing[@]} -gt 0 ]; then
     # No recommends (libvulkan1 recommends the system's Mesa 22 driver, which would pull
     # upgrades of the installed Mesa), and refuse any upgrade of an installed package.
-    upgrades="$(apt-get install -s --no-install-recommends "${missing[@]}" | awk '/^Inst .*\[/{print $2}' | tr '\n' ' ')"
+    # (scripts/apt_upgrades.awk reads apt's simulation by its grammar; tests/scripts check it
+    # on canned outputs.)
+    upgrades="$(apt-get install -s --no-install-recommends "${missing[@]}" \
+        | awk -f "$REPO/scripts/apt_upgrades.awk" | tr '\n' ' ')"
+    upgrades="${upgrades% }"
     if [ -n "$upgrades" ] && [ "${PAMC_APT_ALLOW_UPGRADE:-0}" != 1 ]; then
-        die "installing ${missing[*]} would upgrade: $upgrades. Set PAMC_APT_ALLOW_UPGRADE=1 to allow it."
+        die "installing ${missing[*]} would also upgrade installed system packages: $upgrades." \
+            "Nothing was changed. To allow these upgrades, run: PAMC_APT_ALLOW_UPGRADE=1 make setup" \
+            "(or install them yourself: ${SUDO:+sudo }apt-get install --no-install-recommends ${missing[*]}; then make setup)"
     fi
     log "apt-get install --no-install-recommends ${missing[*]}"
     as_root apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
