@@ -17,7 +17,8 @@ from torchrl.envs import EnvBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.world.rig import NUM_ACTIONS, validate_actions
-from pamc_torchrl.world.scenarios import Scenario, get_scenario
+from pamc_torchrl.validation import check_device, check_int, check_optional_bool, check_seed
+from pamc_torchrl.world.scenarios import Scenario, resolve_scenario
 from pamc_torchrl.world.simulation import POSE_FIELDS, Measurement, TrackingWorld, WorldConfig
 
 __all__ = ["TrackingEnvBase"]
@@ -59,23 +60,28 @@ class TrackingEnvBase(EnvBase):
         config: WorldConfig | None = None,
         compile_geometry: bool = False,
     ) -> None:
-        scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
-        if not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"num_envs={num_envs!r} must be an integer >= 1")
-        if not isinstance(num_cameras, int) or num_cameras < 2:
-            raise ValueError(f"num_cameras={num_cameras!r} is not allowed; the camera network needs num_cameras >= 2")
-        if not isinstance(max_steps, int) or max_steps < 1:
-            raise ValueError(f"max_steps={max_steps!r} must be an integer >= 1")
+        scenario = resolve_scenario(scenario)
+        num_envs = check_int("num_envs", num_envs, minimum=1)
+        num_cameras = check_int("num_cameras", num_cameras, minimum=2, hint="the camera network needs two or more")
+        max_steps = check_int("max_steps", max_steps, minimum=1)
+        early_termination = check_optional_bool("early_termination", early_termination)
+        compile_geometry = check_optional_bool("compile_geometry", compile_geometry)
+        device = check_device("device", device)
+        seed = check_seed("seed", seed)
+        if config is not None and not isinstance(config, WorldConfig):
+            raise TypeError(f"config={config!r} is not allowed: expected a WorldConfig or None")
         super().__init__(device=device, batch_size=torch.Size([num_envs]))
         self.scenario = scenario
         self.num_envs = num_envs
         self.num_cameras = num_cameras
         self.max_steps = max_steps
-        self.early_termination = scenario.training if early_termination is None else bool(early_termination)
-        self.world = TrackingWorld(scenario, num_envs, num_cameras, config, self.device, compile=compile_geometry)
+        self.early_termination = scenario.training if early_termination is None else early_termination
+        self.world = TrackingWorld(scenario, num_envs, num_cameras, config, self.device, compile=bool(compile_geometry))
         self.config = self.world.config
         self._generator = torch.Generator(device=self.device)
-        self._zero_reset_td: TensorDictBase | None = None
+        self._last_output: TensorDictBase | None = None
+        """Observations and done flags of the latest reset or step, all worlds (a partial reset
+        returns them for the worlds it does not reset)."""
         self._make_specs()
         self.set_seed(seed)
 
@@ -165,10 +171,11 @@ class TrackingEnvBase(EnvBase):
     # ------------------------------------------------------------------ EnvBase API
 
     def _set_seed(self, seed: int | None) -> None:
+        seed = check_seed("seed", seed)
         if seed is None:
             self._generator.seed()
         else:
-            self._generator.manual_seed(int(seed))
+            self._generator.manual_seed(seed)
 
     def _pack(self, m: Measurement, pose: torch.Tensor, visible: torch.Tensor, extra: dict[str, torch.Tensor],
               reward: torch.Tensor | None, done: torch.Tensor, terminated: torch.Tensor,
@@ -202,20 +209,34 @@ class TrackingEnvBase(EnvBase):
             device=self.device,
         )
 
+    def _reset_mask(self, tensordict: TensorDictBase | None) -> torch.Tensor | None:
+        """The ``(B,)`` worlds to reset, from the root ``"_reset"`` or the group's ``("agents", "_reset")``.
+
+        The cameras of a world share it, so a group mask must set all of a world's cameras or none.
+        """
+        if tensordict is None:
+            return None
+        mask = tensordict.get("_reset", None)
+        if mask is not None:
+            return mask.reshape(self.num_envs)
+        group_mask = tensordict.get((keys.GROUP, "_reset"), None)
+        if group_mask is None:
+            return None
+        group_mask = group_mask.reshape(self.num_envs, self.num_cameras)
+        mixed = group_mask.any(-1) & ~group_mask.all(-1)
+        if mixed.any():
+            worlds = mixed.nonzero().flatten().tolist()
+            raise ValueError(
+                f"({keys.GROUP!r}, '_reset') marks only some cameras of world(s) {worlds}: the cameras of a world "
+                "share its target and are reset together. Set all cameras of a world (or none), or pass a root "
+                f"'_reset' of shape ({self.num_envs}, 1)")
+        return group_mask.any(-1)
+
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
-        mask = None
-        if tensordict is not None:
-            mask = tensordict.get("_reset", None)
-            if mask is None:
-                group_mask = tensordict.get((keys.GROUP, "_reset"), None)
-                if group_mask is not None:
-                    mask = group_mask.reshape(self.num_envs, -1).any(-1)
-            if mask is not None:
-                mask = mask.reshape(self.num_envs)
+        mask = self._reset_mask(tensordict)
         idx = self.world.reset(self._generator, mask)
         self._start_sensing(idx)
-        # After a partial reset only the reset worlds are measured (and rendered): TorchRL
-        # keeps the other worlds' entries from the input tensordict.
+        # After a partial reset only the reset worlds are measured (and rendered).
         m = self.world.measure(idx)
         visible, extra = self._sense(m, idx)
         target = self.world.state.target
@@ -224,25 +245,47 @@ class TrackingEnvBase(EnvBase):
             position, velocity = position[idx], velocity[idx]
         false = torch.zeros(visible.shape[0], 1, dtype=torch.bool, device=self.device)
         td = self._pack(m, self.world.pose(idx), visible, extra, None, false, false, false, position, velocity)
-        if idx is None:
-            return td
-        # TorchRL only reads the reset worlds' rows; the others are zeros (one copy of a
-        # cached template is several times cheaper than building it from the specs).
-        if self._zero_reset_td is None:
-            self._zero_reset_td = self.full_observation_spec.zero().update(self.full_done_spec.zero())
-        full = self._zero_reset_td.clone()
-        full[idx] = td
-        return full
+        if idx is not None:
+            # The other worlds keep their current observations: TorchRL reads only the reset
+            # rows after a root "_reset", but a group "_reset" or a user's own code reads them all.
+            full = self._last_output.clone()
+            full[idx] = td
+            td = full
+        self._last_output = td
+        return td
+
+    def step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """TorchRL's ``EnvBase.step`` after checking the input's batch size and action (clear errors)."""
+        self._check_step_input(tensordict)
+        return super().step(tensordict)
+
+    def _check_step_input(self, tensordict: TensorDictBase) -> None:
+        expected = (self.num_envs, self.num_cameras)
+        usage = (f"expected a TensorDict of batch_size ({self.num_envs},) holding {keys.ACTION} of shape {expected} "
+                 f"(num_envs={self.num_envs}, num_cameras={self.num_cameras}): one action id 0..{NUM_ACTIONS - 1} "
+                 "per camera, e.g. td = env.reset().update(env.full_action_spec.rand())")
+        if not isinstance(tensordict, TensorDictBase):
+            raise TypeError(f"step got a {type(tensordict).__name__}; {usage}")
+        action = tensordict.get(keys.ACTION, None)
+        if action is None:
+            found = [k for k in ("action", (keys.GROUP, "actions"), keys.ACTION[-1]) if k in tensordict.keys(True)]
+            where = f" (found {found[0]!r} instead)" if found else ""
+            raise KeyError(f"step: no {keys.ACTION} in the input TensorDict{where}; {usage}")
+        if not isinstance(action, torch.Tensor):
+            raise TypeError(f"step: {keys.ACTION} is a {type(action).__name__}, not a tensor; {usage}")
+        if tuple(action.shape) != expected:
+            raise ValueError(f"step: {keys.ACTION} has shape {tuple(action.shape)}; {usage}")
+        if tuple(tensordict.batch_size) != (self.num_envs,):
+            raise ValueError(f"step: the input TensorDict has batch_size {tuple(tensordict.batch_size)}; {usage}")
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get(keys.ACTION)
-        expected = (self.num_envs, self.num_cameras)
-        if tuple(action.shape) != expected:
-            raise ValueError(
-                f"{keys.ACTION} has shape {tuple(action.shape)}; expected {expected} "
-                f"(num_envs={self.num_envs}, num_cameras={self.num_cameras}), one action id per camera"
-            )
-        validate_actions(action)
+        if self.world.state is None:
+            raise RuntimeError(f"{type(self).__name__}.step was called before reset(): call env.reset() first "
+                               "(env.rollout does it for you)")
+        action = tensordict.get(keys.ACTION, None)
+        if action is None or tuple(action.shape) != (self.num_envs, self.num_cameras):
+            self._check_step_input(tensordict)  # raises, naming what is wrong
+        validate_actions(action, name=str(keys.ACTION))
         self.world.step(action, self._generator)
         self._start_sensing()
         # Visibility is only known after sensing, so the reward and termination follow it.
@@ -254,5 +297,7 @@ class TrackingEnvBase(EnvBase):
         truncated = (self.world.state.step_count >= self.max_steps)[:, None]
         done = terminated | truncated
         target = self.world.state.target
-        return self._pack(m, self.world.pose(), visible, extra, reward, done, terminated, truncated,
-                          target.position_m, target.velocity_mps)
+        out = self._pack(m, self.world.pose(), visible, extra, reward, done, terminated, truncated,
+                         target.position_m, target.velocity_mps)
+        self._last_output = out.exclude((keys.GROUP, "reward"))
+        return out

@@ -16,7 +16,7 @@ from tensordict import TensorDictBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.viz.recorder import RecorderConfig, RerunRecorder, verify_recording
 from pamc_torchrl.viz.video import MosaicVideoWriter, VideoConfig, read_video_info
-from pamc_torchrl.world.scenarios import Layout, Scenario, get_scenario
+from pamc_torchrl.world.scenarios import Layout, Scenario, resolve_scenario
 from pamc_torchrl.world.simulation import WorldConfig
 
 __all__ = ["write_episode", "fixed_map_layout", "BYTES_PER_MB"]
@@ -30,7 +30,7 @@ def fixed_map_layout(scenario: str | Scenario, num_cameras: int) -> Layout | Non
     A rollout does not carry its worlds' layouts; for ``garden`` and ``urban_city`` it can be
     rebuilt exactly, for ``random_room`` it cannot (it is re-drawn at every reset).
     """
-    scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
+    scenario = resolve_scenario(scenario)
     if scenario.training:
         return None
     return scenario.sample(1, int(num_cameras), torch.Generator(), torch.device("cpu"))[0]

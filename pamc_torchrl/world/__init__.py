@@ -3,7 +3,7 @@
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg, wrap_deg
 from pamc_torchrl.world.reward import RewardConfig, tracking_reward
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS, RigConfig, apply_actions
-from pamc_torchrl.world.scenarios import SCENARIOS, Layout, Scenario, get_scenario, register_scenario
+from pamc_torchrl.world.scenarios import SCENARIOS, Layout, Scenario, get_scenario, register_scenario, resolve_scenario
 from pamc_torchrl.world.simulation import POSE_FIELDS, Measurement, TrackingWorld, WorldConfig, WorldState
 from pamc_torchrl.world.target import TargetConfig, TargetState
 
@@ -11,6 +11,6 @@ __all__ = [
     "ACTION_NAMES", "NUM_ACTIONS", "POSE_FIELDS", "SCENARIOS",
     "Layout", "Measurement", "RewardConfig", "RigConfig", "Scenario", "TargetConfig", "TargetState",
     "TrackingWorld", "WorldConfig", "WorldState",
-    "angle_error_deg", "apply_actions", "direction_angles_deg", "get_scenario", "register_scenario",
+    "angle_error_deg", "apply_actions", "direction_angles_deg", "get_scenario", "register_scenario", "resolve_scenario",
     "tracking_reward", "wrap_deg",
 ]

@@ -65,13 +65,18 @@ class RigConfig:
                              f"fov_v_deg={self.fov_v_deg}")
 
 
-def validate_actions(action: torch.Tensor) -> None:
-    """Raises a clear error for action ids outside ``0..10``."""
-    if action.dtype.is_floating_point or action.dtype == torch.bool:
-        raise TypeError(f"action must be an integer tensor of ids 0..{NUM_ACTIONS - 1}, got dtype {action.dtype}")
+def validate_actions(action: torch.Tensor, name: str = "action") -> None:
+    """Raises a clear error for a non-integer action or ids outside ``0..10`` (any integer dtype is fine).
+
+    Args:
+        action: the action ids.
+        name: how the message calls them (the env passes its action key).
+    """
+    if action.dtype.is_floating_point or action.dtype.is_complex or action.dtype == torch.bool:
+        raise TypeError(f"{name} must be an integer tensor of ids 0..{NUM_ACTIONS - 1}, got dtype {action.dtype}")
     if action.numel() and (int(action.min()) < 0 or int(action.max()) >= NUM_ACTIONS):
         bad = action[(action < 0) | (action >= NUM_ACTIONS)][0].item()
-        raise ValueError(f"action contains {bad}; allowed action ids are 0..{NUM_ACTIONS - 1} ({', '.join(ACTION_NAMES)})")
+        raise ValueError(f"{name} contains {bad}; allowed action ids are 0..{NUM_ACTIONS - 1} ({', '.join(ACTION_NAMES)})")
 
 
 def apply_actions(orientation: torch.Tensor, action: torch.Tensor, config: RigConfig) -> torch.Tensor:
@@ -90,7 +95,8 @@ def apply_actions(orientation: torch.Tensor, action: torch.Tensor, config: RigCo
         >>> apply_actions(o, torch.tensor([1]), RigConfig())  # turn left at zoom 2
         tensor([[0.0000, 7.5000, 2.0000]])
     """
-    d = ACTION_DIRECTIONS.to(orientation.device)[action]
+    # .long(): uint8 ids would index as a boolean-like mask, int8/int16 cannot index at all.
+    d = ACTION_DIRECTIONS.to(orientation.device)[action.long()]
     pitch, yaw, zoom = orientation.unbind(-1)
     new_pitch = (pitch + d[..., 0] * config.pitch_step_deg / zoom).clamp(-config.pitch_limit_deg, config.pitch_limit_deg)
     new_yaw = wrap_deg(yaw + d[..., 1] * config.yaw_step_deg / zoom)

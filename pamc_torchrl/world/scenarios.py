@@ -42,6 +42,7 @@ __all__ = [
     "SCENARIOS",
     "register_scenario",
     "get_scenario",
+    "resolve_scenario",
     "footprint_clear",
     "segments_blocked",
     "sightlines_blocked",
@@ -241,10 +242,25 @@ def get_scenario(name: str) -> Scenario:
     """Looks a scenario up by name, with a clear error listing the valid ones."""
     try:
         return SCENARIOS[name]
-    except KeyError:
+    except (KeyError, TypeError):  # TypeError: an unhashable name
         raise ValueError(
             f"scenario={name!r} is not a known scenario; valid scenarios: {sorted(SCENARIOS)}"
         ) from None
+
+
+def resolve_scenario(scenario: str | Scenario) -> Scenario:
+    """A :class:`Scenario` from a registered name or a :class:`Scenario` itself.
+
+    Raises:
+        TypeError: ``scenario`` is neither (``None``, a number...).
+        ValueError: the name is not registered; the message lists the valid names.
+    """
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, str):
+        return get_scenario(scenario)
+    raise TypeError(f"scenario={scenario!r} is not allowed: expected a registered scenario name "
+                    f"({', '.join(sorted(SCENARIOS))}) or a Scenario")
 
 
 # --------------------------------------------------------------------------- random_room

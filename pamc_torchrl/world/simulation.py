@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import torch
 from tensordict import tensorclass
 
+from pamc_torchrl.validation import check_device, check_int
 from pamc_torchrl.world.geometry import (
     batch_last_components,
     camera_coordinates,
@@ -30,7 +31,7 @@ from pamc_torchrl.world.scenarios import (
     Layout,
     ObstacleComponents,
     Scenario,
-    get_scenario,
+    resolve_scenario,
     obstacle_components,
     sightlines_blocked_components,
 )
@@ -231,15 +232,11 @@ class TrackingWorld:
     def __init__(self, scenario: str | Scenario, num_envs: int, num_cameras: int,
                  config: WorldConfig | None = None, device: torch.device | str = "cpu",
                  compile: bool = False) -> None:
-        self.scenario = get_scenario(scenario) if isinstance(scenario, str) else scenario
-        if int(num_cameras) < 2:
-            raise ValueError(f"num_cameras={num_cameras} is not allowed; the camera network needs num_cameras >= 2")
-        if int(num_envs) < 1:
-            raise ValueError(f"num_envs={num_envs} must be >= 1")
-        self.num_envs = int(num_envs)
-        self.num_cameras = int(num_cameras)
+        self.scenario = resolve_scenario(scenario)
+        self.num_envs = check_int("num_envs", num_envs, minimum=1)
+        self.num_cameras = check_int("num_cameras", num_cameras, minimum=2, hint="the camera network needs two or more")
         self.config = config or WorldConfig()
-        self.device = torch.device(device)
+        self.device = check_device("device", device)
         self._sample_fractions = torch.tensor(self.config.body_sample_fractions, device=self.device)
         self.state: WorldState | None = None
         self.compiled = bool(compile)

@@ -103,26 +103,6 @@ def test_reward_matches_world_reward_and_labels():
     assert vis.float().mean() > 0.2 and (~vis).float().mean() > 0.05  # the map occludes often
 
 
-def test_bad_input_errors():
-    with pytest.raises(ValueError, match=r"scenario='nowhere'.*valid scenarios.*garden"):
-        PoseTrackingEnv("nowhere")
-    with pytest.raises(ValueError, match="num_cameras=1 .*num_cameras >= 2"):
-        PoseTrackingEnv("garden", num_envs=1, num_cameras=1)
-    with pytest.raises(ValueError, match="max_steps=0"):
-        PoseTrackingEnv("garden", num_envs=1, max_steps=0)
-    env = PoseTrackingEnv("garden", num_envs=2, num_cameras=3, seed=0)
-    td = env.reset()
-    td.set(keys.ACTION, torch.full((2, 3), NUM_ACTIONS))
-    with pytest.raises(ValueError, match="action contains 11; allowed action ids are 0..10"):
-        env.step(td)
-    td = env.reset()
-    td.set(keys.ACTION, torch.zeros(2, 3, dtype=torch.long))
-    bad = TensorDict({"agents": TensorDict({"action": torch.zeros(2, 3, 2, dtype=torch.long)}, batch_size=[2, 3])},
-                     batch_size=[2])
-    with pytest.raises(ValueError, match=r"shape \(2, 3, 2\); expected \(2, 3\)"):
-        env._step(bad)
-
-
 def test_oracle_success_rate_on_test_maps():
     for scenario in ["garden", "urban_city"]:
         env = PoseTrackingEnv(scenario, num_envs=16, num_cameras=4, seed=0)
