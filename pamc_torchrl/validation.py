@@ -24,7 +24,27 @@ from typing import Any
 import numpy as np
 import torch
 
-__all__ = ["MAX_SEED", "check_int", "check_optional_bool", "check_seed", "check_device", "check_choice", "check_float"]
+__all__ = [
+    "InputError", "InvalidValueError", "InvalidTypeError", "MAX_SEED",
+    "check_int", "check_float", "check_positive", "check_optional_bool", "check_seed", "check_device", "check_choice",
+]
+
+class InputError(Exception):
+    """Marks an error about what a user passed (an argument, a config value, a file), not a bug.
+
+    The recipes print these as one line without a traceback
+    (:func:`~pamc_torchrl.training.cli.hydra_recipe`); catch the built-in types as usual
+    (:class:`InvalidValueError` is a ``ValueError``, :class:`InvalidTypeError` a ``TypeError``).
+    """
+
+
+class InvalidValueError(InputError, ValueError):
+    """A value of the right type outside what is allowed."""
+
+
+class InvalidTypeError(InputError, TypeError):
+    """A value of the wrong type."""
+
 
 MAX_SEED = 2**64 - 1
 """Largest seed a ``torch.Generator`` takes (an unsigned 64-bit integer)."""
@@ -61,10 +81,10 @@ def check_int(name: str, value: Any, *, minimum: int | None = None, maximum: int
     expected = f"an integer{_bounds(minimum, maximum)}"
     suffix = f" ({hint})" if hint else ""
     if not _is_int(value):
-        raise TypeError(f"{name}={value!r} is not allowed: expected {expected}, got {type(value).__name__}{suffix}")
+        raise InvalidTypeError(f"{name}={value!r} is not allowed: expected {expected}, got {type(value).__name__}{suffix}")
     value = int(value)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-        raise ValueError(f"{name}={value!r} is not allowed: expected {expected}{suffix}")
+        raise InvalidValueError(f"{name}={value!r} is not allowed: expected {expected}{suffix}")
     return value
 
 
@@ -77,11 +97,24 @@ def check_float(name: str, value: Any, *, minimum: float | None = None, maximum:
     """
     expected = f"a number{_bounds(minimum, maximum)}"
     if not isinstance(value, numbers.Real) or isinstance(value, bool):
-        raise TypeError(f"{name}={value!r} is not allowed: expected {expected}, got {type(value).__name__}")
+        raise InvalidTypeError(f"{name}={value!r} is not allowed: expected {expected}, got {type(value).__name__}")
     value = float(value)
     if value != value or value in (float("inf"), float("-inf")) \
             or (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-        raise ValueError(f"{name}={value!r} is not allowed: expected {expected}")
+        raise InvalidValueError(f"{name}={value!r} is not allowed: expected {expected}")
+    return value
+
+
+def check_positive(name: str, value: Any) -> float:
+    """``value`` as a ``float`` when it is a finite number ``> 0``.
+
+    Raises:
+        TypeError: not a real number.
+        ValueError: ``<= 0`` or not finite.
+    """
+    value = check_float(name, value)
+    if value <= 0:
+        raise InvalidValueError(f"{name}={value!r} is not allowed: expected a number > 0")
     return value
 
 
@@ -97,7 +130,7 @@ def check_optional_bool(name: str, value: Any) -> bool | None:
         return None
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    raise TypeError(f"{name}={value!r} is not allowed: expected True, False or None, got {type(value).__name__}")
+    raise InvalidTypeError(f"{name}={value!r} is not allowed: expected True, False or None, got {type(value).__name__}")
 
 
 def check_seed(name: str, value: Any, *, allow_none: bool = True) -> int | None:
@@ -123,15 +156,15 @@ def check_device(name: str, value: Any) -> torch.device:
     try:
         device = torch.device(value)
     except (RuntimeError, TypeError):
-        raise ValueError(f"{name}={value!r} is not a torch device: expected 'cpu', 'cuda', 'cuda:<index>' or 'mps'"
+        raise InvalidValueError(f"{name}={value!r} is not a torch device: expected 'cpu', 'cuda', 'cuda:<index>' or 'mps'"
                          ) from None
     if device.type == "cuda" and not torch.cuda.is_available():
-        raise ValueError(f"{name}={value!r}: this machine has no CUDA device (torch.cuda.is_available() is False); "
+        raise InvalidValueError(f"{name}={value!r}: this machine has no CUDA device (torch.cuda.is_available() is False); "
                          "use device='cpu'")
     if device.type == "cuda" and device.index is not None and device.index >= torch.cuda.device_count():
-        raise ValueError(f"{name}={value!r}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+        raise InvalidValueError(f"{name}={value!r}: this machine has {torch.cuda.device_count()} CUDA device(s)")
     if device.type == "mps" and not torch.backends.mps.is_available():
-        raise ValueError(f"{name}={value!r}: MPS is not available on this machine; use device='cpu'")
+        raise InvalidValueError(f"{name}={value!r}: MPS is not available on this machine; use device='cpu'")
     return device
 
 
@@ -143,5 +176,5 @@ def check_choice(name: str, value: Any, allowed: Iterable[Any]) -> Any:
     """
     allowed = tuple(allowed)
     if value not in allowed:
-        raise ValueError(f"{name}={value!r} is not allowed: expected one of {', '.join(map(repr, allowed))}")
+        raise InvalidValueError(f"{name}={value!r} is not allowed: expected one of {', '.join(map(repr, allowed))}")
     return value

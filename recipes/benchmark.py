@@ -23,7 +23,6 @@ import sys
 import time
 from pathlib import Path
 
-import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 
@@ -33,6 +32,8 @@ from pamc_torchrl.envs import PoseTrackingEnv  # noqa: E402
 from pamc_torchrl.modules import VirtualTracker  # noqa: E402
 from pamc_torchrl.modules.oracle import greedy_actions  # noqa: E402
 from pamc_torchrl.runtime import configure_cpu  # noqa: E402
+from pamc_torchrl.training.cli import hydra_recipe  # noqa: E402
+from pamc_torchrl.validation import check_choice, check_int  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -105,7 +106,19 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
     return rows
 
 
-@hydra.main(config_path="conf", config_name="benchmark", version_base=None)
+SUITES: tuple[str, ...] = ("pose", "sapien", "collectors")
+
+
+def benchmark_config(cfg: DictConfig) -> DictConfig:
+    """The composed config, with its top-level fields checked."""
+    for suite in cfg.suites:
+        check_choice("suites", suite, SUITES)
+    check_int("repeats", cfg.repeats, minimum=1)
+    check_int("threads", cfg.threads, minimum=1)
+    return cfg
+
+
+@hydra_recipe("benchmark", schema=benchmark_config)
 def main(cfg: DictConfig) -> None:
     configure_cpu(int(cfg.threads), keep_freed_memory=bool(cfg.keep_heap))
     rows: list[dict] = []

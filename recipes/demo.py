@@ -30,7 +30,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import hydra
 import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
@@ -42,6 +41,11 @@ from pamc_torchrl.modules import GroundTruthSwitcher, SwitchGatedPolicy, Virtual
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
+from pamc_torchrl.training.checkpoint import CheckpointError
+from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.training.vision_config import SHADERS
+from pamc_torchrl.validation import check_choice, check_int, check_positive, check_seed
+from pamc_torchrl.world.scenarios import get_scenario
 
 SYSTEMS: tuple[str, ...] = ("auto", "full", "phase1", "oracle")
 
@@ -83,6 +87,17 @@ class DemoConfig:
     video_fps: float = 10.0
     num_threads: int = 2
 
+    def __post_init__(self) -> None:
+        check_choice("system", self.system, SYSTEMS)
+        get_scenario(self.scenario)
+        check_int("num_cameras", self.num_cameras, minimum=2)
+        check_int("resolution", self.resolution, minimum=8, hint="square images of this many pixels a side")
+        check_int("max_steps", self.max_steps, minimum=1)
+        check_seed("seed", self.seed, allow_none=False)
+        check_choice("shader", self.shader, SHADERS)
+        check_positive("video_fps", self.video_fps)
+        check_int("num_threads", self.num_threads, minimum=1)
+
 
 @dataclass
 class DemoSystem:
@@ -106,10 +121,9 @@ def resolve_system(cfg: DemoConfig) -> str:
 
     Raises:
         ValueError: unknown system.
-        FileNotFoundError: an explicitly asked system lacks a checkpoint.
+        CheckpointError: an explicitly asked system lacks a checkpoint.
     """
-    if cfg.system not in SYSTEMS:
-        raise ValueError(f"system={cfg.system!r} is not a demo system; valid systems: {SYSTEMS}")
+    check_choice("system", cfg.system, SYSTEMS)
     has_vision, has_pose = Path(cfg.vision_checkpoint).is_file(), Path(cfg.pose_checkpoint).is_file()
     if cfg.system == "auto":
         if has_vision and not has_pose:
@@ -121,7 +135,7 @@ def resolve_system(cfg: DemoConfig) -> str:
     needed = {"full": [cfg.vision_checkpoint, cfg.pose_checkpoint], "phase1": [cfg.pose_checkpoint], "oracle": []}
     missing = [p for p in needed[cfg.system] if not Path(p).is_file()]
     if missing:
-        raise FileNotFoundError(f"system={cfg.system} needs {missing}, which do not exist "
+        raise CheckpointError(f"system={cfg.system} needs {missing}, which do not exist "
                                 f"(train them, or run system=auto)")
     return cfg.system
 
@@ -254,9 +268,9 @@ def demo_config(cfg: DictConfig | dict | None = None) -> DemoConfig:
     return OmegaConf.to_object(base)
 
 
-@hydra.main(config_path="conf", config_name="demo", version_base=None)
-def main(cfg: DictConfig) -> None:
-    run_demo(demo_config(cfg))
+@hydra_recipe("demo", schema=demo_config)
+def main(cfg: DemoConfig) -> None:
+    run_demo(cfg)
 
 
 if __name__ == "__main__":

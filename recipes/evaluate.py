@@ -44,9 +44,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-import hydra
 import torch
-from omegaconf import DictConfig
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, RandomActions, TriangulationController, VirtualTracker
@@ -59,6 +57,8 @@ from torchrl.envs import InitTracker, TransformedEnv
 from pamc_torchrl.viz import fixed_map_layout, write_episode
 from pamc_torchrl.training.phase2 import ABLATION_POLICIES, POLICIES as VISION_POLICIES, evaluate_shipped_vision_system
 from pamc_torchrl.runtime import configure_cpu
+from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.validation import InvalidValueError, check_choice
 
 POLICIES: tuple[str, ...] = ("pose", "oracle", "hold_still", "random", "triangulation")
 ABLATION_CHECKPOINT = "checkpoints/ablation_{}.pt"
@@ -144,7 +144,7 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
     empty: there is no gate) plus ``two_stage``: the tracker's counters.
     """
     if cfg.env != "sapien":
-        raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
+        raise InvalidValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
     configure_cpu(cfg.num_threads)
     base = make_base_env(cfg.env, cfg.scenario, num_envs=cfg.episodes, num_cameras=cfg.num_cameras,
                          max_steps=cfg.max_steps, seed=cfg.seed, device=cfg.device,
@@ -177,14 +177,13 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
 
 def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
+    check_choice("policy", cfg.policy, ALL_POLICIES)
     if cfg.policy in TWO_STAGE_POLICIES:
         return evaluate_two_stage(cfg)
-    if cfg.policy not in (*POLICIES, *VISION_POLICIES):
-        raise ValueError(f"policy={cfg.policy!r} is not an evaluable policy; valid policies: {ALL_POLICIES}")
     configure_cpu(cfg.num_threads)
     recording = cfg.record is not None or cfg.video is not None
     if cfg.policy in VISION_POLICIES and cfg.env != "sapien":
-        raise ValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
+        raise InvalidValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
     if cfg.policy in VISION_POLICIES:
         vision_checkpoint = cfg.vision_checkpoint
         if cfg.policy in ABLATION_POLICIES and vision_checkpoint == EvaluateConfig.vision_checkpoint:
@@ -227,9 +226,9 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     return result
 
 
-@hydra.main(version_base="1.3", config_path="conf", config_name="evaluate")
-def main(cfg: DictConfig) -> None:
-    evaluate(evaluate_config(cfg))
+@hydra_recipe("evaluate", schema=evaluate_config)
+def main(cfg) -> None:
+    evaluate(cfg)
 
 
 if __name__ == "__main__":

@@ -25,14 +25,16 @@ import subprocess
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-import hydra
 from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.evaluation.tables import TableRow, write_results
+from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.validation import InvalidValueError, check_choice, check_int, check_positive, check_seed
+from pamc_torchrl.world.scenarios import get_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 EVALUATE = REPO / "recipes" / "evaluate.py"
@@ -103,6 +105,19 @@ class MakeTableConfig:
     only: list[str] = field(default_factory=list)
     resume: bool = False
     skip: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for scenario in self.maps:
+            get_scenario(scenario)
+        check_int("episodes", self.episodes, minimum=1)
+        check_int("max_steps", self.max_steps, minimum=1)
+        check_seed("seed", self.seed, allow_none=False)
+        check_int("num_cameras", self.num_cameras, minimum=2)
+        check_int("workers", self.workers, minimum=1)
+        check_positive("heartbeat_s", self.heartbeat_s)
+        names = [r.name for r in self.rows]
+        for name in self.only:
+            check_choice("only", name, names)
 
 
 def known_policies() -> tuple[str, ...]:
@@ -268,15 +283,20 @@ def update_readme(readme: Path, results_md: str) -> bool:
     return True
 
 
-@hydra.main(version_base="1.3", config_path="conf", config_name="make_table")
-def main(raw: DictConfig) -> None:
-    cfg_dict = OmegaConf.to_container(raw, resolve=True)
+def make_table_config(raw: DictConfig | dict) -> MakeTableConfig:
+    """Validated :class:`MakeTableConfig` from the composed Hydra config (or a plain dict)."""
+    cfg_dict = OmegaConf.to_container(raw, resolve=True) if isinstance(raw, DictConfig) else dict(raw)
     cfg_dict.pop("hydra", None)
-    rows_spec = [RowSpec(**r) for r in cfg_dict.pop("rows")]
-    cfg = MakeTableConfig(**cfg_dict, rows=rows_spec)
-    if cfg.workers < 1 or cfg.episodes < 1 or cfg.max_steps < 1:
-        raise ValueError(f"workers, episodes and max_steps must be >= 1, got {cfg.workers}, {cfg.episodes}, "
-                         f"{cfg.max_steps}")
+    unknown = sorted(set(cfg_dict) - {f.name for f in fields(MakeTableConfig)})
+    if unknown:
+        raise InvalidValueError(f"{unknown[0]} is not a setting of make_table (settings: "
+                                f"{', '.join(f.name for f in fields(MakeTableConfig))})")
+    rows_spec = [RowSpec(**r) for r in cfg_dict.pop("rows", [])]
+    return MakeTableConfig(**cfg_dict, rows=rows_spec)
+
+
+@hydra_recipe("make_table", schema=make_table_config)
+def main(cfg: MakeTableConfig) -> None:
     policies = known_policies()
     rows, wall_s = build_rows(cfg, policies)
     paths = write_results(rows, REPO / cfg.output if not Path(cfg.output).is_absolute() else cfg.output, cfg.maps,

@@ -24,10 +24,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-import hydra
 import torch
 import yaml
-from omegaconf import DictConfig
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
@@ -49,6 +47,7 @@ from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector,
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
 from pamc_torchrl.training.plots import plot_training_curve
 from pamc_torchrl.runtime import configure_cpu
+from pamc_torchrl.training.cli import hydra_recipe
 
 LOSS_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "loss_imitation", "loss_target", "target_error_rel",
                "entropy", "advantage_mean", "masked_fraction")
@@ -226,9 +225,9 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     return summary
 
 
-@hydra.main(version_base="1.3", config_path="conf", config_name="train_pose")
-def main(cfg: DictConfig) -> None:
-    train(train_pose_config(cfg))
+@hydra_recipe("train_pose", schema=train_pose_config)
+def main(cfg) -> None:
+    train(cfg)
 
 
 if __name__ == "__main__":

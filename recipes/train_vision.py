@@ -31,10 +31,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-import hydra
 import torch
 import yaml
-from omegaconf import DictConfig
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
@@ -60,6 +58,7 @@ from pamc_torchrl.training.phase2 import (
 )
 from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
 from pamc_torchrl.runtime import configure_cpu
+from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.world import WorldConfig
 
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
@@ -279,9 +278,9 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     return summary
 
 
-@hydra.main(version_base="1.3", config_path="conf", config_name="train_vision")
-def main(cfg: DictConfig) -> None:
-    train(train_vision_config(cfg))
+@hydra_recipe("train_vision", schema=train_vision_config)
+def main(cfg) -> None:
+    train(cfg)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,8 @@ from typing import Any
 
 import torch
 
+from pamc_torchrl.validation import InputError
+
 __all__ = [
     "CHECKPOINT_FORMAT",
     "CHECKPOINT_VERSION",
@@ -45,7 +47,7 @@ CHECKPOINT_VERSION = 1
 _REQUIRED_FIELDS = ("format", "version", "kind", "model_config", "model")
 
 
-class CheckpointError(RuntimeError):
+class CheckpointError(InputError, RuntimeError):
     """A checkpoint cannot be used: missing, corrupt, or made for another model."""
 
 

@@ -31,6 +31,8 @@ from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
+from pamc_torchrl.validation import check_choice, check_float, check_int
+
 __all__ = ["COLLECTOR_BACKENDS", "CollectorBackend", "SeededEnvFactory", "TrackingEnvFactory", "make_collector",
            "worlds_by_time"]
 
@@ -60,10 +62,10 @@ class CollectorBackend:
     ray_memory_gib: float = 2.0
 
     def __post_init__(self) -> None:
-        if self.backend not in COLLECTOR_BACKENDS:
-            raise ValueError(f"collector backend={self.backend!r} is not known; valid: {list(COLLECTOR_BACKENDS)}")
-        if self.num_workers < 1:
-            raise ValueError(f"num_workers={self.num_workers} must be >= 1")
+        check_choice("collector.backend", self.backend, COLLECTOR_BACKENDS)
+        check_int("collector.num_workers", self.num_workers, minimum=1)
+        for name in ("ray_num_cpus", "ray_num_gpus", "ray_memory_gib"):
+            check_float(f"collector.{name}", getattr(self, name), minimum=0.0)
 
 
 class SeededEnvFactory:

@@ -15,6 +15,13 @@ from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
+from pamc_torchrl.validation import check_choice, check_device, check_float, check_int, check_positive, check_seed
+from pamc_torchrl.world.scenarios import get_scenario
+
+ENV_KINDS: tuple[str, ...] = ("pose", "sapien")
+"""``env=`` / ``env.kind=`` values: the analytic pose env or the SAPIEN-rendered one."""
+CRITIC_LOSSES: tuple[str, ...] = ("l2", "l1", "smooth_l1")
+"""``loss.loss_critic_type`` values (TorchRL's ``distance_loss``)."""
 
 __all__ = [
     "EnvSettings", "SwitcherSettings", "LossSettings", "ImitationSettings", "AuxiliarySettings", "OptimSettings", "CollectorSettings",
@@ -41,6 +48,13 @@ class EnvSettings:
     num_cameras: int = 4
     max_steps: int = 500
 
+    def __post_init__(self) -> None:
+        check_choice("env.kind", self.kind, ENV_KINDS)
+        get_scenario(self.scenario)
+        check_int("env.num_envs", self.num_envs, minimum=1)
+        check_int("env.num_cameras", self.num_cameras, minimum=2)
+        check_int("env.max_steps", self.max_steps, minimum=1)
+
 
 @dataclass
 class SwitcherSettings:
@@ -57,6 +71,15 @@ class SwitcherSettings:
     min_blind: int = 1
     max_blind: int | None = None
     see_probability: float = 0.5
+
+    def __post_init__(self) -> None:
+        from pamc_torchrl.modules.switcher import SWITCH_MODES
+
+        check_choice("switcher.mode", self.mode, SWITCH_MODES)
+        check_int("switcher.min_blind", self.min_blind, minimum=0)
+        if self.max_blind is not None:
+            check_int("switcher.max_blind", self.max_blind, minimum=self.min_blind)
+        check_float("switcher.see_probability", self.see_probability, minimum=0.0, maximum=1.0)
 
 
 @dataclass
@@ -78,6 +101,13 @@ class LossSettings:
     critic_coeff: float = 0.5
     normalize_advantage: bool = True
     loss_critic_type: str = "l2"
+
+    def __post_init__(self) -> None:
+        check_float("loss.gamma", self.gamma, minimum=0.0, maximum=1.0)
+        check_float("loss.lmbda", self.lmbda, minimum=0.0, maximum=1.0)
+        check_float("loss.entropy_coeff", self.entropy_coeff, minimum=0.0)
+        check_float("loss.critic_coeff", self.critic_coeff, minimum=0.0)
+        check_choice("loss.loss_critic_type", self.loss_critic_type, CRITIC_LOSSES)
 
 
 @dataclass
@@ -132,6 +162,12 @@ class OptimSettings:
     max_grad_norm: float = 50.0
     eps: float = 1e-5
 
+    def __post_init__(self) -> None:
+        check_positive("optim.lr", self.lr)
+        check_float("optim.lr_final_fraction", self.lr_final_fraction, minimum=0.0, maximum=1.0)
+        check_positive("optim.max_grad_norm", self.max_grad_norm)
+        check_positive("optim.eps", self.eps)
+
 
 @dataclass
 class CollectorSettings(CollectorBackend):
@@ -153,6 +189,14 @@ class CollectorSettings(CollectorBackend):
     total_frames: int = 1_000_000
     max_wall_time_s: float | None = 600.0
     worker_threads: int = 1
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_int("collector.rollout_steps", self.rollout_steps, minimum=1)
+        check_int("collector.total_frames", self.total_frames, minimum=1)
+        if self.max_wall_time_s is not None:
+            check_positive("collector.max_wall_time_s", self.max_wall_time_s)
+        check_int("collector.worker_threads", self.worker_threads, minimum=1)
 
     @property
     def workers(self) -> int:
@@ -184,6 +228,15 @@ class EvalSettings:
     num_cameras: int = 4
     seed: int = 1000
 
+    def __post_init__(self) -> None:
+        check_int("eval.every_iters", self.every_iters, minimum=0)
+        for scenario in self.scenarios:
+            get_scenario(scenario)
+        check_int("eval.episodes", self.episodes, minimum=1)
+        check_int("eval.max_steps", self.max_steps, minimum=1)
+        check_int("eval.num_cameras", self.num_cameras, minimum=2)
+        check_seed("eval.seed", self.seed, allow_none=False)
+
 
 @dataclass
 class CheckpointSettings:
@@ -196,6 +249,9 @@ class CheckpointSettings:
 
     every_iters: int = 100
     export_path: str | None = None
+
+    def __post_init__(self) -> None:
+        check_int("checkpoint.every_iters", self.every_iters, minimum=1)
 
 
 @dataclass
@@ -227,6 +283,9 @@ class TrainPoseConfig:
     collector: CollectorSettings = field(default_factory=CollectorSettings)
     eval: EvalSettings = field(default_factory=EvalSettings)
     checkpoint: CheckpointSettings = field(default_factory=CheckpointSettings)
+
+    def __post_init__(self) -> None:
+        check_run_settings(self)
 
 
 @dataclass
@@ -272,6 +331,23 @@ class EvaluateConfig:
     record: str | None = None
     video: str | None = None
     early_termination: bool | None = None
+
+    def __post_init__(self) -> None:
+        check_choice("env", self.env, ENV_KINDS)
+        get_scenario(self.scenario)
+        check_int("episodes", self.episodes, minimum=1, hint="one parallel world per episode")
+        check_seed("seed", self.seed, allow_none=False)
+        check_int("num_cameras", self.num_cameras, minimum=2)
+        check_int("max_steps", self.max_steps, minimum=1)
+        check_device("device", self.device)
+        check_int("num_threads", self.num_threads, minimum=1)
+
+
+def check_run_settings(cfg: Any) -> None:
+    """The fields every training recipe has: ``seed``, ``device``, ``num_threads``."""
+    check_seed("seed", cfg.seed, allow_none=False)
+    check_device("device", cfg.device)
+    check_int("num_threads", cfg.num_threads, minimum=1)
 
 
 def _merge(schema: type, cfg: Any) -> Any:

@@ -20,7 +20,15 @@ from pamc_torchrl.training.config import (
     LossSettings,
     OptimSettings,
     _merge,
+    check_run_settings,
 )
+from pamc_torchrl.validation import InvalidValueError, check_choice, check_float, check_int, check_positive
+from pamc_torchrl.world.scenarios import get_scenario
+
+SHADERS: tuple[str, ...] = ("minimal", "default")
+"""SAPIEN camera shaders the SAPIEN env is tested with."""
+CLASS_WEIGHTINGS: tuple[str, ...] = ("fixed", "balanced")
+IMITATION_WEIGHTINGS: tuple[str, ...] = ("none", "balanced")
 
 __all__ = ["SapienEnvSettings", "SwitcherModelSettings", "SwitcherLossSettings", "DAggerSettings",
            "TrainVisionConfig", "train_vision_config"]
@@ -57,6 +65,18 @@ class SapienEnvSettings:
     aim_kick_probability: float = 0.0
     aim_kick_deg: list[float] = field(default_factory=lambda: [30.0, 90.0])
 
+    def __post_init__(self) -> None:
+        get_scenario(self.scenario)
+        check_int("env.num_envs", self.num_envs, minimum=1)
+        check_int("env.num_cameras", self.num_cameras, minimum=2)
+        check_int("env.max_steps", self.max_steps, minimum=1)
+        if len(self.resolution) != 2:
+            raise InvalidValueError(f"env.resolution={list(self.resolution)} is not allowed: expected [height, width]")
+        for r in self.resolution:
+            check_int("env.resolution", r, minimum=1, hint="[height, width] in pixels")
+        check_choice("env.shader", self.shader, SHADERS)
+        check_float("env.aim_kick_probability", self.aim_kick_probability, minimum=0.0, maximum=1.0)
+
 
 @dataclass
 class SwitcherModelSettings:
@@ -71,6 +91,11 @@ class SwitcherModelSettings:
     hidden_sizes: list[int] = field(default_factory=lambda: [256, 256])
     threshold: float = 0.5
     detach_features: bool = False
+
+    def __post_init__(self) -> None:
+        for width in self.hidden_sizes:
+            check_int("switcher.hidden_sizes", width, minimum=1)
+        check_float("switcher.threshold", self.threshold, minimum=0.0, maximum=1.0)
 
 
 @dataclass
@@ -88,6 +113,12 @@ class SwitcherLossSettings:
     class_weighting: str = "balanced"
     positive_weight: float = 1.0
     negative_weight: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_float("switcher_loss.coeff", self.coeff, minimum=0.0)
+        check_choice("switcher_loss.class_weighting", self.class_weighting, CLASS_WEIGHTINGS)
+        check_float("switcher_loss.positive_weight", self.positive_weight, minimum=0.0)
+        check_float("switcher_loss.negative_weight", self.negative_weight, minimum=0.0)
 
 
 @dataclass
@@ -116,6 +147,16 @@ class DAggerSettings:
     coeff: float = 1.0
     lr: float = 3e-4
     class_weighting: str = "none"
+
+    def __post_init__(self) -> None:
+        check_int("dagger.frames", self.frames, minimum=0)
+        check_float("dagger.beta_start", self.beta_start, minimum=0.0, maximum=1.0)
+        check_float("dagger.beta_end", self.beta_end, minimum=0.0, maximum=1.0)
+        check_int("dagger.replay_batches", self.replay_batches, minimum=1)
+        check_int("dagger.updates_per_iteration", self.updates_per_iteration, minimum=1)
+        check_float("dagger.coeff", self.coeff, minimum=0.0)
+        check_positive("dagger.lr", self.lr)
+        check_choice("dagger.class_weighting", self.class_weighting, IMITATION_WEIGHTINGS)
 
 
 @dataclass
@@ -153,6 +194,9 @@ class TrainVisionConfig:
     collector: CollectorSettings = field(default_factory=lambda: CollectorSettings(total_frames=200_000))
     eval: EvalSettings = field(default_factory=lambda: EvalSettings(every_iters=100, episodes=2, max_steps=100))
     checkpoint: CheckpointSettings = field(default_factory=lambda: CheckpointSettings(every_iters=20))
+
+    def __post_init__(self) -> None:
+        check_run_settings(self)
 
 
 def train_vision_config(cfg: DictConfig | dict | None = None) -> TrainVisionConfig:

@@ -26,6 +26,7 @@ from typing import Callable, NamedTuple
 import torch
 from tensordict import tensorclass
 
+from pamc_torchrl.validation import InvalidTypeError, InvalidValueError
 from pamc_torchrl.world.geometry import (
     batch_last_components,
     box_xy_interval,
@@ -243,7 +244,7 @@ def get_scenario(name: str) -> Scenario:
     try:
         return SCENARIOS[name]
     except (KeyError, TypeError):  # TypeError: an unhashable name
-        raise ValueError(
+        raise InvalidValueError(
             f"scenario={name!r} is not a known scenario; valid scenarios: {sorted(SCENARIOS)}"
         ) from None
 
@@ -259,7 +260,7 @@ def resolve_scenario(scenario: str | Scenario) -> Scenario:
         return scenario
     if isinstance(scenario, str):
         return get_scenario(scenario)
-    raise TypeError(f"scenario={scenario!r} is not allowed: expected a registered scenario name "
+    raise InvalidTypeError(f"scenario={scenario!r} is not allowed: expected a registered scenario name "
                     f"({', '.join(sorted(SCENARIOS))}) or a Scenario")
 
 

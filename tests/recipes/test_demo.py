@@ -11,6 +11,7 @@ from recipe_loading import load_recipe
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController
 from pamc_torchrl.training import export_pose_controller
+from pamc_torchrl.training.checkpoint import CheckpointError
 from pamc_torchrl.viz import read_video_info, recording_contents, verify_recording
 
 pytest.importorskip("pamc_torchrl.envs.sapien_env")
@@ -96,7 +97,7 @@ def test_demo_full_system_uses_a_vision_checkpoint_when_present(tmp_path):
 
 
 def test_demo_rejects_unknown_system_and_missing_checkpoints(tmp_path):
-    with pytest.raises(ValueError, match="not a demo system"):
+    with pytest.raises(ValueError, match="system='nope' is not allowed: expected one of 'auto', 'full'"):
         demo.resolve_system(demo.DemoConfig(system="nope"))
-    with pytest.raises(FileNotFoundError, match="needs"):
+    with pytest.raises(CheckpointError, match="needs"):
         demo.resolve_system(demo.DemoConfig(system="phase1", pose_checkpoint=str(tmp_path / "missing.pt")))

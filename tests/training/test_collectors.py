@@ -48,5 +48,6 @@ def test_ray_local_cluster_two_workers():
 
 
 def test_unknown_backend():
-    with pytest.raises(ValueError, match="valid: \\['single', 'multiprocess', 'ray'\\]"):
+    with pytest.raises(ValueError, match="collector.backend='slurm' is not allowed: expected one of 'single', "
+                                         "'multiprocess', 'ray'"):
         CollectorBackend("slurm")
