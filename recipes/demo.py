@@ -148,7 +148,7 @@ def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
     if kind == "full":
         from pamc_torchrl.training.phase2 import load_vision_system
 
-        models["vision"], models["switcher"], _ = load_vision_system(cfg.vision_checkpoint)
+        models["vision"], models["switcher"], _ = load_vision_system(cfg.vision_checkpoint, head="own")
     return models
 
 

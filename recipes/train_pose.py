@@ -45,6 +45,8 @@ from pamc_torchrl.training import (
 )
 from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector, worlds_by_time
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
+from pamc_torchrl.training.checkpoint import remove_stale_temp_files
+from pamc_torchrl.training.interrupts import GracefulStop
 from pamc_torchrl.training.plots import plot_training_curve
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
@@ -85,6 +87,8 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint_path = out / "checkpoint.pt"
+    for stale in remove_stale_temp_files(checkpoint_path):  # left by a save that was killed mid-write
+        print(f"removed {stale}, the temporary file of an interrupted save")
     settings = to_dict(cfg)
 
     # ---- env, policy (VirtualTracker | PoseController, random switcher), loss, optimiser
@@ -145,59 +149,66 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         session_start = time.perf_counter()
         session_start_wall = state.wall_time_s
         tick = time.perf_counter()
-        for data in collector:
-            data = worlds_by_time(data)
-            # ---- one A2C update on the 20-step rollout of every world
-            loss_fn.imitation_coeff.fill_(cfg.imitation.weight(state.frames))
-            losses = loss_fn(data)
-            if target_loss is not None:
-                losses.update(target_loss(data))
-            total = sum(v for k, v in losses.items() if k.startswith("loss_"))
-            optimizer.zero_grad()
-            total.backward()
-            grad_norm = torch.nn.utils.clip_grad_norm_(controller.parameters(), cfg.optim.max_grad_norm)
-            progress = state.iteration / max(total_iterations - 1, 1)
-            lr = cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
-            for group in optimizer.param_groups:
-                group["lr"] = lr
-            optimizer.step()
-            if cfg.collector.workers > 1:
-                collector.update_policy_weights_()  # workers act with the new weights
+        with GracefulStop() as stop:  # Ctrl-C / kill: finish the iteration, save, exit
+            for data in collector:
+                data = worlds_by_time(data)
+                # ---- one A2C update on the 20-step rollout of every world
+                loss_fn.imitation_coeff.fill_(cfg.imitation.weight(state.frames))
+                losses = loss_fn(data)
+                if target_loss is not None:
+                    losses.update(target_loss(data))
+                total = sum(v for k, v in losses.items() if k.startswith("loss_"))
+                optimizer.zero_grad()
+                total.backward()
+                grad_norm = torch.nn.utils.clip_grad_norm_(controller.parameters(), cfg.optim.max_grad_norm)
+                progress = state.iteration / max(total_iterations - 1, 1)
+                lr = cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
+                for group in optimizer.param_groups:
+                    group["lr"] = lr
+                optimizer.step()
+                if cfg.collector.workers > 1:
+                    collector.update_policy_weights_()  # workers act with the new weights
 
-            # ---- bookkeeping, log, periodic evaluation and checkpoint
-            now = time.perf_counter()
-            state.iteration += 1
-            state.frames += data.numel()
-            state.wall_time_s = session_start_wall + (now - session_start)
-            row = {"iteration": state.iteration, "frames": state.frames,
-                   "camera_frames": state.frames * cfg.env.num_cameras, "wall_time_s": round(state.wall_time_s, 2),
-                   "fps": round(data.numel() / (now - tick), 1), "lr": lr,
-                   "imitation_coeff": float(loss_fn.imitation_coeff), "grad_norm": float(grad_norm),
-                   **{k: float(losses.get(k, torch.zeros(())).detach()) for k in LOSS_FIELDS},
-                   **batch_statistics(data, policy)}
-            last = state.iteration >= total_iterations
-            over_time = (cfg.collector.max_wall_time_s is not None
-                         and state.wall_time_s >= cfg.collector.max_wall_time_s)
-            if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
-                eval_start = time.perf_counter()
-                last_eval = evaluate_maps(cfg, lambda env: controller)
-                row.update(last_eval)
-                state.extra["eval_time_s"] = state.extra.get("eval_time_s", 0.0) + time.perf_counter() - eval_start
-                errors = [last_eval[f"eval_{m}_error_pose_deg"] for m in cfg.eval.scenarios]
-                state.best_eval_error_deg = min(state.best_eval_error_deg, sum(errors) / len(errors))
-            log.write(row)
-            bar.update(1)
-            bar.set_postfix(reward=f"{row['reward_pose']:.3f}", err=f"{row['error_pose_deg']:.1f}",
-                            fps=f"{row['fps']:.0f}")
-            if last or over_time or state.iteration % cfg.checkpoint.every_iters == 0:
-                checkpoint()
-            if over_time:
-                print(f"stopping: max_wall_time_s={cfg.collector.max_wall_time_s} reached")
-                break
-            tick = time.perf_counter()
-        collector.shutdown()
-        bar.close()
+                # ---- bookkeeping, log, periodic evaluation and checkpoint
+                now = time.perf_counter()
+                state.iteration += 1
+                state.frames += data.numel()
+                state.wall_time_s = session_start_wall + (now - session_start)
+                row = {"iteration": state.iteration, "frames": state.frames,
+                       "camera_frames": state.frames * cfg.env.num_cameras, "wall_time_s": round(state.wall_time_s, 2),
+                       "fps": round(data.numel() / (now - tick), 1), "lr": lr,
+                       "imitation_coeff": float(loss_fn.imitation_coeff), "grad_norm": float(grad_norm),
+                       **{k: float(losses.get(k, torch.zeros(())).detach()) for k in LOSS_FIELDS},
+                       **batch_statistics(data, policy)}
+                last = state.iteration >= total_iterations
+                over_time = (cfg.collector.max_wall_time_s is not None
+                             and state.wall_time_s >= cfg.collector.max_wall_time_s)
+                if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
+                    eval_start = time.perf_counter()
+                    last_eval = evaluate_maps(cfg, lambda env: controller)
+                    row.update(last_eval)
+                    state.extra["eval_time_s"] = state.extra.get("eval_time_s", 0.0) + time.perf_counter() - eval_start
+                    errors = [last_eval[f"eval_{m}_error_pose_deg"] for m in cfg.eval.scenarios]
+                    state.best_eval_error_deg = min(state.best_eval_error_deg, sum(errors) / len(errors))
+                log.write(row)
+                bar.update(1)
+                bar.set_postfix(reward=f"{row['reward_pose']:.3f}", err=f"{row['error_pose_deg']:.1f}",
+                                fps=f"{row['fps']:.0f}")
+                if last or over_time or state.iteration % cfg.checkpoint.every_iters == 0:
+                    checkpoint()
+                if over_time:
+                    print(f"stopping: max_wall_time_s={cfg.collector.max_wall_time_s} reached")
+                    break
+                if stop.requested:
+                    break
+                tick = time.perf_counter()
         checkpoint()
+        bar.close()
+        collector.shutdown()
+        if stop.requested:
+            print(f"{stop.signal_name}: saved {checkpoint_path} at iteration {state.iteration} ({state.frames} "
+                  f"frames); continue with resume=true", flush=True)
+            raise SystemExit(stop.exit_code)
 
     # ---- final evaluation (reused when the last iteration just evaluated), export, curve
     final = last_eval if last_eval is not None else evaluate_maps(cfg, lambda env: controller)

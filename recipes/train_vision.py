@@ -59,6 +59,8 @@ from pamc_torchrl.training.phase2 import (
 from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.training.checkpoint import remove_stale_temp_files
+from pamc_torchrl.training.interrupts import GracefulStop
 from pamc_torchrl.world import WorldConfig
 
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
@@ -110,6 +112,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint_path = out / "checkpoint.pt"
+    for stale in remove_stale_temp_files(checkpoint_path):  # left by a save that was killed mid-write
+        print(f"removed {stale}, the temporary file of an interrupted save")
     settings = json.loads(json.dumps(to_dict(cfg)))  # plain lists: YAML- and JSON-ready
 
     # ---- env, system (vision actor | learned switcher | frozen pose actor), DAgger mixture
@@ -194,72 +198,79 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                    dynamic_ncols=True)
         session_start, session_start_wall = time.perf_counter(), state.wall_time_s
         tick = time.perf_counter()
-        for data in collector:
-            data = worlds_by_time(data)
-            dagger_stage = state.frames < cfg.dagger.frames
-            row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "beta": behaviour.beta}
-            if dagger_stage:
-                # ---- DAgger: aggregate the rollout, replay (new rollout first), CE + BCE
-                lr = cfg.dagger.lr
-                replay.append(data.select(*learner_keys).clone())
-                del replay[:-cfg.dagger.replay_batches]
-                batches = [replay[-1]] + [rng.choice(replay) for _ in range(cfg.dagger.updates_per_iteration - 1)]
-                for group in optimizer.param_groups:
-                    group["lr"] = lr
-                for batch in batches:
-                    td = vision(batch.copy())
-                    losses = imitation(td).update(switcher_loss(td))
-                    row["grad_norm"] = update(losses["loss_imitation"] + losses["loss_switcher"])
-                row.update({k: float(losses[k].detach()) for k in (*DAGGER_FIELDS, *SWITCHER_FIELDS)})
-            else:
-                # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
-                progress = state.iteration / max(total_iterations - 1, 1)
-                lr = cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
-                for group in optimizer.param_groups:
-                    group["lr"] = lr
-                losses = a2c(data)
-                features = vision(data.select(*learner_keys).copy())
-                losses.update(switcher_loss(features))
-                total = sum(v for k, v in losses.items() if k.startswith("loss_"))
-                row["grad_norm"] = update(total)
-                row.update({k: float(losses[k].detach()) for k in (*A2C_FIELDS, *SWITCHER_FIELDS)})
+        with GracefulStop() as stop:  # Ctrl-C / kill: finish the iteration, save, exit
+            for data in collector:
+                data = worlds_by_time(data)
+                dagger_stage = state.frames < cfg.dagger.frames
+                row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "beta": behaviour.beta}
+                if dagger_stage:
+                    # ---- DAgger: aggregate the rollout, replay (new rollout first), CE + BCE
+                    lr = cfg.dagger.lr
+                    replay.append(data.select(*learner_keys).clone())
+                    del replay[:-cfg.dagger.replay_batches]
+                    batches = [replay[-1]] + [rng.choice(replay) for _ in range(cfg.dagger.updates_per_iteration - 1)]
+                    for group in optimizer.param_groups:
+                        group["lr"] = lr
+                    for batch in batches:
+                        td = vision(batch.copy())
+                        losses = imitation(td).update(switcher_loss(td))
+                        row["grad_norm"] = update(losses["loss_imitation"] + losses["loss_switcher"])
+                    row.update({k: float(losses[k].detach()) for k in (*DAGGER_FIELDS, *SWITCHER_FIELDS)})
+                else:
+                    # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
+                    progress = state.iteration / max(total_iterations - 1, 1)
+                    lr = cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
+                    for group in optimizer.param_groups:
+                        group["lr"] = lr
+                    losses = a2c(data)
+                    features = vision(data.select(*learner_keys).copy())
+                    losses.update(switcher_loss(features))
+                    total = sum(v for k, v in losses.items() if k.startswith("loss_"))
+                    row["grad_norm"] = update(total)
+                    row.update({k: float(losses[k].detach()) for k in (*A2C_FIELDS, *SWITCHER_FIELDS)})
 
-            # ---- bookkeeping, log, periodic evaluation and checkpoints
-            now = time.perf_counter()
-            state.iteration += 1
-            state.frames += data.numel()
-            state.wall_time_s = session_start_wall + (now - session_start)
-            behaviour.beta = beta_at(state.frames)
-            if cfg.collector.workers > 1:
-                collector.update_policy_weights_()  # weights and beta to the workers
-            row.update({"iteration": state.iteration, "frames": state.frames,
-                        "camera_frames": state.frames * cfg.env.num_cameras,
-                        "wall_time_s": round(state.wall_time_s, 2), "fps": round(data.numel() / (now - tick), 2),
-                        "lr": lr, **phase2_batch_statistics(data)})
-            last = state.iteration >= total_iterations
-            over_time = (cfg.collector.max_wall_time_s is not None
-                         and state.wall_time_s >= cfg.collector.max_wall_time_s)
-            if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
-                row.update(evaluate_maps(cfg, vision, switcher, pose))
-                error = sum(row[f"eval_{m}_error_deg"] for m in cfg.eval.scenarios) / len(cfg.eval.scenarios)
-                if error < state.best_eval_error_deg:
-                    state.best_eval_error_deg = error
-                    export_vision_system(out / "best.pt", vision, switcher, config=settings,
-                                         summary={"iteration": state.iteration, "frames": state.frames,
-                                                  "eval_mean_error_deg": error})
-            log.write(row)
-            bar.update(1)
-            bar.set_postfix(stage="dagger" if dagger_stage else "a2c", err=f"{row['error_all_deg']:.1f}",
-                            sw=f"{row['batch_switcher_accuracy']:.2f}", fps=f"{row['fps']:.1f}")
-            if last or over_time or state.iteration % cfg.checkpoint.every_iters == 0:
-                checkpoint()
-            if over_time:
-                print(f"stopping: max_wall_time_s={cfg.collector.max_wall_time_s} reached")
-                break
-            tick = time.perf_counter()
-        collector.shutdown()
-        bar.close()
+                # ---- bookkeeping, log, periodic evaluation and checkpoints
+                now = time.perf_counter()
+                state.iteration += 1
+                state.frames += data.numel()
+                state.wall_time_s = session_start_wall + (now - session_start)
+                behaviour.beta = beta_at(state.frames)
+                if cfg.collector.workers > 1:
+                    collector.update_policy_weights_()  # weights and beta to the workers
+                row.update({"iteration": state.iteration, "frames": state.frames,
+                            "camera_frames": state.frames * cfg.env.num_cameras,
+                            "wall_time_s": round(state.wall_time_s, 2), "fps": round(data.numel() / (now - tick), 2),
+                            "lr": lr, **phase2_batch_statistics(data)})
+                last = state.iteration >= total_iterations
+                over_time = (cfg.collector.max_wall_time_s is not None
+                             and state.wall_time_s >= cfg.collector.max_wall_time_s)
+                if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
+                    row.update(evaluate_maps(cfg, vision, switcher, pose))
+                    error = sum(row[f"eval_{m}_error_deg"] for m in cfg.eval.scenarios) / len(cfg.eval.scenarios)
+                    if error < state.best_eval_error_deg:
+                        state.best_eval_error_deg = error
+                        export_vision_system(out / "best.pt", vision, switcher, config=settings,
+                                             summary={"iteration": state.iteration, "frames": state.frames,
+                                                      "eval_mean_error_deg": error})
+                log.write(row)
+                bar.update(1)
+                bar.set_postfix(stage="dagger" if dagger_stage else "a2c", err=f"{row['error_all_deg']:.1f}",
+                                sw=f"{row['batch_switcher_accuracy']:.2f}", fps=f"{row['fps']:.1f}")
+                if last or over_time or state.iteration % cfg.checkpoint.every_iters == 0:
+                    checkpoint()
+                if over_time:
+                    print(f"stopping: max_wall_time_s={cfg.collector.max_wall_time_s} reached")
+                    break
+                if stop.requested:
+                    break
+                tick = time.perf_counter()
         checkpoint()
+        bar.close()
+        collector.shutdown()
+        if stop.requested:
+            print(f"{stop.signal_name}: saved {checkpoint_path} at iteration {state.iteration} ({state.frames} "
+                  f"frames); continue with resume=true", flush=True)
+            raise SystemExit(stop.exit_code)
 
     # ---- summary, export, curve
     summary = {"iteration": state.iteration, "frames": state.frames,

@@ -88,6 +88,15 @@ class TrackingEnvBase(EnvBase):
     # ------------------------------------------------------------------ specs
 
     @property
+    def generator(self) -> torch.Generator:
+        """The env's random generator (layouts, starts, routes); :meth:`set_seed` re-seeds it.
+
+        Policy parts that draw at random can share it (``RandomSwitcher(generator=env.generator)``)
+        so that ``env.set_seed(s)`` repeats a whole rollout.
+        """
+        return self._generator
+
+    @property
     def agent_names(self) -> list[str]:
         """``camera_0 .. camera_{N-1}``, in the order of the group dimension."""
         return [f"camera_{i}" for i in range(self.num_cameras)]

@@ -25,6 +25,7 @@ from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.validation import check_seed
 
 __all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "GroundTruthSwitcher", "SWITCH_PROB_THRESHOLD"]
 
@@ -53,6 +54,9 @@ class RandomSwitcher(TensorDictModuleBase):
         max_blind: most blind cameras per episode (episode mode); ``None``: ``N - 1``.
         see_probability: probability that a camera sees at a step (step mode).
         seed: seed of the switcher's own ``torch.Generator`` (``None``: random).
+        generator: draw from this generator instead of an own one (``seed`` must then be
+            ``None``), e.g. the env's :attr:`~pamc_torchrl.envs.base.TrackingEnvBase.generator`:
+            ``env.set_seed(s)`` then re-seeds the labels too, and a rollout after it repeats.
         label_key: output key.
         init_key: the root ``(*batch, 1)`` episode-start flag written by ``InitTracker``.
 
@@ -76,6 +80,7 @@ class RandomSwitcher(TensorDictModuleBase):
         seed: int | None = None,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
+        generator: torch.Generator | None = None,
     ) -> None:
         super().__init__()
         if int(num_cameras) < 2:
@@ -97,33 +102,37 @@ class RandomSwitcher(TensorDictModuleBase):
         self.init_key = init_key
         self.in_keys = [init_key, label_key] if mode == "episode" else []
         self.out_keys = [label_key]
-        self._generator = torch.Generator()
-        self.set_seed(seed)
+        if generator is not None and seed is not None:
+            raise ValueError(f"pass either seed={seed!r} or a generator, not both")
+        self._generator = generator if generator is not None else torch.Generator()
+        if generator is None:
+            self.set_seed(seed)
 
     def set_seed(self, seed: int | None) -> None:
         """Re-seeds the switcher's generator (``None``: a random seed)."""
+        seed = check_seed("seed", seed)
         if seed is None:
             self._generator.seed()
         else:
-            self._generator.manual_seed(int(seed))
+            self._generator.manual_seed(seed)
 
     # ------------------------------------------------------------------ drawing
 
     def _draw_episode(self, batch: int) -> torch.Tensor:
         n, g = self.num_cameras, self._generator
-        blind = torch.randint(self.min_blind, self.max_blind + 1, (batch, 1), generator=g)
-        rank = torch.rand(batch, n, generator=g).argsort(dim=-1).argsort(dim=-1)
+        blind = torch.randint(self.min_blind, self.max_blind + 1, (batch, 1), generator=g, device=g.device)
+        rank = torch.rand(batch, n, generator=g, device=g.device).argsort(dim=-1).argsort(dim=-1)
         return (rank >= blind).float()
 
     def _draw_step(self, batch: int) -> torch.Tensor:
         n, g = self.num_cameras, self._generator
-        sees = torch.rand(batch, n, generator=g) < self.see_probability
-        forced = torch.nn.functional.one_hot(torch.randint(0, n, (batch,), generator=g), n).bool()
+        sees = torch.rand(batch, n, generator=g, device=g.device) < self.see_probability
+        forced = torch.nn.functional.one_hot(torch.randint(0, n, (batch,), generator=g, device=g.device), n).bool()
         sees = torch.where(sees.any(-1, keepdim=True), sees, forced)
         return sees.float()
 
     def draw(self, batch: int) -> torch.Tensor:
-        """``(batch, N)`` fresh labels (CPU) according to ``mode``."""
+        """``(batch, N)`` fresh labels (on the generator's device) according to ``mode``."""
         return self._draw_episode(batch) if self.mode == "episode" else self._draw_step(batch)
 
     # ------------------------------------------------------------------ module API

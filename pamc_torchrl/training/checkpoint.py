@@ -6,7 +6,9 @@ A checkpoint is a ``torch.save`` dictionary with a fixed header::
      "model_config": {...}, "model": state_dict, "config": {...}, "state": {...}, ...}
 
 * :func:`save_checkpoint` writes to a temporary file in the same folder, flushes it to disk and
-  renames it over the target (``os.replace``), so a crash never leaves a half-written file.
+  renames it over the target (``os.replace``), so a crash never leaves a half-written file; the
+  temporary files of saves that were killed mid-write are removed by the next save
+  (:func:`remove_stale_temp_files`).
 * :func:`load_checkpoint` turns every failure into a :class:`CheckpointError` that says what
   is wrong: not a file, unreadable (corrupt or truncated), not one of ours, another kind of
   model, or another architecture (:func:`check_model_config`).
@@ -36,8 +38,10 @@ __all__ = [
     "CheckpointError",
     "TrainingState",
     "save_checkpoint",
+    "remove_stale_temp_files",
     "load_checkpoint",
     "check_model_config",
+    "load_weights",
     "generator_states",
     "restore_generators",
 ]
@@ -94,6 +98,7 @@ def save_checkpoint(path: str | os.PathLike, payload: Mapping[str, Any], *, kind
     if missing:
         raise ValueError(f"checkpoint payload lacks {missing}")
     path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temp_files(path)
     data = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "kind": kind, **payload}
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -107,6 +112,27 @@ def save_checkpoint(path: str | os.PathLike, payload: Mapping[str, Any], *, kind
             os.unlink(tmp)
         raise
     return path
+
+
+def remove_stale_temp_files(path: str | os.PathLike) -> list[Path]:
+    """Deletes the temporary files that interrupted saves of ``path`` left behind.
+
+    :func:`save_checkpoint` writes ``.<name>.<random>.tmp`` beside ``path`` and renames it; a
+    process killed mid-write (``kill -9``, out of memory) leaves that file. Each save of the same
+    path removes them first (a run has one writer per checkpoint path).
+
+    Returns:
+        The files removed.
+    """
+    path = Path(path)
+    removed = []
+    for stale in path.parent.glob(f".{path.name}.*.tmp"):
+        try:
+            stale.unlink()
+            removed.append(stale)
+        except FileNotFoundError:  # another process removed it first
+            pass
+    return removed
 
 
 def load_checkpoint(path: str | os.PathLike, *, kind: str | None = None,
@@ -160,6 +186,40 @@ def check_model_config(saved: Mapping[str, Any], expected: Mapping[str, Any], *,
     if diff:
         raise CheckpointError(f"{source} was trained with another architecture: " + "; ".join(diff)
                               + ". Use the checkpoint's model settings, or start a new run.")
+
+
+def _examples(names: list[str], limit: int = 3) -> str:
+    shown = ", ".join(names[:limit])
+    return shown + (f", ... ({len(names) - limit} more)" if len(names) > limit else "")
+
+
+def load_weights(module: torch.nn.Module, state_dict: Mapping[str, torch.Tensor], *, what: str,
+                 source: str) -> None:
+    """``module.load_state_dict(state_dict)`` with a one-line :class:`CheckpointError` when they differ.
+
+    torch's own error lists every missing, unexpected and misshaped tensor over many lines; this
+    one counts each kind and names the first few, with both shapes.
+
+    Args:
+        module: the model built from the checkpoint's (or the caller's) architecture.
+        state_dict: the checkpoint's weights.
+        what: the model's name for the message ("the pose controller").
+        source: the checkpoint's name for the message.
+    """
+    own = module.state_dict()
+    missing = [k for k in own if k not in state_dict]
+    unexpected = [k for k in state_dict if k not in own]
+    reshaped = [f"{k} {tuple(state_dict[k].shape)} in the file vs {tuple(v.shape)} here" for k, v in own.items()
+                if k in state_dict and tuple(state_dict[k].shape) != tuple(v.shape)]
+    if missing or unexpected or reshaped:
+        parts = [f"{len(missing)} missing ({_examples(missing)})" if missing else "",
+                 f"{len(unexpected)} unexpected ({_examples(unexpected)})" if unexpected else "",
+                 f"{len(reshaped)} of another shape ({_examples(reshaped)})" if reshaped else ""]
+        raise CheckpointError(f"the weights in {source} do not fit {what}: "
+                              + "; ".join(p for p in parts if p)
+                              + ". The file was written for another architecture; use a matching checkpoint, "
+                              "or the model settings it was trained with")
+    module.load_state_dict(state_dict)
 
 
 def generator_states(**generators: torch.Generator) -> dict[str, torch.Tensor]:

@@ -20,6 +20,8 @@ seed. The training recipes choose the backend with ``collector.backend`` (see
 from __future__ import annotations
 
 import importlib.util
+import multiprocessing
+import signal
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
@@ -122,6 +124,10 @@ class TrackingEnvFactory:
         from pamc_torchrl.runtime import configure_cpu
         from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
 
+        if multiprocessing.parent_process() is not None:
+            # A worker process: Ctrl-C in the terminal reaches the whole process group; only the
+            # learner handles it (it saves a checkpoint and shuts the workers down).
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         configure_cpu(self.num_threads)
         base = make_base_env(self.kind, self.scenario, seed=self.seed + worker_index, **self.env_kwargs)
         return make_tracking_env(base, self.policy)

@@ -24,6 +24,7 @@ from pamc_torchrl.training.checkpoint import (
     CheckpointError,
     TrainingState,
     check_model_config,
+    load_weights,
     load_checkpoint,
     save_checkpoint,
 )
@@ -86,10 +87,7 @@ def export_pose_controller(path: str | os.PathLike, controller: PoseController, 
 
 
 def _load_weights(controller: PoseController, data: Mapping[str, Any], path) -> None:
-    try:
-        controller.load_state_dict(data["model"])
-    except RuntimeError as err:
-        raise CheckpointError(f"the weights in {str(path)!r} do not fit the pose controller: {err}") from err
+    load_weights(controller, data["model"], what="the pose controller", source=repr(str(path)))
 
 
 def load_pose_controller(path: str | os.PathLike, *, expected: PoseControllerConfig | None = None,

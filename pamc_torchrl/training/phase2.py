@@ -40,6 +40,7 @@ from pamc_torchrl.training.checkpoint import (
     CheckpointError,
     TrainingState,
     check_model_config,
+    load_weights,
     load_checkpoint,
     save_checkpoint,
 )
@@ -332,10 +333,27 @@ def export_vision_system(path: str | os.PathLike, vision: VisionController, swit
                                   "config": dict(config), "summary": dict(summary)}, kind=VISION_SYSTEM_KIND)
 
 
-def load_vision_system(path: str | os.PathLike, map_location: str | torch.device = "cpu"
-                       ) -> tuple[VisionController, LearnedSwitcher, dict[str, Any]]:
-    """The vision controller and switcher of a training checkpoint or an exported file (eval mode)."""
+def load_vision_system(path: str | os.PathLike, map_location: str | torch.device = "cpu", *,
+                       head: str | None = None) -> tuple[VisionController, LearnedSwitcher, dict[str, Any]]:
+    """The vision controller and switcher of a training checkpoint or an exported file (eval mode).
+
+    Args:
+        path: the file.
+        map_location: device of the weights.
+        head: the action head the caller needs (``"own"``: the full system's vision controller;
+            ``"mv"`` / ``"sv_p"``: an ablation); ``None`` accepts any.
+
+    Raises:
+        CheckpointError: unreadable file, another kind of model, another head than ``head``,
+            or weights that do not fit the stored architecture.
+    """
     data = load_checkpoint(path, kind=VISION_SYSTEM_KIND, map_location=map_location)
+    saved_head = data["model_config"].get("head", "own")
+    if head is not None and saved_head != head:
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} holds a vision controller with head={saved_head!r}, not head={head!r}"
+            + (" (an ablation; evaluate it with policy=" + saved_head + ")" if saved_head != "own" else "")
+            + ". Point to a checkpoint trained with model.head=" + head)
     try:
         vision = VisionController(VisionControllerConfig(**data["model_config"]))
         switcher = LearnedSwitcher(**data["switcher_config"])
@@ -346,11 +364,8 @@ def load_vision_system(path: str | os.PathLike, map_location: str | torch.device
 
 
 def _load_weights(vision: VisionController, switcher: LearnedSwitcher, data: Mapping[str, Any], path) -> None:
-    try:
-        vision.load_state_dict(data["model"])
-        switcher.load_state_dict(data["switcher"])
-    except RuntimeError as err:
-        raise CheckpointError(f"the weights in {str(path)!r} do not fit the vision system: {err}") from err
+    load_weights(vision, data["model"], what="the vision controller", source=repr(str(path)))
+    load_weights(switcher, data["switcher"], what="the switcher", source=repr(str(path)))
 
 
 def warm_start_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher,
@@ -570,7 +585,8 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     env's rule (``None``: the map's default, off on the test maps; ``False`` on random_room makes
     a validation set whose episodes, like the test maps', run on after the target is lost).
     """
-    vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device)
+    head = policy_name if policy_name in ABLATION_POLICIES else "own"
+    vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device, head=head)
     pose = None
     if policy_name in ("ours", "gt_gate"):
         from pamc_torchrl.training.phase1 import load_pose_controller
