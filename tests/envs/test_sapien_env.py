@@ -133,6 +133,13 @@ def test_two_worlds_and_partial_reset():
     assert out[keys.PIXELS].shape == (2, 3, 3, *SMALL)
     assert torch.equal(out[keys.PIXELS][1], before[1])  # the world that was not reset keeps its frame
     assert not torch.equal(out[keys.PIXELS][0], before[0])  # a new room
+    # the same through the group's mask, which TorchRL merges row by row (the env returns every row)
+    td = step_mdp(env.step(out.set(keys.ACTION, torch.zeros(2, 3, dtype=torch.long))))
+    before = td[keys.PIXELS].clone()
+    mask = torch.zeros(2, 3, 1, dtype=torch.bool)
+    mask[1] = True
+    out = env.reset(td.exclude("_reset").set((keys.GROUP, "_reset"), mask))
+    assert torch.equal(out[keys.PIXELS][0], before[0]) and not torch.equal(out[keys.PIXELS][1], before[1])
 
 
 @pytest.mark.sapien

@@ -102,3 +102,25 @@ def test_parts_must_write_the_keys_the_gate_reads():
     base = PoseTrackingEnv("garden", num_envs=2, num_cameras=3, seed=0)
     with pytest.raises(ValueError, match="vision_action"):
         SwitchGatedPolicy(VirtualTracker.from_env(base), RandomSwitcher(3), HoldStill())
+
+
+def test_phase1_policy_without_a_seed_repeats_after_env_set_seed():
+    # The random switcher draws from the env's generator: env.set_seed re-seeds the labels too.
+    from tensordict.nn import InteractionType, set_interaction_type
+
+    from pamc_torchrl.training.rollouts import make_tracking_env
+
+    base = PoseTrackingEnv("random_room", num_envs=3, num_cameras=4, max_steps=6, seed=1)
+    policy = make_phase1_policy(base, PoseController())
+    env = make_tracking_env(base, policy)
+    rollouts = []
+    for _ in range(2):
+        env.set_seed(0)
+        with set_interaction_type(InteractionType.DETERMINISTIC), torch.no_grad():
+            rollouts.append(env.rollout(6, policy, break_when_any_done=False))
+    assert torch.equal(rollouts[0][keys.SWITCH_LABEL], rollouts[1][keys.SWITCH_LABEL])
+    assert torch.equal(rollouts[0][keys.ACTION], rollouts[1][keys.ACTION])
+    env.set_seed(1)
+    with set_interaction_type(InteractionType.DETERMINISTIC), torch.no_grad():
+        other = env.rollout(6, policy, break_when_any_done=False)
+    assert not torch.equal(other[keys.SWITCH_LABEL], rollouts[0][keys.SWITCH_LABEL])
