@@ -105,7 +105,7 @@ class SapienTrackingEnv(TrackingEnvBase):
         self._rendering: list[int] | None = None
         """Worlds whose pictures were submitted and not read yet."""
         self.scenes = [TrackingScene(num_cameras, self.resolution, rig.fov_h_deg, rig.fov_v_deg,
-                                     self.render_config, self.scenario.name) for _ in range(num_envs)]
+                                     self.render_config, self.scenario.light_schedule) for _ in range(num_envs)]
 
     def _extra_observation_specs(self) -> dict:
         shape = (*self.batch_size, self.num_cameras, 3, *self.resolution)

@@ -36,7 +36,7 @@ import numpy as np
 
 from pamc_torchrl.envs.textures import TEXTURE_SIZE_PX, texture_image
 from pamc_torchrl.envs.vulkan import VulkanDeviceError, missing_device_message, use_project_vulkan_driver
-from pamc_torchrl.world.scenarios import GROUND_KINDS, OBSTACLE_KINDS, TEXTURE_PATTERNS
+from pamc_torchrl.world.looks import TEXTURE_PATTERNS, LightSchedule, ground_kind, obstacle_kind
 
 use_project_vulkan_driver()  # before sapien creates its Vulkan instance
 
@@ -48,7 +48,6 @@ with warnings.catch_warnings():
 
 __all__ = [
     "LightSchedule",
-    "SCENARIO_LIGHT_SCHEDULES",
     "SapienRenderConfig",
     "TrackingScene",
     "LAYOUT_FIELDS",
@@ -107,65 +106,15 @@ LAYOUT_FIELDS: tuple[str, ...] = (
     "bounds_xy_m", "wall_height_m", "box_center_m", "box_half_size_m", "box_yaw_rad", "box_kind", "box_valid",
     "cyl_center_m", "cyl_radius_m", "cyl_z_range_m", "cyl_kind", "cyl_valid", "ground_kind", "ground_color",
     "ground_texture", "wall_color", "wall_texture", "box_color", "box_texture", "cyl_color", "cyl_texture",
-    "texture_seed", "light_direction", "light_color", "ambient_light", "target_color", "target_height_m",
+    "texture_seed", "box_texture_seed", "cyl_texture_seed", "light_direction", "light_color", "ambient_light", "target_color", "target_height_m",
 )
 """The :class:`~pamc_torchrl.world.Layout` fields a scene reads (one world, as numpy arrays)."""
 
 
-@dataclass(frozen=True)
-class _KindStyle:
-    """How an obstacle kind is dressed.
-
-    Attributes:
-        pattern: texture pattern; ``None`` uses the layout's ``*_texture``.
-        tile_m: range the texture's repeat length is drawn from (``None``: one image per face).
-    """
-
-    pattern: str | None = None
-    tile_m: tuple[float, float] | None = (0.6, 2.0)
-
-
-_KIND_STYLES: dict[str, _KindStyle] = {
-    "block": _KindStyle(None, (0.6, 2.0)),
-    "pillar": _KindStyle(None, (0.4, 1.5)),
-    "stone": _KindStyle(None, (0.9, 1.3)),
-    "fence": _KindStyle(None, (0.4, 0.6)),
-    "trunk": _KindStyle(None, (0.3, 0.5)),
-    "canopy": _KindStyle(None, (0.9, 1.3)),
-    "bush": _KindStyle(None, (0.6, 0.9)),
-    "building": _KindStyle("windows", (3.0, 3.0)),
-    "bench": _KindStyle(None, (0.3, 0.5)),
-    "lamp": _KindStyle("plain", (1.0, 1.0)),
-    "car": _KindStyle("car", None),
-    "planter": _KindStyle(None, (0.5, 0.8)),
-}
-_GROUND_TILE_M: dict[str, tuple[float, float]] = {"room": (1.0, 3.0), "grass": (1.5, 2.5), "street": (3.0, 5.0)}
-_GROUND_SECOND_COLOR: dict[str, tuple[float, float, float]] = {"street": (0.44, 0.44, 0.45)}
-"""Contrast colour of a ground's pattern (streets: grey paving bands); others use the default."""
 _WALL_TILE_M = (1.0, 3.0)
-if set(_KIND_STYLES) != set(OBSTACLE_KINDS) or set(_GROUND_TILE_M) != set(GROUND_KINDS):
-    raise RuntimeError("sapien_scene's dressing tables must name every kind of world.scenarios")
+# How each obstacle and ground kind is dressed (pattern, tile length, glowing top) is part of the
+# kind's registration: pamc_torchrl.world.looks.
 
-
-@dataclass(frozen=True)
-class LightSchedule:
-    """A deterministic change of the sun's (and sky's) intensity over an episode.
-
-    Attributes:
-        dip: fraction the intensity loses at the darkest point (0: constant light).
-        period_s: simulated seconds of one bright-dark-bright cycle.
-    """
-
-    dip: float = 0.0
-    period_s: float = 30.0
-
-    def factor(self, time_s: float) -> float:
-        """Intensity multiplier at ``time_s`` seconds into the episode (1 at the start)."""
-        return 1.0 - self.dip * 0.5 * (1.0 - math.cos(2.0 * math.pi * time_s / self.period_s))
-
-
-SCENARIO_LIGHT_SCHEDULES: dict[str, LightSchedule] = {"garden": LightSchedule(dip=0.65, period_s=30.0)}
-"""Per-scenario light changes (the garden's "strong light changes", as passing clouds)."""
 
 
 @dataclass
@@ -182,8 +131,8 @@ class SapienRenderConfig:
         texture_size_px: edge of every procedural texture image.
         stride_m: distance the person walks per full gait cycle (two steps).
         leg_swing_deg: amplitude of the legs' swing about the hips when walking.
-        light_schedule: change of the light over time; ``None`` takes the scenario's entry of
-            :data:`SCENARIO_LIGHT_SCHEDULES` (constant light when it has none).
+        light_schedule: change of the light over time; ``None`` takes the scenario's own
+            (:attr:`~pamc_torchrl.world.Scenario.light_schedule`; constant light when it has none).
     """
 
     shader: str = "minimal"
@@ -512,7 +461,7 @@ class _Group:
 
     pattern: str
     color: np.ndarray
-    stream: int
+    stream: int | tuple[int, ...]
     tile_range: tuple[float, float] | None
     members: list[tuple[str, int]] = field(default_factory=list)
 
@@ -541,7 +490,8 @@ class TrackingScene:
         resolution: ``(height, width)`` of every image in pixels.
         fov_h_deg, fov_v_deg: horizontal and vertical half field of view at zoom 1.
         config: rendering settings.
-        scenario_name: picks the default light schedule.
+        light_schedule: the map's light change over time (``config.light_schedule`` wins;
+            ``None``: constant light).
 
     Raises:
         VulkanDeviceError: when SAPIEN finds no Vulkan device (with the command that fixes it).
@@ -555,7 +505,7 @@ class TrackingScene:
     """
 
     def __init__(self, num_cameras: int, resolution: tuple[int, int], fov_h_deg: float, fov_v_deg: float,
-                 config: SapienRenderConfig | None = None, scenario_name: str = "") -> None:
+                 config: SapienRenderConfig | None = None, light_schedule: LightSchedule | None = None) -> None:
         self.config = config or SapienRenderConfig()
         self.height, self.width = (int(r) for r in resolution)
         if self.height < 1 or self.width < 1:
@@ -563,8 +513,7 @@ class TrackingScene:
         self.num_cameras = int(num_cameras)
         self._tan_h0 = math.tan(math.radians(fov_h_deg))
         self._tan_v0 = math.tan(math.radians(fov_v_deg))
-        self.light_schedule = self.config.light_schedule or SCENARIO_LIGHT_SCHEDULES.get(scenario_name,
-                                                                                        LightSchedule())
+        self.light_schedule = self.config.light_schedule or light_schedule or LightSchedule()
         shader_dir = self.config.shader_dir
         self._seg_picture, self._seg_channel = _segmentation_picture(shader_dir)
         self._color_picture = _color_picture(shader_dir)
@@ -683,9 +632,13 @@ class TrackingScene:
         seed = int(layout["texture_seed"])
         size = self.config.texture_size_px
 
-        def dress(surface: _Surface, pattern: str, color, stream: int, tile_range, second_color=None) -> float | None:
-            """Draws the surface's texture (one random stream per surface); returns its tile length."""
-            gen = np.random.default_rng([seed, stream])
+        def dress(surface: _Surface, pattern: str, color, stream: int | tuple[int, ...], tile_range,
+                  second_color=None) -> float | None:
+            """Draws the surface's texture (one random stream per surface); returns its tile length.
+
+            ``stream`` is the surface's stream of the world's seed, or ``(own_seed,)`` for an
+            obstacle with its own texture seed."""
+            gen = np.random.default_rng(list(stream) if isinstance(stream, tuple) else [seed, stream])
             # A new texture, not an upload into the old one: SAPIEN builds the mip levels
             # only when a texture is created.
             surface.texture = sr.RenderTexture2D(texture_image(pattern, color, gen, size, second_color),
@@ -711,10 +664,10 @@ class TrackingScene:
         self.set_time(0.0)
 
         # ground: a slab whose top is z = 0
-        ground_kind = GROUND_KINDS[int(layout["ground_kind"])]
+        ground = ground_kind(int(layout["ground_kind"]))
         half = np.array([size_x / 2 + margin, size_y / 2 + margin, GROUND_THICKNESS_M / 2])
         tile = dress(self.ground, TEXTURE_PATTERNS[int(layout["ground_texture"])], layout["ground_color"], 0,
-                     _GROUND_TILE_M[ground_kind], _GROUND_SECOND_COLOR.get(ground_kind))
+                     ground.tile_m, ground.second_color)
         _set_render_body(self.ground.entity, [(_box_mesh(half, tile), self.ground.material)])
         self.ground.entity.set_pose(sapien.Pose([center[0], center[1], -GROUND_THICKNESS_M / 2]))
 
@@ -739,12 +692,13 @@ class TrackingScene:
         groups: dict[tuple, _Group] = {}
         for prefix, stream0 in (("box", 100), ("cyl", 200)):
             for i in np.flatnonzero(layout[f"{prefix}_valid"]):
-                kind = OBSTACLE_KINDS[int(layout[f"{prefix}_kind"][i])]
-                style = _KIND_STYLES[kind]
-                pattern = style.pattern or TEXTURE_PATTERNS[int(layout[f"{prefix}_texture"][i])]
+                kind = obstacle_kind(int(layout[f"{prefix}_kind"][i]))
+                pattern = kind.pattern or TEXTURE_PATTERNS[int(layout[f"{prefix}_texture"][i])]
                 color = np.asarray(layout[f"{prefix}_color"][i], np.float64)
-                key = (kind, pattern, color.round(4).tobytes())
-                group = groups.setdefault(key, _Group(pattern, color, stream0 + int(i), style.tile_m))
+                own_seed = int(layout[f"{prefix}_texture_seed"][i])
+                stream = (own_seed,) if own_seed >= 0 else stream0 + int(i)
+                key = (kind.name, pattern, color.round(4).tobytes(), own_seed)
+                group = groups.setdefault(key, _Group(pattern, color, stream, kind.tile_m))
                 group.members.append((prefix, int(i)))
         lamp_heads = []
         for surface, group in zip(self.obstacles, groups.values()):
@@ -759,7 +713,7 @@ class TrackingScene:
                 z0, z1 = (float(z) for z in layout["cyl_z_range_m"][i])
                 center = (*layout["cyl_center_m"][i], 0.0)
                 meshes.append(_placed(_cylinder_mesh(radius, z0, z1, tile or 1.0), 0.0, center))
-                if OBSTACLE_KINDS[int(layout["cyl_kind"][i])] == "lamp":  # a glowing head in the pole's top
+                if obstacle_kind(int(layout["cyl_kind"][i])).glow_top:  # a glowing head in the pole's top (lamps)
                     lamp_heads.append(_placed(_sphere_mesh(radius), 0.0, (center[0], center[1], z1 - radius)))
             _set_render_body(surface.entity, [(_merged(meshes), surface.material)])
         for surface in self.obstacles[len(groups):]:

@@ -13,13 +13,13 @@ geometry only, :class:`~pamc_torchrl.envs.SapienTrackingEnv` also its appearance
   trees, benches, lamps and parked cars; cameras on poles around the block.
 
 The test maps never change between resets, only the target's starting point along its
-route. New scenarios register with :func:`register_scenario`.
+route. They are built with the public map API (:mod:`pamc_torchrl.world.maps`), as your own
+maps can be; any scenario registers with :func:`register_scenario`.
 """
 
 from __future__ import annotations
 
 import math
-import zlib
 from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
@@ -27,6 +27,7 @@ import torch
 from tensordict import tensorclass
 
 from pamc_torchrl.validation import InvalidTypeError, InvalidValueError
+from pamc_torchrl.world.looks import GROUND_KINDS, KIND, OBSTACLE_KINDS, TEXTURE_PATTERNS, LightSchedule
 from pamc_torchrl.world.geometry import (
     batch_last_components,
     box_xy_interval,
@@ -45,6 +46,10 @@ __all__ = [
     "get_scenario",
     "resolve_scenario",
     "footprint_clear",
+    "perimeter_points",
+    "MAP_FILE_SUFFIXES",
+    "KIND",
+    "TEXTURE_PATTERNS",
     "segments_blocked",
     "sightlines_blocked",
     "sightlines_blocked_batch_last",
@@ -53,21 +58,7 @@ __all__ = [
     "ObstacleComponents",
 ]
 
-#: Obstacle kinds (index = id stored in ``Layout.box_kind`` / ``Layout.cyl_kind``) so that a
-#: renderer can dress a box as a building or a cylinder as a tree canopy.
-OBSTACLE_KINDS: tuple[str, ...] = (
-    "block", "pillar", "stone", "fence", "trunk", "canopy", "bush",
-    "building", "bench", "lamp", "car", "planter",
-)
-KIND = {name: i for i, name in enumerate(OBSTACLE_KINDS)}
-
-#: Ground / wall surface kinds (``Layout.ground_kind``).
-GROUND_KINDS: tuple[str, ...] = ("room", "grass", "street")
-
-#: Procedural texture patterns a renderer may draw (``*_texture`` fields index this).
-TEXTURE_PATTERNS: tuple[str, ...] = ("plain", "noise", "stripes", "checker", "dots", "grid")
-
-
+# Kinds and patterns live in pamc_torchrl.world.looks (open registries); re-exported here.
 @tensorclass
 class Layout:
     """Batched static description of each world, shape ``(B,)``.
@@ -82,6 +73,11 @@ class Layout:
     """``(B,)`` height of the enclosing walls (0: open map)."""
     camera_position_m: torch.Tensor
     """``(B, N, 3)`` camera mounts."""
+    camera_aim_deg: torch.Tensor
+    """``(B, N, 2)`` pitch and yaw each camera starts an episode with, where ``camera_aim_given``."""
+    camera_aim_given: torch.Tensor
+    """``(B, N)`` bool; ``False``: the camera starts aimed at the person (with the world's initial
+    noise), as on every built-in map."""
     box_center_m: torch.Tensor
     """``(B, Mb, 3)``."""
     box_half_size_m: torch.Tensor
@@ -124,6 +120,10 @@ class Layout:
     """``(B, Mc)``."""
     texture_seed: torch.Tensor
     """``(B,)`` int64 seed for procedural texture images."""
+    box_texture_seed: torch.Tensor
+    """``(B, Mb)`` int64 seed of each box's texture image; -1: drawn from ``texture_seed``."""
+    cyl_texture_seed: torch.Tensor
+    """``(B, Mc)`` int64, as ``box_texture_seed``."""
     light_direction: torch.Tensor
     """``(B, 3)`` unit vector the sun light travels along (pointing down)."""
     light_color: torch.Tensor
@@ -181,14 +181,22 @@ def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float, max_heigh
 _FAR_PUSH_M = 1e6
 
 
-def _perimeter_points(bounds: torch.Tensor, fractions: torch.Tensor, inset_m: float) -> torch.Tensor:
-    """Points at arc-length ``fractions`` (in [0, 1)) along each rectangle's perimeter.
+def perimeter_points(bounds: torch.Tensor, fractions: torch.Tensor, inset_m: float) -> torch.Tensor:
+    """Points at arc-length ``fractions`` (in [0, 1)) along each rectangle's perimeter, counter-clockwise
+    from the ``(x_min, y_min)`` corner.
 
     Args:
         bounds: ``(B, 4)`` rectangles ``x_min, x_max, y_min, y_max``.
         fractions: ``(B, N)``.
+        inset_m: distance of the points inside the rectangle's edges.
+
     Returns:
         ``(B, N, 2)``.
+
+    Examples:
+        >>> perimeter_points(torch.tensor([[0.0, 4.0, 0.0, 2.0]]), torch.tensor([[0.0, 0.5]]), 0.0)
+        tensor([[[0., 0.],
+                 [4., 2.]]])
     """
     x0 = bounds[:, 0:1] + inset_m
     x1 = bounds[:, 1:2] - inset_m
@@ -200,15 +208,6 @@ def _perimeter_points(bounds: torch.Tensor, fractions: torch.Tensor, inset_m: fl
     x = torch.where(s < w, x0 + s, torch.where(s < w + h, x1, torch.where(s < 2 * w + h, x1 - (s - w - h), x0)))
     y = torch.where(s < w, y0, torch.where(s < w + h, y0 + (s - w), torch.where(s < 2 * w + h, y1, y1 - (s - 2 * w - h))))
     return torch.stack([x, y], dim=-1)
-
-
-def _fixed_cameras(bounds: tuple[float, float, float, float], num_cameras: int, inset_m: float,
-                   height_m: float, phase: float) -> torch.Tensor:
-    """Evenly spread mounts on a rectangle's perimeter: any number of cameras, deterministic."""
-    b = torch.tensor([bounds], dtype=torch.float32)
-    frac = (torch.arange(num_cameras, dtype=torch.float32)[None] + 0.5) / num_cameras + phase
-    xy = _perimeter_points(b, frac, inset_m)[0]
-    return torch.cat([xy, torch.full((num_cameras, 1), height_m)], dim=-1)
 
 
 @dataclass(frozen=True)
@@ -226,21 +225,49 @@ class Scenario:
     training: bool
     sample: Callable[[int, int, torch.Generator, torch.device], Layout]
     description: str = ""
+    light_schedule: LightSchedule | None = None
+    """How the light changes over an episode (``None``: constant); the SAPIEN env reads it."""
+    route_clearance_m: float = 0.5
+    """The clearance the target's route keeps from obstacle footprints (checked by
+    :func:`~pamc_torchrl.world.maps.check_scenario`)."""
+    num_cameras: tuple[int, ...] | None = None
+    """The camera counts the map has mounts for (``None``: any ``N >= 2``)."""
 
 
 SCENARIOS: dict[str, Scenario] = {}
 
+MAP_FILE_SUFFIXES: tuple[str, ...] = (".yaml", ".yml", ".json")
+"""A ``scenario=`` ending in one of these is a map file (:func:`~pamc_torchrl.world.maps.load_map`)."""
 
-def register_scenario(scenario: Scenario) -> Scenario:
-    """Adds a scenario to :data:`SCENARIOS` (name clashes are an error)."""
-    if scenario.name in SCENARIOS:
-        raise ValueError(f"scenario {scenario.name!r} is already registered")
+
+def register_scenario(scenario: Scenario, *, replace: bool = False) -> Scenario:
+    """Adds a scenario to :data:`SCENARIOS`.
+
+    Args:
+        scenario: the scenario.
+        replace: replace a registered scenario of the same name (while developing a map);
+            otherwise a name clash is an error.
+    """
+    if not isinstance(scenario, Scenario):
+        raise InvalidTypeError(f"register_scenario takes a Scenario, got {type(scenario).__name__} (a MapSpec "
+                               "registers itself with spec.register())")
+    if scenario.name in SCENARIOS and not replace:
+        raise InvalidValueError(f"scenario {scenario.name!r} is already registered; pass replace=True to replace it")
     SCENARIOS[scenario.name] = scenario
     return scenario
 
 
 def get_scenario(name: str) -> Scenario:
-    """Looks a scenario up by name, with a clear error listing the valid ones."""
+    """Looks a scenario up by name, or loads a map file (``.yaml``, ``.yml``, ``.json``), with a clear
+    error listing the valid names.
+
+    A map file is read with :func:`~pamc_torchrl.world.maps.load_map` and registered under the
+    file's path (and its own ``name``), so every process that gets the path gets the same map.
+    """
+    if isinstance(name, str) and name not in SCENARIOS and name.lower().endswith(MAP_FILE_SUFFIXES):
+        from pamc_torchrl.world.maps import register_map_file
+
+        return register_map_file(name)
     try:
         return SCENARIOS[name]
     except (KeyError, TypeError):  # TypeError: an unhashable name
@@ -303,7 +330,7 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
     # Cameras: stratified along the walls, so they surround the room in counter-clockwise order.
     frac = (torch.arange(N, device=device)[None] + _rand(gen, (B, N), 0.15, 0.85, device)) / N
     frac = frac + _rand(gen, (B, 1), 0.0, 1.0, device)
-    cam_xy = _perimeter_points(bounds, frac, inset_m=0.3)
+    cam_xy = perimeter_points(bounds, frac, inset_m=0.3)
     cam_top = torch.where(walled, wall_height - ROOM_CAMERA_BELOW_WALL_M, torch.full_like(wall_height, math.inf))
     cam_top = cam_top.clamp(max=ROOM_CAMERA_HEIGHT_M[1])[:, None, None]
     cam_z = ROOM_CAMERA_HEIGHT_M[0] + _rand(gen, (B, N, 1), 0.0, 1.0, device) * (cam_top - ROOM_CAMERA_HEIGHT_M[0])
@@ -343,6 +370,8 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
         bounds_xy_m=bounds,
         wall_height_m=wall_height,
         camera_position_m=cameras,
+        camera_aim_deg=torch.zeros(B, N, 2, device=device),
+        camera_aim_given=torch.zeros(B, N, dtype=torch.bool, device=device),
         box_center_m=box_center, box_half_size_m=box_half, box_yaw_rad=box_yaw,
         box_kind=torch.full((B, Mb), KIND["block"], dtype=torch.long, device=device), box_valid=box_valid,
         cyl_center_m=cyl_xy, cyl_radius_m=cyl_r, cyl_z_range_m=cyl_z,
@@ -358,6 +387,8 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
         cyl_color=_rand(gen, (B, Mc, 3), 0.05, 0.95, device),
         cyl_texture=torch.randint(0, n_tex, (B, Mc), generator=gen, device=device),
         texture_seed=torch.randint(0, 2**31 - 1, (B,), generator=gen, device=device),
+        box_texture_seed=torch.full((B, Mb), -1, dtype=torch.long, device=device),
+        cyl_texture_seed=torch.full((B, Mc), -1, dtype=torch.long, device=device),
         light_direction=sun / sun.norm(dim=-1, keepdim=True),
         light_color=_rand(gen, (B, 1), 0.6, 3.0, device) * _rand(gen, (B, 3), 0.7, 1.0, device),
         ambient_light=_rand(gen, (B, 1), 0.1, 0.6, device).expand(B, 3).clone(),
@@ -368,186 +399,9 @@ def _sample_random_room(num_envs: int, num_cameras: int, gen: torch.Generator, d
     )
 
 
-# --------------------------------------------------------------------------- fixed maps
-
-
-@dataclass(frozen=True)
-class FixedMap:
-    """Hand-made, deterministic map data (metres, radians, RGB in [0, 1])."""
-
-    bounds: tuple[float, float, float, float]
-    wall_height_m: float
-    camera_height_m: float
-    camera_inset_m: float
-    camera_phase: float
-    boxes: tuple[tuple, ...]
-    """``(cx, cy, half_x, half_y, half_z, yaw_rad, kind, (r, g, b), texture)``; resting on the ground."""
-    cylinders: tuple[tuple, ...]
-    """``(cx, cy, radius, z_bottom, z_top, kind, (r, g, b), texture)``."""
-    route: tuple[tuple[float, float], ...]
-    ground_kind: str
-    ground_color: tuple[float, float, float]
-    ground_texture: str
-    wall_color: tuple[float, float, float]
-    light_direction: tuple[float, float, float]
-    light_color: tuple[float, float, float]
-    ambient_light: tuple[float, float, float]
-    target_color: tuple[tuple[float, float, float], tuple[float, float, float]]
-    target_height_m: float
-
-
-def _tree(x: float, y: float, trunk_top: float = 2.4, canopy_r: float = 1.6, canopy_top: float = 5.0):
-    return (
-        (x, y, 0.22, 0.0, trunk_top, "trunk", (0.36, 0.25, 0.14), "stripes"),
-        (x, y, canopy_r, trunk_top - 0.3, canopy_top, "canopy", (0.16, 0.42, 0.14), "noise"),
-    )
-
-
-GARDEN = FixedMap(
-    bounds=(-14.0, 14.0, -11.0, 11.0),
-    wall_height_m=0.0,
-    camera_height_m=3.0,
-    camera_inset_m=0.5,
-    camera_phase=0.07,
-    boxes=(
-        # big stones
-        (-4.5, 3.0, 1.1, 0.8, 0.8, 0.4, "stone", (0.52, 0.50, 0.47), "noise"),
-        (5.0, -3.5, 1.3, 0.9, 0.9, -0.3, "stone", (0.48, 0.46, 0.44), "noise"),
-        (1.0, 5.5, 0.9, 0.9, 0.7, 0.9, "stone", (0.55, 0.52, 0.48), "noise"),
-        (-1.5, -5.0, 1.0, 0.7, 0.75, 1.2, "stone", (0.50, 0.49, 0.45), "noise"),
-        # fences (long thin boxes)
-        (-8.0, -2.0, 2.5, 0.06, 0.6, 0.0, "fence", (0.60, 0.45, 0.30), "stripes"),
-        (8.5, 2.5, 0.06, 2.5, 0.6, 0.0, "fence", (0.60, 0.45, 0.30), "stripes"),
-        (0.5, -8.5, 3.0, 0.06, 0.6, 0.0, "fence", (0.60, 0.45, 0.30), "stripes"),
-        (2.0, 0.5, 1.8, 0.06, 0.6, 0.8, "fence", (0.60, 0.45, 0.30), "stripes"),
-    ),
-    cylinders=(
-        *_tree(-9.0, 5.0), *_tree(-2.0, 8.0), *_tree(6.0, 6.0), *_tree(10.0, -6.0),
-        *_tree(-6.5, -7.0), *_tree(-1.0, 1.5, canopy_r=1.3),
-        (3.5, 2.8, 0.8, 0.0, 1.3, "bush", (0.20, 0.45, 0.16), "noise"),
-        (-5.0, -1.0, 0.9, 0.0, 1.2, "bush", (0.22, 0.48, 0.18), "noise"),
-        (7.0, -0.5, 0.7, 0.0, 1.1, "bush", (0.18, 0.40, 0.15), "noise"),
-    ),
-    route=(
-        (-10.0, -5.0), (-6.0, -4.5), (-3.5, -2.5), (-1.5, -0.8), (1.0, -2.0), (3.0, -6.0),
-        (7.0, -7.5), (11.0, -3.0), (11.0, 1.5), (10.5, 6.0), (8.5, 6.3), (7.5, 7.5), (4.0, 8.0),
-        (-0.5, 7.0), (-3.0, 5.5), (-6.0, 8.0), (-10.5, 7.5), (-11.0, 2.0), (-7.5, 1.5), (-11.5, -1.0),
-        (-11.5, -3.5),
-    ),
-    ground_kind="grass",
-    ground_color=(0.25, 0.55, 0.2),
-    ground_texture="noise",
-    wall_color=(0.5, 0.7, 0.9),
-    light_direction=(0.45, 0.25, -0.86),
-    light_color=(4.0, 3.8, 3.3),
-    ambient_light=(0.25, 0.25, 0.3),
-    target_color=((0.8, 0.15, 0.1), (0.15, 0.15, 0.35)),
-    target_height_m=1.75,
-)
-
-_BUILDING_GREY = (0.62, 0.6, 0.58)
-URBAN_CITY = FixedMap(
-    bounds=(-18.0, 18.0, -18.0, 18.0),
-    wall_height_m=0.0,
-    camera_height_m=5.0,
-    camera_inset_m=1.0,
-    camera_phase=0.0,
-    boxes=(
-        # the central block the street loops around
-        (0.0, 0.0, 6.0, 6.0, 7.0, 0.0, "building", _BUILDING_GREY, "checker"),
-        # backdrop buildings beyond the ring of camera poles
-        (-21.5, -21.5, 3.0, 3.0, 9.0, 0.0, "building", (0.7, 0.55, 0.45), "checker"),
-        (21.5, 21.5, 3.0, 3.0, 10.0, 0.0, "building", (0.55, 0.6, 0.7), "checker"),
-        (-21.5, 21.5, 3.0, 3.0, 6.0, 0.0, "building", (0.75, 0.72, 0.6), "checker"),
-        (21.5, -21.5, 3.0, 3.0, 8.0, 0.0, "building", (0.5, 0.5, 0.55), "checker"),
-        # parked cars
-        (-11.0, 3.0, 0.9, 2.1, 0.75, 0.0, "car", (0.7, 0.1, 0.1), "plain"),
-        (11.0, -4.0, 0.9, 2.1, 0.75, 0.0, "car", (0.1, 0.2, 0.6), "plain"),
-        (4.0, 11.0, 2.1, 0.9, 0.75, 0.0, "car", (0.85, 0.85, 0.85), "plain"),
-        # benches and a bus shelter
-        (-4.0, -9.6, 1.0, 0.3, 0.45, 0.0, "bench", (0.4, 0.26, 0.15), "stripes"),
-        (9.6, 5.0, 0.3, 1.0, 0.45, 0.0, "bench", (0.4, 0.26, 0.15), "stripes"),
-        (-9.8, -6.0, 0.25, 1.6, 1.2, 0.0, "planter", (0.45, 0.45, 0.42), "noise"),
-    ),
-    cylinders=(
-        *_tree(-8.0, -10.5, canopy_r=1.4), *_tree(10.5, 9.0, canopy_r=1.4), *_tree(-10.5, 10.0, canopy_r=1.3),
-        *_tree(8.0, -10.5, canopy_r=1.4),
-        (-7.5, 7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
-        (7.5, -7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
-        (7.5, 7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
-        (-7.5, -7.5, 0.12, 0.0, 4.5, "lamp", (0.2, 0.2, 0.2), "plain"),
-    ),
-    route=(
-        (-8.5, -8.5), (0.0, -8.8), (8.5, -8.5), (9.0, 0.0), (8.5, 8.5), (0.0, 9.0), (-8.5, 8.5),
-        (-8.8, 0.0),
-    ),
-    ground_kind="street",
-    ground_color=(0.35, 0.35, 0.37),
-    ground_texture="stripes",
-    wall_color=(0.6, 0.75, 0.95),
-    light_direction=(-0.3, 0.5, -0.81),
-    light_color=(3.0, 3.0, 2.9),
-    ambient_light=(0.35, 0.35, 0.38),
-    target_color=((0.1, 0.5, 0.8), (0.25, 0.2, 0.15)),
-    target_height_m=1.72,
-)
-
-
-def _fixed_layout(spec: FixedMap) -> Callable[[int, int, torch.Generator, torch.device], Layout]:
-    def sample(num_envs: int, num_cameras: int, gen: torch.Generator, device: torch.device) -> Layout:
-        del gen  # fixed maps do not change between episodes
-        B = num_envs
-
-        def rows(values, dtype=torch.float32):
-            t = torch.as_tensor(values, dtype=dtype, device=device)
-            return t.expand(B, *t.shape).clone()
-
-        tex = TEXTURE_PATTERNS.index
-        boxes, cyls = spec.boxes, spec.cylinders
-        return Layout(
-            bounds_xy_m=rows(spec.bounds),
-            wall_height_m=rows(spec.wall_height_m),
-            camera_position_m=rows(_fixed_cameras(spec.bounds, num_cameras, spec.camera_inset_m,
-                                                  spec.camera_height_m, spec.camera_phase).tolist()),
-            box_center_m=rows([(b[0], b[1], b[4]) for b in boxes]),
-            box_half_size_m=rows([(b[2], b[3], b[4]) for b in boxes]),
-            box_yaw_rad=rows([b[5] for b in boxes]),
-            box_kind=rows([KIND[b[6]] for b in boxes], torch.long),
-            box_valid=rows([True] * len(boxes), torch.bool),
-            cyl_center_m=rows([(c[0], c[1]) for c in cyls]),
-            cyl_radius_m=rows([c[2] for c in cyls]),
-            cyl_z_range_m=rows([(c[3], c[4]) for c in cyls]),
-            cyl_kind=rows([KIND[c[5]] for c in cyls], torch.long),
-            cyl_valid=rows([True] * len(cyls), torch.bool),
-            route_xy_m=rows(spec.route),
-            ground_kind=rows(GROUND_KINDS.index(spec.ground_kind), torch.long),
-            ground_color=rows(spec.ground_color),
-            ground_texture=rows(tex(spec.ground_texture), torch.long),
-            wall_color=rows(spec.wall_color),
-            wall_texture=rows(tex("plain"), torch.long),
-            box_color=rows([b[7] for b in boxes]),
-            box_texture=rows([tex(b[8]) for b in boxes], torch.long),
-            cyl_color=rows([c[6] for c in cyls]),
-            cyl_texture=rows([tex(c[7]) for c in cyls], torch.long),
-            texture_seed=rows(zlib.crc32(spec.ground_kind.encode()), torch.long),
-            light_direction=rows(spec.light_direction) / math.dist(spec.light_direction, (0, 0, 0)),
-            light_color=rows(spec.light_color),
-            ambient_light=rows(spec.ambient_light),
-            target_color=rows(spec.target_color),
-            target_height_m=rows(spec.target_height_m),
-            batch_size=[B],
-            device=device,
-        )
-
-    return sample
-
-
 register_scenario(Scenario("random_room", True, _sample_random_room,
                            "training room, randomised layout, textures, light and target every episode"))
-register_scenario(Scenario("garden", False, _fixed_layout(GARDEN),
-                           "held-out test map: grass, trees, fences, big stones, strong light"))
-register_scenario(Scenario("urban_city", False, _fixed_layout(URBAN_CITY),
-                           "held-out test map: buildings, street loop, trees, street furniture"))
+# garden and urban_city are built with the public map API: pamc_torchrl/world/fixed_maps.py
 
 
 class ObstacleComponents(NamedTuple):

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import torch
 from tensordict import tensorclass
 
-from pamc_torchrl.validation import check_device, check_int
+from pamc_torchrl.validation import check_choice, check_device, check_int
 from pamc_torchrl.world.geometry import (
     batch_last_components,
     camera_coordinates,
@@ -235,6 +235,8 @@ class TrackingWorld:
         self.scenario = resolve_scenario(scenario)
         self.num_envs = check_int("num_envs", num_envs, minimum=1)
         self.num_cameras = check_int("num_cameras", num_cameras, minimum=2, hint="the camera network needs two or more")
+        if self.scenario.num_cameras is not None:
+            check_choice("num_cameras", self.num_cameras, self.scenario.num_cameras)
         self.config = config or WorldConfig()
         self.device = check_device("device", device)
         self._sample_fractions = torch.tensor(self.config.body_sample_fractions, device=self.device)
@@ -252,6 +254,10 @@ class TrackingWorld:
         cfg = self.config
         pitch = pitch + cfg.init_pitch_noise_deg * (2 * torch.rand(pitch.shape, generator=gen, device=self.device) - 1)
         yaw = yaw + cfg.init_yaw_noise_deg * (2 * torch.rand(yaw.shape, generator=gen, device=self.device) - 1)
+        # Mounts with a given initial aim start there; the others (every built-in map) at the person.
+        given, aim_deg = layout.camera_aim_given, layout.camera_aim_deg
+        pitch = torch.where(given, aim_deg[..., 0], pitch)
+        yaw = torch.where(given, aim_deg[..., 1], yaw)
         limit = cfg.rig.pitch_limit_deg
         orientation = torch.stack([pitch.clamp(-limit, limit), yaw, torch.full_like(yaw, cfg.rig.zoom_range[0])], -1)
         return WorldState(

@@ -1,0 +1,182 @@
+"""How a map looks: obstacle and ground kinds (open registries), texture patterns, light schedules.
+
+A :class:`~pamc_torchrl.world.Layout` stores each obstacle's kind as an index into
+:data:`OBSTACLE_KINDS` and the ground's as an index into :data:`GROUND_KINDS`; the SAPIEN
+renderer dresses every kind from its entry here, so a new kind (a shelf, a kiosk, a fountain)
+needs one :func:`register_obstacle_kind` call and no edit of the renderer.
+
+Kind ids are positions in registration order: register your kinds at import time of the
+module that defines your maps, and pass that module to the recipes
+(``scenario_modules=[my_pkg.maps]``) so that every process registers them in the same order.
+
+Examples:
+    >>> kind = register_obstacle_kind(ObstacleKind("kiosk", pattern="stripes", tile_m=(0.5, 0.8)), replace=True)
+    >>> OBSTACLE_KINDS[KIND["kiosk"]]
+    'kiosk'
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pamc_torchrl.validation import InvalidValueError
+
+__all__ = [
+    "TEXTURE_PATTERNS", "ObstacleKind", "GroundKind", "LightSchedule",
+    "OBSTACLE_KINDS", "KIND", "GROUND_KINDS", "register_obstacle_kind", "register_ground_kind",
+    "obstacle_kind", "ground_kind",
+]
+
+#: Procedural texture patterns a layout may name (``Layout.*_texture`` index this tuple).
+TEXTURE_PATTERNS: tuple[str, ...] = ("plain", "noise", "stripes", "checker", "dots", "grid")
+
+_RENDER_PATTERNS = (*TEXTURE_PATTERNS, "windows", "car")
+"""Patterns :func:`~pamc_torchrl.envs.textures.texture_image` draws (the last two only as a kind's own look)."""
+
+
+@dataclass(frozen=True)
+class ObstacleKind:
+    """An obstacle kind and its default look.
+
+    Attributes:
+        name: the kind's name (what maps write in ``kind:``).
+        pattern: texture pattern every obstacle of this kind wears (``"windows"`` for
+            buildings, ``"car"``...); ``None`` uses each obstacle's own ``texture``.
+        tile_m: ``(low, high)`` range the texture's repeat length is drawn from, in metres;
+            ``None`` stretches one image over each face.
+        glow_top: draw a bright sphere in the top of a cylinder of this kind (street lamps).
+        description: one line for docs.
+    """
+
+    name: str
+    pattern: str | None = None
+    tile_m: tuple[float, float] | None = (0.6, 2.0)
+    glow_top: bool = False
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidValueError(f"ObstacleKind name={self.name!r} must be a non-empty string")
+        if self.pattern is not None and self.pattern not in _RENDER_PATTERNS:
+            raise InvalidValueError(f"ObstacleKind {self.name!r}: pattern={self.pattern!r} is not allowed: expected "
+                                    f"None or one of {', '.join(map(repr, _RENDER_PATTERNS))}")
+        if self.tile_m is not None and not (len(self.tile_m) == 2 and 0 < self.tile_m[0] <= self.tile_m[1]):
+            raise InvalidValueError(f"ObstacleKind {self.name!r}: tile_m={self.tile_m!r} must be (low, high) "
+                                    "with 0 < low <= high, or None")
+
+
+@dataclass(frozen=True)
+class GroundKind:
+    """A ground (and wall) surface kind.
+
+    Attributes:
+        name: the kind's name (``ground_kind:`` of a map).
+        tile_m: ``(low, high)`` range of the texture's repeat length in metres.
+        second_color: the pattern's contrast colour (``None``: the texture's default).
+    """
+
+    name: str
+    tile_m: tuple[float, float] = (1.0, 3.0)
+    second_color: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class LightSchedule:
+    """A deterministic change of the sun's (and sky's) intensity over an episode.
+
+    Attributes:
+        dip: fraction the intensity loses at the darkest point (0: constant light).
+        period_s: simulated seconds of one bright-dark-bright cycle.
+    """
+
+    dip: float = 0.0
+    period_s: float = 30.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.dip < 1.0:
+            raise InvalidValueError(f"LightSchedule dip={self.dip!r} is not allowed: expected a number in [0, 1)")
+        if not self.period_s > 0:
+            raise InvalidValueError(f"LightSchedule period_s={self.period_s!r} is not allowed: expected a number > 0")
+
+    def factor(self, time_s: float) -> float:
+        """Intensity multiplier at ``time_s`` seconds into the episode (1 at the start)."""
+        return 1.0 - self.dip * 0.5 * (1.0 - math.cos(2.0 * math.pi * time_s / self.period_s))
+
+
+OBSTACLE_KINDS: list[str] = []
+"""Registered obstacle kind names; a kind's id is its position here (read it, do not edit it)."""
+KIND: dict[str, int] = {}
+"""Obstacle kind name -> id."""
+_OBSTACLE_KINDS: dict[str, ObstacleKind] = {}
+
+GROUND_KINDS: list[str] = []
+"""Registered ground kind names; ``Layout.ground_kind`` indexes this list."""
+_GROUND_KINDS: dict[str, GroundKind] = {}
+
+
+def register_obstacle_kind(kind: ObstacleKind, *, replace: bool = False) -> ObstacleKind:
+    """Adds an obstacle kind (``replace=True`` changes the look of an existing one, keeping its id).
+
+    Raises:
+        ValueError: the name is taken and ``replace`` is false.
+    """
+    if kind.name in _OBSTACLE_KINDS and not replace:
+        raise InvalidValueError(f"obstacle kind {kind.name!r} is already registered; pass replace=True to change it")
+    if kind.name not in _OBSTACLE_KINDS:
+        KIND[kind.name] = len(OBSTACLE_KINDS)
+        OBSTACLE_KINDS.append(kind.name)
+    _OBSTACLE_KINDS[kind.name] = kind
+    return kind
+
+
+def register_ground_kind(kind: GroundKind, *, replace: bool = False) -> GroundKind:
+    """Adds a ground kind (``replace=True`` changes an existing one, keeping its id)."""
+    if kind.name in _GROUND_KINDS and not replace:
+        raise InvalidValueError(f"ground kind {kind.name!r} is already registered; pass replace=True to change it")
+    if kind.name not in _GROUND_KINDS:
+        GROUND_KINDS.append(kind.name)
+    _GROUND_KINDS[kind.name] = kind
+    return kind
+
+
+def obstacle_kind(name_or_id: str | int) -> ObstacleKind:
+    """The registered kind of a name or id, with an error listing the registered names."""
+    name = OBSTACLE_KINDS[name_or_id] if isinstance(name_or_id, int) else name_or_id
+    try:
+        return _OBSTACLE_KINDS[name]
+    except KeyError:
+        raise InvalidValueError(f"kind={name!r} is not a registered obstacle kind; registered: "
+                                f"{', '.join(OBSTACLE_KINDS)} (add one with register_obstacle_kind)") from None
+
+
+def ground_kind(name_or_id: str | int) -> GroundKind:
+    """The registered ground kind of a name or id."""
+    name = GROUND_KINDS[name_or_id] if isinstance(name_or_id, int) else name_or_id
+    try:
+        return _GROUND_KINDS[name]
+    except KeyError:
+        raise InvalidValueError(f"ground_kind={name!r} is not a registered ground kind; registered: "
+                                f"{', '.join(GROUND_KINDS)} (add one with register_ground_kind)") from None
+
+
+# The built-in kinds, in the order of the ids the shipped layouts use.
+for _kind in (
+    ObstacleKind("block", tile_m=(0.6, 2.0), description="a box of any size (random_room)"),
+    ObstacleKind("pillar", tile_m=(0.4, 1.5), description="a cylinder, from thin pole to column (random_room)"),
+    ObstacleKind("stone", tile_m=(0.9, 1.3)),
+    ObstacleKind("fence", tile_m=(0.4, 0.6)),
+    ObstacleKind("trunk", tile_m=(0.3, 0.5)),
+    ObstacleKind("canopy", tile_m=(0.9, 1.3), description="a tree's crown; the person walks under it"),
+    ObstacleKind("bush", tile_m=(0.6, 0.9)),
+    ObstacleKind("building", pattern="windows", tile_m=(3.0, 3.0)),
+    ObstacleKind("bench", tile_m=(0.3, 0.5)),
+    ObstacleKind("lamp", pattern="plain", tile_m=(1.0, 1.0), glow_top=True),
+    ObstacleKind("car", pattern="car", tile_m=None),
+    ObstacleKind("planter", tile_m=(0.5, 0.8)),
+):
+    register_obstacle_kind(_kind)
+for _ground in (GroundKind("room", (1.0, 3.0)), GroundKind("grass", (1.5, 2.5)),
+                GroundKind("street", (3.0, 5.0), second_color=(0.44, 0.44, 0.45))):
+    register_ground_kind(_ground)
+del _kind, _ground
