@@ -34,6 +34,7 @@ from pamc_torchrl.modules.oracle import greedy_actions  # noqa: E402
 from pamc_torchrl.runtime import configure_cpu  # noqa: E402
 from pamc_torchrl.training.cli import hydra_recipe  # noqa: E402
 from pamc_torchrl.validation import check_choice, check_int  # noqa: E402
+from pamc_torchrl.world import get_scenario, import_scenario_modules  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -115,6 +116,8 @@ def benchmark_config(cfg: DictConfig) -> DictConfig:
         check_choice("suites", suite, SUITES)
     check_int("repeats", cfg.repeats, minimum=1)
     check_int("threads", cfg.threads, minimum=1)
+    import_scenario_modules(list(cfg.get("scenario_modules") or []))
+    get_scenario(cfg.pose.scenario)
     return cfg
 
 

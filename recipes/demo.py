@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +43,7 @@ from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import CheckpointError
 from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.training.config import import_config_scenario_modules
 from pamc_torchrl.training.vision_config import SHADERS
 from pamc_torchrl.validation import check_choice, check_int, check_positive, check_seed
 from pamc_torchrl.world.scenarios import get_scenario
@@ -70,6 +71,7 @@ class DemoConfig:
         video: write the MP4.
         video_fps: frames per second of the MP4 (a step is 0.2 s: 10 fps = twice real time).
         num_threads: torch CPU threads.
+        scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first.
     """
 
     system: str = "auto"
@@ -86,6 +88,7 @@ class DemoConfig:
     video: bool = True
     video_fps: float = 10.0
     num_threads: int = 2
+    scenario_modules: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         check_choice("system", self.system, SYSTEMS)
@@ -264,6 +267,7 @@ def demo_config(cfg: DictConfig | dict | None = None) -> DemoConfig:
         cfg = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
         if "hydra" in cfg:
             cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"])
+        import_config_scenario_modules(cfg)
         base = OmegaConf.merge(base, cfg)
     return OmegaConf.to_object(base)
 

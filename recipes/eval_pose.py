@@ -27,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from evaluate import evaluate  # noqa: E402
 
 from pamc_torchrl.training.config import EvaluateConfig  # noqa: E402
+from pamc_torchrl.world.maps import import_scenario_modules  # noqa: E402
 
 __all__ = ["pose_table"]
 
@@ -61,7 +62,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-steps", type=int, default=500)
     parser.add_argument("--cameras", type=int, nargs="+", default=[4, 3, 6])
+    parser.add_argument("--scenario-modules", nargs="*", default=[],
+                        help="modules (or .py files) that register your maps; --maps may then name them")
     args = parser.parse_args()
+    import_scenario_modules(args.scenario_modules)
     rows = pose_table(args.checkpoint, cameras=args.cameras, episodes=args.episodes, seed=args.seed,
                       max_steps=args.max_steps)
     oracle = {(r["n"], r["map"]): r["blind_err"] for r in rows if r["policy"] == "oracle"}

@@ -25,6 +25,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from pamc_torchrl.world.maps import import_scenario_modules
+
 REPO = Path(__file__).resolve().parents[1]
 POLICIES = ("ours", "sv", "gt_gate")
 MAPS = ("garden", "urban_city")
@@ -42,13 +44,16 @@ def _summary(result: dict) -> dict:
 
 def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLICIES, maps=MAPS, episodes: int = 20,
                  max_steps: int = 500, seed: int = 0, workers: int = 2,
-                 early_termination: bool | None = None) -> dict[str, dict]:
+                 early_termination: bool | None = None, scenario_modules: list[str] | None = None) -> dict[str, dict]:
     """``{"<policy>/<map>": metrics}``; each evaluation runs ``recipes/evaluate.py`` in its own process.
 
     ``early_termination``: the env's rule (``None``: each map's default; the test maps never end early).
+    ``scenario_modules``: modules that register ``maps`` the evaluations must know (passed on to them).
     """
     jobs = [(p, m) for p in policies for m in maps]
     extra = [] if early_termination is None else [f"early_termination={str(bool(early_termination)).lower()}"]
+    if scenario_modules:
+        extra.append(f"scenario_modules=[{','.join(scenario_modules)}]")
     with tempfile.TemporaryDirectory() as tmp:
         def run(job):
             policy, scenario = job
@@ -84,10 +89,13 @@ def main() -> None:
                         help="end episodes once fewer than two cameras track (default: each map's own rule; "
                              "random_room ends them, the test maps never do); --no-early-termination on random_room "
                              "keeps the lost-target stretches that dominate the test maps' errors")
+    parser.add_argument("--scenario-modules", nargs="*", default=[],
+                        help="modules (or .py files) that register your maps; --maps may then name them")
     args = parser.parse_args()
+    import_scenario_modules(args.scenario_modules)
     results = vision_table(args.vision_checkpoint, args.pose_checkpoint, policies=args.policies, maps=args.maps,
                            episodes=args.episodes, max_steps=args.max_steps, seed=args.seed, workers=args.workers,
-                           early_termination=args.early_termination)
+                           early_termination=args.early_termination, scenario_modules=args.scenario_modules)
     print(f"\n{'run':20s} {'Mean Error':>10s} {'Success':>8s} {'switcher acc (recall / specificity)':>36s}")
     for name, r in results.items():
         sw = (f"{r['switcher_accuracy']:.3f} ({r['switcher_recall']:.3f} / {r['switcher_specificity']:.3f})"

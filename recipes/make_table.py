@@ -34,6 +34,7 @@ from omegaconf import DictConfig, OmegaConf
 from pamc_torchrl.evaluation.tables import TableRow, write_results
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.validation import InvalidValueError, check_choice, check_int, check_positive, check_seed
+from pamc_torchrl.world.maps import import_scenario_modules
 from pamc_torchrl.world.scenarios import get_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -89,6 +90,8 @@ class MakeTableConfig:
         only: run only these row names (the others are left out of the table); empty: all.
         resume: reuse an existing ``metrics.json`` whose settings match instead of re-running it.
         skip: rows not run this time, name -> reason; they are listed as "not available: <reason>".
+        scenario_modules: modules (or ``.py`` files) that register maps; imported here and passed to
+            every evaluation, so ``maps=`` may name their maps (or map files).
     """
 
     maps: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
@@ -105,6 +108,7 @@ class MakeTableConfig:
     only: list[str] = field(default_factory=list)
     resume: bool = False
     skip: dict[str, str] = field(default_factory=dict)
+    scenario_modules: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         for scenario in self.maps:
@@ -146,7 +150,8 @@ def evaluation_command(cfg: MakeTableConfig, row: RowSpec, map_name: str, out_di
     """The ``recipes/evaluate.py`` command line of one (row, map)."""
     return [cfg.python, str(EVALUATE), f"policy={row.name}", f"env={row.env}", f"scenario={map_name}",
             f"episodes={cfg.episodes}", f"seed={cfg.seed}", f"max_steps={cfg.max_steps}",
-            f"num_cameras={cfg.num_cameras}", f"output_dir={out_dir}"]
+            f"num_cameras={cfg.num_cameras}", f"output_dir={out_dir}",
+            *([f"scenario_modules=[{','.join(cfg.scenario_modules)}]"] if cfg.scenario_modules else [])]
 
 
 HYDRA_HINT = "Set the environment variable HYDRA_FULL_ERROR"
@@ -291,6 +296,7 @@ def make_table_config(raw: DictConfig | dict) -> MakeTableConfig:
     if unknown:
         raise InvalidValueError(f"{unknown[0]} is not a setting of make_table (settings: "
                                 f"{', '.join(f.name for f in fields(MakeTableConfig))})")
+    import_scenario_modules(cfg_dict.get("scenario_modules") or [])
     rows_spec = [RowSpec(**r) for r in cfg_dict.pop("rows", [])]
     return MakeTableConfig(**cfg_dict, rows=rows_spec)
 

@@ -120,6 +120,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     # continues with fresh episodes from a seed that moved on.
     frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.workers
     env_fn = TrackingEnvFactory(cfg.env.kind, cfg.env.scenario, policy=policy, seed=cfg.seed + state.iteration,
+                                scenario_modules=cfg.scenario_modules,
                                 num_threads=cfg.collector.worker_threads if cfg.collector.workers > 1 else None,
                                 num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
                                 max_steps=cfg.env.max_steps, device=cfg.device)

@@ -104,6 +104,8 @@ class TrackingEnvFactory:
         policy: the collection policy (only its transform needs are read here).
         seed: worker 0's env seed.
         num_threads: torch threads in each worker (``None``: leave them).
+        scenario_modules: modules (or ``.py`` files) that register the user's maps and kinds; a
+            worker process imports them before it builds its env.
         **env_kwargs: ``num_envs``, ``num_cameras``, ``max_steps``, ``device`` and the env's
             own arguments (``resolution``, ``shader``, ...).
 
@@ -116,14 +118,17 @@ class TrackingEnvFactory:
     """
 
     def __init__(self, kind: str, scenario: str, *, policy: Any, seed: int, num_threads: int | None = None,
-                 **env_kwargs: Any) -> None:
+                 scenario_modules: list[str] | tuple[str, ...] = (), **env_kwargs: Any) -> None:
         self.kind, self.scenario, self.policy, self.seed = kind, scenario, policy, int(seed)
         self.num_threads, self.env_kwargs = num_threads, env_kwargs
+        self.scenario_modules = list(scenario_modules)
 
     def __call__(self, worker_index: int = 0) -> EnvBase:
         from pamc_torchrl.runtime import configure_cpu
         from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
+        from pamc_torchrl.world.maps import import_scenario_modules
 
+        import_scenario_modules(self.scenario_modules)  # a fresh worker process has only the built-in maps
         if multiprocessing.parent_process() is not None:
             # A worker process: Ctrl-C in the terminal reaches the whole process group; only the
             # learner handles it (it saves a checkpoint and shuts the workers down).

@@ -9,6 +9,7 @@ built in Python without Hydra (``TrainPoseConfig(env=EnvSettings(num_envs=64))``
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -16,7 +17,8 @@ from omegaconf import DictConfig, OmegaConf
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.validation import check_choice, check_device, check_float, check_int, check_positive, check_seed
-from pamc_torchrl.world.scenarios import get_scenario
+from pamc_torchrl.world.maps import import_scenario_modules
+from pamc_torchrl.world.scenarios import MAP_FILE_SUFFIXES, get_scenario
 
 ENV_KINDS: tuple[str, ...] = ("pose", "sapien")
 """``env=`` / ``env.kind=`` values: the analytic pose env or the SAPIEN-rendered one."""
@@ -265,6 +267,8 @@ class TrainPoseConfig:
         device: torch device.
         num_threads: torch CPU threads (keep 1-2 on a shared 2-core machine).
         progress: show a tqdm bar.
+        scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first
+            (in this process and in every worker); ``scenario=`` may name their maps.
     """
 
     seed: int = 0
@@ -273,6 +277,7 @@ class TrainPoseConfig:
     device: str = "cpu"
     num_threads: int = 1
     progress: bool = True
+    scenario_modules: list[str] = field(default_factory=list)
     env: EnvSettings = field(default_factory=EnvSettings)
     switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
     model: PoseControllerConfig = field(default_factory=PoseControllerConfig)
@@ -313,6 +318,8 @@ class EvaluateConfig:
         video: write the first episode's camera mosaic to this ``.mp4`` path.
         early_termination: end episodes once fewer than two cameras track (``None``: the map's
             default: on for random_room, off on the test maps).
+        scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first;
+            ``scenario=`` may name their maps, or be a map file (``.yaml`` / ``.json``).
     """
 
     policy: str = "pose"
@@ -331,6 +338,7 @@ class EvaluateConfig:
     record: str | None = None
     video: str | None = None
     early_termination: bool | None = None
+    scenario_modules: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
@@ -343,11 +351,30 @@ class EvaluateConfig:
         check_int("num_threads", self.num_threads, minimum=1)
 
 
+def map_label(scenario: str) -> str:
+    """A scenario's short name for folder names: a map file's stem, else the name itself.
+
+    Registered as the OmegaConf resolver ``${map_label:...}`` (``recipes/conf/evaluate.yaml``).
+    """
+    scenario = str(scenario)
+    return Path(scenario).stem if scenario.lower().endswith(MAP_FILE_SUFFIXES) else scenario
+
+
+OmegaConf.register_new_resolver("map_label", map_label, replace=True)
+
+
 def check_run_settings(cfg: Any) -> None:
     """The fields every training recipe has: ``seed``, ``device``, ``num_threads``."""
     check_seed("seed", cfg.seed, allow_none=False)
     check_device("device", cfg.device)
     check_int("num_threads", cfg.num_threads, minimum=1)
+
+
+def import_config_scenario_modules(cfg: Any) -> None:
+    """Imports a config's ``scenario_modules`` (before its scenarios are looked up)."""
+    modules = cfg.get("scenario_modules") if hasattr(cfg, "get") else None
+    if modules:
+        import_scenario_modules(list(modules))
 
 
 def _merge(schema: type, cfg: Any) -> Any:
@@ -356,6 +383,7 @@ def _merge(schema: type, cfg: Any) -> Any:
         if not isinstance(cfg, DictConfig):
             cfg = OmegaConf.create(cfg)
         cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"]) if "hydra" in cfg else cfg
+        import_config_scenario_modules(cfg)
         base = OmegaConf.merge(base, cfg)
     return OmegaConf.to_object(base)
 

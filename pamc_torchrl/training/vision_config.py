@@ -174,6 +174,8 @@ class TrainVisionConfig:
         init_checkpoint: start a new run from the weights of this vision-system file wherever
             names and shapes fit (e.g. the shipped CNN + LSTM under an ablation head,
             ``model.head=mv``); ignored when resuming.
+        scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first
+            (here and in every worker).
     """
 
     seed: int = 0
@@ -184,6 +186,7 @@ class TrainVisionConfig:
     progress: bool = True
     pose_checkpoint: str = "checkpoints/pose_controller.pt"
     init_checkpoint: str | None = None
+    scenario_modules: list[str] = field(default_factory=list)
     env: SapienEnvSettings = field(default_factory=SapienEnvSettings)
     model: VisionControllerConfig = field(default_factory=VisionControllerConfig)
     switcher: SwitcherModelSettings = field(default_factory=SwitcherModelSettings)

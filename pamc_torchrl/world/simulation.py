@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import torch
 from tensordict import tensorclass
 
-from pamc_torchrl.validation import check_choice, check_device, check_int
+from pamc_torchrl.validation import InvalidValueError, check_device, check_int
 from pamc_torchrl.world.geometry import (
     batch_last_components,
     camera_coordinates,
@@ -235,8 +235,10 @@ class TrackingWorld:
         self.scenario = resolve_scenario(scenario)
         self.num_envs = check_int("num_envs", num_envs, minimum=1)
         self.num_cameras = check_int("num_cameras", num_cameras, minimum=2, hint="the camera network needs two or more")
-        if self.scenario.num_cameras is not None:
-            check_choice("num_cameras", self.num_cameras, self.scenario.num_cameras)
+        if self.scenario.num_cameras is not None and self.num_cameras not in self.scenario.num_cameras:
+            raise InvalidValueError(
+                f"num_cameras={self.num_cameras} is not allowed on map {self.scenario.name!r}: it has mounts for "
+                f"{' or '.join(map(str, self.scenario.num_cameras))} cameras")
         self.config = config or WorldConfig()
         self.device = check_device("device", device)
         self._sample_fractions = torch.tensor(self.config.body_sample_fractions, device=self.device)

@@ -4,6 +4,7 @@ repeats: 5               # timed runs per row; the table reports the median
 threads: 2               # torch intra-op threads (the CI machine has 2 cores)
 keep_heap: true          # pamc_torchrl.runtime.keep_heap: freed memory stays in the process (no page faults)
 output: docs/benchmark.json
+scenario_modules: []     # modules (or .py files) that register your maps (pose.scenario=...)
 pose:
   scenario: random_room
   num_cameras: 4

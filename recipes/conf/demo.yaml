@@ -14,6 +14,7 @@ record: true            # demo_<map>.rrd (rerun)
 video: true             # demo_<map>.mp4
 video_fps: 10.0         # a step is 0.2 s: 10 fps plays at twice real time
 num_threads: 2
+scenario_modules: []     # modules (or .py files) that register your maps
 
 hydra:
   run:

@@ -10,12 +10,13 @@ num_cameras: 4
 max_steps: 500
 checkpoint: checkpoints/pose_controller.pt
 vision_checkpoint: checkpoints/vision_controller.pt   # policy=ours / sv (vision controller + learned switcher)
-output_dir: runs/evaluate/${policy}_${env}_${scenario}_n${num_cameras}_s${seed}
+output_dir: runs/evaluate/${policy}_${env}_${map_label:${scenario}}_n${num_cameras}_s${seed}   # map_label: a map file's stem
 device: cpu
 num_threads: 1
 record: null            # PATH.rrd: rerun recording of the first episode (world 0); open with `rerun PATH.rrd`
 video: null             # PATH.mp4: camera mosaic of the first episode
 early_termination: null # null: the map's default (random_room ends episodes once < 2 cameras track; test maps never)
+scenario_modules: []     # modules (or .py files) that register your maps; scenario= may also be a map file (.yaml/.json)
 
 switcher:
   mode: episode         # at each reset 1..N-1 random cameras are blind

@@ -13,6 +13,7 @@ python: .venv/bin/python
 resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings match
 skip: {}                # rows not run, name: reason (listed as not available)
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
+scenario_modules: []     # modules (or .py files) that register extra maps: maps=[garden,urban_city,my_map]
 
 rows:
   - {name: ours, label: Ours, env: sapien, requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],

@@ -6,6 +6,7 @@ resume: false
 device: cpu
 num_threads: 1          # torch CPU threads; the machine is shared, 1 thread avoids oversubscription
 progress: true
+scenario_modules: []     # modules (or .py files) that register your maps (imported here and in every worker)
 
 env:
   kind: pose

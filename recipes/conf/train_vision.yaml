@@ -6,6 +6,7 @@ resume: false
 device: cpu
 num_threads: 1          # the machine is shared; SAPIEN's software renderer uses the other core
 progress: true
+scenario_modules: []     # modules (or .py files) that register your maps (imported here and in every worker)
 pose_checkpoint: checkpoints/pose_controller.pt   # shipped phase-1 model, loaded and frozen
 init_checkpoint: null   # warm start from a vision-system file where names/shapes fit (ablations: the shipped controller)
 
