@@ -5,8 +5,9 @@ rendered by ``SapienTrackingEnv`` after a few steps of the ``VirtualTracker``) a
 ``docs/maps/<map>_topdown.png`` (obstacles, walls, camera mounts with their viewing
 direction and field of view, the target's route and where it walked).
 
-    python recipes/render_maps.py                      # all maps, 160 x 160 per camera
+    python recipes/render_maps.py                      # the built-in maps, 160 x 160 per camera
     python recipes/render_maps.py --maps garden --size 320
+    python recipes/render_maps.py --maps examples/maps/warehouse.yaml plaza --scenario-modules examples/maps/plaza.py
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ from matplotlib.patches import Circle, Polygon, Rectangle, Wedge  # noqa: E402
 from pamc_torchrl.envs import SapienTrackingEnv, keys  # noqa: E402
 from pamc_torchrl.modules import VirtualTracker  # noqa: E402
 from pamc_torchrl.world import WorldConfig  # noqa: E402
+from pamc_torchrl.training.config import map_label  # noqa: E402
+from pamc_torchrl.world.maps import import_scenario_modules  # noqa: E402
 from pamc_torchrl.world.scenarios import OBSTACLE_KINDS  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -135,12 +138,12 @@ def render_map(scenario: str, size: int, out_dir: Path, seed: int = 0) -> tuple[
     for _ in range(TRACK_STEPS):
         td = env.step(tracker(td))["next"]
         trail.append(env.world.state.target.position_m[0, :2].numpy().copy())
-    mosaic = out_dir / f"{scenario}_cameras.png"
+    mosaic = out_dir / f"{map_label(scenario)}_cameras.png"
     camera_mosaic(env, td, mosaic)
     for _ in range(TRAIL_STEPS - TRACK_STEPS):
         td = env.step(tracker(td))["next"]
         trail.append(env.world.state.target.position_m[0, :2].numpy().copy())
-    plan = out_dir / f"{scenario}_topdown.png"
+    plan = out_dir / f"{map_label(scenario)}_topdown.png"
     top_down(env, np.asarray(trail), plan)
     env.close()
     return mosaic, plan
@@ -152,7 +155,10 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=160, help="pixels per camera image (square)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "maps")
+    parser.add_argument("--scenario-modules", nargs="*", default=[],
+                        help="modules (or .py files) that register your maps; --maps may then name them")
     args = parser.parse_args()
+    import_scenario_modules(args.scenario_modules)
     torch.set_num_threads(1)
     args.out.mkdir(parents=True, exist_ok=True)
     for scenario in args.maps:

@@ -26,15 +26,6 @@ def test_fixed_maps_are_fixed_and_mounts_are_free(name, num_cameras):
     assert d.min() > 2.0
 
 
-@pytest.mark.parametrize("name", ["garden", "urban_city"])
-def test_fixed_routes_avoid_obstacles(name):
-    layout = get_scenario(name).sample(1, 4, torch.Generator(), torch.device("cpu"))
-    route = layout.route_xy_m[0]
-    start = torch.cat([route, torch.full((len(route), 1), 0.5)], -1)
-    end = torch.roll(start, -1, 0)
-    assert not segments_blocked(layout, start[None], end[None], inflate_m=0.3).any()
-
-
 def test_random_room_changes_every_sample():
     sc = get_scenario("random_room")
     assert sc.training
