@@ -164,6 +164,46 @@ capture.set(cv2.CAP_PROP_POS_FRAMES, info.frames // 2)
 ok, frame = capture.read()
 plt.figure(figsize=(12, 5)); plt.imshow(frame[..., ::-1]); plt.axis("off")
 print(f"open the recording with:  rerun {out / 'episode.rrd'}")'''),
+    new_markdown_cell("""## Your own map
+
+A site of your own is a `MapSpec` (`pamc_torchrl.world.maps`): the walkable area, walls, boxes
+and cylinders with a kind and a look, the person's route, the camera mounts and the light.
+`check_scenario` says whether the route keeps its clearance and every mount is outside the
+obstacles; `spec.register()` makes it a scenario for both envs. Here: a small yard with two
+containers, drawn from above and through its cameras, saved as a map file and evaluated with
+the shipped system by one command (no retraining)."""),
+    new_code_cell('''import sys
+import yaml
+from pamc_torchrl.world import Box, CameraMount, Cylinder, MapSpec, check_scenario
+
+yard = MapSpec(
+    name="notebook_yard", bounds_m=(-10.0, 10.0, -7.0, 7.0), ground_kind="street", ground_texture="grid",
+    route=((-8.0, -5.0), (8.0, -5.0), (8.0, 5.0), (0.0, 1.5), (-8.0, 5.0)),
+    cameras=(CameraMount(-9.5, -6.5, 4.0), CameraMount(9.5, -6.5, 4.0), CameraMount(9.5, 6.5, 4.0),
+             CameraMount(-9.5, 6.5, 4.0)),
+    boxes=(Box(-3.0, 3.5, (2.5, 1.1, 1.3), kind="block", color=(0.8, 0.35, 0.1), texture="stripes"),
+           Box(4.0, -1.5, (1.1, 2.5, 1.3), kind="block", color=(0.1, 0.35, 0.7), texture="stripes")),
+    cylinders=(Cylinder(0.0, -2.0, 0.15, z_top_m=3.5, kind="lamp", color=(0.2, 0.2, 0.2)),),
+)
+print("problems:", check_scenario(yard.register(replace=True)))
+map_file = REPO / "runs" / "notebook_yard.yaml"
+map_file.parent.mkdir(parents=True, exist_ok=True)
+map_file.write_text(yaml.safe_dump(yard.to_dict(), sort_keys=False))
+print("wrote", map_file)'''),
+    new_code_cell('''sys.path.insert(0, str(REPO / "recipes"))
+from render_maps import render_map  # the pictures of docs/maps
+
+mosaic, plan = render_map("notebook_yard", 64 if SMALL else 160, REPO / "runs")
+fig, axes = plt.subplots(1, 2, figsize=(13, 6))
+for ax, path in zip(axes, (plan, mosaic)):
+    ax.imshow(plt.imread(path)); ax.axis("off")'''),
+    new_code_cell('''# One command: the shipped system (or the best one whose checkpoints exist) on the map file.
+out = REPO / "runs" / "notebook_yard_eval"
+recipe("evaluate", f"policy={policy}", "env=sapien", f"scenario={map_file}", f"episodes={1 if SMALL else 4}",
+       f"max_steps={20 if SMALL else 500}", f"output_dir={out}")
+metrics = json.loads((out / "metrics.json").read_text())
+print(policy, "on", yard.name, ": Mean Error", round(metrics["mean_error_deg"], 2), "deg, Success Rate",
+      round(metrics["success_rate"], 3))'''),
 ]
 
 

@@ -33,6 +33,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.evaluation.tables import TableRow, write_results
 from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.training.config import map_label
 from pamc_torchrl.validation import InvalidValueError, check_choice, check_int, check_positive, check_seed
 from pamc_torchrl.world.maps import import_scenario_modules
 from pamc_torchrl.world.scenarios import get_scenario
@@ -191,7 +192,7 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[tuple[RowSpec, str]]) -> di
     while pending or running:
         while pending and len(running) < cfg.workers:
             row, map_name = pending.pop(0)
-            out_dir = Path(cfg.runs_dir) / f"{row.name}_{map_name}"
+            out_dir = Path(cfg.runs_dir) / f"{row.name}_{map_label(map_name)}"
             out_dir.mkdir(parents=True, exist_ok=True)
             reused = _reusable(out_dir / "metrics.json", cfg, row, map_name) if cfg.resume else None
             if reused is not None:

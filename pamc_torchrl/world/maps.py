@@ -476,10 +476,20 @@ class MapSpec:
         """Plain data that :meth:`from_dict` reads back (for writing a map file)."""
         from dataclasses import asdict
 
+        def plain(value: Any) -> Any:  # JSON / YAML-safe: tuples become lists
+            if isinstance(value, dict):
+                return {k: plain(v) for k, v in value.items()}
+            if isinstance(value, (list, tuple)):
+                return [plain(v) for v in value]
+            return value
+
         data = asdict(self)
         data["cameras"] = ({"ring": asdict(self.cameras)} if isinstance(self.cameras, CameraRing)
                            else [asdict(c) for c in self.cameras])
-        return data
+        used = sorted({o.kind for o in (*self.boxes, *self.cylinders)} - set(_BUILT_IN_KINDS))
+        if used:  # the kinds the map needs beyond the built-in ones travel with it
+            data = {"kinds": [asdict(obstacle_kind(name)) for name in used], **data}
+        return plain(data)
 
 
 def _build(cls: type, data: Any, where: str, nested: Mapping[str, Any] | None = None) -> Any:
@@ -593,6 +603,8 @@ def register_map_file(path: str | os.PathLike) -> Scenario:
 
 
 _FILE_SCENARIOS: set[str] = set()
+_BUILT_IN_KINDS = tuple(OBSTACLE_KINDS)
+"""The kinds registered by pamc_torchrl itself (a map file need not declare them)."""
 
 
 # --------------------------------------------------------------------------- checks

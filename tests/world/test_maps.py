@@ -174,18 +174,36 @@ def test_a_users_map_reaches_a_fresh_worker_process(tmp_path):
 
 
 def test_recipes_evaluate_a_users_map_without_a_wrapper(tmp_path):
-    evaluate = [sys.executable, str(REPO / "recipes" / "evaluate.py"), "episodes=2", "max_steps=5"]
-    done = subprocess.run([*evaluate, f"scenario_modules=[{PLAZA}]", "scenario=plaza", "num_cameras=3",
+    evaluate = [sys.executable, str(REPO / "recipes" / "evaluate.py")]
+    done = subprocess.run([*evaluate, "episodes=2", "max_steps=5", f"scenario_modules=[{PLAZA}]", "scenario=plaza", "num_cameras=3",
                            f"output_dir={tmp_path / 'plaza'}"], cwd=REPO, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert '"scenario": "plaza"' in (tmp_path / "plaza" / "metrics.json").read_text()
-    done = subprocess.run([*evaluate, f"scenario={WAREHOUSE}", f"output_dir={tmp_path / 'warehouse'}"], cwd=REPO,
-                          capture_output=True, text=True, timeout=300)
+    # the shipped full system on a map file, rendered by SAPIEN
+    done = subprocess.run([*evaluate, "env=sapien", "policy=ours", "episodes=1", "max_steps=3", f"scenario={WAREHOUSE}",
+                           f"output_dir={tmp_path / 'warehouse'}"], cwd=REPO, capture_output=True, text=True,
+                          timeout=300)
     assert done.returncode == 0, done.stderr
+    assert '"scenario": "' + str(WAREHOUSE) in (tmp_path / "warehouse" / "metrics.json").read_text()
     # make table hands the modules on to each evaluation it starts
     table = subprocess.run([sys.executable, str(REPO / "recipes" / "make_table.py"), f"scenario_modules=[{PLAZA}]",
-                            "maps=[plaza]", "only=[triangulation]", "episodes=1", "max_steps=5", "workers=1",
+                            f"maps=[plaza,{WAREHOUSE}]", "only=[triangulation]", "episodes=1", "max_steps=5", "workers=1",
                             f"output={tmp_path / 'table'}", f"runs_dir={tmp_path / 'runs'}", f"python={sys.executable}"],
                            cwd=REPO, capture_output=True, text=True, timeout=300)
     assert table.returncode == 0, table.stdout[-2000:] + table.stderr[-2000:]
-    assert "plaza" in (tmp_path / "table.md").read_text()
+    table_md = (tmp_path / "table.md").read_text()
+    assert "plaza" in table_md and "warehouse" in table_md
+
+
+def test_a_map_written_to_a_file_reads_back_the_same(tmp_path):
+    import yaml
+
+    import_scenario_modules([str(PLAZA)])  # plaza uses the 'kiosk' kind, which travels with the file
+    from pamc_torchrl.world.scenarios import SCENARIOS as registry
+
+    plaza = next(s for s in registry.values() if s.name == "plaza")
+    spec = load_map(WAREHOUSE)
+    for original in (spec, plaza.sample.__self__):
+        path = tmp_path / f"{original.name}.yaml"
+        path.write_text(yaml.safe_dump(original.to_dict(), sort_keys=False))
+        assert load_map(path) == original
