@@ -30,6 +30,7 @@ import torch
 
 from pamc_torchrl.envs import SapienTrackingEnv
 from pamc_torchrl.modules import VirtualTracker
+from pamc_torchrl.world.maps import import_scenario_modules
 
 __all__ = ["benchmark_sapien"]
 
@@ -159,7 +160,10 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--shaders", nargs="+", default=["minimal"])
     parser.add_argument("--output", type=Path, default=None, help="write the rows as JSON here")
+    parser.add_argument("--scenario-modules", nargs="*", default=[],
+                        help="modules (or .py files) that register your maps; --scenarios may then name them")
     args = parser.parse_args()
+    import_scenario_modules(args.scenario_modules)
     torch.set_num_threads(1)
     rows = benchmark_sapien(args.scenarios, args.resolutions, [bool(s) for s in args.shadows], args.steps,
                             args.repeats, args.shaders)

@@ -37,6 +37,7 @@ from torchrl.envs.utils import step_mdp
 from pamc_torchrl.envs import PoseTrackingEnv, SapienTrackingEnv, keys
 from pamc_torchrl.modules import VirtualTracker
 from pamc_torchrl.world import TargetConfig, WorldConfig
+from pamc_torchrl.world.maps import import_scenario_modules
 
 __all__ = ["visibility_agreement"]
 
@@ -138,7 +139,10 @@ def main() -> None:
     parser.add_argument("--resolution", type=int, default=80)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--output", type=Path, default=None, help="write the results as JSON here")
+    parser.add_argument("--scenario-modules", nargs="*", default=[],
+                        help="modules (or .py files) that register your maps; --scenarios may then name them")
     args = parser.parse_args()
+    import_scenario_modules(args.scenario_modules)
     torch.set_num_threads(1)
     results = []
     for scenario in args.scenarios:
