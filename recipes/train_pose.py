@@ -206,10 +206,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
         checkpoint()
         bar.close()
         collector.shutdown()
-        if stop.requested:
-            print(f"{stop.signal_name}: saved {checkpoint_path} at iteration {state.iteration} ({state.frames} "
-                  f"frames); continue with resume=true", flush=True)
-            raise SystemExit(stop.exit_code)
+        stop.exit_if_requested(f"{checkpoint_path} at iteration {state.iteration} ({state.frames} frames)")
 
     # ---- final evaluation (reused when the last iteration just evaluated), export, curve
     final = last_eval if last_eval is not None else evaluate_maps(cfg, lambda env: controller)

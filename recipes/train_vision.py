@@ -268,10 +268,7 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
         checkpoint()
         bar.close()
         collector.shutdown()
-        if stop.requested:
-            print(f"{stop.signal_name}: saved {checkpoint_path} at iteration {state.iteration} ({state.frames} "
-                  f"frames); continue with resume=true", flush=True)
-            raise SystemExit(stop.exit_code)
+        stop.exit_if_requested(f"{checkpoint_path} at iteration {state.iteration} ({state.frames} frames)")
 
     # ---- summary, export, curve
     summary = {"iteration": state.iteration, "frames": state.frames,

@@ -60,6 +60,19 @@ class GracefulStop:
         """The shell's exit status for the signal: ``128 + signal number``."""
         return 128 + (self.signum or 0)
 
+    def exit_if_requested(self, saved: str) -> None:
+        """Call once the loop has written its checkpoint: after a signal, exits with its status.
+
+        Args:
+            saved: what was saved, for the message (``"runs/x/checkpoint.pt at iteration 12"``).
+
+        Raises:
+            SystemExit: with :attr:`exit_code`, when a signal was received.
+        """
+        if self.requested:
+            print(f"{self.signal_name}: saved {saved}; continue with resume=true", flush=True)
+            raise SystemExit(self.exit_code)
+
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         if self.signum is not None:  # the second one: give up waiting
             self._restore()
