@@ -140,8 +140,11 @@ class TrackingEnvBase(EnvBase):
             shape=B,
             device=self.device,
         )
+        # Each step's reward lies in [-1, 1] (world.reward clips it), but the spec is Unbounded:
+        # TorchRL's RewardSum clones the reward spec for the episode's sum, which a bounded
+        # spec would not hold (check_env_specs on TransformedEnv(env, RewardSum(...)) failed).
         self.reward_spec = Composite(
-            {keys.GROUP: Composite(reward=Bounded(-1.0, 1.0, shape=(*g, 1), device=self.device), shape=g,
+            {keys.GROUP: Composite(reward=Unbounded(shape=(*g, 1), device=self.device), shape=g,
                                    device=self.device)},
             shape=B,
             device=self.device,

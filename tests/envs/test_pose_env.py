@@ -112,3 +112,12 @@ def test_oracle_success_rate_on_test_maps():
         m = tracking_metrics(td)
         assert m["success_rate"] >= 0.95, (scenario, m)
         assert m["mean_error_deg"] < 5.0, (scenario, m)
+
+
+def test_torchrl_reward_sum_accepts_the_reward_spec():
+    from torchrl.envs import RewardSum, TransformedEnv
+
+    env = TransformedEnv(PoseTrackingEnv("garden", num_envs=2, seed=0), RewardSum(in_keys=[keys.REWARD]))
+    check_env_specs(env)
+    td = env.rollout(20)
+    assert (td["next", "agents", "episode_reward"][:, -1].abs() > 1).any()  # the sum leaves [-1, 1]
