@@ -20,3 +20,14 @@ def test_configure_cpu_sets_threads_and_rejects_bad_counts():
             configure_cpu(0)
     finally:
         torch.set_num_threads(before)
+
+
+def test_core_imports_load_no_optional_dependency():
+    # The pose env, the modules and the losses need only torch, torchrl, tensordict and numpy.
+    import subprocess
+    import sys
+
+    code = ("import sys; import pamc_torchrl.envs, pamc_torchrl.modules, pamc_torchrl.objectives, pamc_torchrl.world; "
+            "print(sorted(m for m in ('sapien', 'cv2', 'rerun', 'hydra', 'matplotlib', 'omegaconf') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert done.stdout.strip() == "[]"

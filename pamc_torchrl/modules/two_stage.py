@@ -50,8 +50,18 @@ from pamc_torchrl.world.rig import ACTION_DIRECTIONS, ACTION_NAMES, RigConfig
 from pamc_torchrl.world.target import TargetConfig
 
 _has_cv2 = importlib.util.find_spec("cv2") is not None
-if _has_cv2:
-    import cv2
+
+
+class _LazyCv2:
+    """``cv2``, imported on first use: OpenCV is only needed by the classical trackers."""
+
+    def __getattr__(self, name: str) -> Any:
+        import cv2 as module
+
+        return getattr(module, name)
+
+
+cv2 = _LazyCv2()
 
 __all__ = [
     "TRACKER_NAMES", "HeuristicControllerConfig", "heuristic_actions", "make_cv_tracker", "mask_box",

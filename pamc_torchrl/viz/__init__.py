@@ -7,31 +7,58 @@
 
 Both consume :class:`StepFrame` (one world's step read from an env TensorDict), so they work
 step by step in a loop or on a finished rollout.
+
+Names load on first use (PEP 562): ``import pamc_torchrl.viz`` (or a module that needs only
+:mod:`pamc_torchrl.viz.camera`) does not import rerun-sdk or OpenCV until a recorder or a
+video writer is asked for.
 """
 
-from pamc_torchrl.viz.camera import camera_rotation, focal_lengths_px, project_points
-from pamc_torchrl.viz.episode import BYTES_PER_MB, fixed_map_layout, write_episode
-from pamc_torchrl.viz.frames import StepFrame, episode_length, rollout_frames, step_frame
-from pamc_torchrl.viz.recorder import (
-    SERIES,
-    RecordedEntity,
-    RecorderConfig,
-    RerunRecorder,
-    recorded_values,
-    recording_contents,
-    verify_recording,
-)
-from pamc_torchrl.viz.style import POSE_RGB, UNKNOWN_CONTROLLER_RGB, VISION_RGB, controller_rgb
-from pamc_torchrl.viz.topdown import TopDownConfig, TopDownRenderer
-from pamc_torchrl.viz.video import MosaicVideoWriter, VideoConfig, VideoInfo, read_video_info, render_mosaic
+from __future__ import annotations
 
-__all__ = [
-    "camera_rotation", "focal_lengths_px", "project_points",
-    "BYTES_PER_MB", "fixed_map_layout", "write_episode",
-    "StepFrame", "episode_length", "rollout_frames", "step_frame",
-    "SERIES", "RecordedEntity", "RecorderConfig", "RerunRecorder", "recorded_values", "recording_contents",
-    "verify_recording",
-    "POSE_RGB", "UNKNOWN_CONTROLLER_RGB", "VISION_RGB", "controller_rgb",
-    "TopDownConfig", "TopDownRenderer",
-    "MosaicVideoWriter", "VideoConfig", "VideoInfo", "read_video_info", "render_mosaic",
-]
+import importlib
+from typing import Any
+
+_EXPORTS: dict[str, str] = {
+    "camera_rotation": "camera",
+    "focal_lengths_px": "camera",
+    "project_points": "camera",
+    "BYTES_PER_MB": "episode",
+    "fixed_map_layout": "episode",
+    "write_episode": "episode",
+    "StepFrame": "frames",
+    "episode_length": "frames",
+    "rollout_frames": "frames",
+    "step_frame": "frames",
+    "SERIES": "recorder",
+    "RecordedEntity": "recorder",
+    "RecorderConfig": "recorder",
+    "RerunRecorder": "recorder",
+    "recorded_values": "recorder",
+    "recording_contents": "recorder",
+    "verify_recording": "recorder",
+    "POSE_RGB": "style",
+    "UNKNOWN_CONTROLLER_RGB": "style",
+    "VISION_RGB": "style",
+    "controller_rgb": "style",
+    "TopDownConfig": "topdown",
+    "TopDownRenderer": "topdown",
+    "MosaicVideoWriter": "video",
+    "VideoConfig": "video",
+    "VideoInfo": "video",
+    "read_video_info": "video",
+    "render_mosaic": "video",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f"pamc_torchrl.viz.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'pamc_torchrl.viz' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
