@@ -91,5 +91,56 @@ def test_switcher_labels_follow_the_threshold():
 def test_invalid_settings_are_refused():
     with pytest.raises(ValueError, match="class_weighting"):
         SwitcherLoss(linear_switcher(), class_weighting="inverse")
-    with pytest.raises(ValueError, match="weights"):
+    with pytest.raises(ValueError, match=r"positive_weight=0.0 is not allowed: expected a number > 0"):
         SwitcherLoss(linear_switcher(), positive_weight=0.0)
+    with pytest.raises(ValueError, match=r"reduction='median' is not allowed: expected one of 'mean', 'sum', 'none'"):
+        SwitcherLoss(linear_switcher(), reduction="median")
+
+
+def test_a_users_own_switcher_module():
+    # Any TensorDictModule writing one logit works; its out_key becomes the loss's logit key.
+    from tensordict.nn import TensorDictModule
+
+    mine = TensorDictModule(torch.nn.Linear(3, 1), in_keys=[keys.VISION_FEATURES], out_keys=[("agents", "my_logit")])
+    with torch.no_grad():
+        mine.module.weight.copy_(torch.tensor([[1.0, 0.0, 0.0]]))
+        mine.module.bias.zero_()
+    loss = SwitcherLoss(mine)
+    assert loss.tensor_keys.logit == ("agents", "my_logit") and loss.threshold == 0.5
+    out = loss(batch())
+    expected = sum(bce(z, y) for z, y in zip(LOGITS, VISIBLE)) / 4
+    assert float(out["loss_switcher"]) == pytest.approx(expected, rel=1e-6)
+    assert float(out["switcher_specificity"]) == pytest.approx(0.5)  # hidden: logits 0.5 (wrong), -3 (right)
+    out["loss_switcher"].backward()
+    assert mine.module.weight.grad is not None
+
+
+def test_masked_camera_steps_do_not_count():
+    # TorchRL's ("collector", "mask") marks padded steps: they change neither the loss nor the metrics.
+    td = TensorDict({keys.VISION_FEATURES: batch()[keys.VISION_FEATURES].expand(2, 4, 3).clone(),
+                     keys.GT_VISIBLE: batch()[keys.GT_VISIBLE].expand(2, 4, 1).clone(),
+                     ("collector", "mask"): torch.tensor([True, False])}, batch_size=[2])
+    td[keys.VISION_FEATURES][1] = 100.0  # garbage on the padded step
+    td[keys.GT_VISIBLE][1] = False
+    masked = SwitcherLoss(linear_switcher())(td)
+    clean = SwitcherLoss(linear_switcher())(batch())
+    for key in ("loss_switcher", "switcher_accuracy", "switcher_recall", "visible_fraction"):
+        assert float(masked[key]) == pytest.approx(float(clean[key]), rel=1e-6), key
+    unmasked = SwitcherLoss(linear_switcher())
+    unmasked.loss_mask_key = None
+    assert float(unmasked(td)["loss_switcher"]) != pytest.approx(float(clean["loss_switcher"]))
+
+
+def test_reduction_sum_and_none():
+    losses = [bce(z, y) for z, y in zip(LOGITS, VISIBLE)]
+    assert float(SwitcherLoss(linear_switcher(), reduction="sum")(batch())["loss_switcher"]) == pytest.approx(
+        sum(losses), rel=1e-6)
+    per_step = SwitcherLoss(linear_switcher(), reduction="none")(batch())["loss_switcher"]
+    torch.testing.assert_close(per_step.flatten(), torch.tensor(losses))
+
+
+def test_coefficient_is_schedulable():
+    loss = SwitcherLoss(linear_switcher())
+    loss.coeff = 3.0
+    assert float(loss(batch())["loss_switcher"]) == pytest.approx(
+        3.0 * sum(bce(z, y) for z, y in zip(LOGITS, VISIBLE)) / 4, rel=1e-6)
