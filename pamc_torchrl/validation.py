@@ -1,8 +1,8 @@
 """Argument checks with one-line errors that name the field, the value and what is allowed.
 
 Every public constructor and every recipe config validates its inputs with these helpers
-before any torch work, so a typo ends in ``ValueError: num_envs=0 is not allowed: expected an
-integer >= 1`` instead of a traceback from inside torch. Integers may be Python or NumPy
+before any torch work, so a typo ends in ``num_envs=0 is not allowed: expected an integer >= 1``
+(an :class:`InvalidValueError`, which is a ``ValueError``) instead of a traceback from inside torch. Integers may be Python or NumPy
 integers (``numpy.int64`` from an array is as good as ``int``); ``bool`` is never an integer
 here (``num_envs=True`` is a mistake, not ``1``).
 
@@ -12,7 +12,7 @@ Examples:
     >>> check_int("num_envs", 0, minimum=1)
     Traceback (most recent call last):
     ...
-    ValueError: num_envs=0 is not allowed: expected an integer >= 1
+    pamc_torchrl.validation.InvalidValueError: num_envs=0 is not allowed: expected an integer >= 1
 """
 
 from __future__ import annotations

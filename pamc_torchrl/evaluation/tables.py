@@ -144,7 +144,7 @@ def results_markdown(rows: Sequence[TableRow], maps: Sequence[str] = ("garden", 
         ...      "per_camera": {"mean_error_deg": [1.0, 3.0], "success_rate": [0.25, 0.75]}}
         >>> md = results_markdown([TableRow("x", "X", {"garden": m}), TableRow("y", "Y", unavailable="no weights")],
         ...                       maps=["garden"])
-        >>> "| Garden | Cam_1 | **1.00** |" in md, "`y`: not available: no weights" in md
+        >>> "| Garden | Cam_1 | **1.00** |" in md, "**Y** (`y`): not available: no weights" in md
         (True, True)
     """
     lines = [f"# {title}", ""]
