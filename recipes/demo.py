@@ -225,7 +225,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     if kind == "full":
         from pamc_torchrl.training.phase2 import switcher_accuracy
 
-        metrics.update(switcher_accuracy(rollout))
+        metrics.update(switcher_accuracy(rollout, threshold=models["switcher"].threshold))
     print(format_table(metrics, system))
     if "switcher_accuracy" in metrics:
         print(f"switcher accuracy against gt_visible: {metrics['switcher_accuracy']:.3f}")

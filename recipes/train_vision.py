@@ -241,7 +241,7 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                 row.update({"iteration": state.iteration, "frames": state.frames,
                             "camera_frames": state.frames * cfg.env.num_cameras,
                             "wall_time_s": round(state.wall_time_s, 2), "fps": round(data.numel() / (now - tick), 2),
-                            "lr": lr, **phase2_batch_statistics(data)})
+                            "lr": lr, **phase2_batch_statistics(data, threshold=switcher.threshold)})
                 last = state.iteration >= total_iterations
                 over_time = (cfg.collector.max_wall_time_s is not None
                              and state.wall_time_s >= cfg.collector.max_wall_time_s)

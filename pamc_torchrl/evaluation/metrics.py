@@ -18,7 +18,42 @@ from tensordict import TensorDictBase
 
 from pamc_torchrl.envs import keys
 
-__all__ = ["TrackingMetrics", "blind_metrics_by_seeing", "tracking_metrics", "valid_step_mask"]
+__all__ = ["TrackingMetrics", "blind_metrics_by_seeing", "switcher_scores", "tracking_metrics", "valid_step_mask"]
+
+
+def switcher_scores(said: torch.Tensor, truth: torch.Tensor, counted: torch.Tensor | None = None
+                    ) -> dict[str, torch.Tensor]:
+    """How well a switcher's answers match the ground-truth visibility (0-d tensors; NaN when a
+    class has no counted element).
+
+    The one definition the switcher's loss (batch figures) and the evaluations (per rollout) share.
+
+    Args:
+        said: bool, the switcher's "visible" answers (its probability above its threshold).
+        truth: bool, ``gt_visible``, the same shape.
+        counted: bool mask of the elements that count (``None``: all), broadcastable to ``said``.
+
+    Returns:
+        ``switcher_accuracy``, ``switcher_recall`` (visible elements answered visible),
+        ``switcher_specificity`` (hidden elements answered hidden) and ``visible_fraction``.
+
+    Examples:
+        >>> s = switcher_scores(torch.tensor([True, False, True, False]), torch.tensor([True, True, False, False]))
+        >>> [round(float(v), 2) for v in s.values()]
+        [0.5, 0.5, 0.5, 0.5]
+    """
+    said, truth = said.bool(), truth.bool()
+    counted = torch.ones_like(said) if counted is None else counted.bool().expand_as(said)
+    nan = torch.tensor(float("nan"), device=said.device)
+
+    def share(hit: torch.Tensor, among: torch.Tensor) -> torch.Tensor:
+        n = among.sum()
+        return (hit & among).sum() / n if n > 0 else nan
+
+    return {"switcher_accuracy": share(said == truth, counted),
+            "switcher_recall": share(said, truth & counted),
+            "switcher_specificity": share(~said, ~truth & counted),
+            "visible_fraction": share(truth, counted)}
 
 
 def valid_step_mask(done: torch.Tensor) -> torch.Tensor:

@@ -36,8 +36,9 @@ VISION_SIDE = 1
 POSE_SIDE = 0
 """``("agents", "controller")`` id of a camera-step driven by the pose side."""
 
-SWITCH_THRESHOLD = 0.5
-"""A label above this selects the vision side."""
+_VISION_LABEL_ABOVE = 0.5
+"""Switch labels are 0 (pose side) or 1 (vision side); this only decodes them. Where a switcher
+turns a probability into a label, the threshold is its own (``LearnedSwitcher.threshold``)."""
 
 
 class SwitchGatedPolicy(TensorDictModuleBase):
@@ -115,7 +116,7 @@ class SwitchGatedPolicy(TensorDictModuleBase):
         vision_action = tensordict.get(self.vision_action_key)
         pose_action = tensordict.get(self.pose_action_key)
         label = tensordict.get(self.label_key)
-        sees = label.reshape(pose_action.shape) > SWITCH_THRESHOLD
+        sees = label.reshape(pose_action.shape) > _VISION_LABEL_ABOVE
         controller = torch.where(sees, VISION_SIDE, POSE_SIDE).to(torch.long)
         action = torch.where(sees, vision_action, pose_action)
         log_prob = torch.where(sees, self._log_prob(tensordict, self.vision_log_prob_key, vision_action),

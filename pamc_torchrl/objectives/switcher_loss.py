@@ -18,12 +18,11 @@ from tensordict.utils import NestedKey
 from torchrl.objectives import LossModule
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.evaluation.metrics import switcher_scores
+from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD
 from pamc_torchrl.validation import check_choice, check_float, check_positive
 
-__all__ = ["SwitcherLoss", "DEFAULT_SWITCH_THRESHOLD"]
-
-DEFAULT_SWITCH_THRESHOLD = 0.5
-"""Probability above which a switcher says "visible", for switchers that do not state their own."""
+__all__ = ["SwitcherLoss"]
 
 
 class SwitcherLoss(LossModule):
@@ -54,7 +53,8 @@ class SwitcherLoss(LossModule):
         class_weighting: ``"fixed"`` (the two weights above) or ``"balanced"``.
         coeff: factor of ``loss_switcher`` (a buffer: ``loss.coeff = 0.5`` schedules it).
         threshold: probability above which the metrics count a "visible" answer; ``None``:
-            the switcher's own ``threshold`` attribute, else 0.5.
+            the switcher's own ``threshold`` attribute, else
+            :data:`~pamc_torchrl.modules.switcher.SWITCH_PROB_THRESHOLD`.
         reduction: ``"mean"`` (default), ``"sum"`` or ``"none"``.
 
     Returns (``forward``): ``loss_switcher`` and the detached metrics ``switcher_accuracy``,
@@ -108,7 +108,7 @@ class SwitcherLoss(LossModule):
         self.feature_network = feature_network
         self.class_weighting = class_weighting
         self.reduction = "mean" if reduction is None else check_choice("reduction", reduction, ("mean", "sum", "none"))
-        threshold = getattr(switcher_network, "threshold", DEFAULT_SWITCH_THRESHOLD) if threshold is None else threshold
+        threshold = getattr(switcher_network, "threshold", SWITCH_PROB_THRESHOLD) if threshold is None else threshold
         self.threshold = check_float("threshold", threshold, minimum=0.0, maximum=1.0)
         self.register_buffer("positive_weight", torch.tensor(float(positive_weight)))
         self.register_buffer("negative_weight", torch.tensor(float(negative_weight)))
@@ -170,21 +170,7 @@ class SwitcherLoss(LossModule):
         bce = torch.nn.functional.binary_cross_entropy_with_logits(logit, target, reduction="none")
         loss = self._reduce_loss(bce, tensordict, weights=self.class_weights(target, valid))
         with torch.no_grad():
-            counted = torch.ones_like(target, dtype=torch.bool) if valid is None else valid
-            said = torch.sigmoid(logit) > self.threshold
-            truth = target > 0.5
-            nan = torch.tensor(float("nan"), device=logit.device)
-
-            def share(numerator: torch.Tensor, denominator: torch.Tensor) -> torch.Tensor:
-                n = denominator.sum()
-                return (numerator & denominator).sum() / n if n > 0 else nan
-
-            metrics = {
-                "switcher_accuracy": share(said == truth, counted),
-                "switcher_recall": share(said, truth & counted),
-                "switcher_specificity": share(~said, ~truth & counted),
-                "visible_fraction": share(truth, counted),
-            }
+            metrics = switcher_scores(torch.sigmoid(logit) > self.threshold, target > 0.5, valid)
         return TensorDict({"loss_switcher": self.coeff * loss, **metrics}, batch_size=[])
 
 

@@ -29,7 +29,7 @@ from tensordict.utils import NestedKey
 from torchrl.objectives import LossModule
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.evaluation.metrics import tracking_metrics, valid_step_mask
+from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import VISION_SIDE, SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
@@ -399,35 +399,30 @@ def _jsonable(config: Mapping[str, Any]) -> dict[str, Any]:
 # ---------------------------------------------------------------------- statistics and evaluation
 
 
-def switcher_accuracy(rollout: TensorDictBase, valid: torch.Tensor | None = None) -> dict[str, float]:
-    """Accuracy of the learned switcher against ``gt_visible`` over a ``(B, T)`` rollout's camera-steps.
+def switcher_accuracy(rollout: TensorDictBase, valid: torch.Tensor | None = None,
+                      threshold: float = SWITCH_PROB_THRESHOLD) -> dict[str, float]:
+    """:func:`~pamc_torchrl.evaluation.metrics.switcher_scores` of a ``(B, T)`` rollout, as floats.
 
-    The switcher's own prediction (``switch_prob`` above the threshold) is scored, so the figure
-    is the same whether the label drove the cameras (``ours``) or not (``sv``).
+    The switcher's own prediction (``switch_prob`` above ``threshold``, which callers take from
+    the switcher: ``LearnedSwitcher.threshold``) is scored, so the figure is the same whether the
+    label drove the cameras (``ours``) or not (``sv``, ``gt_gate``).
 
-    Returns:
-        ``switcher_accuracy``, ``switcher_recall`` (visible steps labelled visible),
-        ``switcher_specificity`` (hidden steps labelled hidden) and ``visible_fraction``.
+    Args:
+        rollout: with ``("agents", "switch_prob")`` and ``("agents", "gt_visible")``.
+        valid: ``(B, T)`` steps that count (``None``: all).
+        threshold: the switcher's probability threshold.
     """
-    label = rollout.get(keys.SWITCH_PROB).squeeze(-1) > SWITCH_PROB_THRESHOLD
-    truth = rollout.get(keys.GT_VISIBLE).squeeze(-1).bool()
-    w = torch.ones(truth.shape[:2], dtype=torch.float64) if valid is None else valid.double()
-    w = w[..., None].expand(truth.shape)
-
-    def ratio(num: torch.Tensor, den: torch.Tensor) -> float:
-        return float(num.sum() / den.sum()) if den.sum() > 0 else float("nan")
-
-    correct = (label == truth).double()
-    return {"switcher_accuracy": ratio(correct * w, w),
-            "switcher_recall": ratio(correct * w * truth, w * truth),
-            "switcher_specificity": ratio(correct * w * ~truth, w * ~truth),
-            "visible_fraction": ratio(truth.double() * w, w)}
+    said = rollout.get(keys.SWITCH_PROB).squeeze(-1) > threshold
+    truth = rollout.get(keys.GT_VISIBLE).squeeze(-1)
+    counted = None if valid is None else valid[..., None].expand(truth.shape)
+    return {k: float(v) for k, v in switcher_scores(said, truth, counted).items()}
 
 
 @torch.no_grad()
-def phase2_batch_statistics(data: TensorDictBase) -> dict[str, float]:
+def phase2_batch_statistics(data: TensorDictBase, threshold: float = SWITCH_PROB_THRESHOLD) -> dict[str, float]:
     """Training-batch figures: reward, Mean Error and Success Rate of all cameras and of the
-    vision-driven ones, the share of vision-driven camera-steps and the switcher's accuracy."""
+    vision-driven ones, the share of vision-driven camera-steps and the switcher's accuracy
+    (at the switcher's ``threshold``)."""
     nxt = data.get("next")
     vision = (data.get(keys.CONTROLLER) == VISION_SIDE).double()
     reward = nxt.get(keys.REWARD).squeeze(-1).double()
@@ -440,7 +435,8 @@ def phase2_batch_statistics(data: TensorDictBase) -> dict[str, float]:
     return {"reward_all": float(reward.mean()), "error_all_deg": float(error.mean()),
             "in_view_all": float(in_view.mean()), "reward_vision": masked(reward), "error_vision_deg": masked(error),
             "vision_fraction": float(vision.mean()), "episodes_done": float(nxt.get("done").sum()),
-            **{f"batch_{k}": v for k, v in switcher_accuracy(data).items() if k == "switcher_accuracy"}}
+            **{f"batch_{k}": v for k, v in switcher_accuracy(data, threshold=threshold).items()
+               if k == "switcher_accuracy"}}
 
 
 @torch.no_grad()
@@ -500,7 +496,7 @@ def evaluate_vision_system(
         env.close()
     metrics = tracking_metrics(rollout)
     valid = valid_step_mask(rollout.get(("next", "done")))
-    metrics.update(switcher_accuracy(rollout, valid))
+    metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))
     metrics["episodes"] = episodes
     metrics["policy"] = policy_name
     return (metrics, rollout) if return_rollout else metrics
