@@ -273,9 +273,29 @@ README_START, README_END = "<!-- results:start (written by make table) -->", "<!
 
 
 def readme_block(results_md: str, image_dir: str = "docs/") -> str:
-    """The README's copy of ``results.md``: everything under its title, images relative to the README."""
-    body = results_md.split("\n", 1)[1].lstrip("\n") if results_md.startswith("# ") else results_md
-    return body.replace("](results.png)", f"]({image_dir}results.png)").rstrip("\n")
+    """The README's summary of ``results.md``: each table's per-map Mean rows and the Average row.
+
+    The per-camera rows, the settings and the legend stay in ``results.md`` (linked); the
+    picture's path is made relative to the README.
+    """
+    out: list[str] = []
+    current = ""
+    for line in results_md.splitlines():
+        if line.startswith("**") and line.endswith("**"):  # a table's title
+            out += ["", line, ""]
+        elif line.startswith("| Env | Cam id |"):
+            out.append("| Map |" + line[len("| Env | Cam id |"):])
+        elif line.startswith("|---|---|"):
+            out.append("|---|" + line[len("|---|---|"):])
+        elif line.startswith("| "):
+            cells = line.split("|")
+            current = cells[1].strip() or current
+            if cells[2].strip() in ("Mean", ""):
+                out.append(f"| {current} |" + "|".join(cells[3:]))
+        elif line.startswith("!["):
+            out += ["", line.replace("](results.png)", f"]({image_dir}results.png)")]
+    out += ["", f"Per camera, with the settings and what every row is: [`{image_dir}results.md`]({image_dir}results.md)."]
+    return "\n".join(out).strip("\n")
 
 
 def update_readme(readme: Path, results_md: str) -> bool:

@@ -86,8 +86,13 @@ def test_readme_block_is_replaced_between_the_markers(tmp_path):
     mt = load_recipe("make_table")
     readme = tmp_path / "README.md"
     readme.write_text(f"# x\n\nintro\n{mt.README_START}\nold table\n{mt.README_END}\n\nafter\n")
-    assert mt.update_readme(readme, "# Results\n\nnew ![p](results.png)\n")
-    assert readme.read_text() == f"# x\n\nintro\n{mt.README_START}\nnew ![p](docs/results.png)\n{mt.README_END}\n\nafter\n"
+    results = ("# Results\n\nsettings\n\n![p](results.png)\n\n**Mean Error**\n\n| Env | Cam id | Ours | SV |\n"
+               "|---|---|---:|---:|\n| Garden | Cam_1 | 1.0 | 2.0 |\n|  | Mean | 1.5 | 2.5 |\n| Average |  | 1.5 | 2.5 |\n")
+    assert mt.update_readme(readme, results)
+    summary = ("![p](docs/results.png)\n\n**Mean Error**\n\n| Map | Ours | SV |\n|---|---:|---:|\n| Garden | 1.5 | 2.5 |\n"
+               "| Average | 1.5 | 2.5 |\n\nPer camera, with the settings and what every row is: "
+               "[`docs/results.md`](docs/results.md).")
+    assert readme.read_text() == f"# x\n\nintro\n{mt.README_START}\n{summary}\n{mt.README_END}\n\nafter\n"
     plain = tmp_path / "PLAIN.md"
     plain.write_text("no markers\n")
     assert not mt.update_readme(plain, "# R\n\nt\n") and plain.read_text() == "no markers\n"
