@@ -207,6 +207,63 @@ print(policy, "on", yard.name, ": Mean Error", round(metrics["mean_error_deg"], 
 ]
 
 
+LIBRARY = [
+    new_markdown_cell("""# 04 The library in your own training loop: phase 2 in a few updates
+
+Everything a recipe does is made of public parts you can use in-process: the switch-gated
+policy (`make_phase2_policy`: vision controller where the learned switcher says "visible", the
+frozen pose controller elsewhere), TorchRL's transforms for its recurrent state
+(`make_tracking_env`), the gated A2C objective of the vision controller (`VisionA2CLoss`) and the
+switcher's BCE (`SwitcherLoss`). This notebook trains them for a few updates on SAPIEN-rendered
+`random_room` worlds, at a small image size."""),
+    new_code_cell(SMALL + '''
+import torch
+from tensordict.nn import InteractionType, set_interaction_type
+from pamc_torchrl.envs import SapienTrackingEnv, keys
+from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
+from pamc_torchrl.modules import make_vision_actor
+from pamc_torchrl.objectives import SwitcherLoss
+from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.training.phase2 import VisionA2CLoss, freeze, make_phase2_policy
+
+torch.manual_seed(0)
+size = 32 if SMALL else 80
+vision = VisionController(VisionControllerConfig(image_size=(size, size), hidden_size=32 if SMALL else 256))
+switcher = LearnedSwitcher(feature_size=vision.config.hidden_size, hidden_sizes=(32, 32))
+torch.nn.init.constant_(switcher.net[-1].bias, 2.0)  # a fresh switcher first says "visible": vision drives
+pose = freeze(PoseController())   # in the paper's order, the phase-1 controller, trained first
+policy = make_phase2_policy(vision, switcher, pose)
+base = SapienTrackingEnv("random_room", num_envs=2, num_cameras=4, resolution=(size, size), seed=0,
+                         early_termination=False)
+env = make_tracking_env(base, policy)
+print(policy.out_keys)'''),
+    new_code_cell('''a2c = VisionA2CLoss(make_vision_actor(vision), vision, gamma=0.95, entropy_coeff=0.001)
+switcher_loss = SwitcherLoss(switcher, feature_network=vision, class_weighting="balanced")
+optimizer = torch.optim.Adam([*vision.parameters(), *switcher.parameters()], lr=1e-4)
+
+td = env.reset()
+for update in range(3 if SMALL else 20):
+    with torch.no_grad(), set_interaction_type(InteractionType.RANDOM):   # sample the vision actions
+        batch = env.rollout(10, policy, tensordict=td, auto_reset=False, break_when_any_done=False)
+    td = batch[..., -1]["next"].exclude("_reset")  # the next rollout goes on from here
+    losses = a2c(batch).update(switcher_loss(batch))
+    total = sum(v for k, v in losses.items() if k.startswith("loss_"))
+    optimizer.zero_grad()
+    total.backward()
+    torch.nn.utils.clip_grad_norm_([*vision.parameters(), *switcher.parameters()], 50.0)
+    optimizer.step()
+    print(f"update {update}: " + ", ".join(f"{k} {float(v.detach()):.3f}" for k, v in losses.items()
+                                           if k in ("loss_objective", "loss_critic", "loss_switcher",
+                                                    "switcher_accuracy", "masked_fraction")))
+env.close()'''),
+    new_markdown_cell("""`masked_fraction` is the share of camera-steps the vision controller drove (only those count
+in its A2C terms); `loss_switcher` is the BCE against `gt_visible` over every camera-step. For a
+real run use `recipes/train_vision.py` (DAgger warm start, checkpoints, resumable, collectors) or
+the same parts with TorchRL's `ClipPPOLoss`
+(`tests/examples/test_ppo_with_switcher.py`)."""),
+]
+
+
 def write(name: str, cells: list) -> None:
     nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
                                                             "language": "python"}})
@@ -217,3 +274,4 @@ if __name__ == "__main__":
     write("01_quickstart.ipynb", QUICKSTART)
     write("02_phase1_pose_controller.ipynb", PHASE1)
     write("03_evaluate_and_record.ipynb", EVALUATE)
+    write("04_library_in_your_loop.ipynb", LIBRARY)
