@@ -1,6 +1,6 @@
 # pamc-torchrl: set-up, tests and recipes.
 #
-#   make setup       .venv + editable install (pinned) + a Vulkan driver SAPIEN can use
+#   make setup       .venv + editable install of every extra (pinned) + a Vulkan driver SAPIEN can use
 #   make test        setup (cheap when done), then pytest with the Vulkan env exported
 #   make demo        recipes/demo.py
 #   make benchmark   recipes/benchmark.py
@@ -50,7 +50,7 @@ setup: $(PY_STAMP) $(VK_STAMP)
 $(PY_STAMP):
 	@if [ ! -x $(PY) ]; then echo "+ $(PYTHON) -m venv $(VENV)"; $(PYTHON) -m venv $(VENV); fi
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -e '.[dev,distributed]' -c $(CONSTRAINTS)
+	$(PIP) install -e '.[all,dev]' -c $(CONSTRAINTS)
 	@# sapien depends on opencv-python, which writes the same cv2/ folder: make the
 	@# contrib headless build (KCF, CSRT, TLD...) own it.
 	@test -n "$(CV_VERSION)" || { echo "no opencv-contrib-python-headless pin in $(CONSTRAINTS)"; exit 1; }
@@ -89,7 +89,7 @@ lock:
 	@test -x $(PY) || { echo "no $(VENV); run make setup"; exit 1; }
 	@{ \
 	echo "# Pinned lock of the versions that resolved in .venv (pip freeze --all --exclude-editable),"; \
-	echo "# used by \`make setup\`: pip install -e .[dev,distributed] -c requirements/constraints.txt"; \
+	echo "# used by \`make setup\`: pip install -e .[all,dev] -c requirements/constraints.txt"; \
 	echo "# Regenerate with \`make lock\` after changing dependencies in pyproject.toml."; \
 	echo "#"; \
 	echo "# Resolved on $$(. /etc/os-release; echo $$PRETTY_NAME) / CPython $$($(PY) -c 'import platform; print(platform.python_version())') / $$(uname -m), $$(date -u +%Y-%m-%d)."; \
