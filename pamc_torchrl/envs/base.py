@@ -29,7 +29,9 @@ class TrackingEnvBase(EnvBase):
 
     Args:
         scenario: ``"random_room"`` (training), ``"garden"`` or ``"urban_city"`` (test maps),
-            or any registered :class:`~pamc_torchrl.world.Scenario`.
+            any registered :class:`~pamc_torchrl.world.Scenario` (or its name: a
+            :class:`~pamc_torchrl.world.MapSpec` registers itself), or a map file
+            (``"my_map.yaml"``, :func:`~pamc_torchrl.world.load_map`).
         num_envs: number of independent worlds (the env's batch size is ``(num_envs,)``).
         num_cameras: cameras per world, ``>= 2``.
         max_steps: episode length; episodes are truncated after this many steps.

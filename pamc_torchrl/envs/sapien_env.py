@@ -50,7 +50,8 @@ class SapienTrackingEnv(TrackingEnvBase):
     ``("agents", "gt_visible_fraction")`` holds the rendered mask fraction.
 
     Args:
-        scenario: ``"random_room"`` (training), ``"garden"`` or ``"urban_city"``.
+        scenario: ``"random_room"`` (training), ``"garden"``, ``"urban_city"``, any registered
+            scenario or a map file (see :class:`~pamc_torchrl.envs.base.TrackingEnvBase`).
         num_cameras: cameras per world, ``>= 2``.
         resolution: ``(height, width)`` of every image in pixels.
         seed: seed of the env's ``torch.Generator`` (``None``: random).
