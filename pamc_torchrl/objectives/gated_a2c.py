@@ -12,9 +12,10 @@ drives the others; in phase 2 the vision controller is trained where the switche
 * the multi-agent keys of :mod:`pamc_torchrl.envs.keys` as defaults (reward, done and
   terminated ``(B, T, N, 1)`` under ``"agents"``, the pose controller's value), and a GAE
   value estimator (``gamma``, ``lmbda``) computed per camera;
-* a per-camera mask ``controller == trained_controller`` written to
-  ``("agents", "loss_mask")`` and handed to ``A2CLoss`` through its ``loss_mask_key``, so
-  each ``loss_*`` term is the mean over the masked camera-steps only;
+* a per-camera mask ``controller == trained_controller`` (AND TorchRL's validity masks), written
+  to ``("agents", "loss_mask")`` by :class:`~pamc_torchrl.objectives.gate.ControllerGate` and
+  handed to ``A2CLoss`` through its ``loss_mask_key``, so each ``loss_*`` term is the mean over
+  the masked camera-steps only;
 * optional advantage standardisation over the masked camera-steps.
 """
 
@@ -31,6 +32,7 @@ from torchrl.objectives.utils import ValueEstimators, distance_loss
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
+from pamc_torchrl.objectives.gate import ControllerGate
 
 __all__ = ["GatedA2CLoss"]
 
@@ -149,6 +151,8 @@ class GatedA2CLoss(A2CLoss):
         self._shared_value: torch.Tensor | None = None
         self._teacher_log_prob: torch.Tensor | None = None
         self.register_buffer("imitation_coeff", torch.tensor(float(imitation_coeff)))
+        self.gate = ControllerGate(self.trained_controller, controller_key=self.tensor_keys.controller,
+                                   out_key=self.tensor_keys.loss_mask)
 
     def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams) -> "GatedA2CLoss":
         """Builds the value estimator (GAE by default); it reads the values :meth:`forward` provides."""
@@ -217,8 +221,11 @@ class GatedA2CLoss(A2CLoss):
 
     def _forward_value_estimator_keys(self, **kwargs) -> None:
         super()._forward_value_estimator_keys(**kwargs)
-        if "loss_mask" in kwargs:
+        if "loss_mask" in kwargs or "controller" in kwargs:
             self.loss_mask_key = self.tensor_keys.loss_mask
+            if hasattr(self, "gate"):
+                self.gate = ControllerGate(self.trained_controller, controller_key=self.tensor_keys.controller,
+                                           out_key=self.tensor_keys.loss_mask)
 
     @property
     def in_keys(self) -> list[NestedKey]:
@@ -234,9 +241,9 @@ class GatedA2CLoss(A2CLoss):
         self._out_keys = value
 
     def gate_mask(self, tensordict: TensorDictBase) -> torch.Tensor:
-        """``(B, T, N, 1)`` bool: the camera-steps driven by the trained controller."""
-        controller = tensordict.get(self.tensor_keys.controller)
-        return (controller == self.trained_controller).unsqueeze(-1)
+        """``(B, T, N, 1)`` bool: the camera-steps driven by the trained controller (and valid)."""
+        return self.gate(tensordict.select(*self.gate.in_keys, *self.gate.valid_keys, strict=False)).get(
+            self.tensor_keys.loss_mask)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Masked A2C losses of a ``(B, T)`` rollout (see the class docstring for the outputs)."""
