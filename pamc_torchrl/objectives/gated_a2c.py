@@ -31,10 +31,10 @@ from torchrl.objectives import A2CLoss
 from torchrl.objectives.utils import ValueEstimators, distance_loss
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.policy import POSE_SIDE
+from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
 from pamc_torchrl.objectives.gate import ControllerGate
 
-__all__ = ["GatedA2CLoss"]
+__all__ = ["GatedA2CLoss", "VisionA2CLoss"]
 
 _ADVANTAGE_STD_EPS = 1e-8
 """Added to the advantage's standard deviation when standardising."""
@@ -270,3 +270,28 @@ class GatedA2CLoss(A2CLoss):
         out.set("advantage_mean", advantage_mean.detach())
         out.set("masked_fraction", mask.float().mean())
         return out
+
+
+class VisionA2CLoss(GatedA2CLoss):
+    """:class:`~pamc_torchrl.objectives.GatedA2CLoss` for the vision controller.
+
+    The same gated A2C, counted where the vision side acted (``trained_controller=1``), with the
+    vision controller's value key as default (``GatedA2CLoss`` sets its default keys, the pose
+    controller's value among them, before it builds the value estimator, so the key is changed
+    here, in the keys dataclass, rather than with ``set_keys`` afterwards).
+    """
+
+    @dataclass
+    class _AcceptedKeys(GatedA2CLoss._AcceptedKeys):
+        """``GatedA2CLoss``'s keys with the vision controller's value.
+
+        Attributes:
+            value: the vision controller's value head.
+        """
+
+        value: NestedKey = keys.VISION_STATE_VALUE
+
+    default_keys = _AcceptedKeys
+
+    def __init__(self, actor_network, critic_network, *, trained_controller: int = VISION_SIDE, **kwargs) -> None:
+        super().__init__(actor_network, critic_network, trained_controller=trained_controller, **kwargs)

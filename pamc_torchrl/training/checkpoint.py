@@ -30,6 +30,8 @@ from typing import Any
 
 import torch
 
+from pamc_torchrl.modules.switcher import LearnedSwitcher
+from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig
 from pamc_torchrl.validation import InputError
 
 __all__ = [
@@ -44,6 +46,12 @@ __all__ = [
     "load_weights",
     "generator_states",
     "restore_generators",
+    "VISION_SYSTEM_KIND",
+    "save_phase2_checkpoint",
+    "resume_phase2",
+    "export_vision_system",
+    "load_vision_system",
+    "warm_start_vision_system",
 ]
 
 CHECKPOINT_FORMAT = "pamc-torchrl-checkpoint"
@@ -236,3 +244,118 @@ def restore_generators(states: Mapping[str, torch.Tensor], **generators: torch.G
             g.set_state(states[name])
     if "torch" in states:
         torch.set_rng_state(states["torch"])
+
+
+# ---------------------------------------------------------------------- the vision system's files
+
+VISION_SYSTEM_KIND = "vision_system"
+"""Checkpoint kind: vision controller + learned switcher (``model`` and ``switcher`` state dicts)."""
+
+
+def _payload(vision: VisionController, switcher: LearnedSwitcher, **extra) -> dict[str, Any]:
+    return {"model_config": asdict(vision.config), "model": vision.state_dict(),
+            "switcher_config": switcher.config, "switcher": switcher.state_dict(), **extra}
+
+
+def save_phase2_checkpoint(path: str | os.PathLike, *, vision: VisionController, switcher: LearnedSwitcher,
+                           optimizer: torch.optim.Optimizer, state: TrainingState, config: Mapping[str, Any],
+                           generators: Mapping[str, torch.Tensor]) -> Path:
+    """Writes everything a phase-2 run needs to continue (atomically)."""
+    return save_checkpoint(path, _payload(vision, switcher, optimizer=optimizer.state_dict(), state=state.to_dict(),
+                                          config=dict(config), generators=dict(generators)),
+                           kind=VISION_SYSTEM_KIND)
+
+
+def resume_phase2(path: str | os.PathLike, *, vision: VisionController, switcher: LearnedSwitcher,
+                  optimizer: torch.optim.Optimizer) -> tuple[TrainingState, dict[str, Any]]:
+    """Loads a phase-2 training checkpoint into the modules and the optimiser.
+
+    Raises:
+        CheckpointError: unreadable, other kind or architecture, or no optimiser state.
+    """
+    data = load_checkpoint(path, kind=VISION_SYSTEM_KIND)
+    check_model_config(_jsonable(data["model_config"]), _jsonable(asdict(vision.config)),
+                       source=f"checkpoint {str(path)!r}")
+    check_model_config(data["switcher_config"], switcher.config, source=f"checkpoint {str(path)!r} (switcher)")
+    if "optimizer" not in data or "state" not in data:
+        raise CheckpointError(f"checkpoint {str(path)!r} is an exported model without optimiser state; it cannot be "
+                              "resumed (start a new run, or resume from <output_dir>/checkpoint.pt)")
+    _load_weights(vision, switcher, data, path)
+    try:
+        optimizer.load_state_dict(data["optimizer"])
+    except (ValueError, KeyError) as err:
+        raise CheckpointError(f"the optimiser state in {str(path)!r} does not fit this optimiser: {err}") from err
+    return TrainingState.from_dict(data["state"]), data
+
+
+def export_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher, *,
+                         config: Mapping[str, Any], summary: Mapping[str, Any]) -> Path:
+    """The slim shippable file: both modules' weights and architectures, settings, summary."""
+    vision_state = {k: v.detach().clone() for k, v in vision.state_dict().items()}
+    switcher_state = {k: v.detach().clone() for k, v in switcher.state_dict().items()}
+    return save_checkpoint(path, {"model_config": asdict(vision.config), "model": vision_state,
+                                  "switcher_config": switcher.config, "switcher": switcher_state,
+                                  "config": dict(config), "summary": dict(summary)}, kind=VISION_SYSTEM_KIND)
+
+
+def load_vision_system(path: str | os.PathLike, map_location: str | torch.device = "cpu", *,
+                       head: str | None = None) -> tuple[VisionController, LearnedSwitcher, dict[str, Any]]:
+    """The vision controller and switcher of a training checkpoint or an exported file (eval mode).
+
+    Args:
+        path: the file.
+        map_location: device of the weights.
+        head: the action head the caller needs (``"own"``: the full system's vision controller;
+            ``"mv"`` / ``"sv_p"``: an ablation); ``None`` accepts any.
+
+    Raises:
+        CheckpointError: unreadable file, another kind of model, another head than ``head``,
+            or weights that do not fit the stored architecture.
+    """
+    data = load_checkpoint(path, kind=VISION_SYSTEM_KIND, map_location=map_location)
+    saved_head = data["model_config"].get("head", "own")
+    if head is not None and saved_head != head:
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} holds a vision controller with head={saved_head!r}, not head={head!r}"
+            + (" (an ablation; evaluate it with policy=" + saved_head + ")" if saved_head != "own" else "")
+            + ". Point to a checkpoint trained with model.head=" + head)
+    try:
+        vision = VisionController(VisionControllerConfig(**data["model_config"]))
+        switcher = LearnedSwitcher(**data["switcher_config"])
+    except (TypeError, ValueError) as err:
+        raise CheckpointError(f"checkpoint {str(path)!r} has an invalid architecture: {err}") from err
+    _load_weights(vision, switcher, data, path)
+    return vision.eval(), switcher.eval(), data
+
+
+def _load_weights(vision: VisionController, switcher: LearnedSwitcher, data: Mapping[str, Any], path) -> None:
+    load_weights(vision, data["model"], what="the vision controller", source=repr(str(path)))
+    load_weights(switcher, data["switcher"], what="the switcher", source=repr(str(path)))
+
+
+def warm_start_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher,
+                             map_location: str | torch.device = "cpu") -> list[str]:
+    """Copies every weight of a vision-system file whose name and shape fit (e.g. the CNN + LSTM
+    of the shipped controller into an ablation with another head).
+
+    Returns:
+        the names of the parameters and buffers that kept their fresh initialisation.
+
+    Raises:
+        CheckpointError: unreadable file, or not even the CNN fits (another image size or CNN).
+    """
+    data = load_checkpoint(path, kind=VISION_SYSTEM_KIND, map_location=map_location)
+    fresh = []
+    for prefix, module, saved in (("", vision, data["model"]), ("switcher.", switcher, data["switcher"])):
+        own = module.state_dict()
+        fits = {k: v for k, v in saved.items() if k in own and own[k].shape == v.shape}
+        if prefix == "" and not any(".cnn." in k for k in fits):
+            raise CheckpointError(f"no CNN weight of {str(path)!r} fits this vision controller "
+                                  f"(model_config there: {data['model_config']})")
+        module.load_state_dict(fits, strict=False)
+        fresh += [prefix + k for k in own if k not in fits]
+    return fresh
+
+
+def _jsonable(config: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in config.items()}

@@ -1,0 +1,158 @@
+"""The phase-2 systems as policies: the full system, its references and DAgger's behaviour policy.
+
+* :func:`make_phase2_policy`: ``SwitchGatedPolicy(vision=VisionController actor,
+  switcher=LearnedSwitcher, pose=frozen PoseController actor)``, the full system ("ours").
+* :func:`make_sv_policy` (vision on every camera: SV and the MV / SV+P ablations) and
+  :func:`make_gt_gate_policy` (ours with the ground-truth visibility as the gate).
+* :class:`DAggerPolicy`: the imitation warm start (not in the paper). It runs the gated policy,
+  writes the VirtualTracker's action as the label ``("agents", "oracle_action")`` and executes,
+  per camera-step, the oracle's action with probability ``beta`` and the learner's otherwise
+  (DAgger's beta-mixture); :class:`~pamc_torchrl.objectives.ImitationLoss` is the cross-entropy
+  of the vision logits to that label.
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.oracle import VirtualTracker
+from pamc_torchrl.modules.policy import SwitchGatedPolicy
+from pamc_torchrl.modules.pose import PoseController, make_pose_actor
+from pamc_torchrl.modules.switcher import GroundTruthSwitcher, LearnedSwitcher
+from pamc_torchrl.modules.vision import VisionController, make_vision_actor
+
+__all__ = ["POLICIES", "ABLATION_POLICIES", "DAggerPolicy", "freeze", "make_phase2_policy", "make_sv_policy",
+           "make_gt_gate_policy"]
+
+POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
+"""``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone;
+``gt_gate``: ours with the ground-truth visibility as the gate (the learned switcher still runs, for its accuracy);
+``mv`` / ``sv_p``: the Table-1 ablations, a vision controller with that ``head`` on every camera."""
+ABLATION_POLICIES: tuple[str, ...] = ("mv", "sv_p")
+"""Systems whose vision controller has an ablation head (``VisionControllerConfig.head``)."""
+
+
+class DAggerPolicy(TensorDictModuleBase):
+    """DAgger's beta-mixture of the VirtualTracker and the learner, over a camera group.
+
+    Runs ``policy`` (the gated learner), writes the oracle's action to ``label_key`` and
+    replaces the executed action by it on each camera-step with probability ``beta``
+    (``beta = 1``: the oracle drives; ``beta = 0``: the learner drives, and the label still
+    records what the oracle would have done, which is DAgger's data). The acting controller
+    ``("agents", "controller")`` is left as the learner chose it.
+
+    Args:
+        policy: the learner (:class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy`).
+        oracle: a :class:`~pamc_torchrl.modules.oracle.VirtualTracker` writing ``label_key``.
+        beta: initial mixing probability.
+        seed: seed of the mixture's generator.
+    """
+
+    def __init__(self, policy: SwitchGatedPolicy, oracle: VirtualTracker, beta: float = 1.0,
+                 seed: int | None = None, label_key=keys.ORACLE_ACTION) -> None:
+        super().__init__()
+        if oracle.out_keys[0] != label_key:
+            raise ValueError(f"the oracle must write {label_key}, it writes {oracle.out_keys}")
+        self.policy = policy
+        self.oracle = oracle
+        self.label_key = label_key
+        # A buffer, so that collectors' weight updates carry it to worker processes.
+        self.register_buffer("mixing_probability", torch.tensor(float(beta)))
+        self.in_keys = list(dict.fromkeys([*policy.in_keys, *oracle.in_keys]))
+        self.out_keys = list(dict.fromkeys([*policy.out_keys, label_key]))
+        self._generator = torch.Generator()
+        if seed is not None:
+            self._generator.manual_seed(int(seed))
+
+    @property
+    def beta(self) -> float:
+        """Probability that the oracle's action is executed."""
+        return float(self.mixing_probability)
+
+    @beta.setter
+    def beta(self, value: float) -> None:
+        if not 0.0 <= float(value) <= 1.0:
+            raise ValueError(f"beta={value} must be in [0, 1]")
+        self.mixing_probability.fill_(float(value))
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        tensordict = self.policy(tensordict)
+        tensordict = self.oracle(tensordict)
+        if self.beta > 0.0:
+            action = tensordict.get(self.policy.action_key)
+            label = tensordict.get(self.label_key)
+            use_oracle = torch.rand(action.shape, generator=self._generator).to(action.device) < self.beta
+            tensordict.set(self.policy.action_key, torch.where(use_oracle, label, action))
+        return tensordict
+
+
+def freeze(module: torch.nn.Module) -> torch.nn.Module:
+    """Eval mode and no gradients (the frozen pose controller of phase 2)."""
+    module.eval()
+    for p in module.parameters():
+        p.requires_grad_(False)
+    return module
+
+
+def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
+                       pose: PoseController) -> SwitchGatedPolicy:
+    """The full system: vision actor where the switcher says "visible", pose actor elsewhere."""
+    return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_actor(pose))
+
+
+class _AllVision(TensorDictModuleBase):
+    """Labels every camera as seeing (the SV baseline: the vision controller drives every camera)."""
+
+    def __init__(self, label_key=keys.SWITCH_LABEL, like_key=keys.VISION_STATE_VALUE) -> None:
+        super().__init__()
+        self.in_keys = [like_key]
+        self.out_keys = [label_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        like = tensordict.get(self.in_keys[0])
+        return tensordict.set(self.out_keys[0], torch.ones_like(like))
+
+
+class _NoPose(TensorDictModuleBase):
+    """A pose side that is never used (SV): proposes "keep still"."""
+
+    def __init__(self, like_key=keys.VISION_ACTION, out_key=keys.POSE_ACTION) -> None:
+        super().__init__()
+        self.in_keys = [like_key]
+        self.out_keys = [out_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return tensordict.set(self.out_keys[0], torch.zeros_like(tensordict.get(self.in_keys[0])))
+
+
+def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = None) -> SwitchGatedPolicy:
+    """SV: the vision controller drives every camera.
+
+    With ``switcher`` its prediction is still computed (for its accuracy) but not used.
+    """
+    parts = [make_vision_actor(vision)]
+    if switcher is not None:
+        parts.append(switcher)
+
+    from tensordict.nn import TensorDictSequential
+
+    vision_side = TensorDictSequential(*parts) if len(parts) > 1 else parts[0]
+    return SwitchGatedPolicy(vision_side, _AllVision(), _NoPose())
+
+
+# ---------------------------------------------------------------------- checkpoints
+
+
+def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController) -> SwitchGatedPolicy:
+    """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
+
+    The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
+    is reported for the same episodes; its label is then replaced by the ground truth.
+    """
+    from tensordict.nn import TensorDictSequential
+
+    return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
+                             make_pose_actor(pose))
