@@ -12,6 +12,7 @@ use it, and so can your own.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
@@ -21,10 +22,39 @@ from tensordict.utils import NestedKey
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
 
-__all__ = ["ControllerGate", "TORCHRL_VALID_KEYS"]
+__all__ = ["ControllerGate", "GatedLossKeys", "TORCHRL_VALID_KEYS"]
 
 TORCHRL_VALID_KEYS: tuple[NestedKey, ...] = (("collector", "mask"),)
 """Validity masks TorchRL writes into batches (padded trajectory steps are ``False``)."""
+
+
+@dataclass
+class GatedLossKeys:
+    """The multi-agent defaults of a gated loss's keys (mixed into its ``_AcceptedKeys``).
+
+    Attributes:
+        advantage: GAE advantage, written by the value estimator, per camera.
+        value_target: GAE return, written by the value estimator, per camera.
+        value: the trained controller's value (the pose controller's by default).
+        action: the executed action (its log-probability under the trained controller counts).
+        reward: per-camera reward ``(B, T, N, 1)``.
+        done: per-camera done ``(B, T, N, 1)``.
+        terminated: per-camera terminated ``(B, T, N, 1)``.
+        sample_log_prob: log-probability of the executed action at collection time.
+        controller: ``(B, T, N)`` id of the controller that acted.
+        loss_mask: where the gate writes its ``(B, T, N, 1)`` mask.
+    """
+
+    advantage: NestedKey = keys.ADVANTAGE
+    value_target: NestedKey = keys.VALUE_TARGET
+    value: NestedKey = keys.POSE_STATE_VALUE
+    action: NestedKey = keys.ACTION
+    reward: NestedKey = keys.REWARD
+    done: NestedKey = keys.GROUP_DONE
+    terminated: NestedKey = keys.GROUP_TERMINATED
+    sample_log_prob: NestedKey = keys.SAMPLE_LOG_PROB
+    controller: NestedKey = keys.CONTROLLER
+    loss_mask: NestedKey = keys.LOSS_MASK
 
 
 class ControllerGate(TensorDictModuleBase):

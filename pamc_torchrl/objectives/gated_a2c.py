@@ -32,7 +32,7 @@ from torchrl.objectives.utils import ValueEstimators, distance_loss
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
-from pamc_torchrl.objectives.gate import ControllerGate
+from pamc_torchrl.objectives.gate import ControllerGate, GatedLossKeys
 
 __all__ = ["GatedA2CLoss", "VisionA2CLoss"]
 
@@ -82,34 +82,15 @@ class GatedA2CLoss(A2CLoss):
     """
 
     @dataclass
-    class _AcceptedKeys(A2CLoss._AcceptedKeys):
-        """Tensordict keys of the gated loss (``A2CLoss``'s, with multi-agent defaults).
+    class _AcceptedKeys(GatedLossKeys, A2CLoss._AcceptedKeys):
+        """``A2CLoss``'s keys with the multi-agent defaults of
+        :class:`~pamc_torchrl.objectives.gate.GatedLossKeys`, plus the imitation term's.
 
         Attributes:
-            advantage: GAE advantage, written by the value estimator.
-            value_target: GAE return, written by the value estimator.
-            value: the trained controller's value.
-            action: the executed action (its log-probability under the trained controller counts).
-            reward: per-camera reward ``(B, T, N, 1)``.
-            done: per-camera done ``(B, T, N, 1)``.
-            terminated: per-camera terminated ``(B, T, N, 1)``.
-            sample_log_prob: log-probability of the executed action at collection time.
-            controller: ``(B, T, N)`` id of the controller that acted.
-            loss_mask: where the gated loss writes its ``(B, T, N, 1)`` mask.
             teacher_action: ``(B, T, N)`` teacher's action for the imitation term (phase 1: the
                 VirtualTracker's proposal, which the gated policy computes for every camera).
         """
 
-        advantage: NestedKey = keys.ADVANTAGE
-        value_target: NestedKey = keys.VALUE_TARGET
-        value: NestedKey = keys.POSE_STATE_VALUE
-        action: NestedKey = keys.ACTION
-        reward: NestedKey = keys.REWARD
-        done: NestedKey = keys.GROUP_DONE
-        terminated: NestedKey = keys.GROUP_TERMINATED
-        sample_log_prob: NestedKey = keys.SAMPLE_LOG_PROB
-        controller: NestedKey = keys.CONTROLLER
-        loss_mask: NestedKey = keys.LOSS_MASK
         teacher_action: NestedKey = keys.VISION_ACTION
 
     default_keys = _AcceptedKeys

@@ -27,7 +27,7 @@ from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
-from pamc_torchrl.objectives.gate import ControllerGate
+from pamc_torchrl.objectives.gate import ControllerGate, GatedLossKeys
 from pamc_torchrl.validation import check_float
 
 __all__ = ["GatedPPOLoss"]
@@ -62,29 +62,9 @@ class GatedPPOLoss(ClipPPOLoss):
     """
 
     @dataclass
-    class _AcceptedKeys(ClipPPOLoss._AcceptedKeys):
-        """``ClipPPOLoss``'s keys with the multi-agent layout of :mod:`pamc_torchrl.envs.keys`.
-
-        Attributes:
-            advantage, value_target: written by GAE, per camera.
-            value: the trained controller's value.
-            action: the executed action.
-            reward, done, terminated: per camera, ``(B, T, N, 1)``.
-            sample_log_prob: log-probability of the executed action at collection time.
-            controller: which controller acted, ``(B, T, N)``.
-            loss_mask: where the gate writes its mask.
-        """
-
-        advantage: NestedKey = keys.ADVANTAGE
-        value_target: NestedKey = keys.VALUE_TARGET
-        value: NestedKey = keys.POSE_STATE_VALUE
-        action: NestedKey = keys.ACTION
-        reward: NestedKey = keys.REWARD
-        done: NestedKey = keys.GROUP_DONE
-        terminated: NestedKey = keys.GROUP_TERMINATED
-        sample_log_prob: NestedKey = keys.SAMPLE_LOG_PROB
-        controller: NestedKey = keys.CONTROLLER
-        loss_mask: NestedKey = keys.LOSS_MASK
+    class _AcceptedKeys(GatedLossKeys, ClipPPOLoss._AcceptedKeys):
+        """``ClipPPOLoss``'s keys with the multi-agent defaults of
+        :class:`~pamc_torchrl.objectives.gate.GatedLossKeys`."""
 
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
