@@ -204,6 +204,10 @@ def hydra_recipe(config_name: str, *, schema: Callable[[Any], Any] | None = None
         @functools.wraps(task)
         def main() -> Any:
             argv = sys.argv[1:]
+            if not any(a.split("=", 1)[0].lstrip("+") == "hydra.job.name" for a in argv):
+                # Hydra names the job (and its log file) after the task function's module, which is
+                # this one: name it after the recipe instead (evaluate.log, not cli.log).
+                sys.argv.append(f"hydra.job.name={Path(program).stem}")
             if not any(a.split("=", 1)[0] in _HYDRA_FLAGS for a in argv) \
                     and not any(a in _MULTIRUN_FLAGS for a in argv):
                 try:

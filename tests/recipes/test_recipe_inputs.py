@@ -112,3 +112,9 @@ def test_errors_while_running_are_one_line_too(tmp_path):
     done = _run("evaluate", f"checkpoint={missing}", "episodes=1", "max_steps=2", f"output_dir={tmp_path}")
     assert done.returncode == 2 and done.stderr.strip().splitlines() == [
         f"evaluate.py: error: checkpoint {str(missing)!r} does not exist (or is not a file)"], done.stderr
+
+
+def test_a_run_is_named_after_its_recipe(tmp_path):
+    done = _run("evaluate", "episodes=1", "max_steps=2", f"output_dir={tmp_path}")
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "evaluate.log").is_file() and not (tmp_path / "cli.log").exists()
