@@ -23,8 +23,9 @@ def garden(**kwargs) -> PoseTrackingEnv:
 @pytest.mark.parametrize(
     ("kwargs", "error", "message"),
     [
+        # (other tests register maps too: the list holds at least the built-in ones)
         ({"scenario": None}, TypeError, r"scenario=None is not allowed: expected a registered scenario name "
-                                        r"\(garden, random_room, urban_city\) or a Scenario"),
+                                        r"\(.*garden, .*random_room, .*urban_city.*\) or a Scenario"),
         ({"scenario": 3}, TypeError, r"scenario=3 is not allowed"),
         ({"scenario": "nowhere"}, ValueError, r"scenario='nowhere' is not a known scenario; valid scenarios: .*garden"),
         ({"seed": "abc"}, TypeError, r"seed='abc' is not allowed: expected an integer in \[0, 18446744073709551615\], "

@@ -33,8 +33,8 @@ CONF = REPO / "recipes" / "conf"
                              r"of switcher in conf/evaluate.yaml: mode, min_blind, max_blind, see_probability$"),
         (["+foo=1"], r"^foo is not a setting of this recipe \(override '\+foo=1'\)$"),
         (["episodes=[1,"], r"^cannot parse the override 'episodes=\[1,': .* \(write key=value, e.g. episodes=2\)$"),
-        (["scenario=moon"], r"^scenario='moon' is not a known scenario; valid scenarios: \['garden', 'random_room', "
-                            r"'urban_city'\] \(override 'scenario=moon'\)$"),
+        (["scenario=moon"], r"^scenario='moon' is not a known scenario; valid scenarios: \[.*'garden', .*'random_room', "
+                            r".*'urban_city'.*\] \(override 'scenario=moon'\)$"),
         (["env=gym"], r"^env='gym' is not allowed: expected one of 'pose', 'sapien' \(override 'env=gym'\)$"),
         (["device=tpu"], r"^device='tpu' is not a torch device: expected 'cpu', 'cuda', 'cuda:<index>' or 'mps' "
                          r"\(override 'device=tpu'\)$"),
