@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from tensordict import TensorDictBase
 from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction_type
 
@@ -43,7 +43,7 @@ from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import CheckpointError
 from pamc_torchrl.training.cli import hydra_recipe
-from pamc_torchrl.training.config import import_config_scenario_modules
+from pamc_torchrl.training.config import merge_settings
 from pamc_torchrl.training.vision_config import SHADERS
 from pamc_torchrl.validation import check_choice, check_int, check_positive, check_seed
 from pamc_torchrl.world.scenarios import get_scenario
@@ -262,14 +262,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
 
 def demo_config(cfg: DictConfig | dict | None = None) -> DemoConfig:
     """Validated :class:`DemoConfig` from a Hydra config or a dict (unknown keys are errors)."""
-    base = OmegaConf.structured(DemoConfig)
-    if cfg is not None:
-        cfg = OmegaConf.create(cfg) if not isinstance(cfg, DictConfig) else cfg
-        if "hydra" in cfg:
-            cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"])
-        import_config_scenario_modules(cfg)
-        base = OmegaConf.merge(base, cfg)
-    return OmegaConf.to_object(base)
+    return merge_settings(DemoConfig, cfg)
 
 
 @hydra_recipe("demo", schema=demo_config)

@@ -262,7 +262,7 @@ class TrackingEnvBase(EnvBase):
         if idx is not None:
             # The other worlds keep their current observations: TorchRL reads only the reset
             # rows after a root "_reset", but a group "_reset" or a user's own code reads them all.
-            full = self._last_output.clone()
+            full = self._last_output.exclude((keys.GROUP, "reward")).clone()
             full[idx] = td
             td = full
         self._last_output = td
@@ -313,5 +313,5 @@ class TrackingEnvBase(EnvBase):
         target = self.world.state.target
         out = self._pack(m, self.world.pose(), visible, extra, reward, done, terminated, truncated,
                          target.position_m, target.velocity_mps)
-        self._last_output = out.exclude((keys.GROUP, "reward"))
+        self._last_output = out
         return out

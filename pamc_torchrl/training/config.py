@@ -28,7 +28,7 @@ CRITIC_LOSSES: tuple[str, ...] = ("l2", "l1", "smooth_l1")
 __all__ = [
     "EnvSettings", "SwitcherSettings", "LossSettings", "ImitationSettings", "AuxiliarySettings", "OptimSettings", "CollectorSettings",
     "EvalSettings", "CheckpointSettings", "TrainPoseConfig", "EvaluateConfig",
-    "train_pose_config", "evaluate_config", "to_dict",
+    "train_pose_config", "evaluate_config", "merge_settings", "map_label", "to_dict",
 ]
 
 
@@ -370,32 +370,31 @@ def check_run_settings(cfg: Any) -> None:
     check_int("num_threads", cfg.num_threads, minimum=1)
 
 
-def import_config_scenario_modules(cfg: Any) -> None:
-    """Imports a config's ``scenario_modules`` (before its scenarios are looked up)."""
-    modules = cfg.get("scenario_modules") if hasattr(cfg, "get") else None
-    if modules:
-        import_scenario_modules(list(modules))
+def merge_settings(schema: type, cfg: Any) -> Any:
+    """``schema`` (a settings dataclass) filled from a Hydra config or a dict, validated.
 
-
-def _merge(schema: type, cfg: Any) -> Any:
+    Unknown keys and wrong types are errors; Hydra's own ``hydra`` node is ignored; the config's
+    ``scenario_modules`` are imported first, so that its scenarios can name the maps they register.
+    """
     base = OmegaConf.structured(schema)
     if cfg is not None:
         if not isinstance(cfg, DictConfig):
             cfg = OmegaConf.create(cfg)
         cfg = OmegaConf.masked_copy(cfg, [k for k in cfg.keys() if k != "hydra"]) if "hydra" in cfg else cfg
-        import_config_scenario_modules(cfg)
+        if cfg.get("scenario_modules"):
+            import_scenario_modules(list(cfg.scenario_modules))
         base = OmegaConf.merge(base, cfg)
     return OmegaConf.to_object(base)
 
 
 def train_pose_config(cfg: DictConfig | dict | None = None) -> TrainPoseConfig:
     """Validated :class:`TrainPoseConfig` from a Hydra config or a dict (unknown keys are errors)."""
-    return _merge(TrainPoseConfig, cfg)
+    return merge_settings(TrainPoseConfig, cfg)
 
 
 def evaluate_config(cfg: DictConfig | dict | None = None) -> EvaluateConfig:
     """Validated :class:`EvaluateConfig` from a Hydra config or a dict (unknown keys are errors)."""
-    return _merge(EvaluateConfig, cfg)
+    return merge_settings(EvaluateConfig, cfg)
 
 
 def to_dict(settings: Any) -> dict[str, Any]:

@@ -19,7 +19,7 @@ from pamc_torchrl.training.config import (
     EvalSettings,
     LossSettings,
     OptimSettings,
-    _merge,
+    merge_settings,
     check_run_settings,
 )
 from pamc_torchrl.validation import InvalidValueError, check_choice, check_float, check_int, check_positive
@@ -204,4 +204,4 @@ class TrainVisionConfig:
 
 def train_vision_config(cfg: DictConfig | dict | None = None) -> TrainVisionConfig:
     """Validated :class:`TrainVisionConfig` from a Hydra config or a dict (unknown keys are errors)."""
-    return _merge(TrainVisionConfig, cfg)
+    return merge_settings(TrainVisionConfig, cfg)

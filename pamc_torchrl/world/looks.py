@@ -104,15 +104,42 @@ class LightSchedule:
         return 1.0 - self.dip * 0.5 * (1.0 - math.cos(2.0 * math.pi * time_s / self.period_s))
 
 
-OBSTACLE_KINDS: list[str] = []
-"""Registered obstacle kind names; a kind's id is its position here (read it, do not edit it)."""
-KIND: dict[str, int] = {}
-"""Obstacle kind name -> id."""
-_OBSTACLE_KINDS: dict[str, ObstacleKind] = {}
+class _KindRegistry:
+    """Kinds by name, with ids in registration order (what a Layout stores)."""
 
-GROUND_KINDS: list[str] = []
+    def __init__(self, what: str, field: str, adder: str) -> None:
+        self.what, self.field, self.adder = what, field, adder
+        self.names: list[str] = []
+        self.ids: dict[str, int] = {}
+        self.kinds: dict[str, ObstacleKind | GroundKind] = {}
+
+    def register(self, kind, replace: bool):
+        if kind.name in self.kinds and not replace:
+            raise InvalidValueError(f"{self.what} {kind.name!r} is already registered; pass replace=True to change it")
+        if kind.name not in self.kinds:
+            self.ids[kind.name] = len(self.names)
+            self.names.append(kind.name)
+        self.kinds[kind.name] = kind
+        return kind
+
+    def get(self, name_or_id: str | int):
+        name = self.names[name_or_id] if isinstance(name_or_id, int) else name_or_id
+        try:
+            return self.kinds[name]
+        except KeyError:
+            raise InvalidValueError(f"{self.field}={name!r} is not a registered {self.what}; registered: "
+                                    f"{', '.join(self.names)} (add one with {self.adder})") from None
+
+
+_OBSTACLES = _KindRegistry("obstacle kind", "kind", "register_obstacle_kind")
+_GROUNDS = _KindRegistry("ground kind", "ground_kind", "register_ground_kind")
+
+OBSTACLE_KINDS: list[str] = _OBSTACLES.names
+"""Registered obstacle kind names; a kind's id is its position here (read it, do not edit it)."""
+KIND: dict[str, int] = _OBSTACLES.ids
+"""Obstacle kind name -> id."""
+GROUND_KINDS: list[str] = _GROUNDS.names
 """Registered ground kind names; ``Layout.ground_kind`` indexes this list."""
-_GROUND_KINDS: dict[str, GroundKind] = {}
 
 
 def register_obstacle_kind(kind: ObstacleKind, *, replace: bool = False) -> ObstacleKind:
@@ -121,43 +148,22 @@ def register_obstacle_kind(kind: ObstacleKind, *, replace: bool = False) -> Obst
     Raises:
         ValueError: the name is taken and ``replace`` is false.
     """
-    if kind.name in _OBSTACLE_KINDS and not replace:
-        raise InvalidValueError(f"obstacle kind {kind.name!r} is already registered; pass replace=True to change it")
-    if kind.name not in _OBSTACLE_KINDS:
-        KIND[kind.name] = len(OBSTACLE_KINDS)
-        OBSTACLE_KINDS.append(kind.name)
-    _OBSTACLE_KINDS[kind.name] = kind
-    return kind
+    return _OBSTACLES.register(kind, replace)
 
 
 def register_ground_kind(kind: GroundKind, *, replace: bool = False) -> GroundKind:
     """Adds a ground kind (``replace=True`` changes an existing one, keeping its id)."""
-    if kind.name in _GROUND_KINDS and not replace:
-        raise InvalidValueError(f"ground kind {kind.name!r} is already registered; pass replace=True to change it")
-    if kind.name not in _GROUND_KINDS:
-        GROUND_KINDS.append(kind.name)
-    _GROUND_KINDS[kind.name] = kind
-    return kind
+    return _GROUNDS.register(kind, replace)
 
 
 def obstacle_kind(name_or_id: str | int) -> ObstacleKind:
     """The registered kind of a name or id, with an error listing the registered names."""
-    name = OBSTACLE_KINDS[name_or_id] if isinstance(name_or_id, int) else name_or_id
-    try:
-        return _OBSTACLE_KINDS[name]
-    except KeyError:
-        raise InvalidValueError(f"kind={name!r} is not a registered obstacle kind; registered: "
-                                f"{', '.join(OBSTACLE_KINDS)} (add one with register_obstacle_kind)") from None
+    return _OBSTACLES.get(name_or_id)
 
 
 def ground_kind(name_or_id: str | int) -> GroundKind:
     """The registered ground kind of a name or id."""
-    name = GROUND_KINDS[name_or_id] if isinstance(name_or_id, int) else name_or_id
-    try:
-        return _GROUND_KINDS[name]
-    except KeyError:
-        raise InvalidValueError(f"ground_kind={name!r} is not a registered ground kind; registered: "
-                                f"{', '.join(GROUND_KINDS)} (add one with register_ground_kind)") from None
+    return _GROUNDS.get(name_or_id)
 
 
 # The built-in kinds, in the order of the ids the shipped layouts use.

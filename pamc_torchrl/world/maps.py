@@ -58,6 +58,7 @@ from pamc_torchrl.world.scenarios import (
     footprint_clear,
     perimeter_points,
     register_scenario,
+    resolve_scenario,
 )
 
 __all__ = [
@@ -660,8 +661,6 @@ def check_scenario(scenario: Scenario | str, *, num_cameras: int | None = None, 
         num_cameras: cameras to place (default: the map's own count, else 4).
         seeds: generator seeds of the layouts checked.
     """
-    from pamc_torchrl.world.scenarios import resolve_scenario
-
     scenario = resolve_scenario(scenario)
     n = num_cameras or (scenario.num_cameras[0] if scenario.num_cameras else 4)
     problems: list[str] = []
