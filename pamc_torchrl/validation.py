@@ -26,7 +26,7 @@ import torch
 
 __all__ = [
     "InputError", "InvalidValueError", "InvalidTypeError", "MAX_SEED",
-    "check_int", "check_float", "check_positive", "check_optional_bool", "check_seed", "check_device", "check_choice",
+    "check_int", "check_float", "check_positive", "check_bool", "check_optional_bool", "check_seed", "check_device", "check_choice",
 ]
 
 class InputError(Exception):
@@ -116,6 +116,13 @@ def check_positive(name: str, value: Any) -> float:
     if value <= 0:
         raise InvalidValueError(f"{name}={value!r} is not allowed: expected a number > 0")
     return value
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """``value`` when it is ``True`` or ``False`` (Python or NumPy); see :func:`check_optional_bool`."""
+    if value is None:
+        raise InvalidTypeError(f"{name}=None is not allowed: expected True or False")
+    return check_optional_bool(name, value)
 
 
 def check_optional_bool(name: str, value: Any) -> bool | None:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import random
 import time
 import warnings
 from dataclasses import asdict
@@ -33,6 +32,8 @@ from typing import Any
 
 import torch
 import yaml
+from torchrl.data import LazyTensorStorage, ReplayBuffer
+from torchrl.data.replay_buffers import RandomSampler
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
@@ -61,6 +62,7 @@ from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.checkpoint import remove_stale_temp_files
 from pamc_torchrl.training.interrupts import GracefulStop
+from pamc_torchrl.training.schedule import parse_stages, run_schedule
 from pamc_torchrl.world import WorldConfig
 
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
@@ -89,14 +91,18 @@ def training_world_config(cfg: TrainVisionConfig) -> WorldConfig:
 
 
 def evaluate_maps(cfg: TrainVisionConfig, vision, switcher, pose) -> dict[str, float]:
-    """Deterministic full-system figures on every evaluation map (fixed seed)."""
+    """Deterministic full-system figures on every evaluation map (fixed seed).
+
+    Episodes run on after the target is lost (``early_termination=False``, as on the test maps),
+    so the figures include recovering it.
+    """
     row = {}
     vision.eval()
     for scenario in cfg.eval.scenarios:
         system = "sv" if vision.config.head != "own" else "ours"
         m = evaluate_vision_system(system, vision, switcher, pose, scenario, episodes=cfg.eval.episodes,
                                    seed=cfg.eval.seed, max_steps=cfg.eval.max_steps, num_cameras=cfg.eval.num_cameras,
-                                   env_kwargs=env_kwargs(cfg), device=cfg.device)
+                                   env_kwargs={**env_kwargs(cfg), "early_termination": False}, device=cfg.device)
         row[f"eval_{scenario}_error_deg"] = m["mean_error_deg"]
         row[f"eval_{scenario}_success"] = m["success_rate"]
         row[f"eval_{scenario}_switcher_accuracy"] = m["switcher_accuracy"]
@@ -104,11 +110,28 @@ def evaluate_maps(cfg: TrainVisionConfig, vision, switcher, pose) -> dict[str, f
     return row
 
 
+def dagger_beta(cfg: TrainVisionConfig, frames: int) -> float:
+    """DAgger's mixing probability after ``frames`` world-steps (linear; 0 once DAgger is over)."""
+    if frames >= cfg.dagger.frames:
+        return 0.0
+    fraction = frames / cfg.dagger.frames
+    return cfg.dagger.beta_start + (cfg.dagger.beta_end - cfg.dagger.beta_start) * fraction
+
+
+def learning_rate(cfg: TrainVisionConfig, frames: int, total_iterations: int) -> float:
+    """The learning rate of the update after ``frames`` world-steps: ``dagger.lr`` during DAgger,
+    then ``optim.lr`` decaying linearly to ``optim.lr * optim.lr_final_fraction`` at the end."""
+    if frames < cfg.dagger.frames:
+        return cfg.dagger.lr
+    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.batch_workers
+    progress = (frames // frames_per_batch) / max(total_iterations - 1, 1)
+    return cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
+
+
 def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     """Runs (or continues) a phase-2 training; returns the final summary."""
     configure_cpu(cfg.num_threads)
     torch.manual_seed(cfg.seed)
-    rng = random.Random(cfg.seed)
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint_path = out / "checkpoint.pt"
@@ -120,6 +143,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     pose, _ = load_pose_controller(cfg.pose_checkpoint, map_location=cfg.device)
     freeze(pose.to(cfg.device))
     vision = VisionController(cfg.model).to(cfg.device)
+    vision.module.set_compute(channels_last=cfg.compute.channels_last,
+                              autocast_dtype=cfg.compute.autocast_dtype(cfg.device))
     if tuple(cfg.env.resolution) != vision.config.image_size:
         raise ValueError(f"model.image_size={vision.config.image_size} must equal env.resolution={cfg.env.resolution}")
     switcher = LearnedSwitcher(feature_size=vision.config.hidden_size, hidden_sizes=tuple(cfg.switcher.hidden_sizes),
@@ -148,40 +173,40 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     parameters = [*vision.parameters(), *switcher.parameters()]
     optimizer = torch.optim.Adam(parameters, lr=cfg.optim.lr, eps=cfg.optim.eps)
     learner_keys = [*vision.in_keys, keys.GT_VISIBLE, keys.ORACLE_ACTION]
+    # Every worker (one with the single backend) renders env.num_envs worlds per batch; an
+    # asynchronous collector yields one worker's batch at a time.
+    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.batch_workers
+    total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda iteration: learning_rate(cfg, iteration * frames_per_batch, total_iterations) / cfg.optim.lr)
 
     # ---- resume
     state = TrainingState()
     if cfg.resume:
-        state, saved = resume_phase2(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer)
+        state, saved = resume_phase2(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer,
+                                     scheduler=scheduler)
         torch.set_rng_state(saved["generators"]["torch"])
         changed = sorted(k for k in settings if k != "resume" and settings[k] != saved["config"].get(k))
         if changed:
             warnings.warn(f"resuming {checkpoint_path} with changed settings: {changed}", stacklevel=2)
         print(f"resumed {checkpoint_path} at iteration {state.iteration}, {state.frames} frames")
 
-    # Every worker (one with the single backend) renders env.num_envs worlds; a resumed run
-    # continues with fresh episodes from a seed that moved on.
-    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.workers
+    # A resumed run continues with fresh episodes from a seed that moved on.
     env_fn = TrackingEnvFactory("sapien", cfg.env.scenario, policy=behaviour, seed=cfg.seed + state.iteration,
                                 scenario_modules=cfg.scenario_modules,
-                                num_threads=cfg.collector.worker_threads if cfg.collector.workers > 1 else None,
+                                num_threads=cfg.collector.worker_threads if cfg.collector.backend != "single" else None,
                                 num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
                                 max_steps=cfg.env.max_steps, early_termination=cfg.env.early_termination,
                                 config=training_world_config(cfg), device=cfg.device, **env_kwargs(cfg))
     remaining = cfg.collector.total_frames - state.frames
-    total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
     log = CsvLogger(out / "metrics.csv", log_fields(cfg), resume_iteration=state.iteration if cfg.resume else None)
-    replay: list = []
+    # DAgger's aggregated data: the last dagger.replay_batches rollouts, replayed uniformly.
+    replay = ReplayBuffer(storage=LazyTensorStorage(cfg.dagger.replay_batches, device=cfg.device),
+                          sampler=RandomSampler(), batch_size=max(cfg.dagger.updates_per_iteration - 1, 1))
 
     def checkpoint() -> None:
         save_phase2_checkpoint(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer, state=state,
-                               config=settings, generators={"torch": torch.get_rng_state()})
-
-    def beta_at(frames: int) -> float:
-        if frames >= cfg.dagger.frames:
-            return 0.0
-        fraction = frames / cfg.dagger.frames
-        return cfg.dagger.beta_start + (cfg.dagger.beta_end - cfg.dagger.beta_start) * fraction
+                               config=settings, generators={"torch": torch.get_rng_state()}, scheduler=scheduler)
 
     def update(total: torch.Tensor) -> float:
         optimizer.zero_grad()
@@ -190,11 +215,13 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
         optimizer.step()
         return float(norm)
 
-    behaviour.beta = beta_at(state.frames)
+    behaviour.beta = dagger_beta(cfg, state.frames)
     if remaining > 0:
         collector = make_collector(env_fn, behaviour, frames_per_batch=frames_per_batch,
                                    total_frames=math.ceil(remaining / frames_per_batch) * frames_per_batch,
                                    backend=cfg.collector.backend_settings(), device=cfg.device)
+        if cfg.collector.backend != "single":
+            collector.update_policy_weights_()  # a resumed or warm-started learner's weights
         bar = tqdm(total=total_iterations, initial=state.iteration, unit="it", disable=not cfg.progress,
                    dynamic_ncols=True)
         session_start, session_start_wall = time.perf_counter(), state.wall_time_s
@@ -204,14 +231,14 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                 data = worlds_by_time(data)
                 dagger_stage = state.frames < cfg.dagger.frames
                 row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "beta": behaviour.beta}
+                lr = scheduler.get_last_lr()[0]
                 if dagger_stage:
                     # ---- DAgger: aggregate the rollout, replay (new rollout first), CE + BCE
-                    lr = cfg.dagger.lr
-                    replay.append(data.select(*learner_keys).clone())
-                    del replay[:-cfg.dagger.replay_batches]
-                    batches = [replay[-1]] + [rng.choice(replay) for _ in range(cfg.dagger.updates_per_iteration - 1)]
-                    for group in optimizer.param_groups:
-                        group["lr"] = lr
+                    fresh = data.select(*learner_keys)
+                    replay.extend(fresh.unsqueeze(0))  # one element: the (worlds, time) rollout
+                    batches = [fresh]
+                    if cfg.dagger.updates_per_iteration > 1:
+                        batches += list(replay.sample().unbind(0))
                     for batch in batches:
                         td = vision(batch.copy())
                         losses = imitation(td).update(switcher_loss(td))
@@ -219,10 +246,6 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                     row.update({k: float(losses[k].detach()) for k in (*DAGGER_FIELDS, *SWITCHER_FIELDS)})
                 else:
                     # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
-                    progress = state.iteration / max(total_iterations - 1, 1)
-                    lr = cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
-                    for group in optimizer.param_groups:
-                        group["lr"] = lr
                     losses = a2c(data)
                     features = vision(data.select(*learner_keys).copy())
                     losses.update(switcher_loss(features))
@@ -235,8 +258,9 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                 state.iteration += 1
                 state.frames += data.numel()
                 state.wall_time_s = session_start_wall + (now - session_start)
-                behaviour.beta = beta_at(state.frames)
-                if cfg.collector.workers > 1:
+                scheduler.step()
+                behaviour.beta = dagger_beta(cfg, state.frames)
+                if cfg.collector.backend != "single":
                     collector.update_policy_weights_()  # weights and beta to the workers
                 row.update({"iteration": state.iteration, "frames": state.frames,
                             "camera_frames": state.frames * cfg.env.num_cameras,
@@ -245,7 +269,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                 last = state.iteration >= total_iterations
                 over_time = (cfg.collector.max_wall_time_s is not None
                              and state.wall_time_s >= cfg.collector.max_wall_time_s)
-                if last or over_time or (cfg.eval.every_iters and state.iteration % cfg.eval.every_iters == 0):
+                if cfg.eval.scenarios and (last or over_time or (cfg.eval.every_iters
+                                                                  and state.iteration % cfg.eval.every_iters == 0)):
                     row.update(evaluate_maps(cfg, vision, switcher, pose))
                     error = sum(row[f"eval_{m}_error_deg"] for m in cfg.eval.scenarios) / len(cfg.eval.scenarios)
                     if error < state.best_eval_error_deg:
@@ -287,9 +312,23 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     return summary
 
 
+def train_schedule(cfg: TrainVisionConfig) -> dict[str, Any]:
+    """Runs (or continues) every stage of ``cfg.schedule`` in ``cfg.output_dir``; returns the manifest."""
+    settings = json.loads(json.dumps(to_dict(cfg)))
+    final_export = settings["checkpoint"]["export_path"]
+    settings["checkpoint"]["export_path"] = None  # each stage exports into its own folder
+    return run_schedule(settings, parse_stages(settings["schedule"]["stages"]), output_dir=cfg.output_dir,
+                        train=lambda stage: train(train_vision_config(stage)), export_path=final_export,
+                        plot=lambda csv, png: plot_vision_curve(csv, png, title=f"Phase 2, schedule "
+                                                                               f"{cfg.schedule.name!r}"))
+
+
 @hydra_recipe("train_vision", schema=train_vision_config)
 def main(cfg) -> None:
-    train(cfg)
+    if cfg.schedule.stages:
+        train_schedule(cfg)
+    else:
+        train(cfg)
 
 
 if __name__ == "__main__":

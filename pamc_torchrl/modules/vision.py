@@ -131,9 +131,13 @@ class VisionNet(nn.Module):
         layers: list[nn.Module] = []
         in_channels = 3
         for out_channels, kernel, stride, pool in zip(c.channels, c.kernel_sizes, c.strides, c.pools):
-            layers += [nn.Conv2d(in_channels, out_channels, kernel, stride=stride, padding=kernel // 2), nn.ReLU()]
+            # max-pool, then ReLU: the same function as ReLU then max-pool (both are monotone), on
+            # a quarter of the elements. Neither has parameters: the state_dict keys stay those of
+            # the conv -> ReLU -> pool order the shipped weights were saved with.
+            layers.append(nn.Conv2d(in_channels, out_channels, kernel, stride=stride, padding=kernel // 2))
             if pool > 1:
                 layers.append(nn.MaxPool2d(pool))
+            layers.append(nn.ReLU(inplace=True))
             in_channels = out_channels
         layers.append(nn.Flatten())
         self.cnn = nn.Sequential(*layers)
@@ -149,10 +153,28 @@ class VisionNet(nn.Module):
         # An ablation head works across the cameras of a world, so VisionController applies it
         # to psi once the camera dimension is back (the own heads above are then unused).
         self.ablation_head: nn.Module | None = None
+        self._channels_last = False
+        self._autocast_dtype: torch.dtype | None = None
         if c.head != "own":
             from pamc_torchrl.modules.ablations import ABLATION_HEADS
 
             self.ablation_head = ABLATION_HEADS[c.head](c.hidden_size, num_actions=c.num_actions)
+
+    def set_compute(self, *, channels_last: bool = False, autocast_dtype: torch.dtype | None = None) -> "VisionNet":
+        """How the CNN computes (not part of the architecture, not stored in checkpoints).
+
+        Args:
+            channels_last: NHWC images (oneDNN's fast layout on CPUs). The weights keep their
+                contiguous layout, which weight-sync schemes (Ray, shared memory) and
+                checkpoints need; NHWC weights would add about 10 % more speed on CPU.
+            autocast_dtype: run the CNN and the projection under ``torch.autocast`` with this
+                dtype (``torch.bfloat16``: about 2x faster on CPUs with AVX-512 BF16 / AMX); the
+                weights stay float32, the features are returned as float32 and the LSTM and the
+                heads run in float32. ``None``: float32 throughout (the default).
+        """
+        self._channels_last = bool(channels_last)
+        self._autocast_dtype = autocast_dtype
+        return self
 
     def encode(self, pixels: torch.Tensor) -> torch.Tensor:
         """``(M, 3, H, W)`` uint8 (or float in [0, 255]) -> ``(M, feature_size)`` appearance features."""
@@ -160,7 +182,13 @@ class VisionNet(nn.Module):
             raise ValueError(f"images are {tuple(pixels.shape[-2:])}, the CNN was built for "
                              f"image_size={self.config.image_size}")
         x = pixels.to(self.project[0].weight.dtype) * PIXEL_SCALE - PIXEL_CENTRE
-        return self.project(self.cnn(x))
+        if self._channels_last:
+            x = x.contiguous(memory_format=torch.channels_last)
+        if self._autocast_dtype is None:
+            return self.project(self.cnn(x))
+        with torch.autocast(x.device.type, dtype=self._autocast_dtype):
+            features = self.project(self.cnn(x))
+        return features.float()
 
     def heads(self, psi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Logits and value of the features ``psi``."""

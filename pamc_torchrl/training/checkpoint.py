@@ -259,16 +259,22 @@ def _payload(vision: VisionController, switcher: LearnedSwitcher, **extra) -> di
 
 def save_phase2_checkpoint(path: str | os.PathLike, *, vision: VisionController, switcher: LearnedSwitcher,
                            optimizer: torch.optim.Optimizer, state: TrainingState, config: Mapping[str, Any],
-                           generators: Mapping[str, torch.Tensor]) -> Path:
+                           generators: Mapping[str, torch.Tensor],
+                           scheduler: torch.optim.lr_scheduler.LRScheduler | None = None) -> Path:
     """Writes everything a phase-2 run needs to continue (atomically)."""
+    extra = {"scheduler": scheduler.state_dict()} if scheduler is not None else {}
     return save_checkpoint(path, _payload(vision, switcher, optimizer=optimizer.state_dict(), state=state.to_dict(),
-                                          config=dict(config), generators=dict(generators)),
+                                          config=dict(config), generators=dict(generators), **extra),
                            kind=VISION_SYSTEM_KIND)
 
 
 def resume_phase2(path: str | os.PathLike, *, vision: VisionController, switcher: LearnedSwitcher,
-                  optimizer: torch.optim.Optimizer) -> tuple[TrainingState, dict[str, Any]]:
-    """Loads a phase-2 training checkpoint into the modules and the optimiser.
+                  optimizer: torch.optim.Optimizer,
+                  scheduler: torch.optim.lr_scheduler.LRScheduler | None = None) -> tuple[TrainingState, dict[str, Any]]:
+    """Loads a phase-2 training checkpoint into the modules, the optimiser and the scheduler.
+
+    A checkpoint written before schedulers were saved resumes with ``scheduler`` stepped to the
+    saved iteration.
 
     Raises:
         CheckpointError: unreadable, other kind or architecture, or no optimiser state.
@@ -285,7 +291,14 @@ def resume_phase2(path: str | os.PathLike, *, vision: VisionController, switcher
         optimizer.load_state_dict(data["optimizer"])
     except (ValueError, KeyError) as err:
         raise CheckpointError(f"the optimiser state in {str(path)!r} does not fit this optimiser: {err}") from err
-    return TrainingState.from_dict(data["state"]), data
+    state = TrainingState.from_dict(data["state"])
+    if scheduler is not None:
+        if "scheduler" in data:
+            scheduler.load_state_dict(data["scheduler"])
+        else:
+            for _ in range(state.iteration):
+                scheduler.step()
+    return state, data
 
 
 def export_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher, *,

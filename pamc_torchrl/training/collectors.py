@@ -33,7 +33,7 @@ from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
 from torchrl.weight_update import SharedMemWeightSyncScheme
 
-from pamc_torchrl.validation import check_choice, check_float, check_int
+from pamc_torchrl.validation import check_choice, check_bool, check_float, check_int
 
 __all__ = ["COLLECTOR_BACKENDS", "CollectorBackend", "SeededEnvFactory", "TrackingEnvFactory", "make_collector",
            "worlds_by_time"]
@@ -54,6 +54,11 @@ class CollectorBackend:
         ray_num_cpus: CPUs each Ray worker reserves.
         ray_num_gpus: GPUs each Ray worker reserves (e.g. 1 for a SAPIEN worker on a GPU node).
         ray_memory_gib: memory each Ray worker reserves.
+        sync: ``multiprocess`` and ``ray``: ``True`` waits for every worker and yields one batch
+            of all of them (workers idle while the learner updates); ``False`` yields each
+            worker's batch as it arrives while the workers go on collecting with the weights
+            they have (TorchRL's ``MultiAsyncCollector``): rendering overlaps learning, and a
+            batch is at most one update behind the learner's weights. ``single`` ignores it.
     """
 
     backend: str = "single"
@@ -62,10 +67,12 @@ class CollectorBackend:
     ray_num_cpus: float = 1.0
     ray_num_gpus: float = 0.0
     ray_memory_gib: float = 2.0
+    sync: bool = True
 
     def __post_init__(self) -> None:
         check_choice("collector.backend", self.backend, COLLECTOR_BACKENDS)
         check_int("collector.num_workers", self.num_workers, minimum=1)
+        check_bool("collector.sync", self.sync)
         for name in ("ray_num_cpus", "ray_num_gpus", "ray_memory_gib"):
             check_float(f"collector.{name}", getattr(self, name), minimum=0.0)
 
@@ -152,7 +159,8 @@ def make_collector(
         env_fn: ``worker_index -> env``; called in the worker (process or Ray actor).
         policy: the TensorDict policy (shipped to the workers; call
             ``collector.update_policy_weights_()`` after each optimiser step).
-        frames_per_batch: env batch elements per yielded batch, over all workers.
+        frames_per_batch: env batch elements per yielded batch, over all workers (``sync=True``),
+            or of one worker (``sync=False``: each yielded batch is one worker's).
         total_frames: stop after this many frames (``-1``: never).
         backend: where the workers run (default: one env in this process).
         **collector_kwargs: passed to :class:`~torchrl.collectors.Collector` (e.g. ``device``).
@@ -180,7 +188,7 @@ def make_collector(
         # Atomic: workers keep their own copy and take new weights at update_policy_weights_(),
         # never half of an optimiser step (TorchRL's default from 0.16).
         collector_kwargs.setdefault("weight_sync_schemes", {"policy": SharedMemWeightSyncScheme(atomic=True)})
-        return Collector(workers, policy, backend="process", num_collectors=backend.num_workers, sync=True,
+        return Collector(workers, policy, backend="process", num_collectors=backend.num_workers, sync=backend.sync,
                          frames_per_batch=frames_per_batch, total_frames=total_frames, **collector_kwargs)
     if not _has_ray:
         raise ImportError("collector backend='ray' needs Ray: pip install -e '.[distributed]'")
@@ -191,7 +199,7 @@ def make_collector(
     }
     remote = {"num_cpus": backend.ray_num_cpus, "num_gpus": backend.ray_num_gpus,
               "memory": int(backend.ray_memory_gib * 1024**3)}
-    return Collector(workers, policy, backend="ray", num_collectors=backend.num_workers, sync=True,
+    return Collector(workers, policy, backend="ray", num_collectors=backend.num_workers, sync=backend.sync,
                      frames_per_batch=frames_per_batch, total_frames=total_frames,
                      backend_options={"ray_init_config": init, "remote_configs": remote}, **collector_kwargs)
 

@@ -202,8 +202,13 @@ class CollectorSettings(CollectorBackend):
 
     @property
     def workers(self) -> int:
-        """Env workers that fill one batch (1 for ``single``)."""
+        """Env workers (1 for ``single``)."""
         return 1 if self.backend == "single" else self.num_workers
+
+    @property
+    def batch_workers(self) -> int:
+        """Env workers whose rollouts one yielded batch holds (1 for ``single`` and ``sync=False``)."""
+        return self.workers if self.sync else 1
 
     def backend_settings(self) -> CollectorBackend:
         """Just the :class:`~pamc_torchrl.training.collectors.CollectorBackend` part."""

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import torch
 from omegaconf import DictConfig
 
 from pamc_torchrl.modules.vision import VisionControllerConfig
@@ -22,15 +23,17 @@ from pamc_torchrl.training.config import (
     merge_settings,
     check_run_settings,
 )
-from pamc_torchrl.validation import InvalidValueError, check_choice, check_float, check_int, check_positive
+from pamc_torchrl.validation import InvalidValueError, check_bool, check_choice, check_float, check_int, check_positive
 from pamc_torchrl.world.scenarios import get_scenario
 
 SHADERS: tuple[str, ...] = ("minimal", "default")
 """SAPIEN camera shaders the SAPIEN env is tested with."""
 CLASS_WEIGHTINGS: tuple[str, ...] = ("fixed", "balanced")
 IMITATION_WEIGHTINGS: tuple[str, ...] = ("none", "balanced")
+AUTOCAST_MODES: tuple[str, ...] = ("auto", "bf16", "none")
+"""``compute.autocast`` choices."""
 
-__all__ = ["SapienEnvSettings", "SwitcherModelSettings", "SwitcherLossSettings", "DAggerSettings",
+__all__ = ["ComputeSettings", "ScheduleSettings", "SapienEnvSettings", "SwitcherModelSettings", "SwitcherLossSettings", "DAggerSettings",
            "TrainVisionConfig", "train_vision_config"]
 
 
@@ -160,6 +163,65 @@ class DAggerSettings:
 
 
 @dataclass
+class ComputeSettings:
+    """How the vision controller's CNN computes, in the learner and in the collection policy.
+
+    Neither changes what is learned per frame (the same updates on the same data); both change
+    the speed (``recipes/benchmark.py suites=[phase2]``). Checkpoints do not store them:
+    evaluation runs float32.
+
+    Attributes:
+        channels_last: NHWC images and conv weights (oneDNN's fast CPU layout).
+        autocast: ``"bf16"`` runs the CNN under ``torch.autocast(dtype=torch.bfloat16)`` (the
+            weights, the LSTM, the heads and the losses stay float32); ``"none"``: float32;
+            ``"auto"``: ``bf16`` where the CPU has native bfloat16 (AVX-512 BF16 / AMX, as the CI
+            machine), else ``none``. On a CUDA device ``auto`` is ``bf16``.
+    """
+
+    channels_last: bool = True
+    autocast: str = "auto"
+
+    def __post_init__(self) -> None:
+        check_bool("compute.channels_last", self.channels_last)
+        check_choice("compute.autocast", self.autocast, AUTOCAST_MODES)
+
+    def autocast_dtype(self, device: str = "cpu") -> torch.dtype | None:
+        """The dtype :meth:`~pamc_torchrl.modules.VisionNet.set_compute` gets (``None``: float32)."""
+        if self.autocast == "none":
+            return None
+        if self.autocast == "bf16" or torch.device(device).type == "cuda":
+            return torch.bfloat16
+        return torch.bfloat16 if cpu_has_native_bf16() else None
+
+
+def cpu_has_native_bf16() -> bool:
+    """Whether oneDNN runs bfloat16 natively on this CPU (AVX-512 BF16 or AMX)."""
+    try:
+        return bool(torch.ops.mkldnn._is_mkldnn_bf16_supported())
+    except (AttributeError, RuntimeError):  # a torch built without oneDNN
+        return False
+
+
+@dataclass
+class ScheduleSettings:
+    """A curriculum of stages (:mod:`pamc_torchrl.training.schedule`); empty: one plain run.
+
+    Attributes:
+        name: the schedule's name (``recipes/conf/schedule/<name>.yaml``).
+        stages: ``{name, note, settings}`` entries; ``settings`` replace the base config's for
+            that stage (``dagger``, ``collector.total_frames``, ``env``, ...).
+    """
+
+    name: str = "none"
+    stages: list[Any] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        from pamc_torchrl.training.schedule import parse_stages
+
+        parse_stages(self.stages)
+
+
+@dataclass
 class TrainVisionConfig:
     """Settings of ``recipes/train_vision.py``.
 
@@ -197,6 +259,8 @@ class TrainVisionConfig:
     collector: CollectorSettings = field(default_factory=lambda: CollectorSettings(total_frames=200_000))
     eval: EvalSettings = field(default_factory=lambda: EvalSettings(every_iters=100, episodes=2, max_steps=100))
     checkpoint: CheckpointSettings = field(default_factory=lambda: CheckpointSettings(every_iters=20))
+    compute: ComputeSettings = field(default_factory=ComputeSettings)
+    schedule: ScheduleSettings = field(default_factory=ScheduleSettings)
 
     def __post_init__(self) -> None:
         check_run_settings(self)

@@ -1,5 +1,10 @@
 # Phase 2: vision controller + learned switcher on SapienTrackingEnv, pose controller frozen
 # (recipes/train_vision.py). Schema and field docs: pamc_torchrl/training/vision_config.py.
+# schedule=full runs the whole curriculum of recipes/conf/schedule/full.yaml (stages of these settings).
+defaults:
+  - schedule: none
+  - _self_
+
 seed: 0
 output_dir: runs/train_vision
 resume: false
@@ -72,21 +77,26 @@ collector:
   rollout_steps: 20     # authors
   total_frames: 200000  # world-steps (x num_cameras camera-steps)
   max_wall_time_s: null
-  backend: single       # single | multiprocess | ray (pamc_torchrl/training/collectors.py)
-  num_workers: 2        # multiprocess / ray: SAPIEN workers, each rendering env.num_envs worlds
+  backend: multiprocess # single | multiprocess | ray (pamc_torchrl/training/collectors.py)
+  num_workers: 1        # multiprocess / ray: SAPIEN workers, each rendering env.num_envs worlds
   worker_threads: 1     # torch threads per worker process
   ray_address: null     # null: start a local Ray cluster; "auto" or "ray://head:10001": join one
   ray_num_cpus: 1.0     # per Ray worker
   ray_num_gpus: 0.0     # per Ray worker: 1 puts each SAPIEN worker on a GPU of the cluster
   ray_memory_gib: 2.0   # per Ray worker
+  sync: false           # false: the worker renders the next batch while the learner learns from this one
 
-eval:
+eval:                   # validation: best.pt and every choice are made on these, never on the test maps
   every_iters: 100
-  scenarios: [garden, urban_city]
-  episodes: 2
-  max_steps: 100
+  scenarios: [random_room]   # rooms drawn from eval.seed: not the training rooms (their seeds are seed + iteration)
+  episodes: 4
+  max_steps: 300
   num_cameras: 4
-  seed: 1000
+  seed: 1000000
+
+compute:                # how the CNN computes (speed only; checkpoints do not store it)
+  channels_last: true
+  autocast: auto        # auto | bf16 | none: bfloat16 CNN where the CPU has it natively (AVX-512 BF16 / AMX)
 
 checkpoint:
   every_iters: 20

@@ -22,13 +22,13 @@ NUM_ENVS, ROLLOUT_STEPS = 2, 4
 FRAMES_PER_ITERATION = NUM_ENVS * ROLLOUT_STEPS
 
 
-def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_frames: int = 8):
+def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_frames: int = 8, **extra):
     pose_path = tmp_path / "pose.pt"
     if not pose_path.exists():
         torch.manual_seed(0)
         export_pose_controller(pose_path, PoseController(embed_size=8, hidden_size=8, head_size=8), config={},
                                summary={})
-    return train_vision_config({
+    return train_vision_config({**extra,
         "output_dir": str(tmp_path / "run"), "resume": resume, "progress": False, "pose_checkpoint": str(pose_path),
         "env": {"num_envs": NUM_ENVS, "num_cameras": 2, "resolution": [32, 32], "max_steps": 6,
                 "early_termination": False, "aim_kick_probability": 0.5},
@@ -117,3 +117,62 @@ def test_an_ablation_head_trains_from_a_warm_started_encoder(tmp_path, head):
     # one DAgger iteration moved the warm-started CNN only a little from the source
     first = "module.cnn.0.weight"
     assert torch.allclose(vision.state_dict()[first], source.state_dict()[first], atol=0.05)
+
+
+TWO_STAGES = {"name": "tiny", "stages": [
+    {"name": "imitate", "note": "DAgger", "settings": {"dagger": {"frames": 8}, "collector": {"total_frames": 8}}},
+    {"name": "rl", "settings": {"dagger": {"frames": 0}, "collector": {"total_frames": 16},
+                                "env": {"aim_kick_probability": 0.0}}},
+]}
+
+
+def test_a_schedule_runs_its_stages_in_order_and_resumes_after_a_crash(tmp_path):
+    """schedule=...: stage 1 warm-starts from stage 0's final weights; a rerun skips finished stages and
+    resumes an interrupted one from its checkpoint; one manifest, one combined log and curve."""
+    import yaml
+
+    recipe = load_recipe("train_vision")
+    cfg = tiny_config(tmp_path, total_frames=8, schedule=TWO_STAGES)
+    cfg.checkpoint.export_path = str(tmp_path / "shipped" / "vision.pt")
+    manifest = recipe.train_schedule(cfg)
+    run = tmp_path / "run"
+    stage0, stage1 = run / "stages" / "00_imitate", run / "stages" / "01_rl"
+    assert [s["name"] for s in manifest["stages"]] == ["imitate", "rl"]
+    assert manifest["stages"][1]["init_checkpoint"] == str(stage0 / "final.pt")
+    assert manifest["stages"][1]["seed"] == cfg.seed + 1 and manifest["frames"] == 8 + 16
+    assert manifest["commit"]
+    assert read_csv_log(stage0 / "metrics.csv")["dagger_stage"] == [1.0]
+    assert read_csv_log(stage1 / "metrics.csv")["dagger_stage"] == [0.0, 0.0]
+    combined = read_csv_log(run / "metrics.csv")
+    assert combined["frames"] == [8.0, 16.0, 24.0] and combined["stage"] == [0.0, 1.0, 1.0]
+    assert (run / "train_curve.png").is_file()
+    shipped = yaml.safe_load((tmp_path / "shipped" / "vision.yaml").read_text())
+    assert shipped == yaml.safe_load((run / "manifest.yaml").read_text())
+    final = torch.load(tmp_path / "shipped" / "vision.pt", weights_only=True)["model"]
+    assert torch.equal(final["module.policy_head.weight"],
+                       torch.load(stage1 / "final.pt", weights_only=True)["model"]["module.policy_head.weight"])
+    stage1_settings = yaml.safe_load((stage1 / "final.yaml").read_text())["settings"]
+    assert stage1_settings["env"]["aim_kick_probability"] == 0.0 and stage1_settings["dagger"]["frames"] == 0
+
+    # crash in stage 1 after its first iteration: drop its export and summary, keep its checkpoint
+    (stage1 / "final.pt").unlink()
+    (stage1 / "summary.json").unlink()
+    stage0_mtime = (stage0 / "final.pt").stat().st_mtime_ns
+    cfg.schedule.stages[1]["settings"]["collector"]["total_frames"] = 24  # the rerun goes one iteration further
+    again = recipe.train_schedule(cfg)
+    assert (stage0 / "final.pt").stat().st_mtime_ns == stage0_mtime  # done stages are not rerun
+    assert again["stages"][1]["summary"]["iteration"] == 3
+    assert read_csv_log(stage1 / "metrics.csv")["iteration"] == [1.0, 2.0, 3.0]
+
+
+def test_schedule_mistakes_are_one_line_errors(tmp_path):
+    from pamc_torchrl.validation import InputError
+
+    with pytest.raises(InputError, match=r"schedule stage names must be unique; repeated: \['a'\]"):
+        train_vision_config({"schedule": {"stages": [{"name": "a"}, {"name": "a"}]}})
+    with pytest.raises(InputError, match=r"schedule.stages\[0\] has unknown keys \['frames'\]"):
+        train_vision_config({"schedule": {"stages": [{"name": "a", "frames": 3}]}})
+    recipe = load_recipe("train_vision")
+    cfg = tiny_config(tmp_path, total_frames=8, schedule={"stages": [{"name": "a", "settings": {"dager": {}}}]})
+    with pytest.raises(InputError, match="schedule stage setting dager is not a setting of this recipe"):
+        recipe.train_schedule(cfg)
