@@ -6,6 +6,8 @@ against the raw world loop that does the same work without TorchRL (``TrackingWo
 SAPIEN env (``recipes/bench_sapien.py``): env-steps/s and camera-frames/s against the raw
 SAPIEN render loop on the same scene. Collectors (``recipes/bench_collectors.py``): frames/s
 with 1 and 2 env workers (processes, Ray) against one in-process env, and start-up seconds.
+Phase-2 training (``recipes/bench_phase2.py``): world-steps/s of short DAgger runs of
+``recipes/train_vision.py``, the previous release's loop against the current one.
 
 Every row is the median of ``repeats`` timed runs after one warm-up run. Prints a table and
 writes JSON (``output``).
@@ -107,7 +109,7 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
     return rows
 
 
-SUITES: tuple[str, ...] = ("pose", "sapien", "collectors")
+SUITES: tuple[str, ...] = ("pose", "sapien", "collectors", "phase2")
 
 
 def benchmark_config(cfg: DictConfig) -> DictConfig:
@@ -138,6 +140,11 @@ def main(cfg: DictConfig) -> None:
         from bench_collectors import benchmark_collectors
 
         rows += benchmark_collectors(**OmegaConf.to_container(cfg.collectors), repeats=int(cfg.repeats))
+    if "phase2" in cfg.suites:
+        from bench_phase2 import benchmark_phase2
+
+        settings = OmegaConf.to_container(cfg.phase2)
+        rows += benchmark_phase2(**settings, repeats=int(cfg.phase2_repeats or cfg.repeats))
     out = {
         "machine": {"platform": platform.platform(), "processor": platform.processor(),
                     "cpu_count": torch.get_num_threads(), "torch": torch.__version__},

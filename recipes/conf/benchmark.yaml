@@ -1,5 +1,5 @@
 # Throughput benchmark: `python recipes/benchmark.py` (hydra overrides, e.g. `pose.num_envs=[64,4096]`).
-suites: [pose, sapien, collectors]   # which parts to run
+suites: [pose, sapien, collectors]   # which parts to run (also: phase2, the training loop, ~6 min)
 repeats: 5               # timed runs per row; the table reports the median
 threads: 2               # torch intra-op threads (the CI machine has 2 cores)
 keep_heap: true          # pamc_torchrl.runtime.keep_heap: freed memory stays in the process (no page faults)
@@ -22,6 +22,16 @@ collectors:
   pose_num_envs: 1024    # worlds per worker
   sapien_num_envs: 4
   rollout_steps: 20
+phase2:                  # recipes/bench_phase2.py: short train_vision.py DAgger runs, baseline first
+  variants: [baseline, fast_compute, async]
+  iterations: 16         # batches per run (4 worlds x 20 steps each)
+  warmup: 4              # first batches not timed
+  num_envs: 4
+  rollout_steps: 20
+  updates_per_iteration: 4
+  resolution: [80, 80]
+  num_threads: 1
+phase2_repeats: 3        # runs per variant (null: repeats)
 hydra:
   run:
     dir: outputs/benchmark/${now:%Y-%m-%d_%H-%M-%S}

@@ -5,6 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -31,3 +33,20 @@ def test_pose_suite_compiled_rows_carry_their_ratio_to_eager(tmp_path):
     assert [(r["num_envs"], r["compile_geometry"]) for r in rows] == [(8, False), (8, True)]
     assert "over_eager" not in rows[0]
     assert abs(rows[1]["over_eager"] - rows[1]["env_camera_steps_per_s"] / rows[0]["env_camera_steps_per_s"]) < 1e-9
+
+
+def test_phase2_suite_times_the_baseline_and_the_async_loop_at_equal_learning(tmp_path):
+    pytest.importorskip("sapien")
+    sys.path.insert(0, str(REPO / "recipes"))
+    from bench_phase2 import benchmark_phase2
+
+    rows = benchmark_phase2(["baseline", "async"], iterations=3, warmup=1, repeats=1, num_envs=1, rollout_steps=2,
+                            updates_per_iteration=2, resolution=(32, 32),
+                            pose_checkpoint=str(REPO / "checkpoints" / "pose_controller.pt"), print_rows=False)
+    assert [r["variant"] for r in rows] == ["baseline", "async"]
+    assert rows[0]["over_baseline"] == 1.0
+    assert rows[1]["over_baseline"] == rows[1]["world_steps_per_s"] / rows[0]["world_steps_per_s"]
+    assert all(r["world_steps_per_s"] > 0 for r in rows)
+    assert rows[0]["updates_per_world_step"] == rows[1]["updates_per_world_step"] == 1.0
+    with pytest.raises(ValueError, match="unknown phase2 variants"):
+        benchmark_phase2(["fastest"])
