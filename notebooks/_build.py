@@ -219,6 +219,7 @@ switcher's BCE (`SwitcherLoss`). This notebook trains them for a few updates on 
     new_code_cell(SMALL + '''
 import torch
 from tensordict.nn import InteractionType, set_interaction_type
+from torchrl.modules import set_recurrent_mode
 from pamc_torchrl.envs import SapienTrackingEnv, keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules import make_vision_actor
@@ -246,7 +247,8 @@ for update in range(3 if SMALL else 20):
     with torch.no_grad(), set_interaction_type(InteractionType.RANDOM):   # sample the vision actions
         batch = env.rollout(10, policy, tensordict=td, auto_reset=False, break_when_any_done=False)
     td = batch[..., -1]["next"].exclude("_reset")  # the next rollout goes on from here
-    losses = a2c(batch).update(switcher_loss(batch))
+    with set_recurrent_mode(True):  # the batch's (worlds, time) as sequences: gradients through time
+        losses = a2c(batch).update(switcher_loss(batch))
     total = sum(v for k, v in losses.items() if k.startswith("loss_"))
     optimizer.zero_grad()
     total.backward()

@@ -33,6 +33,7 @@ from typing import Any
 import torch
 import yaml
 from torchrl.data import LazyTensorStorage, ReplayBuffer
+from torchrl.modules import set_recurrent_mode
 from torchrl.data.replay_buffers import RandomSampler
 from tqdm import tqdm
 
@@ -240,14 +241,16 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                     if cfg.dagger.updates_per_iteration > 1:
                         batches += list(replay.sample().unbind(0))
                     for batch in batches:
-                        td = vision(batch.copy())
+                        with set_recurrent_mode(True):  # (worlds, time) sequences, gradients through time
+                            td = vision(batch.copy())
                         losses = imitation(td).update(switcher_loss(td))
                         row["grad_norm"] = update(losses["loss_imitation"] + losses["loss_switcher"])
                     row.update({k: float(losses[k].detach()) for k in (*DAGGER_FIELDS, *SWITCHER_FIELDS)})
                 else:
                     # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
-                    losses = a2c(data)
-                    features = vision(data.select(*learner_keys).copy())
+                    with set_recurrent_mode(True):
+                        losses = a2c(data)
+                        features = vision(data.select(*learner_keys).copy())
                     losses.update(switcher_loss(features))
                     total = sum(v for k, v in losses.items() if k.startswith("loss_"))
                     row["grad_norm"] = update(total)

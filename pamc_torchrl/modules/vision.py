@@ -22,13 +22,17 @@ Recurrent state follows TorchRL's ``LSTMModule`` conventions, with the agent dim
 ``torchrl.modules.LSTMModule`` cannot be used directly: it accepts 2-D or 3-D input only, so
 ``(B, N, F)`` with the agent dimension fails. The recurrent step here flattens worlds x cameras.
 
-Step or sequence mode is read from the shape of the pixels ``(*lead, N, 3, H, W)``:
+Step or sequence mode follows TorchRL's ``set_recurrent_mode``, as ``LSTMModule`` does:
 
-* one leading dim ``(B, ...)``, or none: one step per world (collectors, ``env.rollout``);
-* two leading dims ``(B, T, ...)``: sequences (training on a collected batch); the state at
-  ``t = 0`` is read from the TensorDict, later states are propagated, and ``is_init[:, t]``
-  zeroes the state where an episode starts inside the sequence. Under
-  ``torchrl.modules.set_recurrent_mode(True)`` a single leading dim is read as time ``(T, ...)``.
+* by default every element of ``(*lead, N, 3, H, W)`` is one step from the states stored with
+  it (collectors, ``env.rollout``; and a collected ``(B, T)`` batch, step by step from the
+  states recorded at collection);
+* under ``torchrl.modules.set_recurrent_mode(True)`` the last leading dim is time:
+  ``(B, T, ...)`` or ``(T, ...)`` are sequences. The state at ``t = 0`` is read from the
+  TensorDict, later states are propagated by ``nn.LSTM`` (one call per stretch between
+  episode starts), and ``is_init[..., t]`` zeroes the state where an episode starts inside the
+  sequence. As with ``LSTMModule``, the ``"next"`` cell state is written for the last step of
+  each sequence only (zeros before it); the ``"next"`` hidden state is psi, at every step.
 """
 
 from __future__ import annotations
@@ -144,7 +148,8 @@ class VisionNet(nn.Module):
         with torch.no_grad():
             flat = self.cnn(torch.zeros(1, 3, *c.image_size)).shape[-1]
         self.project = nn.Sequential(nn.Linear(flat, c.feature_size), nn.ReLU())
-        self.lstm = nn.LSTMCell(c.feature_size, c.hidden_size)
+        self.lstm = nn.LSTM(c.feature_size, c.hidden_size, batch_first=True)
+        self._register_load_state_dict_pre_hook(_lstm_cell_keys_to_lstm)
         self.policy_head = nn.Linear(c.hidden_size, c.num_actions)
         self.value_head = nn.Linear(c.hidden_size, 1)
         with torch.no_grad():
@@ -201,7 +206,8 @@ class VisionNet(nn.Module):
         Returns:
             ``logits (M, A)``, ``value (M, 1)``, ``psi (M, H)``, next ``hidden`` and ``cell`` ``(M, H)``.
         """
-        hidden, cell = self.lstm(self.encode(pixels), (hidden, cell))
+        psi, (hidden, cell) = self.lstm(self.encode(pixels)[:, None], (hidden[None], cell[None]))
+        hidden, cell = hidden[0], cell[0]
         logits, value = self.heads(hidden)
         return logits, value, hidden, hidden, cell
 
@@ -216,20 +222,25 @@ class VisionNet(nn.Module):
 
         Returns:
             ``logits (M, T, A)``, ``value (M, T, 1)``, ``psi (M, T, H)`` and the states after
-            every step ``hidden``, ``cell`` ``(M, T, H)``.
+            every step: ``hidden`` ``(M, T, H)`` (= psi), ``cell`` ``(M, T, H)`` (after the last
+            step; zeros before it, TorchRL's ``LSTMModule`` convention).
         """
         m, t = pixels.shape[:2]
-        # The CNN runs once over every image of the batch; only the LSTM is sequential.
+        # The CNN runs once over every image of the batch; only the LSTM is sequential, and
+        # nn.LSTM runs each stretch between episode starts (of any sequence) in one call.
         features = self.encode(pixels.reshape(m * t, *pixels.shape[2:])).reshape(m, t, -1)
-        keep = (~is_init.bool()).to(features.dtype).unsqueeze(-1)  # (M, T, 1)
-        hs, cs = [], []
-        for step in range(t):
-            hidden, cell = self.lstm(features[:, step], (hidden * keep[:, step], cell * keep[:, step]))
-            hs.append(hidden)
-            cs.append(cell)
-        hidden_seq, cell_seq = torch.stack(hs, 1), torch.stack(cs, 1)
-        logits, value = self.heads(hidden_seq)
-        return logits, value, hidden_seq, hidden_seq, cell_seq
+        is_init = is_init.bool()
+        starts = [0, *(is_init[:, 1:].any(0).nonzero().flatten() + 1).tolist(), t]
+        hidden, cell = hidden[None], cell[None]
+        pieces = []
+        for begin, end in zip(starts[:-1], starts[1:]):
+            keep = (~is_init[:, begin]).to(hidden.dtype)[None, :, None]
+            out, (hidden, cell) = self.lstm(features[:, begin:end], (hidden * keep, cell * keep))
+            pieces.append(out)
+        psi = torch.cat(pieces, 1)
+        cell_seq = torch.cat([torch.zeros_like(psi[:, :-1]), cell[0][:, None]], 1)
+        logits, value = self.heads(psi)
+        return logits, value, psi, psi, cell_seq
 
 
 class VisionController(TensorDictModule):
@@ -316,7 +327,10 @@ class VisionController(TensorDictModule):
         # (*lead, 1) at the root -> (*lead, N): every camera of a world starts together.
         is_init = is_init.reshape(*lead, -1)[..., :1].expand(*lead, num_cameras).bool()
         net: VisionNet = self.module
-        sequence = len(lead) == 2 or (len(lead) == 1 and recurrent_mode())
+        sequence = recurrent_mode() and len(lead) in (1, 2)
+        if recurrent_mode() and len(lead) not in (1, 2):
+            raise ValueError(f"under set_recurrent_mode(True) {pixels_key} must be (B, T, N, 3, H, W) or "
+                             f"(T, N, 3, H, W), got shape {tuple(pixels.shape)}")
         if sequence:
             outputs = self._sequence(net, pixels, is_init, hidden, cell, lead, num_cameras)
         else:
@@ -393,11 +407,22 @@ class _GroupStatePrimer(TensorDictPrimer):
         self._size_to(observation_spec)
         return super().transform_observation_spec(observation_spec)
 
-    def _reset_func(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
-        # A first ``env.reset()`` may come before anything read the specs: size from the parent now.
-        if self.parent is not None:
-            self._size_to(self.parent.observation_spec)
-        return super()._reset_func(tensordict, tensordict_reset)
+    def set_container(self, container) -> None:
+        # Attached to an env: size the states to its cameras now, so that a first ``env.reset()``
+        # that comes before anything read the specs already primes (N, H) states.
+        super().set_container(container)
+        parent = self.parent
+        if parent is not None:
+            self._size_to(parent.observation_spec)
+
+
+def _lstm_cell_keys_to_lstm(state_dict, prefix, *args) -> None:
+    """Weights saved from the ``nn.LSTMCell`` of earlier releases load into the ``nn.LSTM``
+    (the same four tensors, the same gate order; ``nn.LSTM`` adds the layer suffix ``_l0``)."""
+    for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"):
+        old = f"{prefix}lstm.{name}"
+        if old in state_dict:
+            state_dict[f"{old}_l0"] = state_dict.pop(old)
 
 
 def _as_tuple(key) -> tuple:

@@ -7,6 +7,7 @@ import importlib.util
 import pytest
 import torch
 from tensordict import TensorDict
+from torchrl.modules import set_recurrent_mode
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, make_vision_actor
@@ -74,10 +75,58 @@ def test_sequence_mode_equals_step_mode_with_resets_inside():
         hidden, cell = out["next", *keys.VISION_HIDDEN], out["next", *keys.VISION_CELL]
         stepped.append(out)
     stepped = torch.stack(stepped, dim=1)  # (B, T)
-    sequence = net(stepped.exclude(keys.VISION_LOGITS, keys.VISION_STATE_VALUE, keys.VISION_FEATURES, "next"))
+    inputs = stepped.exclude(keys.VISION_LOGITS, keys.VISION_STATE_VALUE, keys.VISION_FEATURES, "next").clone()
+    # the states after t = 0 are not read in sequence mode: garbage there changes nothing
+    inputs[keys.VISION_HIDDEN][:, 1:] = 1e3
+    inputs[keys.VISION_CELL][:, 1:] = -1e3
+    with set_recurrent_mode(True):
+        sequence = net(inputs.clone())
     assert sequence[keys.VISION_LOGITS].shape == (batch, steps, cameras, 11)
     torch.testing.assert_close(sequence[keys.VISION_LOGITS], stepped[keys.VISION_LOGITS])
-    torch.testing.assert_close(sequence["next", *keys.VISION_CELL], stepped["next", *keys.VISION_CELL])
+    torch.testing.assert_close(sequence[keys.VISION_FEATURES], stepped[keys.VISION_FEATURES])
+    torch.testing.assert_close(sequence["next", *keys.VISION_HIDDEN], stepped["next", *keys.VISION_HIDDEN])
+    # the cell state after the last step (TorchRL's LSTMModule convention: zeros before it)
+    torch.testing.assert_close(sequence["next", *keys.VISION_CELL][:, -1], stepped["next", *keys.VISION_CELL][:, -1])
+    assert not sequence["next", *keys.VISION_CELL][:, :-1].any()
+    # one sequence without a batch dim: (T, N, ...)
+    with set_recurrent_mode(True):
+        single = net(inputs[1].clone())
+    torch.testing.assert_close(single[keys.VISION_LOGITS], stepped[keys.VISION_LOGITS][1])
+    # outside recurrent mode a (B, T) batch is B x T steps, each from the state stored with it
+    stepwise = net(stepped.exclude(keys.VISION_LOGITS, keys.VISION_STATE_VALUE, keys.VISION_FEATURES, "next"))
+    torch.testing.assert_close(stepwise[keys.VISION_LOGITS], stepped[keys.VISION_LOGITS])
+    torch.testing.assert_close(stepwise["next", *keys.VISION_CELL], stepped["next", *keys.VISION_CELL])
+    with set_recurrent_mode(True), pytest.raises(ValueError, match="under set_recurrent_mode"):
+        net(inputs.unsqueeze(0))
+
+
+def test_sequence_gradients_flow_through_time():
+    """Under recurrent mode the loss at the last step reaches the CNN through the earlier images (BPTT)."""
+    net = tiny_controller()
+    td = torch.stack([step_td(1, 2, seed=t) for t in range(4)], dim=1)
+    td[keys.VISION_HIDDEN].zero_()
+    td[keys.VISION_CELL].zero_()
+    pixels = td[keys.PIXELS].float().requires_grad_(True)
+    td[keys.PIXELS] = pixels
+    with set_recurrent_mode(True):
+        out = net(td)
+    out[keys.VISION_LOGITS][:, -1].sum().backward()
+    assert pixels.grad[:, 0].abs().sum() > 0  # the first image changes the last step's logits
+
+
+def test_weights_of_the_lstm_cell_releases_load_and_give_the_same_outputs():
+    """Checkpoints saved with the former nn.LSTMCell (lstm.weight_ih, ...) load into nn.LSTM."""
+    net = tiny_controller()
+    cell = torch.nn.LSTMCell(TINY["feature_size"], HIDDEN)
+    old = {k: v for k, v in net.module.state_dict().items() if not k.startswith("lstm.")}
+    old.update({f"lstm.{k}": v for k, v in cell.state_dict().items()})
+    net.module.load_state_dict(old)
+    td = step_td(2, 3)
+    out = net(td.clone())
+    features = net.module.encode(td[keys.PIXELS].flatten(0, 1))
+    h, c = cell(features, (td[keys.VISION_HIDDEN].flatten(0, 1), td[keys.VISION_CELL].flatten(0, 1)))
+    torch.testing.assert_close(out["next", *keys.VISION_HIDDEN].flatten(0, 1), h)
+    torch.testing.assert_close(out["next", *keys.VISION_CELL].flatten(0, 1), c)
 
 
 def test_wrong_image_size_is_refused():
@@ -125,7 +174,8 @@ def test_a2c_reaches_the_vision_head_only_through_vision_steps():
     data = synthetic_rollout(net, controller)
     pixels = data[keys.PIXELS].float().requires_grad_(True)
     data[keys.PIXELS] = pixels
-    losses = loss(data)
+    with set_recurrent_mode(True):
+        losses = loss(data)
     assert float(losses["masked_fraction"]) == pytest.approx(5 / 24)
     sum(v for k, v in losses.items() if k.startswith("loss_")).backward()
     per_camera = pixels.grad.abs().sum(dim=(1, 3, 4, 5))  # (B, N)
