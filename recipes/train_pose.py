@@ -31,7 +31,7 @@ from tqdm import tqdm
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, PoseController, RandomSwitcher, TriangulationController, VirtualTracker
 from pamc_torchrl.modules.policy import make_phase1_policy
-from pamc_torchrl.objectives import GatedA2CLoss, TargetEstimateLoss
+from pamc_torchrl.objectives import ControllerGate, GatedA2CLoss, ImitationLoss, TargetEstimateLoss
 from pamc_torchrl.training import (
     CsvLogger,
     TrainingState,
@@ -102,6 +102,10 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
                               seed=cfg.seed + 1)
     policy = make_phase1_policy(spec_env, controller, switcher=switcher)
     loss_fn = GatedA2CLoss(policy.pose, controller, **asdict(cfg.loss))
+    # DAgger (not in the paper): the VirtualTracker's proposal is the label on the pose-driven camera-steps
+    imitation = ImitationLoss(controller, only_visible=False, coeff=cfg.imitation.coeff,
+                              gate=ControllerGate(loss_fn.trained_controller))
+    imitation.set_keys(logits=keys.POSE_LOGITS, target=keys.VISION_ACTION)
     target_loss = TargetEstimateLoss(controller, cfg.auxiliary.target_coeff) if cfg.auxiliary.target_coeff else None
     optimizer = torch.optim.Adam(controller.parameters(), lr=cfg.optim.lr, eps=cfg.optim.eps)
 
@@ -118,10 +122,10 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
 
     # Every worker (one with the single backend) steps env.num_envs worlds; a resumed run
     # continues with fresh episodes from a seed that moved on.
-    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.workers
+    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.batch_workers
     env_fn = TrackingEnvFactory(cfg.env.kind, cfg.env.scenario, policy=policy, seed=cfg.seed + state.iteration,
                                 scenario_modules=cfg.scenario_modules,
-                                num_threads=cfg.collector.worker_threads if cfg.collector.workers > 1 else None,
+                                num_threads=cfg.collector.worker_threads if cfg.collector.backend != "single" else None,
                                 num_envs=cfg.env.num_envs, num_cameras=cfg.env.num_cameras,
                                 max_steps=cfg.env.max_steps, device=cfg.device)
     remaining = cfg.collector.total_frames - state.frames
@@ -154,8 +158,10 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
             for data in collector:
                 data = worlds_by_time(data)
                 # ---- one A2C update on the 20-step rollout of every world
-                loss_fn.imitation_coeff.fill_(cfg.imitation.weight(state.frames))
+                imitation.coeff.fill_(cfg.imitation.weight(state.frames))
                 losses = loss_fn(data)
+                if float(imitation.coeff) > 0:
+                    losses.update(imitation(data))
                 if target_loss is not None:
                     losses.update(target_loss(data))
                 total = sum(v for k, v in losses.items() if k.startswith("loss_"))
@@ -167,7 +173,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
                 for group in optimizer.param_groups:
                     group["lr"] = lr
                 optimizer.step()
-                if cfg.collector.workers > 1:
+                if cfg.collector.backend != "single":
                     collector.update_policy_weights_()  # workers act with the new weights
 
                 # ---- bookkeeping, log, periodic evaluation and checkpoint
@@ -178,7 +184,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
                 row = {"iteration": state.iteration, "frames": state.frames,
                        "camera_frames": state.frames * cfg.env.num_cameras, "wall_time_s": round(state.wall_time_s, 2),
                        "fps": round(data.numel() / (now - tick), 1), "lr": lr,
-                       "imitation_coeff": float(loss_fn.imitation_coeff), "grad_norm": float(grad_norm),
+                       "imitation_coeff": float(imitation.coeff), "grad_norm": float(grad_norm),
                        **{k: float(losses.get(k, torch.zeros(())).detach()) for k in LOSS_FIELDS},
                        **batch_statistics(data, policy)}
                 last = state.iteration >= total_iterations

@@ -62,17 +62,14 @@ class GatedA2CLoss(A2CLoss):
             at the rollout's steps) instead of recomputing them; exact for A2C, which makes one
             update per batch, so the parameters have not changed since collection. Only the
             values of the ``"next"`` observations are computed.
-        imitation_coeff: weight of an optional imitation term (not in the paper): the negative
-            log-likelihood of the teacher's action (``tensor_keys.teacher_action``) under the
-            trained controller, on the same masked camera-steps. With the learner collecting the
-            data this is DAgger; recipes anneal it to 0 (``loss.imitation_coeff`` is a buffer
-            that can be changed during training). 0 (default): plain gated A2C.
         **a2c_kwargs: passed to :class:`torchrl.objectives.A2CLoss`.
 
     Returns (``forward``): a TensorDict with ``loss_objective``, ``loss_critic``,
-    ``loss_entropy`` (each a mean over the masked camera-steps), ``loss_imitation`` (when
-    ``imitation_coeff > 0``), ``entropy`` (masked mean, for logging), ``advantage_mean`` and
-    ``masked_fraction`` (share of camera-steps counted).
+    ``loss_entropy`` (each a mean over the masked camera-steps), ``entropy`` (masked mean, for
+    logging), ``advantage_mean`` and ``masked_fraction`` (share of camera-steps counted). Sum its
+    ``loss_*`` entries with those of other losses (:class:`~pamc_torchrl.objectives.SwitcherLoss`,
+    :class:`~pamc_torchrl.objectives.ImitationLoss` with the same
+    :class:`~pamc_torchrl.objectives.ControllerGate` for DAgger).
 
     Examples:
         >>> from pamc_torchrl.modules.pose import PoseController, make_pose_actor
@@ -84,14 +81,7 @@ class GatedA2CLoss(A2CLoss):
     @dataclass
     class _AcceptedKeys(GatedLossKeys, A2CLoss._AcceptedKeys):
         """``A2CLoss``'s keys with the multi-agent defaults of
-        :class:`~pamc_torchrl.objectives.gate.GatedLossKeys`, plus the imitation term's.
-
-        Attributes:
-            teacher_action: ``(B, T, N)`` teacher's action for the imitation term (phase 1: the
-                VirtualTracker's proposal, which the gated policy computes for every camera).
-        """
-
-        teacher_action: NestedKey = keys.VISION_ACTION
+        :class:`~pamc_torchrl.objectives.gate.GatedLossKeys`."""
 
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
@@ -110,7 +100,6 @@ class GatedA2CLoss(A2CLoss):
         loss_critic_type: str = "l2",
         functional: bool = False,
         reuse_rollout_values: bool = True,
-        imitation_coeff: float = 0.0,
         **a2c_kwargs,
     ) -> None:
         if not 0.0 <= gamma <= 1.0 or not 0.0 <= lmbda <= 1.0:
@@ -130,8 +119,6 @@ class GatedA2CLoss(A2CLoss):
         self._shares_trunk = (not self.functional and isinstance(actor_network, ProbabilisticTensorDictSequential)
                               and actor_network.module[0] is critic_network)
         self._shared_value: torch.Tensor | None = None
-        self._teacher_log_prob: torch.Tensor | None = None
-        self.register_buffer("imitation_coeff", torch.tensor(float(imitation_coeff)))
         self.gate = ControllerGate(self.trained_controller, controller_key=self.tensor_keys.controller,
                                    out_key=self.tensor_keys.loss_mask)
 
@@ -140,7 +127,7 @@ class GatedA2CLoss(A2CLoss):
         super().make_value_estimator(value_type, **hyperparams)
         # forward() writes the values at t and t+1 itself (reusing the rollout's values at t),
         # so the estimator must not call the critic again.
-        self._value_estimator.value_network = None
+        self.value_estimator.value_network = None
         return self
 
     @torch.no_grad()
@@ -187,8 +174,6 @@ class GatedA2CLoss(A2CLoss):
         if action.requires_grad:
             raise RuntimeError(f"tensordict stored {self.tensor_keys.action} requires grad.")
         self._shared_value = td.get(self.tensor_keys.value, None) if self._shares_trunk else None
-        if self.imitation_coeff > 0:
-            self._teacher_log_prob = dist.log_prob(tensordict.get(self.tensor_keys.teacher_action)).unsqueeze(-1)
         return dist.log_prob(action).unsqueeze(-1), dist
 
     def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, float | None]:
@@ -214,8 +199,7 @@ class GatedA2CLoss(A2CLoss):
 
     @property
     def out_keys(self) -> list[str]:
-        extra = ["loss_imitation"] if self.imitation_coeff > 0 else []
-        return [*super().out_keys, *extra, "advantage_mean", "masked_fraction"]
+        return [*super().out_keys, "advantage_mean", "masked_fraction"]
 
     @out_keys.setter
     def out_keys(self, value) -> None:
@@ -243,9 +227,6 @@ class GatedA2CLoss(A2CLoss):
             var = torch.where(mask, (advantage - advantage_mean) ** 2, 0.0).sum() / count
             tensordict.set(self.tensor_keys.advantage, (advantage - advantage_mean) / (var.sqrt() + _ADVANTAGE_STD_EPS))
         out = super().forward(tensordict)
-        teacher_log_prob, self._teacher_log_prob = self._teacher_log_prob, None
-        if teacher_log_prob is not None:
-            out.set("loss_imitation", self._reduce_loss(-self.imitation_coeff * teacher_log_prob, tensordict))
         if "loss_entropy" in out.keys():
             out.set("entropy", (-out.get("loss_entropy") / self.entropy_coeff).detach())
         out.set("advantage_mean", advantage_mean.detach())

@@ -114,7 +114,7 @@ class LossSettings:
 
 @dataclass
 class ImitationSettings:
-    """Optional DAgger term of the gated loss (not in the paper; see ``GatedA2CLoss.imitation_coeff``).
+    """Optional DAgger term beside the gated loss (not in the paper; :class:`~pamc_torchrl.objectives.ImitationLoss`).
 
     The trained controller also maximises the likelihood of the VirtualTracker's action on the
     camera-steps it drives, with a weight that decays linearly from ``coeff`` to

@@ -21,7 +21,7 @@ from pamc_torchrl.modules import (
     SwitchGatedPolicy,
     make_pose_actor,
 )
-from pamc_torchrl.objectives import GatedA2CLoss
+from pamc_torchrl.objectives import ControllerGate, GatedA2CLoss, ImitationLoss
 from pamc_torchrl.training import make_tracking_env
 
 SMALL = PoseControllerConfig(embed_size=16, hidden_size=16, head_size=16)
@@ -98,16 +98,21 @@ def test_loss_equals_hand_written_masked_a2c(phase1, normalize, reuse):
     assert not any(k in data.keys(True) for k in (keys.ADVANTAGE, keys.LOSS_MASK))  # the input is left alone
 
 
+def pose_imitation(controller, coeff: float) -> ImitationLoss:
+    """Phase 1's DAgger term: the VirtualTracker's proposal on the pose-driven camera-steps."""
+    loss = ImitationLoss(controller, only_visible=False, coeff=coeff, gate=ControllerGate(POSE_SIDE))
+    loss.set_keys(logits=keys.POSE_LOGITS, target=keys.VISION_ACTION)
+    return loss
+
+
 def test_imitation_term_is_the_masked_teacher_nll(phase1):
     controller, policy, data = phase1
-    loss = GatedA2CLoss(policy.pose, controller, imitation_coeff=0.5)
-    out = loss(data)
+    out = pose_imitation(controller, 0.5)(data)
     logits = controller.module(data.get(keys.POSE), data.get(keys.SWITCH_LABEL))[0]
     nll = -logits.log_softmax(-1).gather(-1, data.get(keys.VISION_ACTION).unsqueeze(-1))
     mask = (data.get(keys.CONTROLLER) == POSE_SIDE).unsqueeze(-1)
     torch.testing.assert_close(out.get("loss_imitation"), 0.5 * nll[mask].mean())
-    loss.imitation_coeff.fill_(0.0)
-    assert "loss_imitation" not in loss(data).keys()
+    assert "loss_imitation" not in GatedA2CLoss(policy.pose, controller)(data).keys()
 
 
 class _LearnedVision(torch.nn.Module):
@@ -135,26 +140,31 @@ def test_gradient_reaches_only_the_pose_controller_through_masked_cameras():
     mask = (data.get(keys.CONTROLLER) == POSE_SIDE)
     assert 0 < mask.float().mean() < 1
 
-    # capture d loss / d (logits, value) per camera-step
-    captured = {}
+    # capture d loss / d (logits, value) per camera-step, summed over the forward passes
+    # (the A2C pass, and the imitation term's own pass)
+    captured = {"logits": [], "value": []}
 
     def keep(name):
         def hook(module, args, output):
             if output.requires_grad:  # the no-grad value pass of GAE is not what we check
                 output.retain_grad()
-                captured[name] = output
+                captured[name].append(output)
         return hook
 
     controller.module.policy_head.register_forward_hook(keep("logits"))
     controller.module.value_head.register_forward_hook(keep("value"))
-    loss = GatedA2CLoss(policy.pose, controller, imitation_coeff=0.3)
+    a2c, imitation = GatedA2CLoss(policy.pose, controller), pose_imitation(controller, 0.3)
+
+    def loss(td):
+        return a2c(td).update(imitation(td))
+
     out = loss(data)
     sum(v for k, v in out.items() if k.startswith("loss_")).backward()
 
     assert all(p.grad is None for p in vision_net.parameters())
     assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in controller.parameters())
     for name in ("logits", "value"):
-        grad = captured[name].grad.reshape(*mask.shape, -1).abs().sum(-1)
+        grad = sum(o.grad.reshape(*mask.shape, -1).abs().sum(-1) for o in captured[name] if o.grad is not None)
         assert (grad[~mask] == 0).all(), name
         assert (grad[mask] > 0).float().mean() > 0.9, name
 
