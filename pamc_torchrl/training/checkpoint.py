@@ -16,7 +16,10 @@ A checkpoint is a ``torch.save`` dictionary with a fixed header::
   optimiser, and the random generators.
 
 Training recipes of every phase share this module (``recipes/train_pose.py``,
-``recipes/train_vision.py``).
+``recipes/train_vision.py``): the pose controller's files (:func:`save_training_checkpoint`,
+:func:`resume_training`, :func:`export_pose_controller`, :func:`load_pose_controller`) and the
+vision system's (:func:`save_phase2_checkpoint`, :func:`resume_phase2`,
+:func:`export_vision_system`, :func:`load_vision_system`, :func:`warm_start_vision_system`).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from typing import Any
 
 import torch
 
+from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig
 from pamc_torchrl.modules.switcher import LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig
 from pamc_torchrl.validation import InputError
@@ -52,6 +56,11 @@ __all__ = [
     "export_vision_system",
     "load_vision_system",
     "warm_start_vision_system",
+    "POSE_CONTROLLER_KIND",
+    "save_training_checkpoint",
+    "resume_training",
+    "export_pose_controller",
+    "load_pose_controller",
 ]
 
 CHECKPOINT_FORMAT = "pamc-torchrl-checkpoint"
@@ -372,3 +381,100 @@ def warm_start_vision_system(path: str | os.PathLike, vision: VisionController, 
 
 def _jsonable(config: Mapping[str, Any]) -> dict[str, Any]:
     return {k: list(v) if isinstance(v, tuple) else v for k, v in config.items()}
+
+
+# ---------------------------------------------------------------------- phase 1: the pose controller
+
+POSE_CONTROLLER_KIND = "pose_controller"
+
+
+def save_training_checkpoint(path: str | os.PathLike, *, controller: PoseController,
+                             optimizer: torch.optim.Optimizer, state: TrainingState, config: Mapping[str, Any],
+                             generators: Mapping[str, torch.Tensor]) -> Path:
+    """Writes everything a run needs to continue (atomically)."""
+    return save_checkpoint(path, {
+        "model_config": asdict(controller.config),
+        "model": controller.state_dict(),
+        "optimizer": optimizer.state_dict(),
+        "state": state.to_dict(),
+        "config": dict(config),
+        "generators": dict(generators),
+    }, kind=POSE_CONTROLLER_KIND)
+
+
+def resume_training(path: str | os.PathLike, *, controller: PoseController,
+                    optimizer: torch.optim.Optimizer) -> tuple[TrainingState, dict[str, Any]]:
+    """Loads a training checkpoint into ``controller`` and ``optimizer``.
+
+    Returns:
+        The run's :class:`TrainingState` and the whole checkpoint (for its ``config`` and
+        ``generators``).
+
+    Raises:
+        CheckpointError: unreadable file, other kind, other architecture, or no optimiser state
+            (an exported model file cannot be resumed).
+    """
+    data = load_checkpoint(path, kind=POSE_CONTROLLER_KIND)
+    check_model_config(data["model_config"], asdict(controller.config), source=f"checkpoint {str(path)!r}")
+    if "optimizer" not in data or "state" not in data:
+        raise CheckpointError(f"checkpoint {str(path)!r} is an exported model without optimiser state; it cannot "
+                              "be resumed (start a new run, or resume from <output_dir>/checkpoint.pt)")
+    _load_pose_weights(controller, data, path)
+    try:
+        optimizer.load_state_dict(data["optimizer"])
+    except (ValueError, KeyError) as err:
+        raise CheckpointError(f"the optimiser state in {str(path)!r} does not fit this optimiser: {err}") from err
+    return TrainingState.from_dict(data["state"]), data
+
+
+def export_pose_controller(path: str | os.PathLike, controller: PoseController, *, config: Mapping[str, Any],
+                           summary: Mapping[str, Any]) -> Path:
+    """Writes the slim, shippable model file (weights + architecture + settings + summary)."""
+    state = {k: v.detach().clone() for k, v in controller.state_dict().items()}
+    return save_checkpoint(path, {
+        "model_config": asdict(controller.config),
+        "model": state,
+        "config": dict(config),
+        "summary": dict(summary),
+    }, kind=POSE_CONTROLLER_KIND)
+
+
+def _load_pose_weights(controller: PoseController, data: Mapping[str, Any], path) -> None:
+    load_weights(controller, data["model"], what="the pose controller", source=repr(str(path)))
+
+
+def load_pose_controller(path: str | os.PathLike, *, expected: PoseControllerConfig | None = None,
+                         map_location: str | torch.device = "cpu") -> tuple[PoseController, dict[str, Any]]:
+    """A :class:`PoseController` with the weights and the architecture of a checkpoint.
+
+    Args:
+        path: a training checkpoint or an exported model file.
+        expected: if given, the architecture must match it.
+        map_location: device of the weights.
+
+    Returns:
+        The controller (in eval mode) and the checkpoint dictionary.
+
+    Raises:
+        CheckpointError: see :func:`~pamc_torchrl.training.checkpoint.load_checkpoint`; also when
+            the architecture differs from ``expected`` or the weights do not fit.
+    """
+    data = load_checkpoint(path, kind=POSE_CONTROLLER_KIND, map_location=map_location)
+    saved = dict(data["model_config"])
+    saved.setdefault("num_points", 0)  # files written before the egocentric readout existed
+    saved.setdefault("share_zoom", True)  # ... and before the zoom was kept out of the Bi-GRU
+    saved.setdefault("ray_readout", False)
+    saved.setdefault("lean_policy_head", False)
+    saved.setdefault("triangulation_readout", False)
+    saved.setdefault("zoomed_readout", False)
+    saved.setdefault("zoom_range_readout", False)
+    if expected is not None:
+        check_model_config(saved, asdict(expected), source=f"checkpoint {str(path)!r}")
+    try:
+        config = PoseControllerConfig(**saved)
+    except (TypeError, ValueError) as err:
+        raise CheckpointError(f"checkpoint {str(path)!r} has an invalid model_config {saved}: {err}") from err
+    controller = PoseController(config)
+    _load_pose_weights(controller, data, path)
+    controller.eval()
+    return controller, data

@@ -179,7 +179,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device, head=head)
     pose = None
     if policy_name in ("ours", "gt_gate"):
-        from pamc_torchrl.training.phase1 import load_pose_controller
+        from pamc_torchrl.training.checkpoint import load_pose_controller
 
         pose, _ = load_pose_controller(pose_checkpoint, map_location=device)
         freeze(pose.to(device))
