@@ -5,6 +5,7 @@
 #   make demo        recipes/demo.py
 #   make benchmark   recipes/benchmark.py
 #   make table       recipes/make_table.py: docs/results.md/.csv/.png (the paper's Table 1)
+#   make train-vision  recipes/train_vision.py schedule=full: phase 2 from scratch, every stage
 #   make check-render  scripts/check_render.py (RGB + segmentation pictures, timings)
 #   make lock        rewrite requirements/constraints.txt from .venv
 #   make clean       remove caches (.cache, __pycache__, .pytest_cache); keeps .venv
@@ -26,6 +27,7 @@ CONSTRAINTS := requirements/constraints.txt
 VK_DIR := .cache/vulkan
 PYTEST_ARGS ?=
 TABLE_ARGS ?=
+TRAIN_ARGS ?=
 
 hash = $(shell cat $(1) 2>/dev/null | sha256sum | cut -c1-12)
 PY_KEY := $(call hash,pyproject.toml $(CONSTRAINTS))
@@ -40,10 +42,10 @@ WITH_VK := if [ -f $(VK_DIR)/env.sh ]; then . ./$(VK_DIR)/env.sh; fi;
 
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: help setup test demo benchmark table check-render lock clean distclean
+.PHONY: help setup test demo benchmark table train-vision check-render lock clean distclean
 
 help:
-	@sed -n '3,12s/^#  //p' Makefile
+	@sed -n '3,13s/^#  //p' Makefile
 
 setup: $(PY_STAMP) $(VK_STAMP)
 
@@ -79,6 +81,10 @@ benchmark: setup
 
 table: setup
 	$(WITH_VK) $(PY) recipes/make_table.py $(TABLE_ARGS)
+
+# The shipped phase-2 system from scratch (resumable: run it again after a crash or Ctrl-C).
+train-vision: setup
+	$(WITH_VK) $(PY) recipes/train_vision.py schedule=full output_dir=runs/train_vision_full $(TRAIN_ARGS)
 
 check-render: setup
 	$(WITH_VK) $(PY) scripts/check_render.py

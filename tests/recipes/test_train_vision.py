@@ -176,3 +176,28 @@ def test_schedule_mistakes_are_one_line_errors(tmp_path):
     cfg = tiny_config(tmp_path, total_frames=8, schedule={"stages": [{"name": "a", "settings": {"dager": {}}}]})
     with pytest.raises(InputError, match="schedule stage setting dager is not a setting of this recipe"):
         recipe.train_schedule(cfg)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_device_cuda_trains_on_the_gpu(tmp_path):
+    """device=cuda: models, losses, the DAgger replay and the collected batches live on the GPU."""
+    cfg = tiny_config(tmp_path, total_frames=2 * FRAMES_PER_ITERATION, device="cuda")
+    summary = load_recipe("train_vision").train(cfg)
+    assert summary["iteration"] == 2
+    saved = torch.load(tmp_path / "run" / "checkpoint.pt", weights_only=True, map_location="cpu")
+    assert saved["state"]["frames"] == 2 * FRAMES_PER_ITERATION
+
+
+def test_the_same_settings_and_seed_give_the_same_weights(tmp_path):
+    """With a synchronous collector (single process here) a run is a function of its settings and seed."""
+    recipe = load_recipe("train_vision")
+    weights = []
+    for name in ("a", "b"):
+        cfg = tiny_config(tmp_path, total_frames=2 * FRAMES_PER_ITERATION)
+        cfg.output_dir = str(tmp_path / name)
+        cfg.checkpoint.export_path = None
+        recipe.train(cfg)
+        weights.append(torch.load(tmp_path / name / "checkpoint.pt", weights_only=True)["model"])
+    assert weights[0].keys() == weights[1].keys()
+    for key in weights[0]:
+        assert torch.equal(weights[0][key], weights[1][key]), key
