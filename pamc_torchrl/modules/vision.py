@@ -37,7 +37,7 @@ Step or sequence mode follows TorchRL's ``set_recurrent_mode``, as ``LSTMModule`
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 
 import torch
@@ -51,7 +51,7 @@ from torchrl.modules import recurrent_mode
 from pamc_torchrl.envs import keys
 from pamc_torchrl.world.rig import NUM_ACTIONS
 
-__all__ = ["VisionControllerConfig", "VisionNet", "VisionController", "make_vision_actor", "HEADS"]
+__all__ = ["VisionControllerConfig", "VisionNet", "VisionController", "make_vision_actor", "upgrade_state_dict", "HEADS"]
 
 PIXEL_SCALE = 1.0 / 255.0
 """uint8 -> [0, 1]."""
@@ -416,10 +416,27 @@ class _GroupStatePrimer(TensorDictPrimer):
             self._size_to(parent.observation_spec)
 
 
+_LSTM_CELL_TENSORS = ("weight_ih", "weight_hh", "bias_ih", "bias_hh")
+
+
+def upgrade_state_dict(state_dict: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """A vision controller's weights in today's names, whatever release saved them.
+
+    Releases before the ``nn.LSTM`` had an ``nn.LSTMCell`` (``...lstm.weight_ih``): the same four
+    tensors in the same gate order, which ``nn.LSTM`` names with the layer suffix ``_l0``. Works
+    on the state dict of a :class:`VisionNet` or of a :class:`VisionController` (``module.`` prefix).
+    """
+    out = dict(state_dict)
+    for key in list(out):
+        head, _, name = key.rpartition(".")
+        if name in _LSTM_CELL_TENSORS and (head == "lstm" or head.endswith(".lstm")):
+            out[f"{key}_l0"] = out.pop(key)
+    return out
+
+
 def _lstm_cell_keys_to_lstm(state_dict, prefix, *args) -> None:
-    """Weights saved from the ``nn.LSTMCell`` of earlier releases load into the ``nn.LSTM``
-    (the same four tensors, the same gate order; ``nn.LSTM`` adds the layer suffix ``_l0``)."""
-    for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"):
+    """``load_state_dict`` pre-hook of :class:`VisionNet`: :func:`upgrade_state_dict` in place."""
+    for name in _LSTM_CELL_TENSORS:
         old = f"{prefix}lstm.{name}"
         if old in state_dict:
             state_dict[f"{old}_l0"] = state_dict.pop(old)

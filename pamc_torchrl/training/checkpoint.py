@@ -35,7 +35,7 @@ import torch
 
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig
 from pamc_torchrl.modules.switcher import LearnedSwitcher
-from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig
+from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, upgrade_state_dict
 from pamc_torchrl.validation import InputError
 
 __all__ = [
@@ -351,7 +351,7 @@ def load_vision_system(path: str | os.PathLike, map_location: str | torch.device
 
 
 def _load_weights(vision: VisionController, switcher: LearnedSwitcher, data: Mapping[str, Any], path) -> None:
-    load_weights(vision, data["model"], what="the vision controller", source=repr(str(path)))
+    load_weights(vision, upgrade_state_dict(data["model"]), what="the vision controller", source=repr(str(path)))
     load_weights(switcher, data["switcher"], what="the switcher", source=repr(str(path)))
 
 
@@ -368,7 +368,8 @@ def warm_start_vision_system(path: str | os.PathLike, vision: VisionController, 
     """
     data = load_checkpoint(path, kind=VISION_SYSTEM_KIND, map_location=map_location)
     fresh = []
-    for prefix, module, saved in (("", vision, data["model"]), ("switcher.", switcher, data["switcher"])):
+    for prefix, module, saved in (("", vision, upgrade_state_dict(data["model"])),
+                                  ("switcher.", switcher, data["switcher"])):
         own = module.state_dict()
         fits = {k: v for k, v in saved.items() if k in own and own[k].shape == v.shape}
         if prefix == "" and not any(".cnn." in k for k in fits):

@@ -259,3 +259,34 @@ def test_primer_sizes_the_states_on_a_first_reset():
     assert td[keys.GROUP].batch_size == (2, 3)
     assert float(td[keys.VISION_CELL].abs().sum()) == 0.0
     assert env.observation_spec[keys.VISION_HIDDEN].shape == (2, 3, HIDDEN)
+
+
+def test_the_shipped_lstm_cell_checkpoint_loads_and_warm_starts_in_full():
+    """checkpoints/vision_controller.pt was saved with nn.LSTMCell names: it loads (and warm-starts an
+    ablation) with its LSTM, which computes what the LSTMCell of its release computed."""
+    from pathlib import Path
+
+    from pamc_torchrl.modules import LearnedSwitcher
+    from pamc_torchrl.training.checkpoint import load_checkpoint, load_vision_system, warm_start_vision_system
+
+    path = Path(__file__).resolve().parents[2] / "checkpoints" / "vision_controller.pt"
+    raw = load_checkpoint(path)["model"]
+    assert "module.lstm.weight_ih" in raw  # the file keeps the old names
+    vision, _, _ = load_vision_system(path)
+    cell = torch.nn.LSTMCell(vision.config.feature_size, vision.config.hidden_size)
+    cell.load_state_dict({k: raw[f"module.lstm.{k}"] for k in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")})
+    g = torch.Generator().manual_seed(0)
+    pixels = torch.randint(0, 256, (1, 2, 3, *vision.config.image_size), generator=g, dtype=torch.uint8)
+    state = torch.randn(1, 2, vision.config.hidden_size, generator=g)
+    td = TensorDict({keys.PIXELS: pixels, keys.IS_INIT: torch.zeros(1, 1, dtype=torch.bool),
+                     keys.VISION_HIDDEN: state, keys.VISION_CELL: state.clone()}, batch_size=[1])
+    with torch.no_grad():
+        out = vision(td)
+        h, c = cell(vision.module.encode(pixels[0]), (state[0], state[0]))
+    torch.testing.assert_close(out["next", *keys.VISION_HIDDEN][0], h)
+    torch.testing.assert_close(out["next", *keys.VISION_CELL][0], c)
+
+    ablation = VisionController(vision.config, head="mv")
+    fresh = warm_start_vision_system(path, ablation, LearnedSwitcher(feature_size=vision.config.hidden_size))
+    assert not any(".lstm." in name for name in fresh)
+    torch.testing.assert_close(ablation.module.lstm.weight_ih_l0, raw["module.lstm.weight_ih"])
