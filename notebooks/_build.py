@@ -238,8 +238,10 @@ base = SapienTrackingEnv("random_room", num_envs=2, num_cameras=4, resolution=(s
                          early_termination=False)
 env = make_tracking_env(base, policy)
 print(policy.out_keys)'''),
-    new_code_cell('''a2c = VisionA2CLoss(make_vision_actor(vision), vision, gamma=0.95, entropy_coeff=0.001)
-switcher_loss = SwitcherLoss(switcher, feature_network=vision, class_weighting="balanced")
+    new_code_cell('''# the switcher's BCE on the features of the A2C's own forward pass (one CNN pass per update)
+switcher_loss = SwitcherLoss(switcher, class_weighting="balanced")
+a2c = VisionA2CLoss(make_vision_actor(vision), vision, gamma=0.95, entropy_coeff=0.001,
+                    auxiliary_losses=[switcher_loss])
 optimizer = torch.optim.Adam([*vision.parameters(), *switcher.parameters()], lr=1e-4)
 
 td = env.reset()
@@ -248,7 +250,7 @@ for update in range(3 if SMALL else 20):
         batch = env.rollout(10, policy, tensordict=td, auto_reset=False, break_when_any_done=False)
     td = batch[..., -1]["next"].exclude("_reset")  # the next rollout goes on from here
     with set_recurrent_mode(True):  # the batch's (worlds, time) as sequences: gradients through time
-        losses = a2c(batch).update(switcher_loss(batch))
+        losses = a2c(batch)  # loss_objective, loss_critic, loss_entropy, loss_switcher, ...
     total = sum(v for k, v in losses.items() if k.startswith("loss_"))
     optimizer.zero_grad()
     total.backward()

@@ -164,11 +164,12 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                              seed=cfg.seed + 2)
 
     # ---- losses and optimiser
-    a2c = VisionA2CLoss(make_vision_actor(vision), vision, **asdict(cfg.loss))
     switcher_loss = SwitcherLoss(switcher, coeff=cfg.switcher_loss.coeff,
                                  class_weighting=cfg.switcher_loss.class_weighting,
                                  positive_weight=cfg.switcher_loss.positive_weight,
                                  negative_weight=cfg.switcher_loss.negative_weight)
+    # the switcher's BCE reads the features of the A2C's own forward pass: one CNN pass per update
+    a2c = VisionA2CLoss(make_vision_actor(vision), vision, auxiliary_losses=[switcher_loss], **asdict(cfg.loss))
     imitation = ImitationLoss(only_visible=cfg.dagger.only_visible, coeff=cfg.dagger.coeff,
                               class_weighting=cfg.dagger.class_weighting)
     parameters = [*vision.parameters(), *switcher.parameters()]
@@ -249,9 +250,7 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                 else:
                     # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
                     with set_recurrent_mode(True):
-                        losses = a2c(data)
-                        features = vision(data.select(*learner_keys).copy())
-                    losses.update(switcher_loss(features))
+                        losses = a2c(data)  # + loss_switcher
                     total = sum(v for k, v in losses.items() if k.startswith("loss_"))
                     row["grad_norm"] = update(total)
                     row.update({k: float(losses[k].detach()) for k in (*A2C_FIELDS, *SWITCHER_FIELDS)})

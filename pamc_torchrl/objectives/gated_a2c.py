@@ -21,13 +21,14 @@ drives the others; in phase 2 the vision controller is trained where the switche
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, ProbabilisticTensorDictSequential
 from tensordict.utils import NestedKey
-from torchrl.objectives import A2CLoss
+from torchrl.objectives import A2CLoss, LossModule
 from torchrl.objectives.utils import ValueEstimators, distance_loss
 
 from pamc_torchrl.envs import keys
@@ -62,6 +63,10 @@ class GatedA2CLoss(A2CLoss):
             at the rollout's steps) instead of recomputing them; exact for A2C, which makes one
             update per batch, so the parameters have not changed since collection. Only the
             values of the ``"next"`` observations are computed.
+        auxiliary_losses: losses evaluated on the outputs of the same actor forward pass, merged
+            into the output (e.g. :class:`~pamc_torchrl.objectives.SwitcherLoss` on the vision
+            features): the vision CNN then runs once per update instead of once per loss.
+            Each sees the batch updated with everything the actor wrote (with gradients).
         **a2c_kwargs: passed to :class:`torchrl.objectives.A2CLoss`.
 
     Returns (``forward``): a TensorDict with ``loss_objective``, ``loss_critic``,
@@ -100,6 +105,7 @@ class GatedA2CLoss(A2CLoss):
         loss_critic_type: str = "l2",
         functional: bool = False,
         reuse_rollout_values: bool = True,
+        auxiliary_losses: Sequence[LossModule] = (),
         **a2c_kwargs,
     ) -> None:
         if not 0.0 <= gamma <= 1.0 or not 0.0 <= lmbda <= 1.0:
@@ -119,6 +125,8 @@ class GatedA2CLoss(A2CLoss):
         self._shares_trunk = (not self.functional and isinstance(actor_network, ProbabilisticTensorDictSequential)
                               and actor_network.module[0] is critic_network)
         self._shared_value: torch.Tensor | None = None
+        self.auxiliary_losses = torch.nn.ModuleList(auxiliary_losses)
+        self._actor_outputs: TensorDictBase | None = None
         self.gate = ControllerGate(self.trained_controller, controller_key=self.tensor_keys.controller,
                                    out_key=self.tensor_keys.loss_mask)
 
@@ -174,6 +182,7 @@ class GatedA2CLoss(A2CLoss):
         if action.requires_grad:
             raise RuntimeError(f"tensordict stored {self.tensor_keys.action} requires grad.")
         self._shared_value = td.get(self.tensor_keys.value, None) if self._shares_trunk else None
+        self._actor_outputs = td if len(self.auxiliary_losses) else None
         return dist.log_prob(action).unsqueeze(-1), dist
 
     def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, float | None]:
@@ -199,7 +208,8 @@ class GatedA2CLoss(A2CLoss):
 
     @property
     def out_keys(self) -> list[str]:
-        return [*super().out_keys, "advantage_mean", "masked_fraction"]
+        extra = [k for loss in self.auxiliary_losses for k in getattr(loss, "out_keys", ())]
+        return [*super().out_keys, "advantage_mean", "masked_fraction", *extra]
 
     @out_keys.setter
     def out_keys(self, value) -> None:
@@ -227,6 +237,11 @@ class GatedA2CLoss(A2CLoss):
             var = torch.where(mask, (advantage - advantage_mean) ** 2, 0.0).sum() / count
             tensordict.set(self.tensor_keys.advantage, (advantage - advantage_mean) / (var.sqrt() + _ADVANTAGE_STD_EPS))
         out = super().forward(tensordict)
+        actor_outputs, self._actor_outputs = self._actor_outputs, None
+        if actor_outputs is not None:
+            merged = tensordict.copy().update(actor_outputs)
+            for loss in self.auxiliary_losses:
+                out.update(loss(merged))
         if "loss_entropy" in out.keys():
             out.set("entropy", (-out.get("loss_entropy") / self.entropy_coeff).detach())
         out.set("advantage_mean", advantage_mean.detach())

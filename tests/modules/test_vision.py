@@ -191,6 +191,43 @@ def test_a2c_reaches_the_vision_head_only_through_vision_steps():
     assert all(p.grad is None or p.grad.abs().sum() == 0 for p in net.module.policy_head.parameters())
 
 
+def test_switcher_loss_as_an_auxiliary_of_the_vision_a2c_runs_the_cnn_once():
+    """VisionA2CLoss(auxiliary_losses=[SwitcherLoss]) gives the losses and gradients of the two losses
+    summed separately, with one CNN pass (on the rollout's steps) instead of two."""
+    from pamc_torchrl.objectives import SwitcherLoss
+
+    net = tiny_controller()
+    switcher = LearnedSwitcher(feature_size=HIDDEN, hidden_sizes=(8,))
+    controller = torch.full((2, 4, 3), VISION_SIDE)
+    controller[1, :, 0] = POSE_SIDE
+    data = synthetic_rollout(net, controller)
+    data[keys.GT_VISIBLE] = torch.rand(2, 4, 3, 1, generator=torch.Generator().manual_seed(3)) > 0.4
+    passes = []
+    net.module.cnn.register_forward_hook(lambda module, args, out: passes.append(args[0].shape[0]))
+
+    def grads(losses):
+        params = [*net.parameters(), *switcher.parameters()]
+        return torch.autograd.grad(sum(v for k, v in losses.items() if k.startswith("loss_")), params,
+                                   allow_unused=True)
+
+    with set_recurrent_mode(True):
+        separate = VisionA2CLoss(make_vision_actor(net), net)(data)
+        separate.update(SwitcherLoss(switcher, feature_network=net)(data))
+        separate_grads, separate_passes = grads(separate), list(passes)
+        passes.clear()
+        joint = VisionA2CLoss(make_vision_actor(net), net, auxiliary_losses=[SwitcherLoss(switcher)])(data)
+        joint_grads, joint_passes = grads(joint), list(passes)
+    steps = 2 * 4 * 3
+    assert separate_passes.count(steps) == 2 and joint_passes.count(steps) == 1
+    for key in ("loss_objective", "loss_critic", "loss_entropy", "loss_switcher", "switcher_accuracy"):
+        torch.testing.assert_close(joint[key], separate[key])
+    for a, b in zip(joint_grads, separate_grads):
+        if a is None or b is None:
+            assert a is None and b is None
+        else:
+            torch.testing.assert_close(a, b)
+
+
 def test_pose_controller_gets_no_gradient_in_phase2():
     net = tiny_controller()
     pose = freeze(PoseController(embed_size=8, hidden_size=8, head_size=8))
