@@ -207,7 +207,9 @@ def hydra_recipe(config_name: str, *, schema: Callable[[Any], Any] | None = None
             if not any(a.split("=", 1)[0].lstrip("+") == "hydra.job.name" for a in argv):
                 # Hydra names the job (and its log file) after the task function's module, which is
                 # this one: name it after the recipe instead (evaluate.log, not cli.log).
-                sys.argv.append(f"hydra.job.name={Path(program).stem}")
+                # First, so that it stays with the other overrides: argparse does not gather
+                # overrides written on both sides of a flag (``a=1 --cfg job b=2``).
+                sys.argv.insert(1, f"hydra.job.name={Path(program).stem}")
             if not any(a.split("=", 1)[0] in _HYDRA_FLAGS for a in argv) \
                     and not any(a in _MULTIRUN_FLAGS for a in argv):
                 try:

@@ -118,3 +118,10 @@ def test_a_run_is_named_after_its_recipe(tmp_path):
     done = _run("evaluate", "episodes=1", "max_steps=2", f"output_dir={tmp_path}")
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "evaluate.log").is_file() and not (tmp_path / "cli.log").exists()
+
+
+def test_hydra_flags_after_overrides_print_the_composed_config():
+    """``train_vision.py schedule=full --cfg job``: the schedule's stages are in the printed config."""
+    done = _run("train_vision", "schedule=full", "--cfg", "job")
+    assert done.returncode == 0, done.stderr
+    assert "name: full" in done.stdout and "dagger_recovery" in done.stdout
