@@ -1,0 +1,359 @@
+"""Procedural map families: archetypes a deployed camera network meets, drawn from a seed.
+
+Each family is a :class:`FamilySpec` of ranges (area, walls, camera heights, groups of boxes and
+cylinders of given kinds, sizes and palettes, light) and one sampler turns it into a
+:class:`~pamc_torchrl.world.Layout` per world, fresh every episode like ``random_room``. The
+families are registered as training scenarios:
+
+================  ==========================================================================
+``hall``          indoor hall / warehouse: walls 5-10 m, long and tall shelves, columns
+``square``        open square or park: no walls, stalls, statues and person-sized mannequins
+                  in person colours, bollards, lamps, far buildings at the edge
+``street``        street grid: building blocks 4-20 m tall, parked cars, lamps, signs
+``courtyard``     a courtyard between facades 6-14 m: trees, benches, planters, mannequins
+``families``      each world one of ``hall``, ``square``, ``street`` (uniformly): the training mix
+================  ==========================================================================
+
+``courtyard`` is drawn by no training mix: it is the archetype the validation set holds out.
+Every family has 3-6 camera mounts at 2-10 m and accepts any camera count ``N >= 2``.
+
+Examples:
+    >>> import torch
+    >>> layout = get_scenario("hall").sample(2, 4, torch.Generator().manual_seed(0), torch.device("cpu"))
+    >>> layout.batch_size, layout.camera_position_m.shape
+    (torch.Size([2]), torch.Size([2, 4, 3]))
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from functools import partial
+from dataclasses import dataclass
+
+import torch
+
+from pamc_torchrl.validation import InvalidValueError
+from pamc_torchrl.world.looks import GROUND_KINDS, KIND, TEXTURE_PATTERNS, ObstacleKind, register_obstacle_kind
+from pamc_torchrl.world.scenarios import (
+    _FAR_BELOW_M,
+    Layout,
+    Scenario,
+    _log_rand,
+    _rand,
+    perimeter_points,
+    register_scenario,
+)
+
+__all__ = ["BoxGroup", "CylinderGroup", "FamilySpec", "FAMILIES", "TRAINING_FAMILIES", "HELD_OUT_FAMILIES",
+           "sample_family", "sample_mixture"]
+
+Range = tuple[float, float]
+
+PALETTES: dict[str, Range] = {"wide": (0.05, 0.95), "person": (0.0, 1.0), "muted": (0.25, 0.65),
+                              "dark": (0.05, 0.35), "bright": (0.55, 0.95)}
+"""Uniform RGB ranges; ``person`` is the target's own clothing distribution (distractors)."""
+
+for _kind in (ObstacleKind("shelf", pattern="stripes", tile_m=(0.5, 1.0), description="warehouse rack (hall)"),
+              ObstacleKind("stall", tile_m=(0.4, 0.8), description="market stall or kiosk (square)"),
+              ObstacleKind("mannequin", pattern="plain", tile_m=None,
+                           description="a person-sized, person-coloured figure: a distractor"),
+              ObstacleKind("statue", tile_m=(0.3, 0.6), description="a statue on its plinth"),
+              ObstacleKind("bollard", pattern="plain", tile_m=None, description="a short post"),
+              ObstacleKind("sign", tile_m=(0.3, 0.6), description="a sign board or a poster pillar")):
+    if _kind.name not in KIND:
+        register_obstacle_kind(_kind)
+
+
+@dataclass(frozen=True)
+class BoxGroup:
+    """A group of boxes of one kind.
+
+    Attributes:
+        kind: obstacle kind name.
+        count: ``(low, high)`` inclusive number of boxes per world.
+        half_xy_m: half extents along the box's two horizontal axes (log-uniform each).
+        half_z_m: half height (log-uniform); the box stands on the ground unless ``lift_m``.
+        palette: key of :data:`PALETTES`.
+        axis_aligned: yaw in {0, 90} deg (shelves, buildings, cars along streets) rather than any.
+        lift_m: height of the box's bottom above the ground.
+        at_edge: placed on a band along the bounds (``True``: far buildings around a square).
+    """
+
+    kind: str
+    count: tuple[int, int]
+    half_xy_m: tuple[Range, Range]
+    half_z_m: Range
+    palette: str = "wide"
+    axis_aligned: bool = False
+    lift_m: float = 0.0
+    at_edge: bool = False
+
+
+@dataclass(frozen=True)
+class CylinderGroup:
+    """A group of vertical cylinders of one kind (``bottom_m`` to ``top_m``)."""
+
+    kind: str
+    count: tuple[int, int]
+    radius_m: Range
+    top_m: Range
+    palette: str = "wide"
+    bottom_m: Range = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class FamilySpec:
+    """The ranges of one map family (see the module docstring).
+
+    Attributes:
+        name: scenario name.
+        description: one line for docs.
+        size_m: ranges of the walkable area's length and width (log-uniform).
+        wall_probability: share of worlds with enclosing walls.
+        wall_height_m: their height.
+        camera_height_m: camera mounts (below the walls where there are walls).
+        boxes, cylinders: the obstacle groups.
+        ground: ground kind name.
+        light: ``(low, high)`` sun intensity; ambient is drawn in ``ambient``.
+        clearance_m: obstacles keep this far inside the bounds (cameras stand on the bounds).
+    """
+
+    name: str
+    description: str
+    size_m: tuple[Range, Range]
+    wall_probability: float
+    wall_height_m: Range
+    camera_height_m: Range
+    boxes: tuple[BoxGroup, ...] = ()
+    cylinders: tuple[CylinderGroup, ...] = ()
+    ground: str = "room"
+    light: Range = (0.6, 3.0)
+    ambient: Range = (0.1, 0.6)
+    clearance_m: float = 1.5
+
+    def __post_init__(self) -> None:
+        for group in (*self.boxes, *self.cylinders):
+            if group.kind not in KIND:
+                raise InvalidValueError(f"family {self.name!r}: kind={group.kind!r} is not a registered obstacle kind")
+            if group.palette not in PALETTES:
+                raise InvalidValueError(f"family {self.name!r}: palette={group.palette!r}; valid: {list(PALETTES)}")
+            if not 0 <= group.count[0] <= group.count[1]:
+                raise InvalidValueError(f"family {self.name!r}: count={group.count} must be 0 <= low <= high")
+        if self.ground not in GROUND_KINDS:
+            raise InvalidValueError(f"family {self.name!r}: ground={self.ground!r} is not a registered ground kind")
+
+    @property
+    def max_boxes(self) -> int:
+        return sum(g.count[1] for g in self.boxes)
+
+    @property
+    def max_cylinders(self) -> int:
+        return sum(g.count[1] for g in self.cylinders)
+
+
+def _counted(gen: torch.Generator, count: tuple[int, int], slots: int, batch: int, device) -> torch.Tensor:
+    """``(B, slots)`` bool: the first ``n ~ U{count}`` slots of each world are used."""
+    n = torch.randint(count[0], count[1] + 1, (batch, 1), generator=gen, device=device)
+    return torch.arange(slots, device=device)[None] < n
+
+
+def _positions(gen: torch.Generator, bounds: torch.Tensor, shape: tuple[int, int], inset_m: float,
+               at_edge: bool, device) -> torch.Tensor:
+    """``(B, M, 2)`` uniform points inside the bounds (``at_edge``: in a 3 m band along them)."""
+    if at_edge:
+        frac = torch.rand(shape, generator=gen, device=device)
+        return perimeter_points(bounds, frac, inset_m=inset_m)
+    u = torch.rand((*shape, 2), generator=gen, device=device)
+    lo, hi = bounds[:, None, [0, 2]] + inset_m, bounds[:, None, [1, 3]] - inset_m
+    return lo + u * (hi - lo)
+
+
+def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.Generator,
+                  device: torch.device, *, slots: tuple[int, int] | None = None) -> Layout:
+    """``num_envs`` worlds of one family.
+
+    Args:
+        spec: the family.
+        num_envs, num_cameras: batch and cameras per world.
+        gen: random generator.
+        device: torch device.
+        slots: ``(boxes, cylinders)`` slot counts (``None``: the family's maxima); a mixture pads
+            every family to the same.
+    """
+    B, N = num_envs, num_cameras
+    mb, mc = slots or (spec.max_boxes, spec.max_cylinders)
+    size_x = _log_rand(gen, (B,), *spec.size_m[0], device)
+    size_y = _log_rand(gen, (B,), *spec.size_m[1], device)
+    bounds = torch.stack([-size_x / 2, size_x / 2, -size_y / 2, size_y / 2], dim=-1)
+    walled = torch.rand((B,), generator=gen, device=device) < spec.wall_probability
+    wall_height = torch.where(walled, _rand(gen, (B,), *spec.wall_height_m, device), torch.zeros(B, device=device))
+
+    frac = (torch.arange(N, device=device)[None] + _rand(gen, (B, N), 0.15, 0.85, device)) / N
+    cam_xy = perimeter_points(bounds, frac + _rand(gen, (B, 1), 0.0, 1.0, device), inset_m=0.3)
+    low, high = spec.camera_height_m
+    cam_top = torch.where(walled, wall_height - 0.5, torch.full_like(wall_height, high)).clamp(max=high)
+    cam_z = low + _rand(gen, (B, N, 1), 0.0, 1.0, device) * (cam_top[:, None, None] - low).clamp_min(0.0)
+    cameras = torch.cat([cam_xy, cam_z], dim=-1)
+
+    def colours(palette: str, shape) -> torch.Tensor:
+        return _rand(gen, (*shape, 3), *PALETTES[palette], device)
+
+    box = {k: [] for k in ("center", "half", "yaw", "kind", "valid", "color")}
+    for g in spec.boxes:
+        m = g.count[1]
+        valid = _counted(gen, g.count, m, B, device)
+        half = torch.stack([_log_rand(gen, (B, m), *g.half_xy_m[0], device),
+                            _log_rand(gen, (B, m), *g.half_xy_m[1], device),
+                            _log_rand(gen, (B, m), *g.half_z_m, device)], dim=-1)
+        yaw = (torch.randint(0, 2, (B, m), generator=gen, device=device) * (math.pi / 2) if g.axis_aligned
+               else _rand(gen, (B, m), 0.0, math.pi, device))
+        if g.at_edge:
+            xy = _positions(gen, bounds, (B, m), spec.clearance_m, True, device)
+        else:  # the whole footprint stays clearance_m inside the bounds (a long shelf too)
+            c, s_ = yaw.cos().abs(), yaw.sin().abs()
+            extent = torch.stack([c * half[..., 0] + s_ * half[..., 1], s_ * half[..., 0] + c * half[..., 1]], -1)
+            lo = bounds[:, None, [0, 2]] + spec.clearance_m + extent
+            hi = bounds[:, None, [1, 3]] - spec.clearance_m - extent
+            u = torch.rand((B, m, 2), generator=gen, device=device)
+            xy = torch.where(hi > lo, lo + u * (hi - lo), (lo + hi) / 2)
+        if g.at_edge:  # along the bounds: the long side follows the edge
+            on_x_edge = (xy[..., 1] - bounds[:, None, 2]).abs().minimum((xy[..., 1] - bounds[:, None, 3]).abs()) \
+                < (xy[..., 0] - bounds[:, None, 0]).abs().minimum((xy[..., 0] - bounds[:, None, 1]).abs())
+            yaw = torch.where(on_x_edge, 0.0, math.pi / 2)
+        box["center"].append(torch.cat([xy, half[..., 2:3] + g.lift_m], dim=-1))
+        box["half"].append(half)
+        box["yaw"].append(yaw)
+        box["kind"].append(torch.full((B, m), KIND[g.kind], dtype=torch.long, device=device))
+        box["valid"].append(valid)
+        box["color"].append(colours(g.palette, (B, m)))
+    cyl = {k: [] for k in ("center", "radius", "z", "kind", "valid", "color")}
+    for g in spec.cylinders:
+        m = g.count[1]
+        valid = _counted(gen, g.count, m, B, device)
+        bottom = _rand(gen, (B, m), *g.bottom_m, device)
+        top = torch.maximum(_rand(gen, (B, m), *g.top_m, device), bottom + 0.2)
+        cyl["center"].append(_positions(gen, bounds, (B, m), spec.clearance_m, False, device))
+        cyl["radius"].append(_log_rand(gen, (B, m), *g.radius_m, device))
+        cyl["z"].append(torch.stack([bottom, top], dim=-1))
+        cyl["kind"].append(torch.full((B, m), KIND[g.kind], dtype=torch.long, device=device))
+        cyl["valid"].append(valid)
+        cyl["color"].append(colours(g.palette, (B, m)))
+
+    def stacked(parts: list[torch.Tensor], slots_: int, fill, tail: tuple[int, ...], dtype=torch.float32):
+        out = torch.cat(parts, dim=1) if parts else torch.zeros((B, 0, *tail), dtype=dtype, device=device)
+        pad = slots_ - out.shape[1]
+        if pad < 0:
+            raise ValueError(f"family {spec.name!r} needs {out.shape[1]} slots, {slots_} given")
+        return torch.cat([out, torch.full((B, pad, *tail), fill, dtype=out.dtype, device=device)], dim=1)
+
+    box_valid = stacked(box["valid"], mb, False, (), torch.bool)
+    box_center = torch.where(box_valid[..., None], stacked(box["center"], mb, 0.0, (3,)), _FAR_BELOW_M)
+    box_half = torch.where(box_valid[..., None], stacked(box["half"], mb, 0.0, (3,)), 0.0)
+    cyl_valid = stacked(cyl["valid"], mc, False, (), torch.bool)
+    cyl_center = torch.where(cyl_valid[..., None], stacked(cyl["center"], mc, 0.0, (2,)), _FAR_BELOW_M)
+    cyl_radius = torch.where(cyl_valid, stacked(cyl["radius"], mc, 0.0, ()), 0.0)
+    cyl_z = torch.where(cyl_valid[..., None], stacked(cyl["z"], mc, 0.0, (2,)), _FAR_BELOW_M)
+
+    n_tex = len(TEXTURE_PATTERNS)
+    sun = torch.stack([_rand(gen, (B,), -1.0, 1.0, device), _rand(gen, (B,), -1.0, 1.0, device),
+                       _rand(gen, (B,), -3.0, -1.0, device)], dim=-1)
+    return Layout(
+        bounds_xy_m=bounds, wall_height_m=wall_height, camera_position_m=cameras,
+        camera_aim_deg=torch.zeros(B, N, 2, device=device),
+        camera_aim_given=torch.zeros(B, N, dtype=torch.bool, device=device),
+        box_center_m=box_center, box_half_size_m=box_half, box_yaw_rad=stacked(box["yaw"], mb, 0.0, ()),
+        box_kind=stacked(box["kind"], mb, 0, (), torch.long), box_valid=box_valid,
+        cyl_center_m=cyl_center, cyl_radius_m=cyl_radius, cyl_z_range_m=cyl_z,
+        cyl_kind=stacked(cyl["kind"], mc, 0, (), torch.long), cyl_valid=cyl_valid,
+        route_xy_m=torch.zeros(B, 0, 2, device=device),
+        ground_kind=torch.full((B,), GROUND_KINDS.index(spec.ground), dtype=torch.long, device=device),
+        ground_color=_rand(gen, (B, 3), 0.15, 0.9, device),
+        ground_texture=torch.randint(0, n_tex, (B,), generator=gen, device=device),
+        wall_color=_rand(gen, (B, 3), 0.15, 0.9, device),
+        wall_texture=torch.randint(0, n_tex, (B,), generator=gen, device=device),
+        box_color=stacked(box["color"], mb, 0.5, (3,)),
+        box_texture=torch.randint(0, n_tex, (B, mb), generator=gen, device=device),
+        cyl_color=stacked(cyl["color"], mc, 0.5, (3,)),
+        cyl_texture=torch.randint(0, n_tex, (B, mc), generator=gen, device=device),
+        texture_seed=torch.randint(0, 2**31 - 1, (B,), generator=gen, device=device),
+        box_texture_seed=torch.full((B, mb), -1, dtype=torch.long, device=device),
+        cyl_texture_seed=torch.full((B, mc), -1, dtype=torch.long, device=device),
+        light_direction=sun / sun.norm(dim=-1, keepdim=True),
+        light_color=_rand(gen, (B, 1), *spec.light, device) * _rand(gen, (B, 3), 0.7, 1.0, device),
+        ambient_light=_rand(gen, (B, 1), *spec.ambient, device).expand(B, 3).clone(),
+        target_color=_rand(gen, (B, 2, 3), 0.0, 1.0, device),
+        target_height_m=_rand(gen, (B,), 1.55, 1.95, device),
+        batch_size=[B], device=device,
+    )
+
+
+MANNEQUINS = CylinderGroup("mannequin", (0, 6), radius_m=(0.18, 0.3), top_m=(1.5, 1.9), palette="person")
+"""Person-sized, person-coloured figures: what a switcher must not take for the target."""
+
+FAMILIES: dict[str, FamilySpec] = {spec.name: spec for spec in (
+    FamilySpec("hall", "indoor hall / warehouse: walls 5-10 m, long tall shelves and columns",
+               size_m=((20.0, 45.0), (14.0, 32.0)), wall_probability=1.0, wall_height_m=(5.0, 10.0),
+               camera_height_m=(2.5, 9.0),
+               boxes=(BoxGroup("shelf", (2, 6), half_xy_m=((2.0, 8.0), (0.3, 0.7)), half_z_m=(0.9, 2.2),
+                               palette="muted", axis_aligned=True),
+                      BoxGroup("block", (0, 4), half_xy_m=((0.3, 1.0), (0.3, 1.0)), half_z_m=(0.3, 0.9))),
+               cylinders=(CylinderGroup("pillar", (0, 6), radius_m=(0.15, 0.5), top_m=(5.0, 10.0), palette="muted"),
+                          MANNEQUINS),
+               ground="room", light=(0.4, 2.0), ambient=(0.2, 0.6)),
+    FamilySpec("square", "open square or park: stalls, statues, mannequins, bollards, lamps; buildings at the edge",
+               size_m=((24.0, 50.0), (20.0, 45.0)), wall_probability=0.0, wall_height_m=(0.0, 0.0),
+               camera_height_m=(3.0, 10.0),
+               boxes=(BoxGroup("stall", (1, 5), half_xy_m=((0.6, 1.6), (0.5, 1.2)), half_z_m=(0.9, 1.4),
+                               palette="bright"),
+                      BoxGroup("building", (0, 4), half_xy_m=((4.0, 10.0), (2.0, 4.0)), half_z_m=(3.0, 9.0),
+                               at_edge=True, palette="muted")),
+               cylinders=(CylinderGroup("statue", (0, 3), radius_m=(0.3, 0.8), top_m=(1.8, 3.5)),
+                          CylinderGroup("bollard", (0, 8), radius_m=(0.08, 0.15), top_m=(0.6, 1.1), palette="dark"),
+                          CylinderGroup("lamp", (0, 4), radius_m=(0.06, 0.12), top_m=(3.5, 6.0), palette="dark"),
+                          MANNEQUINS),
+               ground="grass", light=(0.8, 3.0)),
+    FamilySpec("street", "street grid: building blocks 4-20 m tall, parked cars, lamps, signs",
+               size_m=((30.0, 50.0), (30.0, 50.0)), wall_probability=0.0, wall_height_m=(0.0, 0.0),
+               camera_height_m=(3.0, 10.0), clearance_m=3.0,
+               boxes=(BoxGroup("building", (2, 4), half_xy_m=((3.0, 7.0), (3.0, 7.0)), half_z_m=(2.0, 10.0),
+                               axis_aligned=True, palette="muted"),
+                      BoxGroup("car", (1, 6), half_xy_m=((1.9, 2.3), (0.85, 1.0)), half_z_m=(0.65, 0.8),
+                               axis_aligned=True)),
+               cylinders=(CylinderGroup("lamp", (1, 5), radius_m=(0.06, 0.12), top_m=(4.0, 7.0), palette="dark"),
+                          CylinderGroup("sign", (0, 3), radius_m=(0.3, 0.6), top_m=(2.0, 3.0), palette="bright"),
+                          MANNEQUINS),
+               ground="street"),
+    FamilySpec("courtyard", "courtyard between facades 6-14 m: trees, benches, planters, mannequins",
+               size_m=((16.0, 32.0), (14.0, 28.0)), wall_probability=1.0, wall_height_m=(6.0, 14.0),
+               camera_height_m=(2.0, 10.0),
+               boxes=(BoxGroup("bench", (0, 4), half_xy_m=((0.7, 1.0), (0.25, 0.35)), half_z_m=(0.22, 0.3)),
+                      BoxGroup("planter", (0, 4), half_xy_m=((0.4, 1.2), (0.4, 1.2)), half_z_m=(0.3, 0.6))),
+               cylinders=(CylinderGroup("trunk", (1, 4), radius_m=(0.12, 0.3), top_m=(2.5, 4.0)),
+                          CylinderGroup("canopy", (1, 4), radius_m=(1.2, 2.5), top_m=(4.5, 7.0),
+                                        bottom_m=(2.4, 3.0)),
+                          MANNEQUINS),
+               ground="grass"),
+)}
+"""Every family by name."""
+
+TRAINING_FAMILIES: tuple[str, ...] = ("hall", "square", "street")
+"""The families the ``families`` training mix draws."""
+HELD_OUT_FAMILIES: tuple[str, ...] = ("courtyard",)
+"""Families no training mix draws (validation only)."""
+
+
+def sample_mixture(names: Sequence[str], num_envs: int, num_cameras: int, gen: torch.Generator,
+                   device: torch.device) -> Layout:
+    """Each world one family of ``names`` (uniformly), padded to common obstacle slots."""
+    specs = [FAMILIES[n] for n in names]
+    slots = (max(s.max_boxes for s in specs), max(s.max_cylinders for s in specs))
+    choice = torch.randint(0, len(specs), (num_envs,), generator=gen, device=device)
+    layouts = [sample_family(s, num_envs, num_cameras, gen, device, slots=slots) for s in specs]
+    return torch.stack(layouts, dim=0)[choice, torch.arange(num_envs, device=device)]
+
+
+for _spec in FAMILIES.values():
+    register_scenario(Scenario(_spec.name, True, partial(sample_family, _spec), _spec.description))
+register_scenario(Scenario("families", True, partial(sample_mixture, TRAINING_FAMILIES),
+                           "the training mix: each world a hall, a square or a street"))
