@@ -74,7 +74,7 @@ def evaluate_maps(cfg: TrainPoseConfig, pose_side) -> dict[str, float]:
     for scenario in cfg.eval.scenarios:
         m = evaluate_gated_system(pose_side, scenario, episodes=cfg.eval.episodes, num_cameras=cfg.eval.num_cameras,
                                   seed=cfg.eval.seed, max_steps=cfg.eval.max_steps, switcher_mode="episode",
-                                  device=cfg.device)
+                                  device=cfg.device, early_termination=False)  # run on after a loss, as the test maps
         row[f"eval_{scenario}_error_pose_deg"] = m["per_controller"]["pose"]["mean_error_deg"]
         row[f"eval_{scenario}_success_pose"] = m["per_controller"]["pose"]["success_rate"]
     return row

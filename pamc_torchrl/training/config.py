@@ -16,6 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
+from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.validation import check_choice, check_device, check_float, check_int, check_positive, check_seed
 from pamc_torchrl.world.maps import import_scenario_modules
 from pamc_torchrl.world.scenarios import MAP_FILE_SUFFIXES, get_scenario
@@ -217,11 +218,14 @@ class CollectorSettings(CollectorBackend):
 
 @dataclass
 class EvalSettings:
-    """Periodic deterministic evaluation on the held-out maps.
+    """Periodic deterministic evaluation on the validation maps (it picks ``best.pt``).
+
+    Episodes run on after the target is lost. Held-out test maps are refused
+    (:mod:`pamc_torchrl.evaluation.protocol`).
 
     Attributes:
         every_iters: evaluate every this many iterations (and at the end); 0: only at the end.
-        scenarios: maps.
+        scenarios: maps (validation only).
         episodes: episodes per map (parallel worlds).
         max_steps: episode length.
         num_cameras: cameras per world.
@@ -229,16 +233,17 @@ class EvalSettings:
     """
 
     every_iters: int = 100
-    scenarios: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
+    scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))
     episodes: int = 8
     max_steps: int = 500
     num_cameras: int = 4
-    seed: int = 1000
+    seed: int = VALIDATION_SEED
 
     def __post_init__(self) -> None:
         check_int("eval.every_iters", self.every_iters, minimum=0)
         for scenario in self.scenarios:
             get_scenario(scenario)
+        check_selection_maps("eval.scenarios", self.scenarios)
         check_int("eval.episodes", self.episodes, minimum=1)
         check_int("eval.max_steps", self.max_steps, minimum=1)
         check_int("eval.num_cameras", self.num_cameras, minimum=2)

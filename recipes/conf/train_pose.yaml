@@ -66,13 +66,13 @@ collector:
   ray_num_gpus: 0.0     # per Ray worker (1 for a SAPIEN worker on a GPU node)
   ray_memory_gib: 2.0   # per Ray worker
 
-eval:
+eval:                   # validation: best.pt is chosen here, never on the test maps (garden, urban_city)
   every_iters: 100
-  scenarios: [garden, urban_city]
+  scenarios: [random_room]   # worlds drawn from eval.seed, not the training worlds (seed + iteration)
   episodes: 8
   max_steps: 500
   num_cameras: 4
-  seed: 1000
+  seed: 1000000
 
 checkpoint:
   every_iters: 100

@@ -12,6 +12,7 @@ import pytest
 from pamc_torchrl.training import evaluate_config, train_pose_config
 from pamc_torchrl.training.cli import RecipeConfigError, check_overrides
 from pamc_torchrl.training.vision_config import train_vision_config
+from pamc_torchrl.validation import InputError
 
 REPO = Path(__file__).resolve().parents[2]
 CONF = REPO / "recipes" / "conf"
@@ -125,3 +126,13 @@ def test_hydra_flags_after_overrides_print_the_composed_config():
     done = _run("train_vision", "schedule=full", "--cfg", "job")
     assert done.returncode == 0, done.stderr
     assert "name: full" in done.stdout and "dagger_recovery" in done.stdout
+
+
+@pytest.mark.parametrize("recipe, schema", [("train_pose", train_pose_config), ("train_vision", train_vision_config)])
+def test_training_recipes_refuse_to_choose_on_test_maps(recipe, schema):
+    """The periodic evaluation picks best.pt: a held-out test map there is refused, the validation default is not."""
+    with pytest.raises(InputError, match=r"^eval.scenarios=\['random_room', 'garden'\] is not allowed: garden is a "
+                                         r"held-out test map; .* validation maps only"):
+        check_overrides(CONF, recipe, ["eval.scenarios=[random_room,garden]"], schema)
+    cfg = check_overrides(CONF, recipe, [], schema)
+    assert cfg.eval.scenarios == ["random_room"] and cfg.eval.seed == 1_000_000

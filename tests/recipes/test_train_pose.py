@@ -65,7 +65,7 @@ def test_two_iterations_write_a_checkpoint_that_resume_continues(tmp_path):
     log = read_csv_log(run / "metrics.csv")
     assert log["iteration"] == [1.0, 2.0]
     assert log["imitation_coeff"] == [0.5, 0.25]
-    assert 0.0 <= log["eval_garden_success_pose"][-1] <= 1.0
+    assert 0.0 <= log["eval_random_room_success_pose"][-1] <= 1.0
     saved = torch.load(run / "checkpoint.pt", weights_only=True)
     assert saved["state"]["iteration"] == 2 and saved["config"]["env"]["num_envs"] == NUM_ENVS
     weight = saved["model"]["module.policy_head.2.weight"].clone()

@@ -37,7 +37,7 @@ def tiny_config(tmp_path: Path, total_frames: int, resume: bool = False, dagger_
         "switcher": {"hidden_sizes": [16]},
         "dagger": {"frames": dagger_frames, "replay_batches": 2, "updates_per_iteration": 2},
         "collector": {"rollout_steps": ROLLOUT_STEPS, "total_frames": total_frames},
-        "eval": {"every_iters": 0, "scenarios": ["garden"], "episodes": 1, "max_steps": 3, "num_cameras": 2},
+        "eval": {"every_iters": 0, "scenarios": ["random_room"], "episodes": 1, "max_steps": 3, "num_cameras": 2},
         "checkpoint": {"every_iters": 1, "export_path": str(tmp_path / "export" / "vision_controller.pt")},
     })
 
@@ -54,7 +54,7 @@ def test_two_iterations_write_a_checkpoint_that_resumes(tmp_path):
     assert log["iteration"] == [1.0, 2.0]
     assert log["dagger_stage"] == [1.0, 0.0]
     assert log["beta"][0] == 1.0
-    assert 0.0 <= log["eval_garden_switcher_accuracy"][-1] <= 1.0
+    assert 0.0 <= log["eval_random_room_switcher_accuracy"][-1] <= 1.0
 
     vision, switcher, data = load_vision_system(tmp_path / "export" / "vision_controller.pt")
     assert vision.config.hidden_size == 16 and switcher.feature_size == 16
