@@ -20,7 +20,7 @@ from pamc_torchrl.validation import InvalidValueError
 
 __all__ = ["TEST_MAPS", "VALIDATION_SCENARIOS", "VALIDATION_SEED", "add_test_maps", "check_selection_maps"]
 
-TEST_MAPS: set[str] = {"garden", "urban_city"}
+TEST_MAPS: set[str] = {"garden", "urban_city", "parking_deck", "atrium"}
 """Held-out maps: reported by ``make table``, never used for a choice."""
 VALIDATION_SCENARIOS: tuple[str, ...] = ("random_room",)
 """The maps the training recipes evaluate on by default."""

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import torch
 
 from pamc_torchrl.validation import InvalidValueError
-from pamc_torchrl.world.looks import GROUND_KINDS, KIND, TEXTURE_PATTERNS, ObstacleKind, register_obstacle_kind
+from pamc_torchrl.world.looks import GROUND_KINDS, KIND, TEXTURE_PATTERNS
 from pamc_torchrl.world.scenarios import (
     _FAR_BELOW_M,
     Layout,
@@ -49,21 +49,12 @@ __all__ = ["BoxGroup", "CylinderGroup", "FamilySpec", "FAMILIES", "TRAINING_FAMI
            "sample_family", "sample_mixture"]
 
 Range = tuple[float, float]
+_BACKDROP_GAP_M = 1.0
+"""Gap between the bounds (where cameras stand) and a backdrop box."""
 
 PALETTES: dict[str, Range] = {"wide": (0.05, 0.95), "person": (0.0, 1.0), "muted": (0.25, 0.65),
                               "dark": (0.05, 0.35), "bright": (0.55, 0.95)}
 """Uniform RGB ranges; ``person`` is the target's own clothing distribution (distractors)."""
-
-for _kind in (ObstacleKind("shelf", pattern="stripes", tile_m=(0.5, 1.0), description="warehouse rack (hall)"),
-              ObstacleKind("stall", tile_m=(0.4, 0.8), description="market stall or kiosk (square)"),
-              ObstacleKind("mannequin", pattern="plain", tile_m=None,
-                           description="a person-sized, person-coloured figure: a distractor"),
-              ObstacleKind("statue", tile_m=(0.3, 0.6), description="a statue on its plinth"),
-              ObstacleKind("bollard", pattern="plain", tile_m=None, description="a short post"),
-              ObstacleKind("sign", tile_m=(0.3, 0.6), description="a sign board or a poster pillar")):
-    if _kind.name not in KIND:
-        register_obstacle_kind(_kind)
-
 
 @dataclass(frozen=True)
 class BoxGroup:
@@ -77,7 +68,8 @@ class BoxGroup:
         palette: key of :data:`PALETTES`.
         axis_aligned: yaw in {0, 90} deg (shelves, buildings, cars along streets) rather than any.
         lift_m: height of the box's bottom above the ground.
-        at_edge: placed on a band along the bounds (``True``: far buildings around a square).
+        at_edge: a backdrop just beyond the bounds, behind the camera mounts (the buildings
+            around a square).
     """
 
     kind: str
@@ -160,7 +152,7 @@ def _counted(gen: torch.Generator, count: tuple[int, int], slots: int, batch: in
 
 def _positions(gen: torch.Generator, bounds: torch.Tensor, shape: tuple[int, int], inset_m: float,
                at_edge: bool, device) -> torch.Tensor:
-    """``(B, M, 2)`` uniform points inside the bounds (``at_edge``: in a 3 m band along them)."""
+    """``(B, M, 2)`` uniform points inside the bounds (``at_edge``: on them)."""
     if at_edge:
         frac = torch.rand(shape, generator=gen, device=device)
         return perimeter_points(bounds, frac, inset_m=inset_m)
@@ -209,7 +201,7 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
         yaw = (torch.randint(0, 2, (B, m), generator=gen, device=device) * (math.pi / 2) if g.axis_aligned
                else _rand(gen, (B, m), 0.0, math.pi, device))
         if g.at_edge:
-            xy = _positions(gen, bounds, (B, m), spec.clearance_m, True, device)
+            xy = _positions(gen, bounds, (B, m), 0.0, True, device)
         else:  # the whole footprint stays clearance_m inside the bounds (a long shelf too)
             c, s_ = yaw.cos().abs(), yaw.sin().abs()
             extent = torch.stack([c * half[..., 0] + s_ * half[..., 1], s_ * half[..., 0] + c * half[..., 1]], -1)
@@ -217,10 +209,14 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
             hi = bounds[:, None, [1, 3]] - spec.clearance_m - extent
             u = torch.rand((B, m, 2), generator=gen, device=device)
             xy = torch.where(hi > lo, lo + u * (hi - lo), (lo + hi) / 2)
-        if g.at_edge:  # along the bounds: the long side follows the edge
+        if g.at_edge:  # a backdrop beyond the bounds (and the cameras on them), its long side along the edge
+            centre = bounds.view(B, 1, 2, 2).mean(-1)
             on_x_edge = (xy[..., 1] - bounds[:, None, 2]).abs().minimum((xy[..., 1] - bounds[:, None, 3]).abs()) \
                 < (xy[..., 0] - bounds[:, None, 0]).abs().minimum((xy[..., 0] - bounds[:, None, 1]).abs())
             yaw = torch.where(on_x_edge, 0.0, math.pi / 2)
+            outward = torch.where(on_x_edge[..., None], torch.tensor([0.0, 1.0], device=device),
+                                  torch.tensor([1.0, 0.0], device=device)) * (xy - centre).sign()
+            xy = xy + outward * (half[..., 1:2] + _BACKDROP_GAP_M)
         box["center"].append(torch.cat([xy, half[..., 2:3] + g.lift_m], dim=-1))
         box["half"].append(half)
         box["yaw"].append(yaw)
@@ -295,7 +291,7 @@ FAMILIES: dict[str, FamilySpec] = {spec.name: spec for spec in (
     FamilySpec("hall", "indoor hall / warehouse: walls 5-10 m, long tall shelves and columns",
                size_m=((20.0, 45.0), (14.0, 32.0)), wall_probability=1.0, wall_height_m=(5.0, 10.0),
                camera_height_m=(2.5, 9.0),
-               boxes=(BoxGroup("shelf", (2, 6), half_xy_m=((2.0, 8.0), (0.3, 0.7)), half_z_m=(0.9, 2.2),
+               boxes=(BoxGroup("rack", (2, 6), half_xy_m=((2.0, 8.0), (0.3, 0.7)), half_z_m=(0.9, 2.2),
                                palette="muted", axis_aligned=True),
                       BoxGroup("block", (0, 4), half_xy_m=((0.3, 1.0), (0.3, 1.0)), half_z_m=(0.3, 0.9))),
                cylinders=(CylinderGroup("pillar", (0, 6), radius_m=(0.15, 0.5), top_m=(5.0, 10.0), palette="muted"),

@@ -4,8 +4,13 @@
   dims and brightens as clouds pass; the person walks a fixed loop.
 * ``urban_city``: a city block with buildings, a street loop, street trees, benches, lamps and
   parked cars; cameras on poles around the block.
+* ``parking_deck``: a low, dim parking level: a grid of concrete columns, rows of parked cars,
+  cameras just under the 3.2 m ceiling line; the person walks the driving lanes.
+* ``atrium``: a bright, 14 m tall shopping atrium: cameras 9 m up looking down, kiosks, a
+  fountain, columns and shop-window mannequins dressed like the person.
 
-Both are evaluated once per release (``make table``) and never used to choose anything.
+All four are held out (:data:`~pamc_torchrl.evaluation.protocol.TEST_MAPS`): evaluated once per
+release and never used to choose anything.
 Importing :mod:`pamc_torchrl.world` registers them.
 """
 
@@ -16,7 +21,7 @@ import zlib
 from pamc_torchrl.world.looks import LightSchedule
 from pamc_torchrl.world.maps import Box, CameraRing, Cylinder, Light, MapSpec, Person
 
-__all__ = ["GARDEN", "URBAN_CITY", "tree"]
+__all__ = ["GARDEN", "URBAN_CITY", "PARKING_DECK", "ATRIUM", "tree"]
 
 _TRUNK = (0.36, 0.25, 0.14)
 _LEAVES = (0.16, 0.42, 0.14)
@@ -119,5 +124,76 @@ URBAN_CITY = MapSpec(
     texture_seed=zlib.crc32(b"street"),
 )
 
+_CONCRETE = (0.55, 0.55, 0.53)
+
+PARKING_DECK = MapSpec(
+    name="parking_deck",
+    description="held-out test map: a low, dim parking level with a grid of columns and rows of parked cars",
+    bounds_m=(-16.0, 16.0, -10.0, 10.0),
+    wall_height_m=3.2,
+    cameras=CameraRing(height_m=2.8, inset_m=0.4, phase=0.11),
+    boxes=(
+        *(Box(x, y, (0.95, 2.0, 0.72), kind="car", color=color, texture="plain")
+          for (x, y), color in zip(
+              ((-13.0, -7.8), (-10.6, -7.8), (-5.2, -7.8), (-2.8, -7.8), (2.6, -7.8), (7.9, -7.8), (12.8, -7.8),
+               (-12.4, 7.8), (-7.6, 7.8), (-5.1, 7.8), (0.2, 7.8), (5.5, 7.8), (10.4, 7.8), (12.9, 7.8)),
+              ((0.7, 0.1, 0.1), (0.85, 0.85, 0.85), (0.1, 0.1, 0.12), (0.15, 0.3, 0.6), (0.6, 0.6, 0.62),
+               (0.8, 0.7, 0.2), (0.2, 0.45, 0.25), (0.9, 0.9, 0.92), (0.45, 0.1, 0.1), (0.1, 0.12, 0.3),
+               (0.5, 0.5, 0.5), (0.75, 0.4, 0.1), (0.12, 0.12, 0.12), (0.3, 0.55, 0.7)))),
+    ),
+    cylinders=tuple(Cylinder(x, y, 0.32, z_top_m=3.2, kind="pillar", color=_CONCRETE, texture="noise")
+                    for x in (-10.0, -3.4, 3.4, 10.0) for y in (-3.2, 3.2)),
+    route=((-13.8, -4.6), (-6.7, -4.6), (0.0, -4.6), (6.7, -4.6), (13.8, -4.6), (13.8, 0.0), (13.8, 4.6),
+           (6.7, 4.6), (0.0, 4.6), (0.0, 0.0), (-6.7, 0.0), (-6.7, 4.6), (-13.8, 4.6), (-13.8, 0.0)),
+    ground_kind="room",
+    ground_color=(0.42, 0.42, 0.41),
+    ground_texture="stripes",
+    wall_color=(0.5, 0.5, 0.48),
+    wall_texture="noise",
+    light=Light(direction=(0.1, 0.05, -0.99), color=(1.1, 1.1, 1.0), ambient=(0.28, 0.28, 0.3)),
+    person=Person(shirt_color=(0.55, 0.55, 0.52), trousers_color=(0.1, 0.1, 0.12), height_m=1.8),
+)
+
+_CREAM = (0.86, 0.82, 0.72)
+
+ATRIUM = MapSpec(
+    name="atrium",
+    description="held-out test map: a bright 14 m shopping atrium seen from 9 m up, kiosks, a fountain, mannequins",
+    bounds_m=(-12.0, 12.0, -12.0, 12.0),
+    wall_height_m=14.0,
+    cameras=CameraRing(height_m=9.0, inset_m=0.6, phase=0.0),
+    boxes=(
+        Box(-5.5, -5.5, (1.2, 0.9, 1.25), yaw_rad=0.785, kind="stall", color=(0.85, 0.2, 0.25), texture="stripes"),
+        Box(5.5, -5.5, (1.2, 0.9, 1.25), yaw_rad=-0.785, kind="stall", color=(0.2, 0.5, 0.85), texture="stripes"),
+        Box(5.5, 5.5, (1.2, 0.9, 1.25), yaw_rad=0.785, kind="stall", color=(0.95, 0.75, 0.15), texture="dots"),
+        Box(-5.5, 5.5, (1.2, 0.9, 1.25), yaw_rad=-0.785, kind="stall", color=(0.3, 0.7, 0.35), texture="dots"),
+        Box(0.0, -10.4, (2.5, 0.35, 0.25), kind="bench", color=(0.35, 0.25, 0.18), texture="stripes"),
+        Box(0.0, 10.4, (2.5, 0.35, 0.25), kind="bench", color=(0.35, 0.25, 0.18), texture="stripes"),
+        Box(-10.4, 0.0, (0.5, 1.5, 0.45), kind="planter", color=(0.4, 0.36, 0.3), texture="noise"),
+        Box(10.4, 0.0, (0.5, 1.5, 0.45), kind="planter", color=(0.4, 0.36, 0.3), texture="noise"),
+    ),
+    cylinders=(
+        Cylinder(0.0, 0.0, 2.0, z_top_m=0.8, kind="planter", color=(0.55, 0.65, 0.75), texture="noise"),
+        *(Cylinder(x, y, 0.5, z_top_m=14.0, kind="pillar", color=_CREAM, texture="plain")
+          for x, y in ((-8.0, -8.0), (8.0, -8.0), (8.0, 8.0), (-8.0, 8.0))),
+        # shop-window mannequins along the walls, dressed like the person and not
+        *(Cylinder(x, y, 0.22, z_top_m=1.75, kind="mannequin", color=color, texture="plain")
+          for (x, y), color in zip(((-11.2, -6.0), (-11.2, 6.0), (11.2, -6.5), (11.2, 6.5), (-3.5, 11.2),
+                                    (3.5, 11.2), (-3.5, -11.2), (3.5, -11.2)),
+                                   ((0.15, 0.6, 0.3), (0.8, 0.8, 0.8), (0.15, 0.6, 0.3), (0.2, 0.2, 0.6),
+                                    (0.7, 0.3, 0.5), (0.15, 0.6, 0.3), (0.9, 0.5, 0.1), (0.1, 0.1, 0.1)))),
+    ),
+    route=((0.0, -7.6), (3.8, -3.8), (7.6, 0.0), (3.8, 3.8), (0.0, 7.6), (-3.8, 3.8), (-7.6, 0.0), (-3.8, -3.8)),
+    ground_kind="room",
+    ground_color=(0.9, 0.88, 0.82),
+    ground_texture="checker",
+    wall_color=_CREAM,
+    wall_texture="grid",
+    light=Light(direction=(0.2, -0.3, -0.93), color=(3.4, 3.3, 3.1), ambient=(0.5, 0.5, 0.5)),
+    person=Person(shirt_color=(0.15, 0.6, 0.3), trousers_color=(0.8, 0.8, 0.78), height_m=1.68),
+)
+
 GARDEN.register(replace=True)
 URBAN_CITY.register(replace=True)
+PARKING_DECK.register(replace=True)
+ATRIUM.register(replace=True)

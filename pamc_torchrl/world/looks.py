@@ -180,6 +180,13 @@ for _kind in (
     ObstacleKind("lamp", pattern="plain", tile_m=(1.0, 1.0), glow_top=True),
     ObstacleKind("car", pattern="car", tile_m=None),
     ObstacleKind("planter", tile_m=(0.5, 0.8)),
+    ObstacleKind("rack", pattern="stripes", tile_m=(0.5, 1.0), description="a long warehouse rack (hall)"),
+    ObstacleKind("stall", tile_m=(0.4, 0.8), description="market stall or kiosk"),
+    ObstacleKind("mannequin", pattern="plain", tile_m=None,
+                 description="a person-sized, person-coloured figure: a distractor"),
+    ObstacleKind("statue", tile_m=(0.3, 0.6), description="a statue on its plinth"),
+    ObstacleKind("bollard", pattern="plain", tile_m=None, description="a short post"),
+    ObstacleKind("sign", tile_m=(0.3, 0.6), description="a sign board or a poster pillar"),
 ):
     register_obstacle_kind(_kind)
 for _ground in (GroundKind("room", (1.0, 3.0)), GroundKind("grass", (1.5, 2.5)),
