@@ -1,8 +1,10 @@
-# The shipped phase-2 curriculum: `python recipes/train_vision.py schedule=full` (`make train-vision`).
+# The phase-2 curriculum: `python recipes/train_vision.py schedule=full` (`make train-vision`).
 # Each stage starts from the previous stage's final weights with a fresh optimiser; `settings`
 # replace recipes/conf/train_vision.yaml's for that stage only. The budget (296k world-steps of
-# DAgger) is that of the eight hand-chained runs behind the previous release, in four stages on
-# today's random_room, followed by the paper's gated A2C + switcher BCE.
+# DAgger) is that of the eight hand-chained runs behind the shipped weights, in four stages on
+# today's random_room. The paper's gated A2C stage is not in it: from these weights it degraded
+# the validation figures (Mean Error 1.99 -> 13.82 deg; docs/recipes.md), so it is a schedule of
+# its own (schedule=a2c_finetune init_checkpoint=...).
 name: full
 stages:
   - name: dagger_oracle
@@ -30,11 +32,3 @@ stages:
       dagger: {frames: 120000, beta_start: 0.0, beta_end: 0.0, lr: 1.0e-4, class_weighting: balanced}
       switcher_loss: {coeff: 2.0}
       collector: {total_frames: 120000}
-  - name: a2c
-    note: "the paper's phase 2: gated A2C on the vision-driven camera-steps + switcher BCE, from the DAgger weights"
-    settings:
-      env: {early_termination: false, aim_kick_probability: 0.01}
-      dagger: {frames: 0}
-      switcher_loss: {coeff: 2.0}
-      optim: {lr: 3.0e-5}
-      collector: {total_frames: 24000}
