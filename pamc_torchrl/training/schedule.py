@@ -158,6 +158,11 @@ def combine_stage_logs(stage_csvs: Sequence[Path], out_csv: Path) -> Path:
     return out_csv
 
 
+def _command_line() -> list[str]:
+    """This process's command line as the user typed it (without the job name the recipes add)."""
+    return [Path(sys.executable).name, *(a for a in sys.argv if not a.startswith("hydra.job.name="))]
+
+
 def run_schedule(base: Mapping[str, Any], stages: Sequence[Stage], *, output_dir: str | os.PathLike,
                  train: Callable[[dict[str, Any]], Mapping[str, Any]], export_path: str | os.PathLike | None = None,
                  plot: Callable[[Path, Path], Any] | None = None,
@@ -180,7 +185,7 @@ def run_schedule(base: Mapping[str, Any], stages: Sequence[Stage], *, output_dir
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     manifest: dict[str, Any] = {
-        "command": " ".join(command if command is not None else [Path(sys.executable).name, *sys.argv]),
+        "command": " ".join(command if command is not None else _command_line()),
         "commit": git_commit(), "seed": int(base["seed"]), "output_dir": str(out), "stages": []}
     init = base.get("init_checkpoint")
     csvs = []
