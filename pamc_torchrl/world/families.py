@@ -19,6 +19,7 @@ Every family has 3-6 camera mounts at 2-10 m and accepts any camera count ``N >=
 
 Examples:
     >>> import torch
+    >>> from pamc_torchrl.world import get_scenario
     >>> layout = get_scenario("hall").sample(2, 4, torch.Generator().manual_seed(0), torch.device("cpu"))
     >>> layout.batch_size, layout.camera_position_m.shape
     (torch.Size([2]), torch.Size([2, 4, 3]))
