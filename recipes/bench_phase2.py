@@ -21,19 +21,18 @@ that the learning per frame is the same in every row.
 
 from __future__ import annotations
 
-import importlib.util
 import statistics
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.training.csvlog import read_csv_log
 from pamc_torchrl.training.vision_config import train_vision_config
 
 __all__ = ["PHASE2_VARIANTS", "benchmark_phase2"]
-
-_RECIPES = Path(__file__).resolve().parent
 
 PHASE2_VARIANTS: dict[str, dict[str, Any]] = {
     "baseline": {"collector": {"backend": "single"}, "compute": {"channels_last": False, "autocast": "none"}},
@@ -44,24 +43,11 @@ PHASE2_VARIANTS: dict[str, dict[str, Any]] = {
 """Settings each variant changes on top of the common ones."""
 
 
-def _recipe():
-    spec = importlib.util.spec_from_file_location("train_vision_recipe", _RECIPES / "train_vision.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _one_run(settings: DictConfig, warmup: int) -> float:
+    from train_vision import train  # recipes/ is on sys.path (benchmark.py, the tests)
 
-
-def _merge(base: dict, update: Mapping) -> dict:
-    out = dict(base)
-    for key, value in update.items():
-        out[key] = _merge(out.get(key, {}), value) if isinstance(value, Mapping) else value
-    return out
-
-
-def _one_run(recipe, settings: dict, warmup: int) -> float:
     with tempfile.TemporaryDirectory(prefix="bench_phase2_") as tmp:
-        cfg = train_vision_config(_merge(settings, {"output_dir": tmp}))
-        recipe.train(cfg)
+        train(train_vision_config(OmegaConf.merge(settings, {"output_dir": tmp})))
         log = read_csv_log(Path(tmp) / "metrics.csv")
     frames, wall = log["frames"], log["wall_time_s"]
     return (frames[-1] - frames[warmup - 1]) / (wall[-1] - wall[warmup - 1])
@@ -95,10 +81,9 @@ def benchmark_phase2(variants: Sequence[str] = tuple(PHASE2_VARIANTS), *, iterat
               "dagger": {"frames": frames, "updates_per_iteration": updates_per_iteration},
               "collector": {"rollout_steps": rollout_steps, "total_frames": frames},
               "eval": {"scenarios": []}, "checkpoint": {"every_iters": iterations}}
-    recipe = _recipe()
     rows: list[dict] = []
     for name in variants:
-        runs = [_one_run(recipe, _merge(common, PHASE2_VARIANTS[name]), warmup) for _ in range(repeats)]
+        runs = [_one_run(OmegaConf.merge(common, PHASE2_VARIANTS[name]), warmup) for _ in range(repeats)]
         row = {"suite": "phase2", "variant": name, "settings": PHASE2_VARIANTS[name],
                "world_steps_per_s": statistics.median(runs), "runs_world_steps_per_s": runs,
                "camera_frames_per_s": 4 * statistics.median(runs),

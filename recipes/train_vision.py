@@ -119,13 +119,12 @@ def dagger_beta(cfg: TrainVisionConfig, frames: int) -> float:
     return cfg.dagger.beta_start + (cfg.dagger.beta_end - cfg.dagger.beta_start) * fraction
 
 
-def learning_rate(cfg: TrainVisionConfig, frames: int, total_iterations: int) -> float:
-    """The learning rate of the update after ``frames`` world-steps: ``dagger.lr`` during DAgger,
-    then ``optim.lr`` decaying linearly to ``optim.lr * optim.lr_final_fraction`` at the end."""
-    if frames < cfg.dagger.frames:
+def learning_rate(cfg: TrainVisionConfig, iteration: int, frames_per_batch: int, total_iterations: int) -> float:
+    """The learning rate of update ``iteration`` (0-based): ``dagger.lr`` during DAgger, then
+    ``optim.lr`` decaying linearly to ``optim.lr * optim.lr_final_fraction`` at the end."""
+    if iteration * frames_per_batch < cfg.dagger.frames:
         return cfg.dagger.lr
-    frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.batch_workers
-    progress = (frames // frames_per_batch) / max(total_iterations - 1, 1)
+    progress = iteration / max(total_iterations - 1, 1)
     return cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
 
 
@@ -180,7 +179,7 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     frames_per_batch = cfg.env.num_envs * cfg.collector.rollout_steps * cfg.collector.batch_workers
     total_iterations = math.ceil(cfg.collector.total_frames / frames_per_batch)
     scheduler = torch.optim.lr_scheduler.LambdaLR(
-        optimizer, lambda iteration: learning_rate(cfg, iteration * frames_per_batch, total_iterations) / cfg.optim.lr)
+        optimizer, lambda iteration: learning_rate(cfg, iteration, frames_per_batch, total_iterations) / cfg.optim.lr)
 
     # ---- resume
     state = TrainingState()

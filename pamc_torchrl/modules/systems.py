@@ -103,29 +103,17 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_actor(pose))
 
 
-class _AllVision(TensorDictModuleBase):
-    """Labels every camera as seeing (the SV baseline: the vision controller drives every camera)."""
+class _FilledLike(TensorDictModuleBase):
+    """Writes ``out_key`` = ``fill`` in the shape and dtype of ``like_key`` (SV's fixed switcher and pose side)."""
 
-    def __init__(self, label_key=keys.SWITCH_LABEL, like_key=keys.VISION_STATE_VALUE) -> None:
+    def __init__(self, fill: float, like_key, out_key) -> None:
         super().__init__()
-        self.in_keys = [like_key]
-        self.out_keys = [label_key]
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        like = tensordict.get(self.in_keys[0])
-        return tensordict.set(self.out_keys[0], torch.ones_like(like))
-
-
-class _NoPose(TensorDictModuleBase):
-    """A pose side that is never used (SV): proposes "keep still"."""
-
-    def __init__(self, like_key=keys.VISION_ACTION, out_key=keys.POSE_ACTION) -> None:
-        super().__init__()
+        self.fill = fill
         self.in_keys = [like_key]
         self.out_keys = [out_key]
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        return tensordict.set(self.out_keys[0], torch.zeros_like(tensordict.get(self.in_keys[0])))
+        return tensordict.set(self.out_keys[0], torch.full_like(tensordict.get(self.in_keys[0]), self.fill))
 
 
 def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = None) -> SwitchGatedPolicy:
@@ -140,7 +128,10 @@ def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = 
     from tensordict.nn import TensorDictSequential
 
     vision_side = TensorDictSequential(*parts) if len(parts) > 1 else parts[0]
-    return SwitchGatedPolicy(vision_side, _AllVision(), _NoPose())
+    # every camera labelled as seeing; a pose side that is never used proposes "keep still"
+    all_vision = _FilledLike(1, like_key=keys.VISION_STATE_VALUE, out_key=keys.SWITCH_LABEL)
+    no_pose = _FilledLike(0, like_key=keys.VISION_ACTION, out_key=keys.POSE_ACTION)
+    return SwitchGatedPolicy(vision_side, all_vision, no_pose)
 
 
 # ---------------------------------------------------------------------- checkpoints
