@@ -1,14 +1,17 @@
 """`make table`: the paper's Table 1 (and the extra rows) from ``recipes/evaluate.py`` runs.
 
-For every row of ``conf/make_table.yaml`` and every map it runs
+For every row of ``conf/make_table.yaml`` and every held-out test map it runs
 
     .venv/bin/python recipes/evaluate.py policy=<row> env=<row's env> scenario=<map> episodes=E seed=S ...
 
-in a separate process (``workers`` at once), shows progress, reads each ``metrics.json`` and
-writes ``<output>.md`` (the Table-1 layout, see :mod:`pamc_torchrl.evaluation.tables`),
-``<output>.csv`` and ``<output>.png``. A row is listed as "not available: <why>" instead of
-being run when a file it needs (a trained checkpoint) does not exist, when
-``recipes/evaluate.py`` does not know its ``policy=`` name, or when its evaluation fails.
+in a separate process (``workers`` at once), and the same for the rows of ``validation.rows`` on
+the validation worlds (``validation.scenarios``, seed ``validation.seed``, episodes running on
+after a loss). It shows progress, reads each ``metrics.json`` and writes ``<output>.md`` (the
+Table-1 layout on the test maps, the validation worlds apart, the switcher and the release bars
+per map; see :mod:`pamc_torchrl.evaluation.tables`), ``<output>.csv`` and ``<output>.png``. A
+row is listed as "not available: <why>" instead of being run when a file it needs (a trained
+checkpoint) does not exist, when ``recipes/evaluate.py`` does not know its ``policy=`` name, or
+when its evaluation fails.
 
     .venv/bin/python recipes/make_table.py                       # what `make table` runs
     .venv/bin/python recipes/make_table.py episodes=20 max_steps=500 workers=2
@@ -31,6 +34,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.evaluation.tables import TableRow, write_results
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import map_label
@@ -60,6 +64,8 @@ class RowSpec:
         unavailable: the reason shown for a row with ``evaluable: false``.
         reference: a row that reads ground truth (oracle; the phase-1 gate rows, whose seeing cameras
             follow the VirtualTracker): shown but never bold.
+        episodes: this row's episodes per map instead of the table's (``None``: the table's); the
+            OpenCV trackers use fewer, their CPU cost per step being several times the others'.
     """
 
     name: str
@@ -70,6 +76,51 @@ class RowSpec:
     evaluable: bool = True
     unavailable: str = ""
     reference: bool = False
+    episodes: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.episodes is not None:
+            check_int(f"rows.{self.name}.episodes", self.episodes, minimum=1)
+
+
+@dataclass
+class ValidationSettings:
+    """The validation part of the table: where choices are made, reported apart from the test maps.
+
+    Attributes:
+        scenarios: validation scenarios (never a test map); empty: no validation part.
+        seed: their seed (training never draws it).
+        episodes: episodes per (row, scenario).
+        early_termination: whether an episode ends once fewer than two cameras track (``False``:
+            they run on after a loss, as on the test maps).
+        rows: names of the rows evaluated there (the learned ones and the GT gate).
+    """
+
+    scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))
+    seed: int = VALIDATION_SEED
+    episodes: int = 10
+    early_termination: bool = False
+    rows: list[str] = field(default_factory=lambda: ["ours", "sv", "mv", "sv_p", "gt_gate"])
+
+    def __post_init__(self) -> None:
+        for scenario in self.scenarios:
+            get_scenario(scenario)
+        check_selection_maps("validation.scenarios", self.scenarios)
+        check_seed("validation.seed", self.seed, allow_none=False)
+        check_int("validation.episodes", self.episodes, minimum=1)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One evaluation: a row on one map of one split (``test`` or ``validation``); hashed by their names."""
+
+    row: RowSpec = field(compare=False)
+    map_name: str
+    split: str = "test"
+    row_name: str = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "row_name", self.row.name)
 
 
 @dataclass
@@ -77,7 +128,7 @@ class MakeTableConfig:
     """Settings of ``recipes/make_table.py``.
 
     Attributes:
-        maps: map names, in table order.
+        maps: the held-out test maps, in table order.
         episodes: episodes per row and map (parallel worlds of one evaluation).
         max_steps: episode length.
         seed: evaluation seed (the same for every row: same starts, same blind cameras).
@@ -93,6 +144,7 @@ class MakeTableConfig:
         skip: rows not run this time, name -> reason; they are listed as "not available: <reason>".
         scenario_modules: modules (or ``.py`` files) that register maps; imported here and passed to
             every evaluation, so ``maps=`` may name their maps (or map files).
+        validation: the validation part (:class:`ValidationSettings`).
     """
 
     maps: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
@@ -110,6 +162,7 @@ class MakeTableConfig:
     resume: bool = False
     skip: dict[str, str] = field(default_factory=dict)
     scenario_modules: list[str] = field(default_factory=list)
+    validation: ValidationSettings = field(default_factory=ValidationSettings)
 
     def __post_init__(self) -> None:
         for scenario in self.maps:
@@ -123,6 +176,21 @@ class MakeTableConfig:
         names = [r.name for r in self.rows]
         for name in self.only:
             check_choice("only", name, names)
+        for name in self.validation.rows:
+            check_choice("validation.rows", name, names)
+
+    def job_settings(self, job: Job) -> dict[str, Any]:
+        """The ``recipes/evaluate.py`` settings of one job that its ``metrics.json`` records."""
+        validation = job.split == "validation"
+        episodes = self.validation.episodes if validation else job.row.episodes or self.episodes
+        return {"policy": job.row.name, "env": job.row.env, "scenario": job.map_name, "episodes": episodes,
+                "seed": self.validation.seed if validation else self.seed, "max_steps": self.max_steps,
+                "num_cameras": self.num_cameras, "early_termination": False if validation else None}
+
+    def job_dir(self, job: Job) -> Path:
+        """Where one job writes ``metrics.json`` and ``log.txt``."""
+        base = Path(self.runs_dir) / ("validation" if job.split == "validation" else "")
+        return base / f"{job.row.name}_{map_label(job.map_name)}"
 
 
 def known_policies() -> tuple[str, ...]:
@@ -147,27 +215,26 @@ def unavailable_reason(row: RowSpec, policies: Sequence[str], skip: dict[str, st
     return None
 
 
-def evaluation_command(cfg: MakeTableConfig, row: RowSpec, map_name: str, out_dir: Path) -> list[str]:
-    """The ``recipes/evaluate.py`` command line of one (row, map)."""
-    return [cfg.python, str(EVALUATE), f"policy={row.name}", f"env={row.env}", f"scenario={map_name}",
-            f"episodes={cfg.episodes}", f"seed={cfg.seed}", f"max_steps={cfg.max_steps}",
-            f"num_cameras={cfg.num_cameras}", f"output_dir={out_dir}",
+def evaluation_command(cfg: MakeTableConfig, job: Job, out_dir: Path) -> list[str]:
+    """The ``recipes/evaluate.py`` command line of one job."""
+    settings = cfg.job_settings(job)
+    if settings["early_termination"] is None:
+        del settings["early_termination"]  # each map's own rule (the test maps never end early)
+    return [cfg.python, str(EVALUATE), *(f"{k}={str(v).lower() if isinstance(v, bool) else v}"
+                                         for k, v in settings.items()), f"output_dir={out_dir}",
             *([f"scenario_modules=[{','.join(cfg.scenario_modules)}]"] if cfg.scenario_modules else [])]
 
 
 HYDRA_HINT = "Set the environment variable HYDRA_FULL_ERROR"
-RESUME_KEYS = ("policy", "env", "scenario", "episodes", "seed", "max_steps", "num_cameras")
-"""Settings a reused ``metrics.json`` must match (``resume=true``)."""
 
 
-def _reusable(metrics_path: Path, cfg: "MakeTableConfig", row: "RowSpec", map_name: str) -> dict[str, Any] | None:
-    """The metrics of an earlier evaluation with the same settings, or ``None``."""
+def _reusable(metrics_path: Path, cfg: "MakeTableConfig", job: Job) -> dict[str, Any] | None:
+    """The metrics of an earlier evaluation with the same settings (:meth:`MakeTableConfig.job_settings`), or ``None``."""
     if not metrics_path.exists():
         return None
     m = json.loads(metrics_path.read_text())
-    wanted = {"policy": row.name, "env": row.env, "scenario": map_name, "episodes": cfg.episodes,
-              "seed": cfg.seed, "max_steps": cfg.max_steps, "num_cameras": cfg.num_cameras}
-    return m if all(m.get("settings", {}).get(k) == wanted[k] for k in RESUME_KEYS) else None
+    wanted = cfg.job_settings(job)
+    return m if all(m.get("settings", {}).get(k) == v for k, v in wanted.items()) else None
 
 
 def _last_line(path: Path) -> str:
@@ -176,35 +243,39 @@ def _last_line(path: Path) -> str:
     return lines[-1][-ERROR_TAIL_CHARS:] if lines else "no output"
 
 
-def run_evaluations(cfg: MakeTableConfig, jobs: list[tuple[RowSpec, str]]) -> dict[tuple[str, str], Any]:
+def _job_name(job: Job) -> str:
+    return f"{job.row.name} on {job.map_name}" + (" (validation)" if job.split == "validation" else "")
+
+
+def run_evaluations(cfg: MakeTableConfig, jobs: list[Job]) -> dict[Job, Any]:
     """Runs the evaluations, ``cfg.workers`` at once, printing progress.
 
     Returns:
-        ``{(row, map): metrics dict}`` for the ones that succeeded and ``{(row, map): "error text"}``
-        for the ones that failed.
+        ``{job: metrics dict}`` for the ones that succeeded and ``{job: "error text"}`` for the
+        ones that failed.
     """
-    results: dict[tuple[str, str], Any] = {}
+    results: dict[Job, Any] = {}
     pending = list(jobs)
-    running: dict[tuple[str, str], tuple[subprocess.Popen, float, Path]] = {}
+    running: dict[Job, tuple[subprocess.Popen, float, Path]] = {}
     env = {**os.environ, **THREAD_ENV}
     start = last_beat = time.monotonic()
     total = len(jobs)
     while pending or running:
         while pending and len(running) < cfg.workers:
-            row, map_name = pending.pop(0)
-            out_dir = Path(cfg.runs_dir) / f"{row.name}_{map_label(map_name)}"
+            job = pending.pop(0)
+            out_dir = cfg.job_dir(job)
             out_dir.mkdir(parents=True, exist_ok=True)
-            reused = _reusable(out_dir / "metrics.json", cfg, row, map_name) if cfg.resume else None
+            reused = _reusable(out_dir / "metrics.json", cfg, job) if cfg.resume else None
             if reused is not None:
-                results[(row.name, map_name)] = reused
+                results[job] = reused
                 print(f"[{len(results)}/{total}] reused {out_dir / 'metrics.json'}", flush=True)
                 continue
             (out_dir / "metrics.json").unlink(missing_ok=True)
             log = (out_dir / "log.txt").open("w")
-            proc = subprocess.Popen(evaluation_command(cfg, row, map_name, out_dir), cwd=REPO, stdout=log,
+            proc = subprocess.Popen(evaluation_command(cfg, job, out_dir), cwd=REPO, stdout=log,
                                     stderr=subprocess.STDOUT, env=env)
-            running[(row.name, map_name)] = (proc, time.monotonic(), out_dir)
-            print(f"[{len(results)}/{total}] started {row.name} on {map_name}", flush=True)
+            running[job] = (proc, time.monotonic(), out_dir)
+            print(f"[{len(results)}/{total}] started {_job_name(job)}", flush=True)
         time.sleep(1.0)
         for key, (proc, t0, out_dir) in list(running.items()):
             if proc.poll() is None:
@@ -218,49 +289,66 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[tuple[RowSpec, str]]) -> di
             else:
                 results[key] = f"evaluation failed (exit {proc.returncode}): {_last_line(out_dir / 'log.txt')}"
                 status = results[key]
-            print(f"[{len(results)}/{total}] {key[0]} on {key[1]} done in {time.monotonic() - t0:.0f} s: {status}",
+            print(f"[{len(results)}/{total}] {_job_name(key)} done in {time.monotonic() - t0:.0f} s: {status}",
                   flush=True)
         now = time.monotonic()
         if running and now - last_beat >= cfg.heartbeat_s:
-            names = ", ".join(f"{r} on {m} ({now - t0:.0f} s)" for (r, m), (_, t0, _) in running.items())
+            names = ", ".join(f"{_job_name(j)} ({now - t0:.0f} s)" for j, (_, t0, _) in running.items())
             print(f"[{len(results)}/{total}] {now - start:.0f} s elapsed; running: {names}", flush=True)
             last_beat = now
     return results
 
 
-def build_rows(cfg: MakeTableConfig, policies: Sequence[str]) -> tuple[list[TableRow], float]:
-    """Evaluates every available row on every map; returns the table rows and the wall time in seconds."""
+def build_rows(cfg: MakeTableConfig, policies: Sequence[str]) -> tuple[list[TableRow], list[TableRow], float]:
+    """Evaluates every available row on every test map, and the validation rows on the validation worlds.
+
+    Returns:
+        The test rows, the validation rows and the wall time in seconds.
+    """
     specs = [r for r in cfg.rows if not cfg.only or r.name in cfg.only]
+    validation_specs = [r for r in specs if r.name in cfg.validation.rows] if cfg.validation.scenarios else []
     reasons = {r.name: unavailable_reason(r, policies, cfg.skip) for r in specs}
-    jobs = [(r, m) for r in specs if reasons[r.name] is None for m in cfg.maps]
+    splits = (("test", specs, cfg.maps), ("validation", validation_specs, cfg.validation.scenarios))
+    jobs = [Job(r, m, split) for split, split_specs, maps in splits for r in split_specs if reasons[r.name] is None
+            for m in maps]
     for r in specs:
         if reasons[r.name]:
             print(f"not available: {r.name}: {reasons[r.name]}", flush=True)
     start = time.monotonic()
     results = run_evaluations(cfg, jobs)
     wall_s = time.monotonic() - start
-    rows = []
-    for r in specs:
-        if reasons[r.name]:
-            rows.append(TableRow(r.name, r.label, unavailable=reasons[r.name], note=r.note, reference=r.reference))
-            continue
-        errors = [results[(r.name, m)] for m in cfg.maps if isinstance(results[(r.name, m)], str)]
-        metrics = {m: results[(r.name, m)] for m in cfg.maps if not isinstance(results[(r.name, m)], str)}
-        rows.append(TableRow(r.name, r.label, metrics=metrics, unavailable=errors[0] if errors else None,
-                             note=r.note, reference=r.reference))
-    return rows, wall_s
+    tables: list[list[TableRow]] = []
+    for split, split_specs, maps in splits:
+        rows = []
+        for r in split_specs:
+            if reasons[r.name]:
+                rows.append(TableRow(r.name, r.label, unavailable=reasons[r.name], note=r.note, reference=r.reference))
+                continue
+            done = {m: results[Job(r, m, split)] for m in maps}
+            errors = [v for v in done.values() if isinstance(v, str)]
+            rows.append(TableRow(r.name, r.label, metrics={m: v for m, v in done.items() if not isinstance(v, str)},
+                                 unavailable=errors[0] if errors else None, note=r.note, reference=r.reference))
+        tables.append(rows)
+    return tables[0], tables[1], wall_s
 
 
 def preamble(cfg: MakeTableConfig, wall_s: float) -> str:
     """The settings paragraph under the heading of ``results.md``."""
+    fewer = [r for r in cfg.rows if r.episodes is not None and (not cfg.only or r.name in cfg.only)]
+    fewer_text = (f" ({', '.join(r.label for r in fewer)}: {', '.join(sorted({str(r.episodes) for r in fewer}))} "
+                  f"episodes each, their CPU cost per step being several times the others')" if fewer else "")
+    v = cfg.validation
+    validation_text = (
+        f" The validation worlds ({', '.join(v.scenarios)}; seed {v.seed}, which training never draws; "
+        f"{v.episodes} episodes of {cfg.max_steps} steps, running on after a loss) are where every choice is made; "
+        f"they are reported apart, for the rows {', '.join(v.rows)}." if v.scenarios else "")
     return (
         f"Made by `make table` (`recipes/make_table.py`, settings in `recipes/conf/make_table.yaml`): every row runs "
-        f"`recipes/evaluate.py` on each held-out map with **{cfg.episodes} episodes of {cfg.max_steps} steps**, "
-        f"seed {cfg.seed}, {cfg.num_cameras} cameras, 80x80 SAPIEN images (minimal shader, no shadows); every "
-        f"step counts. The paper evaluates 500-step episodes; these are shorter so that the whole table "
-        f"runs on a 2-core CPU machine ({wall_s / 60:.1f} min wall time for the evaluations this run made, "
-        f"{cfg.workers} at once; rows reused with `resume=true` are not counted), so differences of a few "
-        f"degrees between rows are within the noise.\n\n"
+        f"`recipes/evaluate.py` on each held-out test map ({', '.join(cfg.maps)}; none trained on, none used for a "
+        f"choice) with **{cfg.episodes} episodes of {cfg.max_steps} steps**{fewer_text}, seed {cfg.seed}, "
+        f"{cfg.num_cameras} cameras, 80x80 SAPIEN images (minimal shader, no shadows); every step counts."
+        f"{validation_text} Wall time {wall_s / 60:.1f} min on a 2-core CPU machine for the evaluations this run "
+        f"made, {cfg.workers} at once (rows reused with `resume=true` are not counted).\n\n"
         f"Rows marked `env=pose` read no pixels (they run on the unrendered `PoseTrackingEnv`: the same world "
         f"code, seed and dynamics as the SAPIEN env, so the same figures at a fraction of the cost). Per-camera "
         f"columns are `camera_0..3` of the env as `Cam_1..4`. Mean Error: mean over steps of "
@@ -273,29 +361,41 @@ README_START, README_END = "<!-- results:start (written by make table) -->", "<!
 
 
 def readme_block(results_md: str, image_dir: str = "docs/") -> str:
-    """The README's summary of ``results.md``: each table's per-map Mean rows and the Average row.
+    """The README's summary of ``results.md``: each per-camera table's per-map Mean rows and the
+    Average row; the compact tables (validation, switcher, release bars) as they are.
 
-    The per-camera rows, the settings and the legend stay in ``results.md`` (linked); the
-    picture's path is made relative to the README.
+    The per-camera rows, the settings and the legend stay in ``results.md`` (linked); section
+    headings become ``###``; the picture's path is made relative to the README.
     """
     out: list[str] = []
-    current = ""
+    current, per_camera = "", False
     for line in results_md.splitlines():
-        if line.startswith("**") and line.endswith("**"):  # a table's title
+        if line.startswith("## "):
+            out += ["", f"#{line}", ""]
+        elif line.startswith("**") and line.endswith("**"):  # a table's title
             out += ["", line, ""]
         elif line.startswith("| Env | Cam id |"):
+            per_camera = True
             out.append("| Map |" + line[len("| Env | Cam id |"):])
-        elif line.startswith("|---|---|"):
+        elif line.startswith("| Map |"):
+            per_camera = False
+            out.append(line)
+        elif per_camera and line.startswith("|---|---|"):
             out.append("|---|" + line[len("|---|---|"):])
-        elif line.startswith("| "):
+        elif per_camera and line.startswith("| "):
             cells = line.split("|")
             current = cells[1].strip() or current
             if cells[2].strip() in ("Mean", ""):
                 out.append(f"| {current} |" + "|".join(cells[3:]))
+        elif line.startswith("|"):
+            out.append(line)
         elif line.startswith("!["):
             out += ["", line.replace("](results.png)", f"]({image_dir}results.png)")]
     out += ["", f"Per camera, with the settings and what every row is: [`{image_dir}results.md`]({image_dir}results.md)."]
-    return "\n".join(out).strip("\n")
+    text = "\n".join(out).strip("\n")
+    while "\n\n\n" in text:
+        text = text.replace("\n\n\n", "\n\n")
+    return text
 
 
 def update_readme(readme: Path, results_md: str) -> bool:
@@ -319,15 +419,21 @@ def make_table_config(raw: DictConfig | dict) -> MakeTableConfig:
                                 f"{', '.join(f.name for f in fields(MakeTableConfig))})")
     import_scenario_modules(cfg_dict.get("scenario_modules") or [])
     rows_spec = [RowSpec(**r) for r in cfg_dict.pop("rows", [])]
-    return MakeTableConfig(**cfg_dict, rows=rows_spec)
+    validation = cfg_dict.pop("validation", None) or {}
+    unknown = sorted(set(validation) - {f.name for f in fields(ValidationSettings)})
+    if unknown:
+        raise InvalidValueError(f"validation.{unknown[0]} is not a setting of make_table (validation settings: "
+                                f"{', '.join(f.name for f in fields(ValidationSettings))})")
+    return MakeTableConfig(**cfg_dict, rows=rows_spec, validation=ValidationSettings(**validation))
 
 
 @hydra_recipe("make_table", schema=make_table_config)
 def main(cfg: MakeTableConfig) -> None:
     policies = known_policies()
-    rows, wall_s = build_rows(cfg, policies)
+    rows, validation_rows, wall_s = build_rows(cfg, policies)
     paths = write_results(rows, REPO / cfg.output if not Path(cfg.output).is_absolute() else cfg.output, cfg.maps,
-                          title="Results: the paper's Table 1 on the held-out maps", preamble=preamble(cfg, wall_s))
+                          title="Results: the paper's Table 1 on the held-out maps", preamble=preamble(cfg, wall_s),
+                          validation_rows=validation_rows, validation_maps=cfg.validation.scenarios)
     if Path(paths["md"]).resolve().parent == (REPO / "docs").resolve() and update_readme(REPO / "README.md",
                                                                                          Path(paths["md"]).read_text()):
         print("make table: README.md results section updated", flush=True)

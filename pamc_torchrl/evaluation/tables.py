@@ -14,6 +14,11 @@ tables as "not available: <why>", never dropped silently.
 Each method's input is a :class:`TableRow`: a name, a label, and per map the ``metrics.json``
 dict written by ``recipes/evaluate.py`` (``mean_error_deg``, ``success_rate`` and
 ``per_camera``: ``{"mean_error_deg": [...], "success_rate": [...]}``).
+
+With ``validation_rows`` the document has a second part, the validation worlds (where choices
+are made), in the compact layout (one line per map); then the full system's switcher against the
+ground-truth visibility on every map and the release bars of
+:mod:`pamc_torchrl.evaluation.protocol` per map, so that test and validation figures are never mixed.
 """
 
 from __future__ import annotations
@@ -25,16 +30,26 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pamc_torchrl.evaluation.protocol import ACCEPTANCE, acceptance_checks
+
 __all__ = ["TableRow", "MAP_LABELS", "table_values", "results_markdown", "write_results_csv", "plot_results",
            "write_results"]
 
-MAP_LABELS: dict[str, str] = {"garden": "Garden", "urban_city": "Urban City"}
+MAP_LABELS: dict[str, str] = {"garden": "Garden", "urban_city": "Urban City", "parking_deck": "Parking Deck",
+                              "atrium": "Atrium", "random_room": "Random Room", "hall": "Hall", "square": "Square",
+                              "street": "Street", "courtyard": "Courtyard"}
 """Display names of the maps."""
 
 AVERAGE_LABEL = "Average"
 MEAN_LABEL = "Mean"
 PERCENT = 100.0
-CSV_FIELDS = ("method", "label", "map", "camera", "mean_error_deg", "success_rate")
+CSV_FIELDS = ("split", "method", "label", "map", "camera", "mean_error_deg", "success_rate")
+TEST_HEADING = "Test maps (held out: evaluated once per release, never used for a choice)"
+VALIDATION_HEADING = "Validation worlds (every choice is made on these)"
+SWITCHER_HEADING = "The switcher against the ground-truth visibility (Ours)"
+BARS_HEADING = "Release bars per map (pamc_torchrl/evaluation/protocol.py)"
+FULL_SYSTEM, SINGLE_VIEW, GT_GATE = "ours", "sv", "gt_gate"
+"""Row names the switcher and release-bar tables read."""
 FIGURE_SIZE_IN = (11.0, 7.0)
 FIGURE_DPI = 120
 BAR_GROUP_WIDTH = 0.8
@@ -107,12 +122,18 @@ def _row_keys(rows: Sequence[TableRow], maps: Sequence[str]) -> list[tuple[str, 
 
 
 def _metric_table(title: str, rows: Sequence[TableRow], maps: Sequence[str], metric: int, lower_is_better: bool,
-                  decimals: int) -> list[str]:
+                  decimals: int, per_camera: bool = True) -> list[str]:
     available = [r for r in rows if r.available]
     values = [table_values(r, maps) for r in available]
-    lines = [f"**{title}**", "", "| Env | Cam id | " + " | ".join(r.label for r in available) + " |",
-             "|---|---|" + "---:|" * len(available)]
-    for map_name, camera in _row_keys(rows, maps):
+    if per_camera:
+        lines = [f"**{title}**", "", "| Env | Cam id | " + " | ".join(r.label for r in available) + " |",
+                 "|---|---|" + "---:|" * len(available)]
+        keys = _row_keys(rows, maps)
+    else:
+        lines = [f"**{title}**", "", "| Map | " + " | ".join(r.label for r in available) + " |",
+                 "|---|" + "---:|" * len(available)]
+        keys = [(m, MEAN_LABEL) for m in maps] + [(AVERAGE_LABEL, "")]
+    for map_name, camera in keys:
         cells = [v.get((map_name, camera)) for v in values]
         numbers = [c[metric] for c, r in zip(cells, available) if c is not None and not r.reference]
         best = (min(numbers) if lower_is_better else max(numbers)) if numbers else None
@@ -125,12 +146,61 @@ def _metric_table(title: str, rows: Sequence[TableRow], maps: Sequence[str], met
             texts.append(f"**{text}**" if best is not None and not r.reference and round(c[metric], decimals) == round(best, decimals)
                          else text)
         env = MAP_LABELS.get(map_name, map_name)
-        lines.append(f"| {env if camera in ('Cam_1', '') else ''} | {camera} | " + " | ".join(texts) + " |")
+        if per_camera:
+            lines.append(f"| {env if camera in ('Cam_1', '') else ''} | {camera} | " + " | ".join(texts) + " |")
+        else:
+            lines.append(f"| {env} | " + " | ".join(texts) + " |")
     return lines
 
 
+def _by_name(rows: Sequence[TableRow]) -> dict[str, TableRow]:
+    return {r.name: r for r in rows if r.available}
+
+
+def _switcher_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
+    lines = [f"**{SWITCHER_HEADING}**", "", "| Map | Split | Accuracy | Recall (visible) | Specificity (hidden) | Visible share |",
+             "|---|---|---:|---:|---:|---:|"]
+    for split, rows, maps in parts:
+        ours = _by_name(rows).get(FULL_SYSTEM)
+        for m in maps:
+            sw = ((ours.metrics.get(m) or {}).get("switcher") if ours else None) or {}
+            if not sw:
+                continue
+            cells = [f"{sw[k]:.3f}" if sw.get(k) == sw.get(k) else "–" for k in
+                     ("switcher_accuracy", "switcher_recall", "switcher_specificity", "visible_fraction")]
+            lines.append(f"| {MAP_LABELS.get(m, m)} | {split} | " + " | ".join(cells) + " |")
+    return lines if len(lines) > 4 else []
+
+
+def _bars_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
+    bars = ACCEPTANCE
+    heads = (("mean_error", f"Mean Error <= {bars['max_mean_error_deg']:g}"),
+             ("success_rate", f"Success >= {100 * bars['min_success_rate']:g} %"),
+             ("vs_gt_gate", f"<= {bars['max_error_vs_gt_gate']:g}x GT gate"), ("vs_sv", "not worse than SV"),
+             ("specificity", f"specificity >= {bars['min_switcher_specificity']:.2f}"))
+    lines = [f"**{BARS_HEADING}**", "", "| Map | Split | " + " | ".join(h for _, h in heads) + " | all |",
+             "|---|---|" + ":---:|" * (len(heads) + 1)]
+    mark = {True: "yes", False: "**no**", None: "–"}
+    for split, rows, maps in parts:
+        named = _by_name(rows)
+        if FULL_SYSTEM not in named:
+            continue
+        for m in maps:
+            ours = named[FULL_SYSTEM].metrics.get(m)
+            if ours is None:
+                continue
+            others = {n: named[n].metrics.get(m) if n in named else None for n in (SINGLE_VIEW, GT_GATE)}
+            checks = acceptance_checks(ours, sv=others[SINGLE_VIEW], gt_gate=others[GT_GATE])
+            known = [v for v in checks.values() if v is not None]
+            verdict = None if len(known) < len(checks) and all(known) else all(known)
+            lines.append(f"| {MAP_LABELS.get(m, m)} | {split} | " + " | ".join(mark[checks[k]] for k, _ in heads)
+                         + f" | {mark[verdict]} |")
+    return lines if len(lines) > 4 else []
+
+
 def results_markdown(rows: Sequence[TableRow], maps: Sequence[str] = ("garden", "urban_city"),
-                     title: str = "Results", preamble: str = "") -> str:
+                     title: str = "Results", preamble: str = "", *, validation_rows: Sequence[TableRow] = (),
+                     validation_maps: Sequence[str] = ()) -> str:
     """The Markdown document: Mean Error table, Success Rate table, the legend and unavailable rows.
 
     Args:
@@ -138,6 +208,9 @@ def results_markdown(rows: Sequence[TableRow], maps: Sequence[str] = ("garden", 
         maps: map names, in row order.
         title: the document's heading.
         preamble: Markdown placed under the heading (settings, how it was made).
+        validation_rows: the methods evaluated on the validation worlds; with them, the document
+            has a test part and a validation part, the switcher table and the release bars.
+        validation_maps: the validation scenarios, in row order.
 
     Examples:
         >>> m = {"mean_error_deg": 2.0, "success_rate": 0.5,
@@ -150,8 +223,21 @@ def results_markdown(rows: Sequence[TableRow], maps: Sequence[str] = ("garden", 
     lines = [f"# {title}", ""]
     if preamble:
         lines += [preamble.strip(), ""]
+    split = bool(validation_rows and validation_maps)
+    if split:
+        lines += [f"## {TEST_HEADING}", ""]
     lines += _metric_table("Mean Error (degrees, lower is better)", rows, maps, 0, True, 2) + [""]
     lines += _metric_table("Success Rate (%, higher is better)", rows, maps, 1, False, 2) + [""]
+    if split:
+        lines += [f"## {VALIDATION_HEADING}", ""]
+        lines += _metric_table("Mean Error (degrees, lower is better)", validation_rows, validation_maps, 0, True, 2,
+                               per_camera=False) + [""]
+        lines += _metric_table("Success Rate (%, higher is better)", validation_rows, validation_maps, 1, False, 2,
+                               per_camera=False) + [""]
+        parts = (("test", rows, maps), ("validation", validation_rows, validation_maps))
+        lines += ["## Per map", ""]
+        for table in (_switcher_table(parts), _bars_table(parts)):
+            lines += table + ([""] if table else [])
     notes = [r for r in rows if r.available and r.note]
     if notes:
         lines += ["Methods:", ""] + [f"- **{r.label}** (`{r.name}`): {r.note}" for r in notes] + [""]
@@ -164,24 +250,27 @@ def results_markdown(rows: Sequence[TableRow], maps: Sequence[str] = ("garden", 
 
 
 def write_results_csv(rows: Sequence[TableRow], path: str | os.PathLike,
-                      maps: Sequence[str] = ("garden", "urban_city")) -> Path:
-    """Long-format CSV (:data:`CSV_FIELDS`, success rate as a fraction): one line per method, map and camera.
+                      maps: Sequence[str] = ("garden", "urban_city"), *, validation_rows: Sequence[TableRow] = (),
+                      validation_maps: Sequence[str] = ()) -> Path:
+    """Long-format CSV (:data:`CSV_FIELDS`, success rate as a fraction): one line per split, method, map and camera.
 
-    The per-map mean has camera ``mean``; the average over maps has map ``average``.
-    Unavailable methods get one line with empty figures.
+    ``split`` is ``test`` (``rows`` on ``maps``) or ``validation``. The per-map mean has camera
+    ``mean``; the average over maps has map ``average``. Unavailable methods get one line with
+    empty figures.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(CSV_FIELDS)
-        for row in rows:
-            if not row.available:
-                writer.writerow([row.name, row.label, "", "", "", ""])
-                continue
-            for (map_name, camera), (err, sr) in table_values(row, maps).items():
-                writer.writerow([row.name, row.label, "average" if map_name == AVERAGE_LABEL else map_name,
-                                 camera.lower() if camera else "mean", f"{err:.4f}", f"{sr / PERCENT:.4f}"])
+        for split, split_rows, split_maps in (("test", rows, maps), ("validation", validation_rows, validation_maps)):
+            for row in split_rows if split_maps else ():
+                if not row.available:
+                    writer.writerow([split, row.name, row.label, "", "", "", ""])
+                    continue
+                for (map_name, camera), (err, sr) in table_values(row, split_maps).items():
+                    writer.writerow([split, row.name, row.label, "average" if map_name == AVERAGE_LABEL else map_name,
+                                     camera.lower() if camera else "mean", f"{err:.4f}", f"{sr / PERCENT:.4f}"])
     return path
 
 
@@ -207,7 +296,7 @@ def plot_results(rows: Sequence[TableRow], path: str | os.PathLike,
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(ncols=len(groups))
     axes[1].set_xticks(range(len(available)), [r.label for r in available], rotation=30, ha="right")
-    axes[0].set_title("Mean Error and Success Rate per method (garden, urban city, average)")
+    axes[0].set_title(f"Mean Error and Success Rate per method ({', '.join(MAP_LABELS.get(m, m) for m in maps)}, average)")
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -217,8 +306,9 @@ def plot_results(rows: Sequence[TableRow], path: str | os.PathLike,
 
 
 def write_results(rows: Sequence[TableRow], out_stem: str | os.PathLike, maps: Sequence[str] = ("garden", "urban_city"),
-                  title: str = "Results", preamble: str = "") -> dict[str, Path]:
-    """Writes ``<out_stem>.md``, ``<out_stem>.csv`` and ``<out_stem>.png``; returns their paths.
+                  title: str = "Results", preamble: str = "", *, validation_rows: Sequence[TableRow] = (),
+                  validation_maps: Sequence[str] = ()) -> dict[str, Path]:
+    """Writes ``<out_stem>.md``, ``<out_stem>.csv`` and ``<out_stem>.png`` (the test maps); returns their paths.
 
     Examples:
         >>> write_results(rows, "docs/results")  # doctest: +SKIP
@@ -227,8 +317,9 @@ def write_results(rows: Sequence[TableRow], out_stem: str | os.PathLike, maps: S
     stem = Path(out_stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     md = stem.with_suffix(".md")
-    md.write_text(results_markdown(rows, maps, title=title, preamble=preamble))
-    return {"md": md, "csv": write_results_csv(rows, stem.with_suffix(".csv"), maps),
+    validation = {"validation_rows": validation_rows, "validation_maps": validation_maps}
+    md.write_text(results_markdown(rows, maps, title=title, preamble=preamble, **validation))
+    return {"md": md, "csv": write_results_csv(rows, stem.with_suffix(".csv"), maps, **validation),
             "png": plot_results(rows, stem.with_suffix(".png"), maps)}
 
 

@@ -225,7 +225,7 @@ class EvalSettings:
 
     Attributes:
         every_iters: evaluate every this many iterations (and at the end); 0: only at the end.
-        scenarios: maps (validation only).
+        scenarios: maps (validation only; default the first of ``VALIDATION_SCENARIOS``, random_room).
         episodes: episodes per map (parallel worlds).
         max_steps: episode length.
         num_cameras: cameras per world.
@@ -233,7 +233,7 @@ class EvalSettings:
     """
 
     every_iters: int = 100
-    scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))
+    scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS[:1]))
     episodes: int = 8
     max_steps: int = 500
     num_cameras: int = 4

@@ -1,8 +1,9 @@
-# `make table`: every row of the paper's Table 1 (and the extra rows) on both held-out maps.
-# Schema and field docs: recipes/make_table.py (MakeTableConfig, RowSpec).
-maps: [garden, urban_city]
-episodes: 20            # parallel worlds per (row, map), one episode each, same seed for every row
-max_steps: 150          # the paper evaluates 500-step episodes; the trackers (TLD, CSRT) make 20 x 500 hours of CPU here
+# `make table`: every row of the paper's Table 1 (and the extra rows) on the four held-out test maps,
+# and the learned rows on the validation worlds, reported apart (pamc_torchrl/evaluation/protocol.py).
+# Schema and field docs: recipes/make_table.py (MakeTableConfig, RowSpec, ValidationSettings).
+maps: [garden, urban_city, parking_deck, atrium]   # held-out test maps: evaluated once per release, never for a choice
+episodes: 10            # parallel worlds per (row, map), one episode each, same seed for every row
+max_steps: 500          # the paper's episode length
 seed: 0
 num_cameras: 4
 workers: 2              # evaluations running at once (one process each)
@@ -15,6 +16,13 @@ skip: {}                # rows not run, name: reason (listed as not available)
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 scenario_modules: []     # modules (or .py files) that register extra maps: maps=[garden,urban_city,my_map]
 
+validation:             # where choices are made: seeds training never draws, one family (courtyard) it never draws
+  scenarios: [random_room, hall, square, street, courtyard]   # empty: no validation part
+  seed: 1000000
+  episodes: 10
+  early_termination: false  # episodes run on after a loss, as on the test maps
+  rows: [ours, sv, mv, sv_p, gt_gate]
+
 rows:
   - {name: ours, label: Ours, env: sapien, requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
      note: "the full system: vision controller + learned switcher + pose controller"}
@@ -24,12 +32,12 @@ rows:
      note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU, no switcher; DAgger as the full system up to its stage 7 (236k world-steps: 28.8k from scratch, 57.2k fine-tuning on the current random_room, 30k with beta 0.1 -> 0, 60k with beta 0, 60k with beta 0 on episodes that run on after a loss, with aim kicks; the full system has one more such stage, 296k) but imitating on every camera-step"}
   - {name: sv_p, label: SV+P, env: sapien, requires: [checkpoints/ablation_sv_p.pt],
      note: "own vision features + the other cameras' poses (one-layer Bi-GRU), fused by an FC layer, no switcher; trained as MV"}
-  - {name: tld, label: TLD, env: sapien,
+  - {name: tld, episodes: 4, label: TLD, env: sapien,
      note: "OpenCV TLD (the paper's) + heuristic controller, ground-truth box at the first frame only"}
-  - {name: csrt, label: CSRT, env: sapien,
+  - {name: csrt, episodes: 4, label: CSRT, env: sapien,
      note: "OpenCV CSRT (closest available to the paper's BACF) + heuristic controller"}
-  - {name: kcf, label: KCF, env: sapien, note: "OpenCV KCF + heuristic controller"}
-  - {name: mil, label: MIL, env: sapien, note: "OpenCV MIL + heuristic controller"}
+  - {name: kcf, episodes: 4, label: KCF, env: sapien, note: "OpenCV KCF + heuristic controller"}
+  - {name: mil, episodes: 4, label: MIL, env: sapien, note: "OpenCV MIL + heuristic controller"}
   - {name: dasiamrpn, label: DaSiam, env: sapien, evaluable: false,
      unavailable: "OpenCV's DaSiamRPN needs ONNX weight files that cannot be downloaded on these machines"}
   - {name: gt_gate, label: "Ours (GT gate)", env: sapien, reference: true,

@@ -9,6 +9,7 @@ import pytest
 
 from recipe_loading import load_recipe
 
+from pamc_torchrl.evaluation import tables
 from pamc_torchrl.evaluation.tables import TableRow, results_markdown, table_values, write_results
 
 REPO = Path(__file__).resolve().parents[2]
@@ -103,3 +104,75 @@ def test_the_readme_shows_the_committed_table():
     readme = (REPO / "README.md").read_text()
     block = readme.split(mt.README_START, 1)[1].split(mt.README_END, 1)[0].strip("\n")
     assert block == mt.readme_block((REPO / "docs" / "results.md").read_text())
+
+
+def _system(err: float, rate: float, specificity: float | None = None) -> dict:
+    m = _metrics([err] * 4, [rate] * 4)
+    if specificity is not None:
+        m["switcher"] = {"switcher_accuracy": 0.9, "switcher_recall": 0.95, "switcher_specificity": specificity,
+                         "visible_fraction": 0.7}
+    return m
+
+
+@pytest.fixture
+def split_rows() -> tuple[list[TableRow], list[TableRow]]:
+    test = [TableRow("ours", "Ours", {"garden": _system(2.0, 0.99, 0.95), "atrium": _system(5.0, 0.9, 0.5)}),
+            TableRow("sv", "SV", {"garden": _system(6.0, 0.8), "atrium": _system(4.0, 0.95)}),
+            TableRow("gt_gate", "Ours (GT gate)", {"garden": _system(1.5, 1.0), "atrium": _system(2.0, 1.0)},
+                     reference=True)]
+    validation = [TableRow("ours", "Ours", {"hall": _system(3.0, 0.97, 0.92)}),
+                  TableRow("sv", "SV", {"hall": _system(8.0, 0.7)})]
+    return test, validation
+
+
+def test_validation_is_reported_apart_with_the_switcher_and_the_release_bars(split_rows):
+    test, validation = split_rows
+    md = results_markdown(test, ["garden", "atrium"], validation_rows=validation, validation_maps=["hall"])
+    lines = md.splitlines()
+    test_at, val_at = lines.index(f"## {tables.TEST_HEADING}"), lines.index(f"## {tables.VALIDATION_HEADING}")
+    assert test_at < val_at
+    assert "| Hall | **3.00** | 8.00 |" in lines[val_at:]      # compact: one line per validation map
+    assert not any(line.startswith("| Hall") for line in lines[:val_at])
+    assert "| Garden | test | 0.900 | 0.950 | 0.950 | 0.700 |" in lines
+    assert "| Hall | validation | 0.900 | 0.950 | 0.920 | 0.700 |" in lines
+    # garden passes every bar; atrium fails the error, success, GT-gate, SV and specificity bars;
+    # hall has no GT-gate row, so its verdict is unknown even though every known bar passes
+    assert "| Garden | test | yes | yes | yes | yes | yes | yes |" in lines
+    assert "| Atrium | test | **no** | **no** | **no** | **no** | **no** | **no** |" in lines
+    assert "| Hall | validation | yes | yes | – | yes | yes | – |" in lines
+
+
+def test_the_csv_and_the_readme_keep_the_splits(split_rows, tmp_path):
+    test, validation = split_rows
+    paths = write_results(test, tmp_path / "r", ["garden", "atrium"], validation_rows=validation,
+                          validation_maps=["hall"])
+    with paths["csv"].open() as f:
+        lines = list(csv.DictReader(f))
+    assert {r["split"] for r in lines} == {"test", "validation"}
+    hall = [r for r in lines if r["split"] == "validation" and r["method"] == "ours" and r["camera"] == "mean"]
+    assert [(r["map"], float(r["mean_error_deg"])) for r in hall] == [("hall", 3.0), ("average", 3.0)]
+    block = load_recipe("make_table").readme_block(paths["md"].read_text())
+    assert f"### {tables.VALIDATION_HEADING}" in block and "| Hall | **3.00** | 8.00 |" in block
+    assert "| Garden | **2.00** | 6.00 | 1.50 |" in block and "Cam_1" not in block
+
+
+def test_make_table_refuses_a_test_map_as_validation():
+    mt = load_recipe("make_table")
+    with pytest.raises(ValueError, match=r"validation.scenarios=\['garden'\] is not allowed: garden is a held-out"):
+        mt.make_table_config({"validation": {"scenarios": ["garden"]}})
+    with pytest.raises(ValueError, match="validation.rows"):
+        mt.make_table_config({"rows": [{"name": "ours", "label": "Ours"}], "validation": {"rows": ["nope"]}})
+    with pytest.raises(ValueError, match="validation.epsiodes is not a setting"):
+        mt.make_table_config({"validation": {"epsiodes": 3}})
+
+
+def test_validation_jobs_run_on_after_a_loss_with_the_validation_seed():
+    mt = load_recipe("make_table")
+    cfg = mt.make_table_config({"rows": [{"name": "ours", "label": "Ours"}, {"name": "tld", "label": "TLD", "episodes": 4}],
+                                "episodes": 10, "seed": 0, "validation": {"rows": ["ours"]}})
+    val = mt.evaluation_command(cfg, mt.Job(cfg.rows[0], "hall", "validation"), Path("out"))
+    assert {"early_termination=false", "seed=1000000", "episodes=10", "scenario=hall"} <= set(val)
+    test = mt.evaluation_command(cfg, mt.Job(cfg.rows[1], "garden"), Path("out"))
+    assert {"seed=0", "episodes=4", "scenario=garden"} <= set(test)
+    assert not any(a.startswith("early_termination") for a in test)  # the test maps' own rule
+    assert cfg.job_dir(mt.Job(cfg.rows[0], "hall", "validation")).parent.name == "validation"
