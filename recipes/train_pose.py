@@ -47,6 +47,7 @@ from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector,
 from pamc_torchrl.training.config import TrainPoseConfig, to_dict
 from pamc_torchrl.training.checkpoint import remove_stale_temp_files
 from pamc_torchrl.training.interrupts import GracefulStop
+from pamc_torchrl.training.schedule import provenance
 from pamc_torchrl.training.plots import plot_training_curve
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
@@ -226,7 +227,8 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     if cfg.checkpoint.export_path:
         export = Path(cfg.checkpoint.export_path)
         export_pose_controller(export, controller, config=settings, summary=summary)
-        export.with_suffix(".yaml").write_text(yaml.safe_dump({"settings": settings, "summary": summary},
+        export.with_suffix(".yaml").write_text(yaml.safe_dump({**provenance(), "settings": settings,
+                                                                "summary": summary},
                                                               sort_keys=False))
     if state.iteration > 0:
         method = ("gated A2C" + (f" + DAgger x{cfg.imitation.coeff:g}" if cfg.imitation.coeff else "")

@@ -63,7 +63,7 @@ from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.checkpoint import remove_stale_temp_files
 from pamc_torchrl.training.interrupts import GracefulStop
-from pamc_torchrl.training.schedule import parse_stages, run_schedule
+from pamc_torchrl.training.schedule import parse_stages, provenance, run_schedule
 from pamc_torchrl.world import WorldConfig
 
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
@@ -305,7 +305,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     if cfg.checkpoint.export_path:
         export = Path(cfg.checkpoint.export_path)
         export_vision_system(export, vision, switcher, config=settings, summary=summary)
-        export.with_suffix(".yaml").write_text(yaml.safe_dump({"settings": settings, "summary": summary},
+        export.with_suffix(".yaml").write_text(yaml.safe_dump({**provenance(), "settings": settings,
+                                                                "summary": summary},
                                                               sort_keys=False))
     if state.iteration > 0:
         plot_vision_curve(out / "metrics.csv", out / "train_curve.png")

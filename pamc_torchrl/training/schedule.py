@@ -34,7 +34,7 @@ import yaml
 
 from pamc_torchrl.validation import InvalidValueError
 
-__all__ = ["Stage", "parse_stages", "stage_settings", "run_schedule", "combine_stage_logs", "git_commit"]
+__all__ = ["Stage", "parse_stages", "stage_settings", "run_schedule", "combine_stage_logs", "git_commit", "provenance"]
 
 _STAGE_KEYS = ("name", "settings", "note")
 
@@ -163,6 +163,14 @@ def _command_line() -> list[str]:
     return [Path(sys.executable).name, *(a for a in sys.argv if not a.startswith("hydra.job.name="))]
 
 
+def provenance(command: Sequence[str] | None = None) -> dict[str, str]:
+    """``{"command": ..., "commit": ...}``: what a weight file's yaml names to be rebuilt.
+
+    ``command`` defaults to this process's command line (without the job name the recipes add).
+    """
+    return {"command": " ".join(command if command is not None else _command_line()), "commit": git_commit()}
+
+
 def run_schedule(base: Mapping[str, Any], stages: Sequence[Stage], *, output_dir: str | os.PathLike,
                  train: Callable[[dict[str, Any]], Mapping[str, Any]], export_path: str | os.PathLike | None = None,
                  plot: Callable[[Path, Path], Any] | None = None,
@@ -185,8 +193,7 @@ def run_schedule(base: Mapping[str, Any], stages: Sequence[Stage], *, output_dir
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
     manifest: dict[str, Any] = {
-        "command": " ".join(command if command is not None else _command_line()),
-        "commit": git_commit(), "seed": int(base["seed"]), "output_dir": str(out), "stages": []}
+        **provenance(command), "seed": int(base["seed"]), "output_dir": str(out), "stages": []}
     init = base.get("init_checkpoint")
     csvs = []
     for index, stage in enumerate(stages):

@@ -81,7 +81,10 @@ def test_two_iterations_write_a_checkpoint_that_resume_continues(tmp_path):
 
     controller, data = load_pose_controller(tmp_path / "export" / "pose.pt")
     assert controller.config.hidden_size == 8 and data["summary"]["iteration"] == 3
-    assert (tmp_path / "export" / "pose.yaml").is_file()
+    import yaml
+
+    described = yaml.safe_load((tmp_path / "export" / "pose.yaml").read_text())
+    assert described["commit"] and "train_pose" in described["command"]  # enough to rebuild it
 
 
 def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path):
