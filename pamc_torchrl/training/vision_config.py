@@ -132,7 +132,9 @@ class DAggerSettings:
         frames: world-steps of DAgger before A2C takes over (0: no warm start, pure A2C).
         beta_start: probability that the oracle's action is executed, at the start.
         beta_end: the same at the end of the warm start (linear in frames).
-        only_visible: imitation counted on visible camera-steps only.
+        only_visible: imitation counted on visible camera-steps only; ``None`` (default): ``True``
+            for the paper's controller (the switcher hands hidden steps to the pose side),
+            ``False`` for the ablations ``model.head=mv|sv_p`` (their vision side acts on every camera).
         replay_batches: DAgger aggregates data: the last this many rollouts are kept and replayed.
         updates_per_iteration: gradient steps per collected rollout (the first on the new one).
         coeff: weight of ``loss_imitation``.
@@ -144,7 +146,7 @@ class DAggerSettings:
     frames: int = 0
     beta_start: float = 1.0
     beta_end: float = 0.0
-    only_visible: bool = True
+    only_visible: bool | None = None
     replay_batches: int = 32
     updates_per_iteration: int = 4
     coeff: float = 1.0
@@ -264,6 +266,8 @@ class TrainVisionConfig:
 
     def __post_init__(self) -> None:
         check_run_settings(self)
+        if self.dagger.only_visible is None:
+            self.dagger.only_visible = self.model.head == "own"
 
 
 def train_vision_config(cfg: DictConfig | dict | None = None) -> TrainVisionConfig:

@@ -52,7 +52,7 @@ dagger:                 # imitation warm start from the VirtualTracker (not in t
   frames: 0             # world-steps of DAgger before A2C; 0 = the paper's A2C only
   beta_start: 1.0
   beta_end: 0.0
-  only_visible: true
+  only_visible: null    # null: true for head=own (hidden steps go to the pose side), false for mv / sv_p
   replay_batches: 32
   updates_per_iteration: 4
   coeff: 1.0

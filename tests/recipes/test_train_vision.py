@@ -119,6 +119,15 @@ def test_an_ablation_head_trains_from_a_warm_started_encoder(tmp_path, head):
     assert torch.allclose(vision.state_dict()[first], source.state_dict()[first], atol=0.05)
 
 
+
+@pytest.mark.parametrize("head, imitated", [("own", True), ("mv", False), ("sv_p", False)])
+def test_imitation_covers_every_camera_step_for_the_ablations(head, imitated):
+    """dagger.only_visible defaults by head: the ablations' vision side acts on hidden steps too, so
+    `model.head=` alone runs an ablation through the schedule; an explicit value still wins."""
+    assert train_vision_config({"model": {"head": head}}).dagger.only_visible is imitated
+    assert train_vision_config({"model": {"head": head}, "dagger": {"only_visible": True}}).dagger.only_visible
+
+
 TWO_STAGES = {"name": "tiny", "stages": [
     {"name": "imitate", "note": "DAgger", "settings": {"dagger": {"frames": 8}, "collector": {"total_frames": 8}}},
     {"name": "rl", "settings": {"dagger": {"frames": 0}, "collector": {"total_frames": 16},
