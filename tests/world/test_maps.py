@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import pickle
 import subprocess
 import sys
@@ -188,11 +189,16 @@ def test_recipes_evaluate_a_users_map_without_a_wrapper(tmp_path):
     # make table hands the modules on to each evaluation it starts
     table = subprocess.run([sys.executable, str(REPO / "recipes" / "make_table.py"), f"scenario_modules=[{PLAZA}]",
                             f"maps=[plaza,{WAREHOUSE}]", "only=[triangulation]", "episodes=1", "max_steps=5", "workers=1",
+                            "validation.rows=[triangulation]", "validation.scenarios=[courtyard]", "validation.episodes=1",
                             f"output={tmp_path / 'table'}", f"runs_dir={tmp_path / 'runs'}", f"python={sys.executable}"],
                            cwd=REPO, capture_output=True, text=True, timeout=300)
     assert table.returncode == 0, table.stdout[-2000:] + table.stderr[-2000:]
     table_md = (tmp_path / "table.md").read_text()
     assert "plaza" in table_md and "warehouse" in table_md
+    test_part, validation_part = table_md.split("## Validation worlds", 1)  # reported apart from the test maps
+    assert "| Courtyard |" in validation_part and "Courtyard" not in test_part.split("## Test maps", 1)[1]
+    validation = json.loads((tmp_path / "runs" / "validation" / "triangulation_courtyard" / "metrics.json").read_text())
+    assert validation["settings"]["seed"] == 1_000_000 and validation["settings"]["early_termination"] is False
 
 
 def test_a_map_written_to_a_file_reads_back_the_same(tmp_path):
