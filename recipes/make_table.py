@@ -21,6 +21,7 @@ when its evaluation fails.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import json
 import os
@@ -100,7 +101,7 @@ class ValidationSettings:
     seed: int = VALIDATION_SEED
     episodes: int = 10
     early_termination: bool = False
-    rows: list[str] = field(default_factory=lambda: ["ours", "sv", "mv", "sv_p", "gt_gate"])
+    rows: list[str] = field(default_factory=lambda: ["ours", "sv", "gt_gate"])
 
     def __post_init__(self) -> None:
         for scenario in self.scenarios:
@@ -140,7 +141,8 @@ class MakeTableConfig:
         python: interpreter for the evaluations.
         rows: the rows, in column order.
         only: run only these row names (the others are left out of the table); empty: all.
-        resume: reuse an existing ``metrics.json`` whose settings match instead of re-running it.
+        resume: reuse an existing ``metrics.json`` whose settings and input files (the row's
+            ``requires``, by SHA-256) match instead of re-running it.
         skip: rows not run this time, name -> reason; they are listed as "not available: <reason>".
         scenario_modules: modules (or ``.py`` files) that register maps; imported here and passed to
             every evaluation, so ``maps=`` may name their maps (or map files).
@@ -228,9 +230,22 @@ def evaluation_command(cfg: MakeTableConfig, job: Job, out_dir: Path) -> list[st
 HYDRA_HINT = "Set the environment variable HYDRA_FULL_ERROR"
 
 
+INPUTS_FILE = "inputs.json"
+"""Written beside a finished job's ``metrics.json``: the SHA-256 of each file of the row's ``requires``."""
+
+
+def input_digests(row: RowSpec) -> dict[str, str]:
+    """``{path: sha256}`` of the files a row reads (its ``requires``), so that new weights are re-evaluated."""
+    return {p: hashlib.sha256((REPO / p).read_bytes()).hexdigest() for p in row.requires if (REPO / p).exists()}
+
+
 def _reusable(metrics_path: Path, cfg: "MakeTableConfig", job: Job) -> dict[str, Any] | None:
-    """The metrics of an earlier evaluation with the same settings (:meth:`MakeTableConfig.job_settings`), or ``None``."""
-    if not metrics_path.exists():
+    """The metrics of an earlier evaluation with the same settings (:meth:`MakeTableConfig.job_settings`) and
+    the same input files (:func:`input_digests`), or ``None``."""
+    inputs_path = metrics_path.with_name(INPUTS_FILE)
+    if not metrics_path.exists() or not inputs_path.exists():
+        return None
+    if json.loads(inputs_path.read_text()) != input_digests(job.row):
         return None
     m = json.loads(metrics_path.read_text())
     wanted = cfg.job_settings(job)
@@ -271,6 +286,7 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[Job]) -> dict[Job, Any]:
                 print(f"[{len(results)}/{total}] reused {out_dir / 'metrics.json'}", flush=True)
                 continue
             (out_dir / "metrics.json").unlink(missing_ok=True)
+            (out_dir / INPUTS_FILE).write_text(json.dumps(input_digests(job.row), indent=1))
             log = (out_dir / "log.txt").open("w")
             proc = subprocess.Popen(evaluation_command(cfg, job, out_dir), cwd=REPO, stdout=log,
                                     stderr=subprocess.STDOUT, env=env)

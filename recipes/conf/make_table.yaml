@@ -11,7 +11,7 @@ output: docs/results    # writes docs/results.md, .csv, .png
 runs_dir: runs/make_table
 heartbeat_s: 30         # progress line while evaluations run
 python: .venv/bin/python
-resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings match
+resume: false           # reuse runs_dir/<row>_<map>/metrics.json when its settings and the row's weight files (SHA-256) match
 skip: {}                # rows not run, name: reason (listed as not available)
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 scenario_modules: []     # modules (or .py files) that register extra maps: maps=[garden,urban_city,my_map]
@@ -21,7 +21,7 @@ validation:             # where choices are made: seeds training never draws, on
   seed: 1000000
   episodes: 10
   early_termination: false  # episodes run on after a loss, as on the test maps
-  rows: [ours, sv, mv, sv_p, gt_gate]
+  rows: [ours, sv, gt_gate]   # what the release bars read; add mv, sv_p for the ablations (25 more evaluations)
 
 rows:
   - {name: ours, label: Ours, env: sapien, requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],

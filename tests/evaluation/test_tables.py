@@ -176,3 +176,24 @@ def test_validation_jobs_run_on_after_a_loss_with_the_validation_seed():
     assert {"seed=0", "episodes=4", "scenario=garden"} <= set(test)
     assert not any(a.startswith("early_termination") for a in test)  # the test maps' own rule
     assert cfg.job_dir(mt.Job(cfg.rows[0], "hall", "validation")).parent.name == "validation"
+
+
+def test_resume_reuses_an_evaluation_only_while_its_weights_are_unchanged(tmp_path):
+    import json
+
+    mt = load_recipe("make_table")
+    weights = tmp_path / "vision.pt"
+    weights.write_bytes(b"first weights")
+    cfg = mt.make_table_config({"rows": [{"name": "ours", "label": "Ours", "requires": [str(weights)]}],
+                                "runs_dir": str(tmp_path / "runs"), "validation": {"rows": ["ours"]}})
+    job = mt.Job(cfg.rows[0], "garden")
+    out = cfg.job_dir(job)
+    out.mkdir(parents=True)
+    (out / "metrics.json").write_text(json.dumps({"mean_error_deg": 1.0, "settings": cfg.job_settings(job)}))
+    (out / mt.INPUTS_FILE).write_text(json.dumps(mt.input_digests(cfg.rows[0])))
+    assert mt._reusable(out / "metrics.json", cfg, job)["mean_error_deg"] == 1.0
+    weights.write_bytes(b"retrained weights")
+    assert mt._reusable(out / "metrics.json", cfg, job) is None
+    cfg.episodes += 1
+    (out / mt.INPUTS_FILE).write_text(json.dumps(mt.input_digests(cfg.rows[0])))
+    assert mt._reusable(out / "metrics.json", cfg, job) is None  # other settings
