@@ -30,8 +30,10 @@ from pamc_torchrl.validation import check_seed
 __all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "GroundTruthSwitcher", "SWITCH_PROB_THRESHOLD"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
-#: ``"step"``: labels redrawn at every step (the paper's text).
-SWITCH_MODES: tuple[str, ...] = ("episode", "step")
+#: ``"step"``: labels redrawn at every step (the paper's text);
+#: ``"occlusion"``: the env's ground-truth visibility at every step (not random: the blind cameras
+#: are the occluded ones, as a perfect phase-2 switcher would say).
+SWITCH_MODES: tuple[str, ...] = ("episode", "step", "occlusion")
 
 _ROOT_RESET_KEY = "_reset"
 """The envs have reset flags at the root and in the group; the labels follow the root (per world) one."""
@@ -46,6 +48,10 @@ class RandomSwitcher(TensorDictModuleBase):
       are a uniformly random subset. The labels stay until the world's next reset.
     * ``mode="step"``: every step each camera sees with probability ``see_probability``
       independently; if none sees, one random camera is made to see.
+    * ``mode="occlusion"``: the label is the env's ``gt_visible`` at every step, so the blind
+      cameras are those that cannot see the target (behind an obstacle, out of view). This
+      trains the pose side on the occlusions of the maps, long and correlated with the target's
+      place, which the random modes do not produce; every camera may be blind at once.
 
     Args:
         num_cameras: cameras per world ``N`` (the primer's shape).
@@ -59,6 +65,7 @@ class RandomSwitcher(TensorDictModuleBase):
             ``env.set_seed(s)`` then re-seeds the labels too, and a rollout after it repeats.
         label_key: output key.
         init_key: the root ``(*batch, 1)`` episode-start flag written by ``InitTracker``.
+        visible_key: the env's ``(*batch, N, 1)`` bool visibility (occlusion mode).
 
     Examples:
         >>> from torchrl.envs import TransformedEnv, InitTracker
@@ -73,7 +80,7 @@ class RandomSwitcher(TensorDictModuleBase):
     def __init__(
         self,
         num_cameras: int,
-        mode: Literal["episode", "step"] = "episode",
+        mode: Literal["episode", "step", "occlusion"] = "episode",
         min_blind: int = 1,
         max_blind: int | None = None,
         see_probability: float = 0.5,
@@ -81,6 +88,7 @@ class RandomSwitcher(TensorDictModuleBase):
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
         generator: torch.Generator | None = None,
+        visible_key=keys.GT_VISIBLE,
     ) -> None:
         super().__init__()
         if int(num_cameras) < 2:
@@ -100,7 +108,8 @@ class RandomSwitcher(TensorDictModuleBase):
         self.see_probability = float(see_probability)
         self.label_key = label_key
         self.init_key = init_key
-        self.in_keys = [init_key, label_key] if mode == "episode" else []
+        self.visible_key = visible_key
+        self.in_keys = {"episode": [init_key, label_key], "step": [], "occlusion": [visible_key]}[mode]
         self.out_keys = [label_key]
         if generator is not None and seed is not None:
             raise ValueError(f"pass either seed={seed!r} or a generator, not both")
@@ -138,6 +147,8 @@ class RandomSwitcher(TensorDictModuleBase):
     # ------------------------------------------------------------------ module API
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.mode == "occlusion":
+            return tensordict.set(self.label_key, tensordict.get(self.visible_key).float())
         batch_shape = tensordict.batch_size
         flat = batch_shape.numel()
         device = tensordict.device

@@ -64,7 +64,8 @@ class SwitcherSettings:
     """Random switcher of phase 1 (see :class:`~pamc_torchrl.modules.switcher.RandomSwitcher`).
 
     Attributes:
-        mode: ``"episode"`` (blind set drawn at reset) or ``"step"`` (redrawn every step).
+        mode: ``"episode"`` (blind set drawn at reset), ``"step"`` (redrawn every step) or ``"occlusion"``
+            (blind = the cameras the env says cannot see the target; :class:`~pamc_torchrl.modules.switcher.RandomSwitcher`).
         min_blind: fewest blind cameras per episode.
         max_blind: most blind cameras per episode (``None``: ``num_cameras - 1``).
         see_probability: per-step probability of seeing (step mode).

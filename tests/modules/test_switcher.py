@@ -86,3 +86,14 @@ def test_episode_mode_without_is_init_is_a_clear_error():
 def test_invalid_settings_are_rejected(kwargs):
     with pytest.raises(ValueError):
         RandomSwitcher(**kwargs)
+
+
+def test_occlusion_mode_blinds_the_cameras_that_cannot_see():
+    env = PoseTrackingEnv("street", num_envs=3, num_cameras=4, seed=0)
+    switcher = RandomSwitcher(4, mode="occlusion")
+    assert switcher.in_keys == [keys.GT_VISIBLE]
+    td = env.reset()
+    labels = switcher(td.clone())[keys.SWITCH_LABEL]
+    assert torch.equal(labels, td[keys.GT_VISIBLE].float()) and labels.shape == (3, 4, 1)
+    hidden = TensorDict({keys.GT_VISIBLE: torch.zeros(2, 4, 1, dtype=torch.bool)}, batch_size=[2])
+    assert switcher(hidden)[keys.SWITCH_LABEL].sum() == 0  # every camera may be blind at once
