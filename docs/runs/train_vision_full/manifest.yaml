@@ -1,0 +1,102 @@
+command: python recipes/train_vision.py schedule=full
+  output_dir=/work/run15/runs/full progress=false
+commit: 39650f7b7f9feacb60cf49ab63444fbe9dcd9224
+seed: 0
+output_dir: /work/run15/runs/full
+stages:
+- name: dagger_oracle
+  note: 'DAgger from scratch: the VirtualTracker drives most camera-steps (beta 1
+    -> 0.1)'
+  changes:
+    dagger:
+      frames: 86000
+      beta_start: 1.0
+      beta_end: 0.1
+      lr: 0.0003
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 86000
+  seed: 0
+  init_checkpoint: null
+  summary:
+    iteration: 1075
+    frames: 86000
+    camera_frames: 344000
+    wall_time_s: 1440.2
+    frames_per_s: 59.71
+    best_eval_error_deg: 1.848942289116482
+- name: dagger_handover
+  note: DAgger, the learner takes over (beta 0.1 -> 0), lr 1e-4
+  changes:
+    dagger:
+      frames: 30000
+      beta_start: 0.1
+      beta_end: 0.0
+      lr: 0.0001
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 30000
+  seed: 1
+  init_checkpoint: /work/run15/runs/full/stages/00_dagger_oracle/final.pt
+  summary:
+    iteration: 375
+    frames: 30000
+    camera_frames: 120000
+    wall_time_s: 413.7
+    frames_per_s: 72.52
+    best_eval_error_deg: 1.9812949494148293
+- name: dagger_learner
+  note: DAgger with the learner driving (beta 0)
+  changes:
+    dagger:
+      frames: 60000
+      beta_start: 0.0
+      beta_end: 0.0
+      lr: 0.0001
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 60000
+  seed: 2
+  init_checkpoint: /work/run15/runs/full/stages/01_dagger_handover/final.pt
+  summary:
+    iteration: 750
+    frames: 60000
+    camera_frames: 240000
+    wall_time_s: 874.7
+    frames_per_s: 68.6
+    best_eval_error_deg: 1.8450033130745092
+- name: dagger_recovery
+  note: DAgger (beta 0) on episodes that run on after a loss, with aim kicks (a camera
+    turned 30-90 deg away about every 100 of its steps)
+  changes:
+    env:
+      early_termination: false
+      aim_kick_probability: 0.01
+    dagger:
+      frames: 120000
+      beta_start: 0.0
+      beta_end: 0.0
+      lr: 0.0001
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 120000
+  seed: 3
+  init_checkpoint: /work/run15/runs/full/stages/02_dagger_learner/final.pt
+  summary:
+    iteration: 1500
+    frames: 120000
+    camera_frames: 480000
+    wall_time_s: 1856.5
+    frames_per_s: 64.64
+    best_eval_error_deg: 1.829779084858795
+frames: 296000
+wall_time_s: 4585.1
+export: /work/run15/runs/full/vision_system.pt
