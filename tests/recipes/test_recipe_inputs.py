@@ -41,7 +41,7 @@ CONF = REPO / "recipes" / "conf"
                          r"\(override 'device=tpu'\)$"),
         (["early_termination=maybe"], r"^early_termination='maybe' \(override 'early_termination=maybe'\): Value "
                                       r"'maybe' is not a valid bool"),
-        (["switcher.mode=x"], r"^switcher.mode='x' is not allowed: expected one of 'episode', 'step' "
+        (["switcher.mode=x"], r"^switcher.mode='x' is not allowed: expected one of 'episode', 'step', 'occlusion' "
                               r"\(override 'switcher.mode=x'\)$"),
         (["num_cameras=1"], r"^num_cameras=1 is not allowed: expected an integer >= 2 \(override 'num_cameras=1'\)$"),
     ],
