@@ -84,7 +84,10 @@ def test_two_iterations_write_a_checkpoint_that_resume_continues(tmp_path):
     import yaml
 
     described = yaml.safe_load((tmp_path / "export" / "pose.yaml").read_text())
-    assert described["commit"] and "train_pose" in described["command"]  # enough to rebuild it
+    from pamc_torchrl.training.schedule import git_commit, provenance
+
+    # enough to rebuild it: this process's command line (pytest's, here) and the checked-out commit
+    assert described["command"] == provenance()["command"] and described["commit"] == git_commit()
 
 
 def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path):
