@@ -51,9 +51,9 @@ THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """Each evaluation process runs single-threaded (the machine's cores are the workers)."""
 
 
-@dataclass
+@dataclass(eq=False)
 class RowSpec:
-    """One row (a method column of Table 1).
+    """One row (a method column of Table 1). Compared and hashed by identity: each is one row of the table.
 
     Attributes:
         name: the ``policy=`` name of ``recipes/evaluate.py``.
@@ -113,15 +113,11 @@ class ValidationSettings:
 
 @dataclass(frozen=True)
 class Job:
-    """One evaluation: a row on one map of one split (``test`` or ``validation``); hashed by their names."""
+    """One evaluation: a row on one map of one split (``test`` or ``validation``)."""
 
-    row: RowSpec = field(compare=False)
+    row: RowSpec
     map_name: str
     split: str = "test"
-    row_name: str = field(init=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "row_name", self.row.name)
 
 
 @dataclass
@@ -231,7 +227,7 @@ HYDRA_HINT = "Set the environment variable HYDRA_FULL_ERROR"
 
 
 INPUTS_FILE = "inputs.json"
-"""Written beside a finished job's ``metrics.json``: the SHA-256 of each file of the row's ``requires``."""
+"""Written into a job's folder when it starts: the SHA-256 of each file of the row's ``requires``."""
 
 
 def input_digests(row: RowSpec) -> dict[str, str]:
