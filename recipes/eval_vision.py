@@ -44,16 +44,19 @@ def _summary(result: dict) -> dict:
 
 def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLICIES, maps=MAPS, episodes: int = 20,
                  max_steps: int = 500, seed: int = 0, workers: int = 2,
-                 early_termination: bool | None = None, scenario_modules: list[str] | None = None) -> dict[str, dict]:
+                 early_termination: bool | None = None, scenario_modules: list[str] | None = None,
+                 pose_memory: bool = False) -> dict[str, dict]:
     """``{"<policy>/<map>": metrics}``; each evaluation runs ``recipes/evaluate.py`` in its own process.
 
     ``early_termination``: the env's rule (``None``: each map's default; the test maps never end early).
     ``scenario_modules``: modules that register ``maps`` the evaluations must know (passed on to them).
+    ``pose_memory``: ``ours`` / ``gt_gate`` with :class:`~pamc_torchrl.modules.LastSeenMemory` on the pose side.
     """
     jobs = [(p, m) for p in policies for m in maps]
     extra = [] if early_termination is None else [f"early_termination={str(bool(early_termination)).lower()}"]
     if scenario_modules:
         extra.append(f"scenario_modules=[{','.join(scenario_modules)}]")
+    memory = ["pose_memory=true"] if pose_memory else []
     with tempfile.TemporaryDirectory() as tmp:
         def run(job):
             policy, scenario = job
@@ -62,7 +65,7 @@ def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLIC
             subprocess.run([sys.executable, str(REPO / "recipes" / "evaluate.py"), f"policy={policy}", "env=sapien",
                             f"scenario={scenario}", f"episodes={episodes}", f"max_steps={max_steps}", f"seed={seed}",
                             f"checkpoint={pose_checkpoint}", f"vision_checkpoint={vision_checkpoint}",
-                            f"output_dir={out}", *extra], check=True, cwd=REPO, stdout=subprocess.DEVNULL)
+                            f"output_dir={out}", *extra, *(memory if policy != "sv" else [])], check=True, cwd=REPO, stdout=subprocess.DEVNULL)
             result = _summary(json.loads((out / "metrics.json").read_text()))
             result["seconds"] = round(time.perf_counter() - start, 1)
             return f"{policy}/{scenario}", result
@@ -91,11 +94,15 @@ def main() -> None:
                              "keeps the lost-target stretches that dominate the test maps' errors")
     parser.add_argument("--scenario-modules", nargs="*", default=[],
                         help="modules (or .py files) that register your maps; --maps may then name them")
+    parser.add_argument("--pose-memory", action="store_true",
+                        help="ours / gt_gate: when no camera sees, aim every camera at the last seen target "
+                             "moved on at its velocity (pose_memory=true)")
     args = parser.parse_args()
     import_scenario_modules(args.scenario_modules)
     results = vision_table(args.vision_checkpoint, args.pose_checkpoint, policies=args.policies, maps=args.maps,
                            episodes=args.episodes, max_steps=args.max_steps, seed=args.seed, workers=args.workers,
-                           early_termination=args.early_termination, scenario_modules=args.scenario_modules)
+                           early_termination=args.early_termination, scenario_modules=args.scenario_modules,
+                           pose_memory=args.pose_memory)
     print(f"\n{'run':20s} {'Mean Error':>10s} {'Success':>8s} {'switcher acc (recall / specificity)':>36s}")
     for name, r in results.items():
         sw = (f"{r['switcher_accuracy']:.3f} ({r['switcher_recall']:.3f} / {r['switcher_specificity']:.3f})"
@@ -106,6 +113,7 @@ def main() -> None:
             f"scenario=<{'|'.join(args.maps)}> "
             f"episodes={args.episodes} max_steps={args.max_steps} seed={args.seed}"
             + ("" if args.early_termination is None else f" early_termination={str(args.early_termination).lower()}")
+            + (" pose_memory=true (ours, gt_gate)" if args.pose_memory else "")
             + " (80x80, the shader of the "
             "vision controller's training settings, no shadows)")
     args.output.parent.mkdir(parents=True, exist_ok=True)

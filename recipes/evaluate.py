@@ -47,7 +47,8 @@ from typing import Any
 import torch
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules import HoldStill, RandomActions, TriangulationController, VirtualTracker
+from pamc_torchrl.modules import (HoldStill, LastSeenMemory, PoseController, RandomActions, TriangulationController,
+                                  VirtualTracker, make_pose_actor)
 from pamc_torchrl.training import evaluate_config, evaluate_gated_system, load_pose_controller
 from pamc_torchrl.training.config import EvaluateConfig, to_dict
 from pamc_torchrl.evaluation import tracking_metrics
@@ -68,12 +69,26 @@ TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
 of :mod:`pamc_torchrl.modules.two_stage` drive *every* camera (no gate, no pose controller)."""
 ALL_POLICIES: tuple[str, ...] = (*POLICIES, *VISION_POLICIES, *TWO_STAGE_POLICIES)
 """Every ``policy=`` this recipe evaluates (``recipes/make_table.py`` reads it)."""
+MEMORY_VISION_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
+"""The phase-2 systems with a pose side (``pose_memory=true`` applies to them)."""
 RANDOM_POLICY_SEED_OFFSET = 2
 """The random policy's generator is seeded with ``seed + 2`` (env: ``seed``, switcher: ``seed + 1``)."""
 
 
 def pose_side_factory(cfg: EvaluateConfig):
-    """What drives the blind cameras, as a function of the env."""
+    """What drives the blind cameras, as a function of the env (with ``pose_memory``, wrapped in LastSeenMemory)."""
+    side = _pose_side_factory(cfg)
+    if not cfg.pose_memory:
+        return side
+
+    def with_memory(env):
+        inner = side(env)
+        return LastSeenMemory.from_env(env, make_pose_actor(inner) if isinstance(inner, PoseController) else inner)
+
+    return with_memory
+
+
+def _pose_side_factory(cfg: EvaluateConfig):
     if cfg.policy == "pose":
         controller, _ = load_pose_controller(cfg.checkpoint, map_location=cfg.device)
         controller.to(cfg.device)
@@ -178,6 +193,9 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
 def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
     check_choice("policy", cfg.policy, ALL_POLICIES)
+    if cfg.pose_memory and cfg.policy not in (*POLICIES, *MEMORY_VISION_POLICIES):
+        raise InvalidValueError(f"pose_memory=true wraps the pose side; policy={cfg.policy} has none (allowed with: "
+                                f"{', '.join((*POLICIES, *MEMORY_VISION_POLICIES))})")
     if cfg.policy in TWO_STAGE_POLICIES:
         return evaluate_two_stage(cfg)
     configure_cpu(cfg.num_threads)
@@ -191,7 +209,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         metrics = evaluate_shipped_vision_system(
             cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
-            early_termination=cfg.early_termination)
+            early_termination=cfg.early_termination, pose_memory=cfg.pose_memory)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

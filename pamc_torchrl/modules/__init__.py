@@ -24,6 +24,10 @@ from pamc_torchrl.modules.two_stage import (  # noqa: E402
 
 __all__ += ["TRACKER_NAMES", "FirstFrameBoxes", "HeuristicControllerConfig", "TwoStageTracker", "heuristic_actions"]
 
+from pamc_torchrl.modules.memory import LastSeenMemory  # noqa: E402
+
+__all__ += ["LastSeenMemory"]
+
 from pamc_torchrl.modules.ablations import MultiViewHead, PoseFusionHead, make_ablation_head  # noqa: E402
 
 __all__ += ["MultiViewHead", "PoseFusionHead", "make_ablation_head"]

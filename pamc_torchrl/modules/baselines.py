@@ -27,7 +27,7 @@ from pamc_torchrl.world.geometry import angle_error_deg, camera_axes, direction_
 from pamc_torchrl.world.reward import RewardConfig, distance_from_zoom, expected_zoom
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS, RigConfig
 
-__all__ = ["HoldStill", "RandomActions", "TriangulationController", "triangulate_poses", "triangulate_rays",
+__all__ = ["HoldStill", "RandomActions", "TriangulationController", "aim_actions", "triangulate_poses", "triangulate_rays",
            "TYPICAL_AIM_HEIGHT_M"]
 
 KEEP_STILL = ACTION_NAMES.index("keep_still")
@@ -260,9 +260,20 @@ class TriangulationController(_PoseSideModule):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         pose, label = (tensordict.get(k) for k in self.in_keys)
-        target = self.estimate_target(pose, label)[..., None, :]
-        position = pose[..., :3]
-        target_pitch, target_yaw = direction_angles_deg(position, target)
-        error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw)
-        zoom = expected_zoom((target - position).norm(dim=-1), self.reward, self.rig.zoom_range)
-        return tensordict.set(self.out_keys[0], greedy_actions(pose, error, zoom, self.rig, self.reward))
+        target = self.estimate_target(pose, label)
+        return tensordict.set(self.out_keys[0], aim_actions(pose, target, self.rig, self.reward))
+
+
+def aim_actions(pose: torch.Tensor, target_m: torch.Tensor, rig: RigConfig, reward: RewardConfig) -> torch.Tensor:
+    """``(*batch, N)`` greedy actions that turn and zoom every camera toward one point per world.
+
+    The VirtualTracker's rule (:func:`~pamc_torchrl.modules.oracle.greedy_actions`) with the
+    error taken to ``target_m`` ``(*batch, 3)`` instead of the ground truth, and the zoom the
+    reward expects at that distance.
+    """
+    target = target_m[..., None, :]
+    position = pose[..., :3]
+    target_pitch, target_yaw = direction_angles_deg(position, target)
+    error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw)
+    zoom = expected_zoom((target - position).norm(dim=-1), reward, rig.zoom_range)
+    return greedy_actions(pose, error, zoom, rig, reward)

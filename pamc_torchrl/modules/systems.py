@@ -18,13 +18,15 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.memory import LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
 from pamc_torchrl.modules.switcher import GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, make_vision_actor
+from pamc_torchrl.world.simulation import WorldConfig
 
-__all__ = ["POLICIES", "ABLATION_POLICIES", "DAggerPolicy", "freeze", "make_phase2_policy", "make_sv_policy",
+__all__ = ["POLICIES", "ABLATION_POLICIES", "DAggerPolicy", "freeze", "make_phase2_policy", "make_pose_side", "make_sv_policy",
            "make_gt_gate_policy"]
 
 POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
@@ -97,10 +99,29 @@ def freeze(module: torch.nn.Module) -> torch.nn.Module:
     return module
 
 
+def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None
+                   ) -> TensorDictModuleBase:
+    """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
+
+    ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
+    """
+    actor = make_pose_actor(pose)
+    if not pose_memory:
+        return actor
+    world = world or WorldConfig()
+    return LastSeenMemory(actor, rig=world.rig, reward=world.reward)
+
+
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
-                       pose: PoseController) -> SwitchGatedPolicy:
-    """The full system: vision actor where the switcher says "visible", pose actor elsewhere."""
-    return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_actor(pose))
+                       pose: PoseController, *, pose_memory: bool = False,
+                       world: WorldConfig | None = None) -> SwitchGatedPolicy:
+    """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
+
+    ``pose_memory``: where no camera of a world is labelled as seeing, aim every camera at the
+    last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
+    with the rig and reward rule of ``world`` (the env's ``config``).
+    """
+    return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))
 
 
 class _FilledLike(TensorDictModuleBase):
@@ -137,7 +158,8 @@ def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = 
 # ---------------------------------------------------------------------- checkpoints
 
 
-def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController) -> SwitchGatedPolicy:
+def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController, *,
+                        pose_memory: bool = False, world: WorldConfig | None = None) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
@@ -146,4 +168,4 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
     from tensordict.nn import TensorDictSequential
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
-                             make_pose_actor(pose))
+                             make_pose_side(pose, pose_memory, world))

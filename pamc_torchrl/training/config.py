@@ -329,6 +329,9 @@ class EvaluateConfig:
         video: write the first episode's camera mosaic to this ``.mp4`` path.
         early_termination: end episodes once fewer than two cameras track (``None``: the map's
             default: on for random_room, off on the test maps).
+        pose_memory: where no camera of a world sees (label 0 everywhere), aim every camera at the last
+            seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`);
+            only for policies with a pose side (``pose``, the baselines, ``ours``, ``gt_gate``).
         scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first;
             ``scenario=`` may name their maps, or be a map file (``.yaml`` / ``.json``).
     """
@@ -350,6 +353,7 @@ class EvaluateConfig:
     video: str | None = None
     early_termination: bool | None = None
     scenario_modules: list[str] = field(default_factory=list)
+    pose_memory: bool = False
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)

@@ -115,6 +115,7 @@ def evaluate_vision_system(
     env_kwargs: Mapping[str, Any] | None = None,
     device: str | torch.device = "cpu",
     return_rollout: bool = False,
+    pose_memory: bool = False,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -131,6 +132,8 @@ def evaluate_vision_system(
             (``resolution``, ``shader``, ``shadows``).
         device: torch device.
         return_rollout: also return the rollout TensorDict.
+        pose_memory: ``ours`` / ``gt_gate``: with no seeing camera, aim at the last seen target
+            (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -138,17 +141,18 @@ def evaluate_vision_system(
     """
     if policy_name not in POLICIES:
         raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
-    if policy_name in ("ours", "gt_gate"):
-        if pose is None:
-            raise ValueError(f"policy={policy_name!r} needs the pose controller")
-        policy = (make_phase2_policy if policy_name == "ours" else make_gt_gate_policy)(vision, switcher, pose)
-    elif policy_name in ABLATION_POLICIES and vision.config.head != policy_name:
+    if policy_name in ("ours", "gt_gate") and pose is None:
+        raise ValueError(f"policy={policy_name!r} needs the pose controller")
+    if policy_name in ABLATION_POLICIES and vision.config.head != policy_name:
         raise ValueError(f"policy={policy_name!r} needs a vision controller with head={policy_name!r}; this one has "
                          f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
-    else:
-        policy = make_sv_policy(vision, switcher)
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
+    if policy_name in ("ours", "gt_gate"):
+        policy = (make_phase2_policy if policy_name == "ours" else make_gt_gate_policy)(
+            vision, switcher, pose, pose_memory=pose_memory, world=base.config)
+    else:
+        policy = make_sv_policy(vision, switcher)
     env = make_tracking_env(base, policy)
     try:
         with set_interaction_type(InteractionType.DETERMINISTIC):
@@ -166,8 +170,8 @@ def evaluate_vision_system(
 def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os.PathLike,
                                    pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
                                    max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
-                                   return_rollout: bool = False, early_termination: bool | None = None
-                                   ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
+                                   return_rollout: bool = False, early_termination: bool | None = None,
+                                   pose_memory: bool = False) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
     The images are rendered as the vision controller was trained: its ``image_size``, and the
@@ -188,4 +192,5 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
               "shadows": bool(env_settings.get("shadows", False)), "early_termination": early_termination}
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
-                                  env_kwargs=kwargs, device=device, return_rollout=return_rollout)
+                                  env_kwargs=kwargs, device=device, return_rollout=return_rollout,
+                                  pose_memory=pose_memory)

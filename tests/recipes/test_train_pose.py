@@ -122,6 +122,28 @@ def test_evaluate_writes_metrics_json(tmp_path, policy):
         assert blind["mean_error_deg"] < 4.0
 
 
+def test_evaluate_pose_memory_acts_only_where_nobody_sees(tmp_path):
+    """pose_memory=true with the occlusion labels on street changes the run; episode mode (someone always sees) not."""
+    errors = {}
+    for mode in ("occlusion", "episode"):
+        for memory in ("false", "true"):
+            cfg = evaluate_config(_compose("evaluate", [
+                "policy=hold_still", "scenario=street", "episodes=4", "max_steps=150", "num_cameras=4", "seed=0",
+                f"switcher.mode={mode}", "early_termination=false", f"pose_memory={memory}",
+                f"output_dir={tmp_path / mode / memory}"]))
+            errors[mode, memory] = load_recipe("evaluate").evaluate(cfg)["mean_error_deg"]
+    assert errors["episode", "true"] == errors["episode", "false"]
+    assert errors["occlusion", "true"] != errors["occlusion", "false"]
+
+
+def test_evaluate_pose_memory_needs_a_pose_side():
+    from pamc_torchrl.validation import InvalidValueError
+
+    cfg = evaluate_config(_compose("evaluate", ["policy=kcf", "env=sapien", "pose_memory=true"]))
+    with pytest.raises(InvalidValueError, match="pose_memory=true wraps the pose side; policy=kcf"):
+        load_recipe("evaluate").evaluate(cfg)
+
+
 def test_evaluate_early_termination_off_keeps_lost_episodes_running(tmp_path):
     """random_room ends an episode once < 2 cameras track; early_termination=false runs it to max_steps."""
     steps = {}

@@ -1,0 +1,193 @@
+"""LastSeenMemory: what the pose side does when no camera of a world sees the target.
+
+The paper's pose controller (and ours, :class:`~pamc_torchrl.modules.pose.PoseController`) has
+no memory in time: every step it reads the poses and labels of the cameras *now*. While one
+camera sees, that is enough, the seeing cameras' optical axes say where the person is. When
+none sees (the person walks behind a building block that hides it from every camera, which the
+street and hall families do for seconds on end), there is nothing left to read, and the
+least-squares estimate falls back on the centre of the camera set: in the pose env with the
+ground-truth occlusions as labels, the blind cameras of such steps are about 20 deg off.
+
+:class:`LastSeenMemory` wraps any pose side. It keeps, per world, the last target estimate of
+the seeing cameras (:func:`~pamc_torchrl.modules.baselines.triangulate_poses`, the classical
+baseline's estimate, from poses and labels only) and a smoothed velocity of that estimate; on a
+step where no camera of the world is labelled as seeing, every camera of the world turns toward
+the last estimate moved on at that velocity (for at most ``horizon_steps``; then the wrapped pose side
+takes over again, which on its own turns the cameras toward the middle of the set), with
+the greedy rule of :func:`~pamc_torchrl.modules.baselines.aim_actions`. Where a camera sees, the
+wrapped pose side's proposal is kept unchanged, so in phase 1's episode mode, where at least one
+camera always sees, the wrapper changes nothing.
+
+The state lives in the TensorDict at ``memory_key`` (``(*batch, 8)``: position, velocity,
+steps since seen, valid), carried from step to step by the primer of
+:meth:`LastSeenMemory.make_tensordict_primer` (``get_env_transforms_from_module(policy)`` finds
+it) and cleared at episode starts by ``"is_init"``.
+
+It is an evaluation-time part: an overridden camera-step's log-probability is that of the
+wrapped pose side's own proposal, so do not train a pose controller through it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.data import Unbounded
+from torchrl.envs.transforms import TensorDictPrimer
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, triangulate_poses
+from pamc_torchrl.world.reward import RewardConfig
+from pamc_torchrl.world.rig import RigConfig
+
+__all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS"]
+
+MEMORY_KEY = "target_memory"
+"""Root key of the per-world memory state."""
+
+#: Layout of the last dimension of the memory state.
+MEMORY_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "vx_m", "vy_m", "vz_m", "unseen_steps", "valid")
+
+_RESET_KEY = "_reset"
+
+
+class LastSeenMemory(TensorDictModuleBase):
+    """Pose-side wrapper: with no seeing camera, aim at the last seen target, moved on at its velocity.
+
+    Args:
+        pose_side: the wrapped pose side (writes ``action_key``), e.g. the
+            :class:`~pamc_torchrl.modules.pose.PoseController`'s actor.
+        rig: the env's camera rig (step sizes, limits).
+        reward: the env's reward constants (error weights, expected zoom rule).
+        smoothing: weight of the newest step in the velocity's exponential average, in ``(0, 1]``.
+        horizon_steps: the memory acts for at most this many unseen steps; after that the wrapped
+            pose side's proposal is kept again (the estimate is stale: the person has turned or stopped).
+        max_speed_m_per_step: the velocity's horizontal norm is clipped to this (a person walks
+            below 2 m/s; at 0.2 s a step that is 0.4 m), against jumps of the estimate.
+        update_min_seeing: the state follows the estimate only on steps where at least this many
+            cameras see (one seeing camera's estimate is a ray, the plane and its zoom: noisier);
+            the memory still acts only where none sees.
+        aim_height_m: height of the plane prior of the one-seeing-camera estimate.
+        pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
+            the root episode-start flag ``(*batch, 1)``).
+        action_key: the pose side's proposal, overridden where no camera sees.
+        memory_key: where the state is kept.
+
+    Examples:
+        >>> from torchrl.envs import TransformedEnv
+        >>> from torchrl.modules.utils import get_env_transforms_from_module
+        >>> from pamc_torchrl.envs import PoseTrackingEnv
+        >>> from pamc_torchrl.modules import TriangulationController, make_phase1_policy
+        >>> base = PoseTrackingEnv("garden", num_envs=2, num_cameras=4, seed=0)
+        >>> side = LastSeenMemory.from_env(base, TriangulationController.from_env(base))
+        >>> policy = make_phase1_policy(base, side, seed=0)
+        >>> env = TransformedEnv(base, get_env_transforms_from_module(policy))
+        >>> env.rollout(5, policy)[MEMORY_KEY].shape
+        torch.Size([2, 5, 8])
+    """
+
+    def __init__(
+        self,
+        pose_side: TensorDictModuleBase,
+        rig: RigConfig | None = None,
+        reward: RewardConfig | None = None,
+        *,
+        smoothing: float = 0.3,
+        horizon_steps: int = 25,
+        max_speed_m_per_step: float = 0.4,
+        update_min_seeing: int = 1,
+        aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+        pose_key=keys.POSE,
+        label_key=keys.SWITCH_LABEL,
+        init_key=keys.IS_INIT,
+        action_key=keys.POSE_ACTION,
+        memory_key=MEMORY_KEY,
+    ) -> None:
+        super().__init__()
+        if not 0.0 < float(smoothing) <= 1.0:
+            raise ValueError(f"smoothing={smoothing!r} must be in (0, 1]")
+        if int(horizon_steps) < 0 or int(horizon_steps) != horizon_steps:
+            raise ValueError(f"horizon_steps={horizon_steps!r} must be an integer >= 0")
+        if int(update_min_seeing) < 1 or int(update_min_seeing) != update_min_seeing:
+            raise ValueError(f"update_min_seeing={update_min_seeing!r} must be an integer >= 1")
+        if not float(max_speed_m_per_step) >= 0.0:
+            raise ValueError(f"max_speed_m_per_step={max_speed_m_per_step!r} must be >= 0")
+        if action_key not in pose_side.out_keys:
+            raise ValueError(f"{type(pose_side).__name__} must write {action_key}; its out_keys are {pose_side.out_keys}")
+        self.pose_side = pose_side
+        self.rig = rig or RigConfig()
+        self.reward = reward or RewardConfig()
+        self.smoothing = float(smoothing)
+        self.horizon_steps = int(horizon_steps)
+        self.max_speed_m_per_step = float(max_speed_m_per_step)
+        self.update_min_seeing = int(update_min_seeing)
+        self.aim_height_m = float(aim_height_m)
+        self.pose_key, self.label_key, self.init_key = pose_key, label_key, init_key
+        self.action_key, self.memory_key = action_key, memory_key
+        self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key]))
+        self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key]))
+
+    @classmethod
+    def from_env(cls, env, pose_side: TensorDictModuleBase, **kwargs) -> "LastSeenMemory":
+        """A wrapper using ``env.config``'s rig and reward constants."""
+        base = getattr(env, "base_env", env)
+        return cls(pose_side, rig=base.config.rig, reward=base.config.reward, **kwargs)
+
+    def update(self, memory: torch.Tensor, pose: torch.Tensor, seeing: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """One step of the state.
+
+        Args:
+            memory: ``(*batch, 8)`` previous state (zeros: nothing seen yet).
+            pose: ``(*batch, N, 6)`` poses.
+            seeing: ``(*batch, N)`` bool labels.
+
+        Returns:
+            The new state and the ``(*batch, 3)`` point the blind cameras aim at when none sees.
+        """
+        position, velocity = memory[..., 0:3], memory[..., 3:6]
+        unseen, valid = memory[..., 6:7], memory[..., 7:8] > 0.5
+        any_seen = seeing.sum(-1, keepdim=True) >= self.update_min_seeing
+        estimate = triangulate_poses(pose, seeing.to(pose.dtype), reward=self.reward, zoom_range=self.rig.zoom_range,
+                                     aim_height_m=self.aim_height_m)
+        step_velocity = (estimate - position) / (unseen + 1.0)
+        step_velocity = step_velocity * torch.tensor([1.0, 1.0, 0.0], dtype=pose.dtype, device=pose.device)
+        blended = torch.where(valid, (1.0 - self.smoothing) * velocity + self.smoothing * step_velocity,
+                              torch.zeros_like(velocity))
+        speed = blended.norm(dim=-1, keepdim=True)
+        blended = blended * (self.max_speed_m_per_step / speed.clamp(min=1e-9)).clamp(max=1.0)
+        new_position = torch.where(any_seen, estimate, position)
+        new_velocity = torch.where(any_seen, blended, velocity)
+        new_unseen = torch.where(any_seen, torch.zeros_like(unseen), unseen + valid.to(unseen.dtype))
+        new_valid = (valid | any_seen).to(memory.dtype)  # (fewer seeing than update_min_seeing: counts as unseen)
+        state = torch.cat([new_position, new_velocity, new_unseen, new_valid], dim=-1)
+        return state, new_position + new_velocity * new_unseen
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        tensordict = self.pose_side(tensordict)
+        pose = tensordict.get(self.pose_key)
+        batch = pose.shape[:-2]
+        seeing = tensordict.get(self.label_key).reshape(pose.shape[:-1]) > 0.5
+        memory = tensordict.get(self.memory_key, None)
+        if memory is None:
+            memory = torch.zeros(*batch, len(MEMORY_FIELDS), dtype=pose.dtype, device=pose.device)
+        is_init = tensordict.get(self.init_key, None)
+        if is_init is not None:
+            memory = torch.where(is_init.reshape(*batch, 1).bool(), torch.zeros_like(memory), memory.to(pose.dtype))
+        state, point = self.update(memory, pose, seeing)
+        proposal = tensordict.get(self.action_key)
+        # (*batch, 1): nobody sees, something was seen, not longer ago than the horizon
+        act = ~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (state[..., 6:7] <= self.horizon_steps)
+        fallback = aim_actions(pose, point, self.rig, self.reward).to(proposal.dtype)
+        tensordict.set(self.action_key, torch.where(act.expand_as(proposal), fallback, proposal))
+        return tensordict.set(self.memory_key, state)
+
+    def make_tensordict_primer(self) -> TensorDictPrimer:
+        """The primer that registers the state in the env's specs and carries it across steps."""
+        return TensorDictPrimer({self.memory_key: Unbounded(shape=(len(MEMORY_FIELDS),))}, expand_specs=True,
+                                reset_key=_RESET_KEY)
+
+    def extra_repr(self) -> str:
+        return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
+                f"max_speed_m_per_step={self.max_speed_m_per_step}")

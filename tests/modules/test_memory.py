@@ -1,0 +1,119 @@
+"""LastSeenMemory: the pose side's fallback when no camera of a world sees."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.envs import TransformedEnv
+from torchrl.modules.utils import get_env_transforms_from_module
+
+from pamc_torchrl.envs import PoseTrackingEnv, keys
+from pamc_torchrl.modules import (
+    HoldStill, LastSeenMemory, RandomSwitcher, TriangulationController, make_phase1_policy, triangulate_poses,
+)
+from pamc_torchrl.modules.baselines import aim_actions
+from pamc_torchrl.modules.memory import MEMORY_FIELDS, MEMORY_KEY
+from pamc_torchrl.world.geometry import direction_angles_deg
+
+
+def _poses_at(point: torch.Tensor, positions: torch.Tensor, zoom: float = 1.0) -> torch.Tensor:
+    """``(N, 6)`` poses of cameras at ``positions`` that point at ``point``."""
+    pitch, yaw = direction_angles_deg(positions, point[None])
+    return torch.cat([positions, pitch[:, None], yaw[:, None], torch.full((len(positions), 1), zoom)], dim=-1)
+
+
+POSITIONS = torch.tensor([[8.0, 0.0, 3.0], [0.0, 8.0, 3.0], [-8.0, 0.0, 3.0], [0.0, -8.0, 3.0]])
+
+
+def _step(memory: LastSeenMemory, pose: torch.Tensor, label: torch.Tensor, state=None, init: bool = False):
+    td = TensorDict({keys.POSE: pose[None], keys.SWITCH_LABEL: label[None, :, None].float(),
+                     keys.IS_INIT: torch.tensor([[init]])}, batch_size=[1])
+    if state is not None:
+        td.set(MEMORY_KEY, state)
+    return memory(td)
+
+
+def test_with_a_seeing_camera_the_wrapped_proposal_is_kept():
+    memory = LastSeenMemory(HoldStill())
+    pose = _poses_at(torch.tensor([1.0, 1.0, 0.875]), POSITIONS)
+    out = _step(memory, pose, torch.tensor([1, 0, 0, 0]))
+    assert torch.equal(out[keys.POSE_ACTION], HoldStill()(out.clone())[keys.POSE_ACTION])
+    assert out[MEMORY_KEY].shape == (1, len(MEMORY_FIELDS))
+    assert out[MEMORY_KEY][0, 7] == 1  # valid: something was seen
+
+
+def test_nobody_seeing_aims_every_camera_at_the_last_estimate_moved_on():
+    memory = LastSeenMemory(HoldStill(), smoothing=1.0, horizon_steps=5)
+    label_all = torch.ones(4)
+    first, second = torch.tensor([0.0, 0.0, 0.875]), torch.tensor([0.3, 0.0, 0.875])
+    out = _step(memory, _poses_at(first, POSITIONS), label_all)
+    out = _step(memory, _poses_at(second, POSITIONS), label_all, state=out[MEMORY_KEY])
+    estimate = triangulate_poses(_poses_at(second, POSITIONS)[None], label_all[None])[0]
+    torch.testing.assert_close(out[MEMORY_KEY][0, :3], estimate)
+    torch.testing.assert_close(out[MEMORY_KEY][0, 3:5], torch.tensor([0.3, 0.0]), atol=0.02, rtol=0)
+    # now nobody sees; the cameras still point at `second` but the person walked on
+    pose = _poses_at(second, POSITIONS)
+    blind = _step(memory, pose, torch.zeros(4), state=out[MEMORY_KEY])
+    expected_point = blind[MEMORY_KEY][0, :3] + blind[MEMORY_KEY][0, 3:6] * 1  # one unseen step
+    assert blind[MEMORY_KEY][0, 6] == 1
+    assert torch.equal(blind[keys.POSE_ACTION], aim_actions(pose[None], expected_point[None], memory.rig, memory.reward))
+    assert not torch.equal(blind[keys.POSE_ACTION], HoldStill()(blind.clone())[keys.POSE_ACTION])
+
+
+def test_after_the_horizon_and_at_an_episode_start_the_wrapped_side_acts_again():
+    memory = LastSeenMemory(HoldStill(), horizon_steps=2)
+    pose = _poses_at(torch.tensor([2.0, -1.0, 0.875]), POSITIONS)
+    state = _step(memory, pose, torch.ones(4))[MEMORY_KEY]
+    acted = []
+    for _ in range(4):
+        out = _step(memory, pose + torch.tensor([0, 0, 0, 5.0, 5.0, 0]), torch.zeros(4), state=state)
+        state = out[MEMORY_KEY]
+        acted.append(not torch.equal(out[keys.POSE_ACTION], torch.zeros_like(out[keys.POSE_ACTION])))
+    assert acted == [True, True, False, False]
+    restarted = _step(memory, pose, torch.zeros(4), state=state, init=True)
+    assert restarted[MEMORY_KEY][0, 7] == 0 and torch.equal(restarted[keys.POSE_ACTION], torch.zeros(1, 4).long())
+
+
+def test_in_an_env_rollout_the_primer_carries_the_state_and_episode_mode_is_unchanged():
+    """In phase 1's episode mode a camera always sees, so the wrapper never overrides."""
+    base = PoseTrackingEnv("garden", num_envs=2, num_cameras=4, seed=3)
+    plain = make_phase1_policy(base, TriangulationController.from_env(base), switcher=RandomSwitcher(4, seed=5))
+    wrapped = make_phase1_policy(base, LastSeenMemory.from_env(base, TriangulationController.from_env(base)),
+                                 switcher=RandomSwitcher(4, seed=5))
+    rollouts = []
+    for policy in (plain, wrapped):
+        env = TransformedEnv(base, get_env_transforms_from_module(policy))
+        env.set_seed(11)
+        rollouts.append(env.rollout(30, policy, break_when_any_done=False))
+    assert torch.equal(rollouts[0][keys.ACTION], rollouts[1][keys.ACTION])
+    state = rollouts[1][MEMORY_KEY]
+    assert state.shape == (2, 30, len(MEMORY_FIELDS)) and bool((state[:, 1:, 7] == 1).all())
+    # the policy writes the updated state in place; the primer hands it on to the next step
+    assert torch.equal(rollouts[1][("next", MEMORY_KEY)], state)
+    assert bool((state[:, 2:, 3:5].abs().sum(-1) > 0).any()), "a velocity needs the previous step's state"
+
+
+def test_occlusion_labels_in_an_env_rollout_make_the_memory_act():
+    base = PoseTrackingEnv("street", num_envs=4, num_cameras=4, seed=0, early_termination=False)
+    policy = make_phase1_policy(base, LastSeenMemory.from_env(base, HoldStill()), switcher=RandomSwitcher(4, mode="occlusion"))
+    env = TransformedEnv(base, get_env_transforms_from_module(policy))
+    env.set_seed(1)
+    rollout = env.rollout(200, policy, break_when_any_done=False)
+    nobody = ~(rollout[keys.SWITCH_LABEL][..., 0] > 0.5).any(-1)
+    assert bool(nobody.any()), "street has stretches where no camera sees"
+    assert bool((rollout[MEMORY_KEY][..., 6][nobody] >= 1).all())
+
+
+@pytest.mark.parametrize(("kwargs", "field"), [({"smoothing": 0.0}, "smoothing"), ({"horizon_steps": -1}, "horizon_steps"),
+                                               ({"horizon_steps": 2.5}, "horizon_steps"),
+                                               ({"update_min_seeing": 0}, "update_min_seeing"),
+                                               ({"max_speed_m_per_step": -1.0}, "max_speed_m_per_step")])
+def test_bad_settings_name_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        LastSeenMemory(HoldStill(), **kwargs)
+
+
+def test_a_pose_side_without_the_action_key_is_refused():
+    with pytest.raises(ValueError, match="pose_action"):
+        LastSeenMemory(HoldStill(out_keys=[("agents", "other")]))
