@@ -5,7 +5,7 @@
 #   make demo        recipes/demo.py
 #   make benchmark   recipes/benchmark.py
 #   make table       recipes/make_table.py: docs/results.md/.csv/.png (the paper's Table 1)
-#   make train-vision  recipes/train_vision.py schedule=full: phase 2 from scratch, every stage
+#   make train-vision  recipes/train_vision.py schedule=full env.scenario=families: phase 2 from scratch, every stage
 #   make check-render  scripts/check_render.py (RGB + segmentation pictures, timings)
 #   make lock        rewrite requirements/constraints.txt from .venv
 #   make clean       remove caches (.cache, __pycache__, .pytest_cache); keeps .venv
@@ -84,7 +84,7 @@ table: setup
 
 # The shipped phase-2 system from scratch (resumable: run it again after a crash or Ctrl-C).
 train-vision: setup
-	$(WITH_VK) $(PY) recipes/train_vision.py schedule=full output_dir=runs/train_vision_full $(TRAIN_ARGS)
+	$(WITH_VK) $(PY) recipes/train_vision.py schedule=full env.scenario=families output_dir=runs/train_vision_full $(TRAIN_ARGS)
 
 check-render: setup
 	$(WITH_VK) $(PY) scripts/check_render.py

@@ -1,18 +1,54 @@
+# Shipped weight: how it was made (command + commit rebuild it) and how it was chosen.
+release:
+  what: pose controller of Ours, phase 1 on the families mix, blind cameras = the occluded ones (switcher.mode=occlusion)
+  sha256: 3df215635b1aa771f662bbbe9820e57a6f5cb24b6210bdbdc63f37acff56300f
+  rebuild: git checkout e2394c3ffb91 && <command below> (1M world-steps, 528 s)
+  chosen_on: 'validation worlds only: with checkpoints/vision_controller.pt, 30 x 500-step episodes per validation world,
+    mean Mean Error 2.88 deg against 3.10 with the previous pose controller (docs/runs/families/validation30.json)'
+  validation:
+    protocol: python recipes/eval_vision.py --policies ours --maps random_room hall square street courtyard --episodes
+      30 --seed 1000000 --no-early-termination (500 steps, 4 cameras, 80x80)
+    ours_mean_error_deg:
+      random_room: 2.6
+      hall: 2.13
+      square: 2.08
+      street: 4.49
+      courtyard: 3.11
+      mean: 2.88
+    ours_success_rate:
+      random_room: 0.984
+      hall: 0.991
+      square: 0.987
+      street: 0.892
+      courtyard: 0.982
+    previous_release_mean_error_deg:
+      random_room: 2.02
+      hall: 2.13
+      square: 4.88
+      street: 5.67
+      courtyard: 4.32
+      mean: 3.8
+    record: docs/runs/families/validation30.json
+command: python recipes/train_pose.py env.scenario=families switcher.mode=occlusion collector.max_wall_time_s=null
+  eval.scenarios=[random_room,hall,square,street,courtyard] output_dir=runs/pose_occlusion checkpoint.export_path=runs/pose_occlusion/pose_controller.pt
+  progress=false
+commit: e2394c3ffb919eb06f80d190f9867586391ca541
 settings:
   seed: 0
-  output_dir: runs/p1_zr
+  output_dir: runs/pose_occlusion
   resume: false
   device: cpu
   num_threads: 1
   progress: false
+  scenario_modules: []
   env:
     kind: pose
-    scenario: random_room
+    scenario: families
     num_envs: 64
     num_cameras: 4
     max_steps: 500
   switcher:
-    mode: episode
+    mode: occlusion
     min_blind: 1
     max_blind: null
     see_probability: 0.5
@@ -53,40 +89,59 @@ settings:
     ray_num_cpus: 1.0
     ray_num_gpus: 0.0
     ray_memory_gib: 2.0
+    sync: true
     rollout_steps: 20
     total_frames: 1000000
-    max_wall_time_s: 900.0
+    max_wall_time_s: null
     worker_threads: 1
   eval:
     every_iters: 100
     scenarios:
-    - garden
-    - urban_city
+    - random_room
+    - hall
+    - square
+    - street
+    - courtyard
     episodes: 8
     max_steps: 500
     num_cameras: 4
-    seed: 1000
+    seed: 1000000
   checkpoint:
     every_iters: 100
-    export_path: runs/p1_zr/pose_controller.pt
+    export_path: runs/pose_occlusion/pose_controller.pt
 summary:
   iteration: 782
   frames: 1000960
   camera_frames: 4003840
-  wall_time_s: 404.5
-  eval_time_s: 41.1
-  frames_per_s: 2754.7
-  eval_garden_error_pose_deg: 3.3161
-  eval_garden_success_pose: 0.9904
-  eval_urban_city_error_pose_deg: 3.144
-  eval_urban_city_success_pose: 0.9992
+  wall_time_s: 527.7
+  eval_time_s: 88.5
+  frames_per_s: 2279.1
+  eval_random_room_error_pose_deg: 2.1661
+  eval_random_room_success_pose: 1.0
+  eval_hall_error_pose_deg: 2.1312
+  eval_hall_success_pose: 0.9987
+  eval_square_error_pose_deg: 2.2461
+  eval_square_success_pose: 0.9924
+  eval_street_error_pose_deg: 3.1792
+  eval_street_success_pose: 0.9895
+  eval_courtyard_error_pose_deg: 2.3376
+  eval_courtyard_success_pose: 0.9992
   references:
     oracle:
-      garden: 1.6852658471107482
-      urban_city: 1.2750235707600912
+      random_room: 1.6706182706832886
+      hall: 1.3477039271990459
+      square: 1.180345597775777
+      street: 1.1865437689145406
+      courtyard: 1.4899208023071289
     triangulation:
-      garden: 3.2586504907608034
-      urban_city: 2.7453105086008707
+      random_room: 2.2284285490194957
+      hall: 2.0544837624549865
+      square: 2.1259693062464398
+      street: 2.90556121412913
+      courtyard: 2.162750939877828
     hold_still:
-      garden: 25.533463497638703
-      urban_city: 19.74693030643463
+      random_room: 18.364348424688973
+      hall: 15.4550924112161
+      square: 23.336304889424643
+      street: 23.682755723571777
+      courtyard: 18.644810597133638

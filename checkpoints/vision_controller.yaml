@@ -1,130 +1,133 @@
-settings:
-  seed: 8
-  output_dir: runs/p2_s8a
-  resume: false
-  device: cpu
-  num_threads: 1
-  progress: false
-  pose_checkpoint: checkpoints/pose_controller.pt
-  init_checkpoint: checkpoints/vision_controller.pt
-  env:
-    scenario: random_room
-    num_envs: 4
-    num_cameras: 4
-    max_steps: 500
-    resolution:
-    - 80
-    - 80
-    shader: minimal
-    shadows: false
-    early_termination: false
-    aim_kick_probability: 0.01
-    aim_kick_deg:
-    - 30.0
-    - 90.0
-  model:
-    image_size:
-    - 80
-    - 80
-    channels:
-    - 32
-    - 32
-    - 64
-    - 64
-    kernel_sizes:
-    - 5
-    - 3
-    - 3
-    - 3
-    strides:
-    - 2
-    - 1
-    - 1
-    - 1
-    pools:
-    - 2
-    - 2
-    - 2
-    - 1
-    feature_size: 256
-    hidden_size: 256
-    num_actions: 11
-    head: own
-  switcher:
-    hidden_sizes:
-    - 256
-    - 256
-    threshold: 0.5
-    detach_features: false
-  switcher_loss:
-    coeff: 2.0
-    class_weighting: balanced
-    positive_weight: 1.0
-    negative_weight: 1.0
-  dagger:
+# Shipped weight: how it was made (command + commit rebuild it) and how it was chosen.
+release:
+  what: vision controller + learned switcher of Ours (head=own), phase 2 on the families mix
+  sha256: e334ef61908c2e6d4b47cc645f0247715da83a1d4ace9a819122104cf1e1f413
+  rebuild: git checkout a50254505469 && python recipes/train_vision.py schedule=full env.scenario=families output_dir=runs/families
+    progress=false (76 min on the 2-core machine, 296k world-steps)
+  pose_side_during_training: checkpoints/pose_controller.pt at that commit (the previous release's random_room pose
+    controller, sha256 1e088c2328e3814d...); the shipped pose controller (checkpoints/pose_controller.yaml) was trained later
+  chosen_on: validation worlds only (no test map evaluated for this choice); as a system with checkpoints/pose_controller.pt
+  validation:
+    protocol: python recipes/eval_vision.py --policies ours --maps random_room hall square street courtyard --episodes
+      30 --seed 1000000 --no-early-termination (500 steps, 4 cameras, 80x80)
+    ours_mean_error_deg:
+      random_room: 2.6
+      hall: 2.13
+      square: 2.08
+      street: 4.49
+      courtyard: 3.11
+      mean: 2.88
+    ours_success_rate:
+      random_room: 0.984
+      hall: 0.991
+      square: 0.987
+      street: 0.892
+      courtyard: 0.982
+    previous_release_mean_error_deg:
+      random_room: 2.02
+      hall: 2.13
+      square: 4.88
+      street: 5.67
+      courtyard: 4.32
+      mean: 3.8
+    record: docs/runs/families/validation30.json
+command: python recipes/train_vision.py schedule=full env.scenario=families output_dir=runs/families progress=false
+commit: a50254505469d3a48b22011a6abeffc71ef20a36
+seed: 0
+output_dir: runs/families
+stages:
+- name: dagger_oracle
+  note: 'DAgger from scratch: the VirtualTracker drives most camera-steps (beta 1 -> 0.1)'
+  changes:
+    dagger:
+      frames: 86000
+      beta_start: 1.0
+      beta_end: 0.1
+      lr: 0.0003
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 86000
+  seed: 0
+  init_checkpoint: null
+  summary:
+    iteration: 1075
+    frames: 86000
+    camera_frames: 344000
+    wall_time_s: 1906.6
+    frames_per_s: 45.11
+    best_eval_error_deg: 3.0060407340029878
+- name: dagger_handover
+  note: DAgger, the learner takes over (beta 0.1 -> 0), lr 1e-4
+  changes:
+    dagger:
+      frames: 30000
+      beta_start: 0.1
+      beta_end: 0.0
+      lr: 0.0001
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 30000
+  seed: 1
+  init_checkpoint: runs/families/stages/00_dagger_oracle/final.pt
+  summary:
+    iteration: 375
+    frames: 30000
+    camera_frames: 120000
+    wall_time_s: 387.5
+    frames_per_s: 77.43
+    best_eval_error_deg: 2.2762772695968545
+- name: dagger_learner
+  note: DAgger with the learner driving (beta 0)
+  changes:
+    dagger:
+      frames: 60000
+      beta_start: 0.0
+      beta_end: 0.0
+      lr: 0.0001
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 60000
+  seed: 2
+  init_checkpoint: runs/families/stages/01_dagger_handover/final.pt
+  summary:
+    iteration: 750
     frames: 60000
-    beta_start: 0.0
-    beta_end: 0.0
-    only_visible: true
-    replay_batches: 32
-    updates_per_iteration: 4
-    coeff: 1.0
-    lr: 0.0001
-    class_weighting: balanced
-  loss:
-    gamma: 0.95
-    lmbda: 1.0
-    entropy_coeff: 0.001
-    critic_coeff: 0.5
-    normalize_advantage: true
-    loss_critic_type: l2
-  optim:
-    lr: 0.0001
-    lr_final_fraction: 1.0
-    max_grad_norm: 50.0
-    eps: 1.0e-05
-  collector:
-    backend: single
-    num_workers: 2
-    ray_address: null
-    ray_num_cpus: 1.0
-    ray_num_gpus: 0.0
-    ray_memory_gib: 2.0
-    rollout_steps: 20
-    total_frames: 60000
-    max_wall_time_s: 2100.0
-    worker_threads: 1
-  eval:
-    every_iters: 1000
-    scenarios:
-    - garden
-    - urban_city
-    episodes: 2
-    max_steps: 100
-    num_cameras: 4
-    seed: 1000
-  checkpoint:
-    every_iters: 20
-    export_path: null
-summary:
-  source: '8 consecutive DAgger runs of recipes/train_vision.py, each warm-started from the previous one''s
-    last checkpoint (init_checkpoint=...); shipped: the final checkpoint of the last run'
-  stages:
-  - 'p2_dagger up to iteration 360: from scratch: DAgger, the first release''s random_room (12-18 m rooms)'
-  - 'p2_ft up to iteration 140: fine-tune: rooms up to 40 x 36 m, big boxes'
-  - 'p2_g up to iteration 200: fine-tune: + grid texture'
-  - 'p2_o up to iteration 375: fine-tune: + open rooms, thin poles, switcher BCE x2 (beta 0.2 -> 0.1,
-    lr 3e-4)'
-  - 'p2_s5 up to iteration 375: fine-tune: beta 0.1 -> 0 (the learner drives), lr 1e-4'
-  - 'p2_s6 up to iteration 750: fine-tune: beta 0 throughout (the learner drives), lr 1e-4, 60k world-steps'
-  - 'p2_s7b up to iteration 750: fine-tune: beta 0 throughout, lr 1e-4, 60k world-steps, training episodes
-    run on after a loss (env.early_termination=false) and aim kicks (env.aim_kick_probability=0.01: a
-    camera is turned 30-90 deg away about every 100 of its steps)'
-  - 'p2_s8a up to iteration 750: stage 7 repeated (beta 0, lr 1e-4, 60k world-steps, no early termination,
-    aim kicks 0.01), seed 8'
-  frames: 296000
-  camera_frames: 1184000
-  pose_controller_during_training: 'stage 1: an early phase-1 checkpoint; stages 2-4: the previous shipped
-    pose controller (without the triangulation readout); stage 5: checkpoints/pose_controller.pt; stage
-    6: the same (the release before the zoom range readout). Evaluated and shipped with the retrained
-    checkpoints/pose_controller.pt; stages 7 and 8: checkpoints/pose_controller.pt (the shipped one)'
+    camera_frames: 240000
+    wall_time_s: 692.6
+    frames_per_s: 86.63
+    best_eval_error_deg: 2.016560011059046
+- name: dagger_recovery
+  note: DAgger (beta 0) on episodes that run on after a loss, with aim kicks (a camera turned 30-90 deg away about
+    every 100 of its steps)
+  changes:
+    env:
+      early_termination: false
+      aim_kick_probability: 0.01
+    dagger:
+      frames: 120000
+      beta_start: 0.0
+      beta_end: 0.0
+      lr: 0.0001
+      class_weighting: balanced
+    switcher_loss:
+      coeff: 2.0
+    collector:
+      total_frames: 120000
+  seed: 3
+  init_checkpoint: runs/families/stages/02_dagger_learner/final.pt
+  summary:
+    iteration: 1500
+    frames: 120000
+    camera_frames: 480000
+    wall_time_s: 1473.9
+    frames_per_s: 81.42
+    best_eval_error_deg: 1.7868755993495384
+frames: 296000
+wall_time_s: 4460.6
+export: runs/families/vision_system.pt

@@ -298,15 +298,20 @@ def test_primer_sizes_the_states_on_a_first_reset():
     assert env.observation_spec[keys.VISION_HIDDEN].shape == (2, 3, HIDDEN)
 
 
-def test_the_shipped_lstm_cell_checkpoint_loads_and_warm_starts_in_full():
-    """checkpoints/vision_controller.pt was saved with nn.LSTMCell names: it loads (and warm-starts an
-    ablation) with its LSTM, which computes what the LSTMCell of its release computed."""
+def test_a_checkpoint_with_lstm_cell_names_loads_and_warm_starts_in_full(tmp_path):
+    """Vision systems shipped before the LSTM module (session 7 and earlier) were saved with nn.LSTMCell
+    names: such a file loads (and warm-starts an ablation) with its LSTM, which computes what the
+    LSTMCell of its release computed. The file is the shipped one with its LSTM renamed that way."""
     from pathlib import Path
 
     from pamc_torchrl.modules import LearnedSwitcher
-    from pamc_torchrl.training.checkpoint import load_checkpoint, load_vision_system, warm_start_vision_system
+    from pamc_torchrl.training.checkpoint import (VISION_SYSTEM_KIND, load_checkpoint, load_vision_system, save_checkpoint,
+                                                  warm_start_vision_system)
 
-    path = Path(__file__).resolve().parents[2] / "checkpoints" / "vision_controller.pt"
+    shipped = load_checkpoint(Path(__file__).resolve().parents[2] / "checkpoints" / "vision_controller.pt")
+    payload = {k: v for k, v in shipped.items() if k not in ("format", "version", "kind")}
+    payload["model"] = {k.removesuffix("_l0") if ".lstm." in k else k: v for k, v in shipped["model"].items()}
+    path = save_checkpoint(tmp_path / "lstm_cell_names.pt", payload, kind=VISION_SYSTEM_KIND)
     raw = load_checkpoint(path)["model"]
     assert "module.lstm.weight_ih" in raw  # the file keeps the old names
     vision, _, _ = load_vision_system(path)
