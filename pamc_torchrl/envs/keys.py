@@ -78,6 +78,9 @@ VISION_ACTION = (GROUP, "vision_action")
 """int64 ``(*batch, N)``: the vision side's proposal ``a_i^v`` (VirtualTracker in phase 1)."""
 VISION_LOG_PROB = (GROUP, "vision_action_log_prob")
 """float ``(*batch, N)``: log-probability of ``VISION_ACTION`` (0 for a deterministic vision side)."""
+TARGET_MEMORY = "target_memory"
+"""float ``(*batch, 8)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
+estimate, its velocity, steps since seen, valid; ``memory.MEMORY_FIELDS``)."""
 ADVANTAGE = (GROUP, "advantage")
 """float ``(*batch, N, 1)``: GAE advantage written by the gated A2C loss's value estimator."""
 VALUE_TARGET = (GROUP, "value_target")

@@ -44,8 +44,8 @@ from pamc_torchrl.world.rig import RigConfig
 
 __all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS"]
 
-MEMORY_KEY = "target_memory"
-"""Root key of the per-world memory state."""
+MEMORY_KEY = keys.TARGET_MEMORY
+"""Root key of the per-world memory state (``keys.TARGET_MEMORY``)."""
 
 #: Layout of the last dimension of the memory state.
 MEMORY_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "vx_m", "vy_m", "vz_m", "unseen_steps", "valid")
