@@ -46,3 +46,15 @@ def test_an_ablation_needs_its_head():
     with pytest.raises(ValueError, match="policy='mv' needs a vision controller with head='mv'"):
         evaluate_vision_system("mv", vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=2,
                                num_cameras=2, env_kwargs={"resolution": (32, 32)})
+
+
+@pytest.mark.parametrize("policy", ["ours", "gt_gate"])
+def test_pose_memory_wraps_the_pose_side_of_the_gated_systems(policy):
+    vision, switcher, pose = _models()
+    _, rollout = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=3,
+                                        num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True,
+                                        pose_memory=True)
+    assert rollout[keys.TARGET_MEMORY].shape == (1, 3, 8)
+    _, plain = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=3,
+                                      num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True)
+    assert keys.TARGET_MEMORY not in plain.keys()
