@@ -264,16 +264,17 @@ class TriangulationController(_PoseSideModule):
         return tensordict.set(self.out_keys[0], aim_actions(pose, target, self.rig, self.reward))
 
 
-def aim_actions(pose: torch.Tensor, target_m: torch.Tensor, rig: RigConfig, reward: RewardConfig) -> torch.Tensor:
+def aim_actions(pose: torch.Tensor, target_m: torch.Tensor, rig: RigConfig, reward: RewardConfig,
+                keep_zoom: bool = False) -> torch.Tensor:
     """``(*batch, N)`` greedy actions that turn and zoom every camera toward one point per world.
 
     The VirtualTracker's rule (:func:`~pamc_torchrl.modules.oracle.greedy_actions`) with the
     error taken to ``target_m`` ``(*batch, 3)`` instead of the ground truth, and the zoom the
-    reward expects at that distance.
+    reward expects at that distance (``keep_zoom``: the camera's own zoom, so only turns are chosen).
     """
     target = target_m[..., None, :]
     position = pose[..., :3]
     target_pitch, target_yaw = direction_angles_deg(position, target)
     error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw)
-    zoom = expected_zoom((target - position).norm(dim=-1), reward, rig.zoom_range)
+    zoom = pose[..., 5] if keep_zoom else expected_zoom((target - position).norm(dim=-1), reward, rig.zoom_range)
     return greedy_actions(pose, error, zoom, rig, reward)

@@ -11,7 +11,8 @@ ground-truth occlusions as labels, the blind cameras of such steps are about 20 
 :class:`LastSeenMemory` wraps any pose side. It keeps, per world, the last target estimate of
 the seeing cameras (:func:`~pamc_torchrl.modules.baselines.triangulate_poses`, the classical
 baseline's estimate, from poses and labels only) and a smoothed velocity of that estimate; on a
-step where no camera of the world is labelled as seeing, every camera of the world turns toward
+step where no camera of the world has been labelled as seeing for ``min_unseen_steps`` (3) steps in a
+row, every camera of the world turns toward
 the last estimate moved on at that velocity (for at most ``horizon_steps``; then the wrapped pose side
 takes over again, which on its own turns the cameras toward the middle of the set), with
 the greedy rule of :func:`~pamc_torchrl.modules.baselines.aim_actions`. Where a camera sees, the
@@ -69,6 +70,9 @@ class LastSeenMemory(TensorDictModuleBase):
         update_min_seeing: the state follows the estimate only on steps where at least this many
             cameras see (one seeing camera's estimate is a ray, the plane and its zoom: noisier);
             the memory still acts only where none sees.
+        min_unseen_steps: the memory acts from this many consecutive unseen steps on (a switcher's
+            one-step misses are left to the wrapped pose side).
+        keep_zoom: the memory only turns the cameras, it does not change their zoom.
         aim_height_m: height of the plane prior of the one-seeing-camera estimate.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
@@ -98,6 +102,8 @@ class LastSeenMemory(TensorDictModuleBase):
         horizon_steps: int = 25,
         max_speed_m_per_step: float = 0.4,
         update_min_seeing: int = 1,
+        min_unseen_steps: int = 3,
+        keep_zoom: bool = False,
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
@@ -112,6 +118,8 @@ class LastSeenMemory(TensorDictModuleBase):
             raise ValueError(f"horizon_steps={horizon_steps!r} must be an integer >= 0")
         if int(update_min_seeing) < 1 or int(update_min_seeing) != update_min_seeing:
             raise ValueError(f"update_min_seeing={update_min_seeing!r} must be an integer >= 1")
+        if int(min_unseen_steps) < 1 or int(min_unseen_steps) != min_unseen_steps:
+            raise ValueError(f"min_unseen_steps={min_unseen_steps!r} must be an integer >= 1")
         if not float(max_speed_m_per_step) >= 0.0:
             raise ValueError(f"max_speed_m_per_step={max_speed_m_per_step!r} must be >= 0")
         if action_key not in pose_side.out_keys:
@@ -123,6 +131,8 @@ class LastSeenMemory(TensorDictModuleBase):
         self.horizon_steps = int(horizon_steps)
         self.max_speed_m_per_step = float(max_speed_m_per_step)
         self.update_min_seeing = int(update_min_seeing)
+        self.min_unseen_steps = int(min_unseen_steps)
+        self.keep_zoom = bool(keep_zoom)
         self.aim_height_m = float(aim_height_m)
         self.pose_key, self.label_key, self.init_key = pose_key, label_key, init_key
         self.action_key, self.memory_key = action_key, memory_key
@@ -178,8 +188,10 @@ class LastSeenMemory(TensorDictModuleBase):
         state, point = self.update(memory, pose, seeing)
         proposal = tensordict.get(self.action_key)
         # (*batch, 1): nobody sees, something was seen, not longer ago than the horizon
-        act = ~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (state[..., 6:7] <= self.horizon_steps)
-        fallback = aim_actions(pose, point, self.rig, self.reward).to(proposal.dtype)
+        unseen = state[..., 6:7]
+        act = (~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (unseen >= self.min_unseen_steps)
+               & (unseen <= self.horizon_steps))
+        fallback = aim_actions(pose, point, self.rig, self.reward, keep_zoom=self.keep_zoom).to(proposal.dtype)
         tensordict.set(self.action_key, torch.where(act.expand_as(proposal), fallback, proposal))
         return tensordict.set(self.memory_key, state)
 

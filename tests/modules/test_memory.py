@@ -44,7 +44,7 @@ def test_with_a_seeing_camera_the_wrapped_proposal_is_kept():
 
 
 def test_nobody_seeing_aims_every_camera_at_the_last_estimate_moved_on():
-    memory = LastSeenMemory(HoldStill(), smoothing=1.0, horizon_steps=5)
+    memory = LastSeenMemory(HoldStill(), smoothing=1.0, horizon_steps=5, min_unseen_steps=1)
     label_all = torch.ones(4)
     first, second = torch.tensor([0.0, 0.0, 0.875]), torch.tensor([0.3, 0.0, 0.875])
     out = _step(memory, _poses_at(first, POSITIONS), label_all)
@@ -61,16 +61,16 @@ def test_nobody_seeing_aims_every_camera_at_the_last_estimate_moved_on():
     assert not torch.equal(blind[keys.POSE_ACTION], HoldStill()(blind.clone())[keys.POSE_ACTION])
 
 
-def test_after_the_horizon_and_at_an_episode_start_the_wrapped_side_acts_again():
-    memory = LastSeenMemory(HoldStill(), horizon_steps=2)
+def test_the_memory_waits_min_unseen_steps_and_stops_after_the_horizon_and_at_an_episode_start():
+    memory = LastSeenMemory(HoldStill(), horizon_steps=3, min_unseen_steps=2)
     pose = _poses_at(torch.tensor([2.0, -1.0, 0.875]), POSITIONS)
     state = _step(memory, pose, torch.ones(4))[MEMORY_KEY]
     acted = []
-    for _ in range(4):
+    for _ in range(5):
         out = _step(memory, pose + torch.tensor([0, 0, 0, 5.0, 5.0, 0]), torch.zeros(4), state=state)
         state = out[MEMORY_KEY]
         acted.append(not torch.equal(out[keys.POSE_ACTION], torch.zeros_like(out[keys.POSE_ACTION])))
-    assert acted == [True, True, False, False]
+    assert acted == [False, True, True, False, False]  # from the 2nd unseen step to the 3rd
     restarted = _step(memory, pose, torch.zeros(4), state=state, init=True)
     assert restarted[MEMORY_KEY][0, 7] == 0 and torch.equal(restarted[keys.POSE_ACTION], torch.zeros(1, 4).long())
 
@@ -108,6 +108,7 @@ def test_occlusion_labels_in_an_env_rollout_make_the_memory_act():
 @pytest.mark.parametrize(("kwargs", "field"), [({"smoothing": 0.0}, "smoothing"), ({"horizon_steps": -1}, "horizon_steps"),
                                                ({"horizon_steps": 2.5}, "horizon_steps"),
                                                ({"update_min_seeing": 0}, "update_min_seeing"),
+                                               ({"min_unseen_steps": 0}, "min_unseen_steps"),
                                                ({"max_speed_m_per_step": -1.0}, "max_speed_m_per_step")])
 def test_bad_settings_name_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):
