@@ -5,7 +5,8 @@ release:
   rebuild: git checkout a50254505469 && python recipes/train_vision.py schedule=full env.scenario=families output_dir=runs/families
     progress=false (76 min on the 2-core machine, 296k world-steps)
   pose_side_during_training: checkpoints/pose_controller.pt at that commit (the previous release's random_room pose
-    controller, sha256 1e088c2328e3814d...); the shipped pose controller (checkpoints/pose_controller.yaml) was trained later
+    controller, sha256 1e088c2328e3814d...); the shipped pose controller (checkpoints/pose_controller.yaml) was
+    trained later
   chosen_on: validation worlds only (no test map evaluated for this choice); as a system with checkpoints/pose_controller.pt
   validation:
     protocol: python recipes/eval_vision.py --policies ours --maps random_room hall square street courtyard --episodes
@@ -31,6 +32,21 @@ release:
       courtyard: 4.32
       mean: 3.8
     record: docs/runs/families/validation30.json
+    with_pose_memory:
+      note: 'the recipes run ours / gt_gate with LastSeenMemory (pose_memory: null = on); chosen on these figures'
+      ours_mean_error_deg:
+        random_room: 2.47
+        hall: 2.19
+        square: 2.35
+        street: 3.29
+        courtyard: 3.56
+        mean: 2.77
+      ours_success_rate:
+        random_room: 0.991
+        hall: 0.988
+        square: 0.981
+        street: 0.938
+        courtyard: 0.968
 command: python recipes/train_vision.py schedule=full env.scenario=families output_dir=runs/families progress=false
 commit: a50254505469d3a48b22011a6abeffc71ef20a36
 seed: 0

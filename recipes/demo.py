@@ -160,9 +160,10 @@ def make_system(kind: str, env, models: dict[str, Any], cfg: DemoConfig) -> Demo
     if kind == "full":
         from pamc_torchrl.training.phase2 import make_phase2_policy
 
-        policy = make_phase2_policy(models["vision"], models["switcher"], models["pose"])
+        policy = make_phase2_policy(models["vision"], models["switcher"], models["pose"], pose_memory=True,
+                                    world=getattr(env, "base_env", env).config)  # the shipped system's pose side
         return DemoSystem(kind, policy, f"full system: vision controller + learned switcher ({cfg.vision_checkpoint}) "
-                          f"+ pose controller ({cfg.pose_checkpoint})",
+                          f"+ pose controller ({cfg.pose_checkpoint}) with LastSeenMemory",
                           {"vision": "vision controller", "pose": "pose controller"})
     if kind == "phase1":
         vision_side = VirtualTracker.from_env(env, out_keys=[keys.VISION_ACTION])

@@ -45,18 +45,19 @@ def _summary(result: dict) -> dict:
 def vision_table(vision_checkpoint: str, pose_checkpoint: str, *, policies=POLICIES, maps=MAPS, episodes: int = 20,
                  max_steps: int = 500, seed: int = 0, workers: int = 2,
                  early_termination: bool | None = None, scenario_modules: list[str] | None = None,
-                 pose_memory: bool = False) -> dict[str, dict]:
+                 pose_memory: bool | None = None) -> dict[str, dict]:
     """``{"<policy>/<map>": metrics}``; each evaluation runs ``recipes/evaluate.py`` in its own process.
 
     ``early_termination``: the env's rule (``None``: each map's default; the test maps never end early).
     ``scenario_modules``: modules that register ``maps`` the evaluations must know (passed on to them).
-    ``pose_memory``: ``ours`` / ``gt_gate`` with :class:`~pamc_torchrl.modules.LastSeenMemory` on the pose side.
+    ``pose_memory``: :class:`~pamc_torchrl.modules.LastSeenMemory` on the pose side of ``ours`` / ``gt_gate``
+    (``None``: evaluate.py's default, which is on for them; ``False``: the paper's memoryless system).
     """
     jobs = [(p, m) for p in policies for m in maps]
     extra = [] if early_termination is None else [f"early_termination={str(bool(early_termination)).lower()}"]
     if scenario_modules:
         extra.append(f"scenario_modules=[{','.join(scenario_modules)}]")
-    memory = ["pose_memory=true"] if pose_memory else []
+    memory = [] if pose_memory is None else [f"pose_memory={str(bool(pose_memory)).lower()}"]
     with tempfile.TemporaryDirectory() as tmp:
         def run(job):
             policy, scenario = job
@@ -94,9 +95,10 @@ def main() -> None:
                              "keeps the lost-target stretches that dominate the test maps' errors")
     parser.add_argument("--scenario-modules", nargs="*", default=[],
                         help="modules (or .py files) that register your maps; --maps may then name them")
-    parser.add_argument("--pose-memory", action="store_true",
-                        help="ours / gt_gate: when no camera sees, aim every camera at the last seen target "
-                             "moved on at its velocity (pose_memory=true)")
+    parser.add_argument("--pose-memory", action=argparse.BooleanOptionalAction, default=None,
+                        help="ours / gt_gate: when no camera has seen for 3 steps, aim every camera at the last seen "
+                             "target moved on at its velocity (default: on, evaluate.py's pose_memory=null); "
+                             "--no-pose-memory: the paper's memoryless pose side")
     args = parser.parse_args()
     import_scenario_modules(args.scenario_modules)
     results = vision_table(args.vision_checkpoint, args.pose_checkpoint, policies=args.policies, maps=args.maps,
@@ -113,7 +115,7 @@ def main() -> None:
             f"scenario=<{'|'.join(args.maps)}> "
             f"episodes={args.episodes} max_steps={args.max_steps} seed={args.seed}"
             + ("" if args.early_termination is None else f" early_termination={str(args.early_termination).lower()}")
-            + (" pose_memory=true (ours, gt_gate)" if args.pose_memory else "")
+            + ("" if args.pose_memory is None else f" pose_memory={str(args.pose_memory).lower()} (ours, gt_gate)")
             + " (80x80, the shader of the "
             "vision controller's training settings, no shadows)")
     args.output.parent.mkdir(parents=True, exist_ok=True)

@@ -78,7 +78,7 @@ RANDOM_POLICY_SEED_OFFSET = 2
 def pose_side_factory(cfg: EvaluateConfig):
     """What drives the blind cameras, as a function of the env (with ``pose_memory``, wrapped in LastSeenMemory)."""
     side = _pose_side_factory(cfg)
-    if not cfg.pose_memory:
+    if not cfg.uses_pose_memory():
         return side
 
     def with_memory(env):
@@ -193,7 +193,7 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
 def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
     check_choice("policy", cfg.policy, ALL_POLICIES)
-    if cfg.pose_memory and cfg.policy not in (*POLICIES, *MEMORY_VISION_POLICIES):
+    if cfg.pose_memory is True and cfg.policy not in (*POLICIES, *MEMORY_VISION_POLICIES):
         raise InvalidValueError(f"pose_memory=true wraps the pose side; policy={cfg.policy} has none (allowed with: "
                                 f"{', '.join((*POLICIES, *MEMORY_VISION_POLICIES))})")
     if cfg.policy in TWO_STAGE_POLICIES:
@@ -209,7 +209,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         metrics = evaluate_shipped_vision_system(
             cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
-            early_termination=cfg.early_termination, pose_memory=cfg.pose_memory)
+            early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory())
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

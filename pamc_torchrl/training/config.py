@@ -329,9 +329,11 @@ class EvaluateConfig:
         video: write the first episode's camera mosaic to this ``.mp4`` path.
         early_termination: end episodes once fewer than two cameras track (``None``: the map's
             default: on for random_room, off on the test maps).
-        pose_memory: where no camera of a world sees (label 0 everywhere), aim every camera at the last
+        pose_memory: where no camera of a world has seen for a few steps, aim every camera at the last
             seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`);
             only for policies with a pose side (``pose``, the baselines, ``ours``, ``gt_gate``).
+            ``None``: on for the shipped system (``ours``, ``gt_gate``: chosen on the validation
+            worlds), off for the phase-1 policies (:meth:`uses_pose_memory`).
         scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first;
             ``scenario=`` may name their maps, or be a map file (``.yaml`` / ``.json``).
     """
@@ -353,7 +355,7 @@ class EvaluateConfig:
     video: str | None = None
     early_termination: bool | None = None
     scenario_modules: list[str] = field(default_factory=list)
-    pose_memory: bool = False
+    pose_memory: bool | None = None
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
@@ -364,6 +366,14 @@ class EvaluateConfig:
         check_int("max_steps", self.max_steps, minimum=1)
         check_device("device", self.device)
         check_int("num_threads", self.num_threads, minimum=1)
+
+    def uses_pose_memory(self) -> bool:
+        """Whether the pose side is wrapped in LastSeenMemory (``pose_memory``; ``None``: ours / gt_gate only)."""
+        return self.policy in SHIPPED_MEMORY_POLICIES if self.pose_memory is None else bool(self.pose_memory)
+
+
+SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
+"""Policies whose pose side uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default (the shipped system)."""
 
 
 def map_label(scenario: str) -> str:

@@ -136,6 +136,15 @@ def test_evaluate_pose_memory_acts_only_where_nobody_sees(tmp_path):
     assert errors["occlusion", "true"] != errors["occlusion", "false"]
 
 
+@pytest.mark.parametrize(("policy", "setting", "expected"), [
+    ("ours", "null", True), ("gt_gate", "null", True), ("pose", "null", False), ("sv", "null", False),
+    ("ours", "false", False), ("pose", "true", True)])
+def test_the_shipped_system_uses_the_pose_memory_by_default(policy, setting, expected):
+    env = "sapien" if policy in ("ours", "gt_gate", "sv") else "pose"
+    cfg = evaluate_config(_compose("evaluate", [f"policy={policy}", f"env={env}", f"pose_memory={setting}"]))
+    assert cfg.uses_pose_memory() is expected
+
+
 def test_evaluate_pose_memory_needs_a_pose_side():
     from pamc_torchrl.validation import InvalidValueError
 
