@@ -3,8 +3,6 @@ release:
   what: 'MV ablation (model.head=mv: the cameras'' features shared, vision only), same schedule and budget as Ours'
   sha256: e4f67d43846f976ecf5ebcaa9096bc153ef990a0b259cabf58f54afdf296f498
   rebuild: git checkout 52216ba81db0 && <command below> (296k world-steps; 5,445 s of training, partly under load)
-  note: SV+P (checkpoints/ablation_sv_p.pt) is still the previous release's; its families rebuild was running at
-    the stop
 command: python recipes/train_vision.py schedule=full model.head=mv env.scenario=families output_dir=runs/families_mv
   progress=false resume=true
 commit: 52216ba81db031f1f79aed6d793f07db1b5d0de3
