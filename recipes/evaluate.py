@@ -50,7 +50,7 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import (HoldStill, LastSeenMemory, PoseController, RandomActions, TriangulationController,
                                   VirtualTracker, make_pose_actor)
 from pamc_torchrl.training import evaluate_config, evaluate_gated_system, load_pose_controller
-from pamc_torchrl.training.config import EvaluateConfig, to_dict
+from pamc_torchrl.training.config import SHIPPED_MEMORY_POLICIES, EvaluateConfig, to_dict
 from pamc_torchrl.evaluation import tracking_metrics
 from pamc_torchrl.modules.two_stage import TRACKER_NAMES, TwoStageTracker
 from pamc_torchrl.training.rollouts import make_base_env
@@ -69,8 +69,6 @@ TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
 of :mod:`pamc_torchrl.modules.two_stage` drive *every* camera (no gate, no pose controller)."""
 ALL_POLICIES: tuple[str, ...] = (*POLICIES, *VISION_POLICIES, *TWO_STAGE_POLICIES)
 """Every ``policy=`` this recipe evaluates (``recipes/make_table.py`` reads it)."""
-MEMORY_VISION_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
-"""The phase-2 systems with a pose side (``pose_memory=true`` applies to them)."""
 RANDOM_POLICY_SEED_OFFSET = 2
 """The random policy's generator is seeded with ``seed + 2`` (env: ``seed``, switcher: ``seed + 1``)."""
 
@@ -193,9 +191,9 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
 def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
     check_choice("policy", cfg.policy, ALL_POLICIES)
-    if cfg.pose_memory is True and cfg.policy not in (*POLICIES, *MEMORY_VISION_POLICIES):
+    if cfg.pose_memory is True and cfg.policy not in (*POLICIES, *SHIPPED_MEMORY_POLICIES):
         raise InvalidValueError(f"pose_memory=true wraps the pose side; policy={cfg.policy} has none (allowed with: "
-                                f"{', '.join((*POLICIES, *MEMORY_VISION_POLICIES))})")
+                                f"{', '.join((*POLICIES, *SHIPPED_MEMORY_POLICIES))})")
     if cfg.policy in TWO_STAGE_POLICIES:
         return evaluate_two_stage(cfg)
     configure_cpu(cfg.num_threads)

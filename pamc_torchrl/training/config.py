@@ -373,7 +373,8 @@ class EvaluateConfig:
 
 
 SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
-"""Policies whose pose side uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default (the shipped system)."""
+"""The phase-2 systems with a pose side: it uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default
+(the shipped system); with the phase-1 policies, these are the ones ``pose_memory=true`` applies to."""
 
 
 def map_label(scenario: str) -> str:
