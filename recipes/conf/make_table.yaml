@@ -25,11 +25,11 @@ validation:             # where choices are made: seeds training never draws, on
 
 rows:
   - {name: ours, label: Ours, env: sapien, requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
-     note: "the full system: vision controller + learned switcher + pose controller"}
+     note: "the full system: vision controller + learned switcher + pose controller (with LastSeenMemory: evaluate.py pose_memory=null)"}
   - {name: sv, label: SV, env: sapien, requires: [checkpoints/vision_controller.pt],
      note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}
   - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],
-     note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU, no switcher; DAgger as the full system up to its stage 7 (236k world-steps: 28.8k from scratch, 57.2k fine-tuning on the current random_room, 30k with beta 0.1 -> 0, 60k with beta 0, 60k with beta 0 on episodes that run on after a loss, with aim kicks; the full system has one more such stage, 296k) but imitating on every camera-step"}
+     note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU, no switcher; the full system's phase-2 schedule (train_vision.py schedule=full env.scenario=families model.head=mv, 296k world-steps, equal budget) but imitating on every camera-step"}
   - {name: sv_p, label: SV+P, env: sapien, requires: [checkpoints/ablation_sv_p.pt],
      note: "own vision features + the other cameras' poses (one-layer Bi-GRU), fused by an FC layer, no switcher; trained as MV"}
   - {name: tld, episodes: 4, label: TLD, env: sapien,
@@ -42,7 +42,7 @@ rows:
      unavailable: "OpenCV's DaSiamRPN needs ONNX weight files that cannot be downloaded on these machines"}
   - {name: gt_gate, label: "Ours (GT gate)", env: sapien, reference: true,
      requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
-     note: "ours with the ground-truth visibility as the switcher"}
+     note: "ours with the ground-truth visibility as the switcher (with LastSeenMemory, as Ours)"}
   - {name: oracle, label: Oracle, env: pose, reference: true,
      note: "VirtualTracker (ground truth) on every camera: the upper bound"}
   - {name: triangulation, label: Triangulation, env: pose, reference: true,
