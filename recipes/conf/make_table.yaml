@@ -19,7 +19,7 @@ scenario_modules: []     # modules (or .py files) that register extra maps: maps
 validation:             # where choices are made: seeds training never draws, one family (courtyard) it never draws
   scenarios: [random_room, hall, square, street, courtyard]   # empty: no validation part
   seed: 1000000
-  episodes: 10
+  episodes: 30          # as the selection protocol (10 moved a world's figure by up to 1.8x)
   early_termination: false  # episodes run on after a loss, as on the test maps
   rows: [ours, sv, gt_gate]   # what the release bars read; add mv, sv_p for the ablations (25 more evaluations)
 
