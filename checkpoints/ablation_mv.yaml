@@ -3,6 +3,21 @@ release:
   what: 'MV ablation (model.head=mv: the cameras'' features shared, vision only), same schedule and budget as Ours'
   sha256: e4f67d43846f976ecf5ebcaa9096bc153ef990a0b259cabf58f54afdf296f498
   rebuild: git checkout 52216ba81db0 && <command below> (296k world-steps; 5,445 s of training, partly under load)
+  test_maps:
+    protocol: make table at commit caebf9b (recipes/make_table.py; 10 x 500-step episodes per test map, seed 0, 4
+      cameras, 80x80); evaluated once for this release, after every choice; docs/results.md
+    row: MV
+    mean_error_deg:
+      garden: 9.75
+      urban_city: 15.18
+      parking_deck: 25.91
+      atrium: 11.90
+      mean: 15.69
+    success_rate:
+      garden: 0.758
+      urban_city: 0.553
+      parking_deck: 0.553
+      atrium: 0.761
 command: python recipes/train_vision.py schedule=full model.head=mv env.scenario=families output_dir=runs/families_mv
   progress=false resume=true
 commit: 52216ba81db031f1f79aed6d793f07db1b5d0de3

@@ -4,6 +4,21 @@ release:
     and budget as Ours'
   sha256: a5a458fdbf01b991ba552dbf76ce9cc8fed28956ccde735182a1bcdce88646be
   rebuild: git checkout 149e07d8f193 && <command below> (296k world-steps; 4400 s of training, partly under load)
+  test_maps:
+    protocol: make table at commit caebf9b (recipes/make_table.py; 10 x 500-step episodes per test map, seed 0, 4
+      cameras, 80x80); evaluated once for this release, after every choice; docs/results.md
+    row: SV+P
+    mean_error_deg:
+      garden: 8.94
+      urban_city: 9.67
+      parking_deck: 5.20
+      atrium: 3.44
+      mean: 6.81
+    success_rate:
+      garden: 0.686
+      urban_city: 0.638
+      parking_deck: 0.890
+      atrium: 0.955
 command: python recipes/train_vision.py schedule=full model.head=sv_p env.scenario=families output_dir=runs/families_sv_p
   progress=false
 commit: 149e07d8f1933687bba1d25cf7e28c0bda3565ed

@@ -44,6 +44,21 @@ release:
         square: 0.981
         street: 0.938
         courtyard: 0.968
+  test_maps:
+    protocol: make table at commit caebf9b (recipes/make_table.py; 10 x 500-step episodes per test map, seed 0, 4
+      cameras, 80x80); evaluated once for this release, after every choice; docs/results.md
+    row: Ours (with vision_controller.pt and LastSeenMemory)
+    mean_error_deg:
+      garden: 5.97
+      urban_city: 2.07
+      parking_deck: 4.21
+      atrium: 5.20
+      mean: 4.36
+    success_rate:
+      garden: 0.843
+      urban_city: 1.000
+      parking_deck: 0.918
+      atrium: 0.906
 command: python recipes/train_pose.py env.scenario=families switcher.mode=occlusion collector.max_wall_time_s=null
   eval.scenarios=[random_room,hall,square,street,courtyard] output_dir=runs/pose_occlusion checkpoint.export_path=runs/pose_occlusion/pose_controller.pt
   progress=false
