@@ -8,29 +8,19 @@ cameras. Validation worlds only (seed 1,000,000).
     python docs/runs/families/consistency/diagnose.py 8 square,courtyard
 """
 import sys, time, torch
-from pamc_torchrl.training.phase2 import load_vision_system, make_base_env, make_tracking_env, tracking_metrics
-from pamc_torchrl.training.checkpoint import load_pose_controller
-from pamc_torchrl.modules.systems import make_vision_actor, make_pose_actor, freeze
-from pamc_torchrl.modules import SwitchGatedPolicy, LastSeenMemory
+from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
 from pamc_torchrl.modules.baselines import triangulate_poses
 from pamc_torchrl.world.geometry import camera_axes
+from pamc_torchrl.world.reward import RewardConfig
+from pamc_torchrl.world.rig import RigConfig
 from pamc_torchrl.evaluation.metrics import valid_step_mask
 from pamc_torchrl.envs import keys as K
-from tensordict.nn import set_interaction_type, InteractionType
 torch.set_num_threads(1)
-vision, switcher, data = load_vision_system("checkpoints/vision_controller.pt")
-pose, _ = load_pose_controller("checkpoints/pose_controller.pt"); freeze(pose)
-envcfg = data["config"]["env"]
 for scen in sys.argv[2].split(","):
-    base = make_base_env("sapien", scen, num_envs=int(sys.argv[1]), num_cameras=4, max_steps=500, seed=1000000,
-                         resolution=tuple(vision.config.image_size), shader=envcfg.get("shader", "minimal"),
-                         shadows=bool(envcfg.get("shadows", False)), early_termination=False)
-    policy = SwitchGatedPolicy(make_vision_actor(vision), switcher, LastSeenMemory.from_env(base, make_pose_actor(pose)))
-    env = make_tracking_env(base, policy); t = time.time()
-    with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
-        ro = env.rollout(500, policy, break_when_any_done=False)
-    env.close()
-    m = tracking_metrics(ro)
+    t = time.time()
+    m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen,
+                                           episodes=int(sys.argv[1]), seed=1000000, max_steps=500, num_cameras=4,
+                                           early_termination=False, pose_memory=True, return_rollout=True)
     valid = valid_step_mask(ro.get(("next", "done")))  # (B, T)
     lab = ro[K.SWITCH_LABEL][..., 0] > 0.5
     gt = ro[K.GT_VISIBLE][..., 0] > 0.5
@@ -39,7 +29,7 @@ for scen in sys.argv[2].split(","):
     angles = torch.full((B, T, N), float("nan"))
     for i in range(N):
         others = lab.clone(); others[..., i] = False
-        est = triangulate_poses(p, others.float(), reward=base.config.reward, zoom_range=base.config.rig.zoom_range)
+        est = triangulate_poses(p, others.float(), reward=RewardConfig(), zoom_range=RigConfig().zoom_range)
         fwd, _, _ = camera_axes(p[..., i, 3], p[..., i, 4])
         to = est - p[..., i, :3]
         cos = (fwd * to).sum(-1) / to.norm(dim=-1).clamp(min=1e-6)
