@@ -74,12 +74,27 @@ def test_write_results_files(rows, tmp_path):
     assert paths["png"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_committed_results_have_every_row_and_both_maps():
+def test_committed_results_have_every_row_and_every_configured_map():
+    """docs/results.md is a full `make table` of the shipped config: every row, every test map in the two
+    per-camera tables, every validation world in the two validation tables, and the release bars."""
+    from omegaconf import OmegaConf
+
+    def map_label(scenario: str) -> str:
+        return tables.MAP_LABELS.get(scenario, scenario)
+
+    cfg = OmegaConf.load(REPO / "recipes" / "conf" / "make_table.yaml")
     md = (REPO / "docs" / "results.md").read_text()
     for name in ROW_NAMES:
         assert f"(`{name}`)" in md, f"docs/results.md lacks the {name} row"
-    for label in ("| Garden | Cam_1 |", "| Urban City | Cam_1 |", "| Average |"):
-        assert md.count(label) == 2, label  # once in the Mean Error table, once in Success Rate
+    test_part, validation_part = md.split(f"## {tables.VALIDATION_HEADING}")
+    for scenario in cfg.maps:
+        label = f"| {map_label(scenario)} | Cam_1 |"
+        assert test_part.count(label) == 2, label  # once in the Mean Error table, once in Success Rate
+    bars = validation_part.split("**Release bars")[1]
+    for scenario in cfg.validation.scenarios:
+        assert validation_part.split("## Per map")[0].count(f"| {map_label(scenario)} |") == 2, scenario
+        assert f"| {map_label(scenario)} | validation |" in bars, scenario
+    assert md.count("| Average |") == 4  # test and validation, Mean Error and Success Rate
     assert (REPO / "docs" / "results.csv").exists() and (REPO / "docs" / "results.png").exists()
 
 
