@@ -117,8 +117,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        world: WorldConfig | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
-    ``pose_memory``: where no camera of a world is labelled as seeing, aim every camera at the
-    last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
+    ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
+    camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
     with the rig and reward rule of ``world`` (the env's ``config``).
     """
     return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))

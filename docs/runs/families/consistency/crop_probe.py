@@ -33,8 +33,7 @@ class Prep(TensorDictModuleBase):
 def collect(scen, seed, worlds, out):
     from pamc_torchrl.training.phase2 import load_vision_system, make_base_env, make_tracking_env
     from pamc_torchrl.training.checkpoint import load_pose_controller
-    from pamc_torchrl.modules.systems import make_vision_actor, make_pose_actor, freeze
-    from pamc_torchrl.modules import SwitchGatedPolicy, LastSeenMemory
+    from pamc_torchrl.modules.systems import freeze, make_phase2_policy
     from pamc_torchrl.evaluation.metrics import valid_step_mask
     torch.set_num_threads(1)
     vision, switcher, _ = load_vision_system("checkpoints/vision_controller.pt")
@@ -45,7 +44,7 @@ def collect(scen, seed, worlds, out):
         base = make_base_env("sapien", scen, num_envs=min(8, worlds - chunk), num_cameras=4, max_steps=500,
                              seed=seed + chunk, resolution=(160, 160), shader="minimal", shadows=False,
                              early_termination=False)
-        policy = SwitchGatedPolicy(make_vision_actor(vision), switcher, LastSeenMemory.from_env(base, make_pose_actor(pose)))
+        policy = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config)
         env = make_tracking_env(base, policy)
         with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
             ro = env.rollout(500, TensorDictSequential(Prep(), policy), break_when_any_done=False)
