@@ -15,6 +15,9 @@ GROUP = "agents"
 # Observations
 PIXELS = (GROUP, "pixels")
 """uint8 ``(*batch, N, 3, H, W)`` camera images (SAPIEN env only)."""
+CROP = (GROUP, "crop")
+"""uint8 ``(*batch, N, 3, H, W)``: the centre of each camera's view at ``crop_zoom`` times the pixels
+(SAPIEN env with ``crop_zoom`` only; :class:`~pamc_torchrl.modules.switcher.CropSwitcher` reads it)."""
 POSE = (GROUP, "pose")
 """float ``(*batch, N, 6)``: ``x_m, y_m, z_m, pitch_deg, yaw_deg, zoom`` (see ``POSE_FIELDS``)."""
 

@@ -22,6 +22,7 @@ if _has_sapien:
 __all__ = ["SapienTrackingEnv"]
 
 _PIXELS = keys.PIXELS[-1]
+_CROP = keys.CROP[-1]
 _VISIBLE_FRACTION = keys.GT_VISIBLE_FRACTION[-1]
 
 
@@ -58,6 +59,9 @@ class SapienTrackingEnv(TrackingEnvBase):
         shader: SAPIEN camera shader (``"minimal"``: fast; ``"default"``: nicer, slower).
         shadows: whether the sun casts shadows (costs about a third of the speed).
         num_envs: worlds in this process (one SAPIEN scene each; keep it small).
+        crop_zoom: also observe ``("agents", "crop")``, each camera's centre at ``crop_zoom`` times
+            the pixels (a co-mounted camera with ``crop_zoom`` times the focal length, same
+            ``resolution``; about one more render per camera). ``None``: no crop.
         render_config: further rendering settings; ``shader`` and ``shadows`` above win over
             its fields of the same name.
         max_steps, device, early_termination, config: see
@@ -86,6 +90,7 @@ class SapienTrackingEnv(TrackingEnvBase):
         shader: str = "minimal",
         shadows: bool = False,
         num_envs: int = 1,
+        crop_zoom: float | None = None,
         render_config: SapienRenderConfig | None = None,
         max_steps: int = 500,
         device: torch.device | str = "cpu",
@@ -98,6 +103,9 @@ class SapienTrackingEnv(TrackingEnvBase):
         if len(resolution) != 2 or any(int(r) != r or r < 1 for r in resolution):
             raise ValueError(f"resolution={resolution!r} must be (height, width) in pixels, both integers >= 1")
         self.resolution = (int(resolution[0]), int(resolution[1]))
+        if crop_zoom is not None and not (isinstance(crop_zoom, (int, float)) and 1.0 <= crop_zoom < float("inf")):
+            raise ValueError(f"crop_zoom={crop_zoom!r} must be a number >= 1 (or None: no crop observation)")
+        self.crop_zoom = None if crop_zoom is None else float(crop_zoom)
         self.render_config = dataclasses.replace(render_config or SapienRenderConfig(), shader=shader,
                                                  shadows=bool(shadows))
         super().__init__(scenario=scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=max_steps,
@@ -106,11 +114,15 @@ class SapienTrackingEnv(TrackingEnvBase):
         self._rendering: list[int] | None = None
         """Worlds whose pictures were submitted and not read yet."""
         self.scenes = [TrackingScene(num_cameras, self.resolution, rig.fov_h_deg, rig.fov_v_deg,
-                                     self.render_config, self.scenario.light_schedule) for _ in range(num_envs)]
+                                     self.render_config, self.scenario.light_schedule, crop_zoom=self.crop_zoom)
+                       for _ in range(num_envs)]
 
     def _extra_observation_specs(self) -> dict:
         shape = (*self.batch_size, self.num_cameras, 3, *self.resolution)
-        return {_PIXELS: Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)}
+        specs = {_PIXELS: Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)}
+        if self.crop_zoom is not None:
+            specs[_CROP] = Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)
+        return specs
 
     # ------------------------------------------------------------------ sensing
 
@@ -146,12 +158,16 @@ class SapienTrackingEnv(TrackingEnvBase):
             self._start_sensing(idx)
         worlds, self._rendering = self._rendering, None
         rgb = np.empty((len(worlds), self.num_cameras, 3, *self.resolution), dtype=np.uint8)
+        crop = None if self.crop_zoom is None else np.empty_like(rgb)
         fraction = np.empty((len(worlds), self.num_cameras))
         for row, b in enumerate(worlds):
-            fraction[row] = self.scenes[b].read(rgb[row])
+            fraction[row] = self.scenes[b].read(rgb[row], None if crop is None else crop[row])
         fraction_t = torch.from_numpy(fraction).to(device=self.device, dtype=torch.float32)
         visible = fraction_t > self.config.min_visible_fraction
-        return visible, {_PIXELS: torch.from_numpy(rgb).to(self.device), _VISIBLE_FRACTION: fraction_t[..., None]}
+        extra = {_PIXELS: torch.from_numpy(rgb).to(self.device), _VISIBLE_FRACTION: fraction_t[..., None]}
+        if crop is not None:
+            extra[_CROP] = torch.from_numpy(crop).to(self.device)
+        return visible, extra
 
     def _initialize(self, world_index: int) -> None:
         """Re-dresses one world's scene from its freshly drawn layout (builds it the first time)."""

@@ -492,6 +492,9 @@ class TrackingScene:
         config: rendering settings.
         light_schedule: the map's light change over time (``config.light_schedule`` wins;
             ``None``: constant light).
+        crop_zoom: also render, for every camera, a co-mounted camera of the same resolution with
+            ``crop_zoom`` times its focal length: the centre of its view at ``crop_zoom`` times the
+            pixels (what :class:`~pamc_torchrl.modules.switcher.CropSwitcher` reads). ``None``: none.
 
     Raises:
         VulkanDeviceError: when SAPIEN finds no Vulkan device (with the command that fixes it).
@@ -505,8 +508,12 @@ class TrackingScene:
     """
 
     def __init__(self, num_cameras: int, resolution: tuple[int, int], fov_h_deg: float, fov_v_deg: float,
-                 config: SapienRenderConfig | None = None, light_schedule: LightSchedule | None = None) -> None:
+                 config: SapienRenderConfig | None = None, light_schedule: LightSchedule | None = None,
+                 crop_zoom: float | None = None) -> None:
         self.config = config or SapienRenderConfig()
+        if crop_zoom is not None and not (math.isfinite(crop_zoom) and crop_zoom >= 1.0):
+            raise ValueError(f"crop_zoom={crop_zoom} must be a finite number >= 1 (or None: no crop cameras)")
+        self.crop_zoom = None if crop_zoom is None else float(crop_zoom)
         self.height, self.width = (int(r) for r in resolution)
         if self.height < 1 or self.width < 1:
             raise ValueError(f"resolution={resolution} must be two positive pixel counts (height, width)")
@@ -526,19 +533,27 @@ class TrackingScene:
             sr.set_picture_format("PositionSegmentation", "r16g16b16a16sint")
         _keep_render_engine()
         self.scene = sapien.Scene()
-        self.cameras = []
-        for i in range(self.num_cameras):
-            entity = sapien.Entity()
-            entity.set_name(f"camera_{i}")
-            camera = sr.RenderCameraComponent(self.width, self.height, shader_dir)
-            entity.add_component(camera)
-            self.scene.add_entity(entity)
-            self.cameras.append(camera)
+        self.cameras = [self._add_camera(f"camera_{i}", shader_dir) for i in range(self.num_cameras)]
+        self.crop_cameras = [] if self.crop_zoom is None else [
+            self._add_camera(f"crop_camera_{i}", shader_dir) for i in range(self.num_cameras)]
         self._zoom = np.full(self.num_cameras, np.nan)
         self._built = False
         self._layout_key: bytes | None = None
         self._light_color = np.ones(3)
         self._sky_color = np.ones(3)
+
+    def _add_camera(self, name: str, shader_dir: str):
+        entity = sapien.Entity()
+        entity.set_name(name)
+        camera = sr.RenderCameraComponent(self.width, self.height, shader_dir)
+        entity.add_component(camera)
+        self.scene.add_entity(entity)
+        return camera
+
+    def _set_zoom(self, camera, zoom: float) -> None:
+        """Pinhole focal lengths for ``zoom``: ``tan(half fov) = tan(half fov at zoom 1) / zoom`` per axis."""
+        camera.set_perspective_parameters(self.config.near_m, self.config.far_m, self.width / 2 * zoom / self._tan_h0,
+                                          self.height / 2 * zoom / self._tan_v0, self.width / 2, self.height / 2, 0.0)
 
     # ------------------------------------------------------------------ build (once)
 
@@ -780,11 +795,14 @@ class TrackingScene:
         for i, camera in enumerate(self.cameras):
             zoom = pose[i, 5]
             if zoom != self._zoom[i]:
-                camera.set_perspective_parameters(
-                    self.config.near_m, self.config.far_m, self.width / 2 * zoom / self._tan_h0,
-                    self.height / 2 * zoom / self._tan_v0, self.width / 2, self.height / 2, 0.0)
+                self._set_zoom(camera, zoom)
+                if self.crop_cameras:
+                    self._set_zoom(self.crop_cameras[i], zoom * self.crop_zoom)
                 self._zoom[i] = zoom
-            camera.entity.set_pose(sapien.Pose(pose[i, :3], quats[i]))
+            camera_pose = sapien.Pose(pose[i, :3], quats[i])
+            camera.entity.set_pose(camera_pose)
+            if self.crop_cameras:
+                self.crop_cameras[i].entity.set_pose(camera_pose)
         if self.light_schedule.dip:
             self.set_time(time_s)
 
@@ -802,14 +820,15 @@ class TrackingScene:
     def render(self) -> None:
         """Submits one picture per camera (lavapipe renders them while Python goes on)."""
         self.scene.update_render()
-        for camera in self.cameras:
+        for camera in (*self.cameras, *self.crop_cameras):
             camera.take_picture()
 
-    def read(self, rgb_out: np.ndarray) -> np.ndarray:
+    def read(self, rgb_out: np.ndarray, crop_out: np.ndarray | None = None) -> np.ndarray:
         """Copies the RGB pictures into ``rgb_out`` and measures the person's mask.
 
         Args:
             rgb_out: ``(N, 3, H, W)`` uint8 array written in place.
+            crop_out: ``(N, 3, H, W)`` uint8 array for the crop cameras' pictures (needs ``crop_zoom``).
 
         Returns:
             ``(N,)`` fraction of each image covered by the person.
@@ -825,6 +844,11 @@ class TrackingScene:
             else:
                 hits = np.count_nonzero(np.isin(seg, self.target_ids))
             fraction[i] = hits / pixels
+        if crop_out is not None:
+            if not self.crop_cameras:
+                raise ValueError("crop_out given, but this scene has no crop cameras (crop_zoom=None)")
+            for i, camera in enumerate(self.crop_cameras):
+                crop_out[i] = camera.get_picture(self._color_picture)[..., :3].transpose(2, 0, 1)
         return fraction
 
     def segmentation(self, camera_index: int) -> np.ndarray:
@@ -834,7 +858,7 @@ class TrackingScene:
 
     def close(self) -> None:
         """Drops every SAPIEN object of this world (the process keeps the render engine)."""
-        for name in ("cameras", "person", "obstacles", "lamp_heads", "walls", "ground", "sky_material",
+        for name in ("cameras", "crop_cameras", "person", "obstacles", "lamp_heads", "walls", "ground", "sky_material",
                      "lamp_material", "light", "_light_entity", "scene"):
             self.__dict__.pop(name, None)
         self._built = False

@@ -12,6 +12,9 @@ with the pose controller, and feeds every label to the pose controller.
   carries from step to step. It therefore works in ``env.rollout`` and in collectors alike.
 * The learned switcher of phase 2 (a classifier on the vision features) implements the same
   interface: it writes ``switch_label`` (and ``switch_prob``) and nothing else.
+* :class:`CropSwitcher` is a learned switcher that also looks at the centre of the view at a
+  higher resolution (``("agents", "crop")``, rendered when the env has ``crop_zoom``), through
+  its own CNN: the tracked person is near the centre and often only a few pixels tall.
 """
 
 from __future__ import annotations
@@ -27,7 +30,8 @@ from torchrl.envs.transforms import TensorDictPrimer
 from pamc_torchrl.envs import keys
 from pamc_torchrl.validation import check_seed
 
-__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "GroundTruthSwitcher", "SWITCH_PROB_THRESHOLD"]
+__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "GroundTruthSwitcher",
+           "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
 #: ``"step"``: labels redrawn at every step (the paper's text);
@@ -274,6 +278,138 @@ class LearnedSwitcher(TensorDictModuleBase):
 
     def extra_repr(self) -> str:
         return f"feature_size={self.feature_size}, hidden_sizes={self.hidden_sizes}, threshold={self.threshold}"
+
+
+class CropSwitcher(TensorDictModuleBase):
+    """A learned switcher that reads psi and a centred crop of the view at higher resolution.
+
+    The crop ``("agents", "crop")`` ``(*lead, N, 3, H, W)`` uint8 comes from the env
+    (:class:`~pamc_torchrl.envs.SapienTrackingEnv` with ``crop_zoom``): the centre ``1 / crop_zoom``
+    of each camera's view at ``crop_zoom`` times the pixels, where a tracked person sits. Its own
+    CNN (the vision controller's layout, :func:`~pamc_torchrl.modules.vision.conv_encoder`) turns
+    the crop into features; those and psi, the vision controller's recurrent features (detached:
+    the switcher never trains the controller), feed an MLP that predicts "target visible". The
+    outputs are those of :class:`LearnedSwitcher`, so it drops into
+    :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy` in its place. It keeps no state.
+
+    Args:
+        feature_size: width of psi (the vision controller's ``hidden_size``); 0: the crop only.
+        crop_zoom: the env's ``crop_zoom`` this switcher was trained with (stored, so evaluation
+            builds the env to match).
+        image_size: ``(height, width)`` of the crop.
+        channels, kernel_sizes, strides, pools: the crop CNN (default: the vision controller's).
+        crop_feature_size: width of the linear layer after the crop CNN.
+        hidden_sizes: the MLP's hidden widths.
+        threshold: probability above which the label is 1.
+        in_keys: ``[features, crop]`` (``[crop]`` when ``feature_size`` is 0).
+        out_keys: ``[logit, prob, label]``.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> switcher = CropSwitcher(feature_size=256, image_size=(32, 32))
+        >>> td = TensorDict({keys.VISION_FEATURES: torch.zeros(2, 4, 256),
+        ...                  keys.CROP: torch.zeros(2, 4, 3, 32, 32, dtype=torch.uint8)}, batch_size=[2])
+        >>> switcher(td)[keys.SWITCH_LABEL].shape
+        torch.Size([2, 4, 1])
+    """
+
+    def __init__(
+        self,
+        feature_size: int = 256,
+        crop_zoom: float = 2.0,
+        image_size: tuple[int, int] = (80, 80),
+        channels: tuple[int, ...] = (32, 32, 64, 64),
+        kernel_sizes: tuple[int, ...] = (5, 3, 3, 3),
+        strides: tuple[int, ...] = (2, 1, 1, 1),
+        pools: tuple[int, ...] = (2, 2, 2, 1),
+        crop_feature_size: int = 256,
+        hidden_sizes: tuple[int, ...] = (256, 256),
+        threshold: float = SWITCH_PROB_THRESHOLD,
+        in_keys=None,
+        out_keys=(keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL),
+    ) -> None:
+        super().__init__()
+        from pamc_torchrl.modules.vision import conv_encoder
+
+        if int(feature_size) < 0 or int(crop_feature_size) < 1 or any(int(h) < 1 for h in hidden_sizes):
+            raise ValueError(f"feature_size={feature_size} must be >= 0, crop_feature_size={crop_feature_size} and "
+                             f"hidden_sizes={hidden_sizes} >= 1")
+        if not (isinstance(crop_zoom, (int, float)) and crop_zoom >= 1.0):
+            raise ValueError(f"crop_zoom={crop_zoom!r} must be a number >= 1")
+        if not 0.0 < threshold < 1.0:
+            raise ValueError(f"threshold={threshold} must be in (0, 1)")
+        self.feature_size = int(feature_size)
+        self.crop_zoom = float(crop_zoom)
+        self.image_size = tuple(int(s) for s in image_size)
+        self.cnn_layout = {"channels": [int(c) for c in channels], "kernel_sizes": [int(k) for k in kernel_sizes],
+                           "strides": [int(s) for s in strides], "pools": [int(p) for p in pools]}
+        self.crop_feature_size = int(crop_feature_size)
+        self.hidden_sizes = tuple(int(h) for h in hidden_sizes)
+        self.threshold = float(threshold)
+        default_in = (keys.VISION_FEATURES, keys.CROP) if self.feature_size else (keys.CROP,)
+        self.in_keys = list(default_in if in_keys is None else in_keys)
+        self.out_keys = list(out_keys)
+        if len(self.in_keys) != len(default_in) or len(self.out_keys) != 3:
+            raise ValueError(f"CropSwitcher(feature_size={self.feature_size}) needs in_keys like {list(default_in)} "
+                             f"and 3 out_keys (logit, prob, label), got in_keys={self.in_keys}, out_keys={self.out_keys}")
+        self.cnn, flat = conv_encoder(self.image_size, **self.cnn_layout)
+        self.project = torch.nn.Sequential(torch.nn.Linear(flat, self.crop_feature_size), torch.nn.ReLU())
+        layers: list[torch.nn.Module] = []
+        width = self.feature_size + self.crop_feature_size
+        for h in self.hidden_sizes:
+            layers += [torch.nn.Linear(width, h), torch.nn.ReLU()]
+            width = h
+        layers.append(torch.nn.Linear(width, 1))
+        self.net = torch.nn.Sequential(*layers)
+
+    @property
+    def config(self) -> dict:
+        """The architecture, as stored in checkpoints (``kind`` picks the class: :func:`switcher_from_config`)."""
+        return {"kind": "crop", "feature_size": self.feature_size, "crop_zoom": self.crop_zoom,
+                "image_size": list(self.image_size), **self.cnn_layout, "crop_feature_size": self.crop_feature_size,
+                "hidden_sizes": list(self.hidden_sizes), "threshold": self.threshold}
+
+    def logit(self, crop: torch.Tensor, features: torch.Tensor | None = None) -> torch.Tensor:
+        """``(*lead, N, 3, H, W)`` crops (and ``(*lead, N, F)`` psi) -> ``(*lead, N, 1)`` logit of "visible"."""
+        from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
+
+        if tuple(crop.shape[-2:]) != self.image_size or crop.shape[-3] != 3:
+            raise ValueError(f"crops are {tuple(crop.shape[-3:])}, this switcher was built for "
+                             f"(3, {self.image_size[0]}, {self.image_size[1]})")
+        lead = crop.shape[:-3]
+        x = crop.reshape(-1, *crop.shape[-3:]).to(self.project[0].weight.dtype) * PIXEL_SCALE - PIXEL_CENTRE
+        z = self.project(self.cnn(x)).reshape(*lead, self.crop_feature_size)
+        if self.feature_size:
+            if features is None:
+                raise ValueError(f"this switcher reads psi too (feature_size={self.feature_size}); pass features")
+            z = torch.cat([features.detach().to(z.dtype), z], dim=-1)
+        return self.net(z)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.feature_size:
+            logit = self.logit(tensordict.get(self.in_keys[1]), tensordict.get(self.in_keys[0]))
+        else:
+            logit = self.logit(tensordict.get(self.in_keys[0]))
+        prob = torch.sigmoid(logit)
+        logit_key, prob_key, label_key = self.out_keys
+        tensordict.set(logit_key, logit)
+        tensordict.set(prob_key, prob)
+        tensordict.set(label_key, (prob > self.threshold).to(prob.dtype))
+        return tensordict
+
+    def extra_repr(self) -> str:
+        return (f"feature_size={self.feature_size}, crop_zoom={self.crop_zoom}, image_size={self.image_size}, "
+                f"hidden_sizes={self.hidden_sizes}, threshold={self.threshold}")
+
+
+def switcher_from_config(config: dict) -> "LearnedSwitcher | CropSwitcher":
+    """The learned switcher a checkpoint's ``switcher_config`` describes (``kind``: ``"crop"``; none: psi only)."""
+    config = dict(config)
+    kind = config.pop("kind", "features")
+    classes = {"features": LearnedSwitcher, "crop": CropSwitcher}
+    if kind not in classes:
+        raise ValueError(f"switcher_config kind={kind!r} is not known; valid: {sorted(classes)}")
+    return classes[kind](**config)
 
 
 class GroundTruthSwitcher(TensorDictModuleBase):

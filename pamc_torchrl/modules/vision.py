@@ -51,7 +51,7 @@ from torchrl.modules import recurrent_mode
 from pamc_torchrl.envs import keys
 from pamc_torchrl.world.rig import NUM_ACTIONS
 
-__all__ = ["VisionControllerConfig", "VisionNet", "VisionController", "make_vision_actor", "upgrade_state_dict", "HEADS"]
+__all__ = ["VisionControllerConfig", "VisionNet", "conv_encoder", "VisionController", "make_vision_actor", "upgrade_state_dict", "HEADS"]
 
 PIXEL_SCALE = 1.0 / 255.0
 """uint8 -> [0, 1]."""
@@ -113,6 +113,35 @@ class VisionControllerConfig:
             raise ValueError(f"every size of {self} must be an integer >= 1 (image_size = (height, width))")
 
 
+def conv_encoder(image_size: Sequence[int], channels: Sequence[int], kernel_sizes: Sequence[int],
+                 strides: Sequence[int], pools: Sequence[int]) -> tuple[nn.Sequential, int]:
+    """The appearance CNN: conv -> max-pool -> ReLU per layer, then flatten.
+
+    Args:
+        image_size: ``(height, width)`` of the ``(M, 3, H, W)`` input.
+        channels, kernel_sizes, strides, pools: one entry per conv layer (pool 1 = none).
+
+    Returns:
+        The ``nn.Sequential`` and the width of its flat output.
+    """
+    layers: list[nn.Module] = []
+    in_channels = 3
+    for out_channels, kernel, stride, pool in zip(channels, kernel_sizes, strides, pools, strict=True):
+        # max-pool, then ReLU: the same function as ReLU then max-pool (both are monotone), on
+        # a quarter of the elements. Neither has parameters: the state_dict keys stay those of
+        # the conv -> ReLU -> pool order the shipped weights were saved with.
+        layers.append(nn.Conv2d(in_channels, out_channels, kernel, stride=stride, padding=kernel // 2))
+        if pool > 1:
+            layers.append(nn.MaxPool2d(pool))
+        layers.append(nn.ReLU(inplace=True))
+        in_channels = out_channels
+    layers.append(nn.Flatten())
+    cnn = nn.Sequential(*layers)
+    with torch.no_grad():
+        flat = cnn(torch.zeros(1, 3, *image_size)).shape[-1]
+    return cnn, int(flat)
+
+
 class VisionNet(nn.Module):
     """Plain ``nn.Module``: images and LSTM states -> logits, value, psi and the next states.
 
@@ -132,21 +161,7 @@ class VisionNet(nn.Module):
         super().__init__()
         self.config = config or VisionControllerConfig()
         c = self.config
-        layers: list[nn.Module] = []
-        in_channels = 3
-        for out_channels, kernel, stride, pool in zip(c.channels, c.kernel_sizes, c.strides, c.pools):
-            # max-pool, then ReLU: the same function as ReLU then max-pool (both are monotone), on
-            # a quarter of the elements. Neither has parameters: the state_dict keys stay those of
-            # the conv -> ReLU -> pool order the shipped weights were saved with.
-            layers.append(nn.Conv2d(in_channels, out_channels, kernel, stride=stride, padding=kernel // 2))
-            if pool > 1:
-                layers.append(nn.MaxPool2d(pool))
-            layers.append(nn.ReLU(inplace=True))
-            in_channels = out_channels
-        layers.append(nn.Flatten())
-        self.cnn = nn.Sequential(*layers)
-        with torch.no_grad():
-            flat = self.cnn(torch.zeros(1, 3, *c.image_size)).shape[-1]
+        self.cnn, flat = conv_encoder(c.image_size, c.channels, c.kernel_sizes, c.strides, c.pools)
         self.project = nn.Sequential(nn.Linear(flat, c.feature_size), nn.ReLU())
         self.lstm = nn.LSTM(c.feature_size, c.hidden_size, batch_first=True)
         self._register_load_state_dict_pre_hook(_lstm_cell_keys_to_lstm)

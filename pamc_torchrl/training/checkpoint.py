@@ -34,7 +34,7 @@ from typing import Any
 import torch
 
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig
-from pamc_torchrl.modules.switcher import LearnedSwitcher
+from pamc_torchrl.modules.switcher import CropSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, upgrade_state_dict
 from pamc_torchrl.validation import InputError
 
@@ -44,6 +44,11 @@ __all__ = [
     "CheckpointError",
     "TrainingState",
     "save_checkpoint",
+    "atomic_torch_save",
+    "SWITCHER_KIND",
+    "save_switcher",
+    "load_switcher",
+    "file_sha256",
     "remove_stale_temp_files",
     "load_checkpoint",
     "check_model_config",
@@ -114,9 +119,19 @@ def save_checkpoint(path: str | os.PathLike, payload: Mapping[str, Any], *, kind
     missing = [k for k in ("model_config", "model") if k not in payload]
     if missing:
         raise ValueError(f"checkpoint payload lacks {missing}")
+    data = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "kind": kind, **payload}
+    return atomic_torch_save(data, path)
+
+
+def atomic_torch_save(data: Any, path: str | os.PathLike) -> Path:
+    """``torch.save(data, path)`` atomically: a temporary file beside it, fsync, ``os.replace``.
+
+    A crash leaves the previous file (or none), never half a file; stale temporary files of
+    earlier interrupted saves are removed first.
+    """
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temp_files(path)
-    data = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION, "kind": kind, **payload}
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
@@ -353,6 +368,59 @@ def load_vision_system(path: str | os.PathLike, map_location: str | torch.device
 def _load_weights(vision: VisionController, switcher: LearnedSwitcher, data: Mapping[str, Any], path) -> None:
     load_weights(vision, upgrade_state_dict(data["model"]), what="the vision controller", source=repr(str(path)))
     load_weights(switcher, data["switcher"], what="the switcher", source=repr(str(path)))
+
+
+SWITCHER_KIND = "switcher"
+"""Checkpoint kind: a learned switcher on its own (``model_config`` with its ``kind``, ``model``), trained
+on the psi of one vision controller (``vision_sha256``: that file's SHA-256)."""
+
+
+def save_switcher(path: str | os.PathLike, switcher: "LearnedSwitcher | CropSwitcher", *, vision_sha256: str,
+                  **extra: Any) -> Path:
+    """Writes a switcher file atomically (``extra``: optimiser state, counters, settings, summary...)."""
+    state = {k: v.detach().clone() for k, v in switcher.state_dict().items()}
+    return save_checkpoint(path, {"model_config": switcher.config, "model": state, "vision_sha256": vision_sha256,
+                                  **extra}, kind=SWITCHER_KIND)
+
+
+def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "cpu", *,
+                  vision_checkpoint: str | os.PathLike | None = None) -> tuple["LearnedSwitcher | CropSwitcher", dict]:
+    """The switcher of a :func:`save_switcher` file (eval mode) and the file's data.
+
+    ``vision_checkpoint``: the vision-system file whose psi the switcher will read; refused when it
+    is not the one the switcher was trained on (its SHA-256 differs).
+
+    Raises:
+        CheckpointError: unreadable file, another kind, an invalid architecture, weights that do
+            not fit, or another vision controller than the one it was trained with.
+    """
+    from pamc_torchrl.modules.switcher import switcher_from_config
+
+    data = load_checkpoint(path, kind=SWITCHER_KIND, map_location=map_location)
+    try:
+        switcher = switcher_from_config(data["model_config"])
+    except (TypeError, ValueError) as err:
+        raise CheckpointError(f"checkpoint {str(path)!r} has an invalid switcher architecture: {err}") from err
+    load_weights(switcher, data["model"], what="the switcher", source=repr(str(path)))
+    if vision_checkpoint is not None and getattr(switcher, "feature_size", 0):
+        actual = file_sha256(vision_checkpoint)
+        if actual != data["vision_sha256"]:
+            raise CheckpointError(
+                f"switcher {str(path)!r} was trained on the features of a vision controller with SHA-256 "
+                f"{data['vision_sha256'][:12]}..., but {str(vision_checkpoint)!r} has {actual[:12]}...: "
+                "retrain it (recipes/train_switcher.py) or point to the vision controller it was trained with")
+    return switcher.eval(), data
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """SHA-256 of a file's bytes (hex)."""
+    import hashlib
+
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def warm_start_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher,

@@ -321,6 +321,9 @@ class EvaluateConfig:
         max_steps: episode length.
         checkpoint: the pose controller (``policy=pose``, and the pose side of ``policy=ours``).
         vision_checkpoint: the vision controller + learned switcher (``policy=ours`` / ``sv`` / ``gt_gate``, ``env=sapien``).
+        switcher_checkpoint: a switcher file (``recipes/train_switcher.py``) used instead of the
+            vision-system file's own switcher (``None``: that one); a crop switcher makes the env
+            render its crop.
         output_dir: ``metrics.json`` goes here.
         switcher: the random blind-camera draw.
         device: torch device.
@@ -347,6 +350,7 @@ class EvaluateConfig:
     max_steps: int = 500
     checkpoint: str = "checkpoints/pose_controller.pt"
     vision_checkpoint: str = "checkpoints/vision_controller.pt"
+    switcher_checkpoint: str | None = None
     output_dir: str = "runs/evaluate"
     switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
     device: str = "cpu"

@@ -24,7 +24,7 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
 from pamc_torchrl.modules.policy import VISION_SIDE
 from pamc_torchrl.modules.pose import PoseController
-from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, LearnedSwitcher
+from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, CropSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.systems import (
     ABLATION_POLICIES,
     POLICIES,
@@ -171,8 +171,13 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
                                    max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
                                    return_rollout: bool = False, early_termination: bool | None = None,
-                                   pose_memory: bool = False) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
+                                   pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None
+                                   ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
+
+    ``switcher_checkpoint``: a switcher file (:func:`~pamc_torchrl.training.checkpoint.save_switcher`,
+    e.g. ``recipes/train_switcher.py``'s crop switcher) that replaces the vision-system file's own
+    switcher; the env then renders the crop it reads.
 
     The images are rendered as the vision controller was trained: its ``image_size``, and the
     shader and shadows of the training settings stored in the file. ``early_termination`` is the
@@ -190,6 +195,12 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     env_settings = dict(data.get("config", {}).get("env", {}))
     kwargs = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
               "shadows": bool(env_settings.get("shadows", False)), "early_termination": early_termination}
+    if switcher_checkpoint is not None:
+        from pamc_torchrl.training.checkpoint import load_switcher
+
+        switcher, _ = load_switcher(switcher_checkpoint, map_location=device, vision_checkpoint=vision_checkpoint)
+        if isinstance(switcher, CropSwitcher):
+            kwargs["crop_zoom"] = switcher.crop_zoom
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,

@@ -1,0 +1,310 @@
+"""Training a switcher on its own, after phase 2: collect rendered camera-steps, then fit it by BCE.
+
+The vision controller and the pose controller stay as shipped. The switcher (e.g.
+:class:`~pamc_torchrl.modules.switcher.CropSwitcher`) is supervised by the env's ground-truth
+visibility ``gt_visible``, on the camera-steps that the shipped full system visits:
+
+1. :func:`collect_switcher_data`: ``worlds`` episodes (``num_envs`` worlds at a time), the full
+   system driving with its own switcher, deterministic; every ``every``-th valid camera-step is kept
+   as the crop (uint8), psi (float16), ``gt_visible`` and the visible mask fraction. Each chunk of
+   worlds is written atomically to its own file, so an interrupted collection continues where it stopped.
+2. :func:`fit_switcher`: balanced BCE (each class weighs half), Adam, a horizontal flip of the crop as
+   augmentation; after every epoch the switcher is scored on validation camera-steps (recall and
+   specificity per validation map) and the epoch with the best mean balanced accuracy is kept.
+   An epoch checkpoint (weights, optimiser, generator, history) is written atomically after each one.
+
+The training worlds come from ``seed`` upwards (chunk ``k``: ``seed + k * num_envs``); the validation
+worlds from :data:`~pamc_torchrl.evaluation.protocol.VALIDATION_SEED`, on the validation maps only
+(:func:`~pamc_torchrl.evaluation.protocol.check_selection_maps` refuses test maps).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import torch
+import torch.nn.functional as F
+from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction_type
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.evaluation.metrics import valid_step_mask
+from pamc_torchrl.training.checkpoint import atomic_torch_save
+
+__all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "switcher_scores"]
+
+SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
+"""What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
+``visible`` bool ``(M,)`` (``gt_visible``), ``fraction`` float16 ``(M,)`` (the visible mask's share of the image),
+``own_label`` bool ``(M,)`` (the driving system's own switcher label)."""
+
+
+@torch.no_grad()
+def _rollout_chunk(make_env: Callable[[int, int], Any], make_policy: Callable[[Any], TensorDictModuleBase],
+                   seed: int, num_envs: int, max_steps: int, every: int) -> dict[str, torch.Tensor]:
+    """One batch of worlds, one deterministic episode each; the kept camera-steps, flat."""
+    from pamc_torchrl.training.rollouts import make_tracking_env
+
+    base = make_env(seed, num_envs)
+    policy = make_policy(base)
+    env = make_tracking_env(base, policy)
+    try:
+        with set_interaction_type(InteractionType.DETERMINISTIC):
+            rollout = env.rollout(max_steps, policy, break_when_any_done=False)
+    finally:
+        env.close()
+    keep = valid_step_mask(rollout.get(("next", "done")))  # (B, T)
+    keep[:, torch.arange(keep.shape[1]) % every != 0] = False
+    return {"crop": rollout.get(keys.CROP)[keep].flatten(0, 1),
+            "psi": rollout.get(keys.VISION_FEATURES)[keep].flatten(0, 1).half(),
+            "visible": rollout.get(keys.GT_VISIBLE)[keep].flatten(0, 1)[..., 0],
+            "fraction": rollout.get(keys.GT_VISIBLE_FRACTION)[keep].flatten(0, 1)[..., 0].half(),
+            "own_label": rollout.get(keys.SWITCH_LABEL)[keep].flatten(0, 1)[..., 0] > 0.5}
+
+
+def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int, int], Any],
+                          make_policy: Callable[[Any], TensorDictModuleBase], worlds: int, num_envs: int, seed: int,
+                          max_steps: int, every: int = 2, progress: Callable[[int, int], None] | None = None
+                          ) -> list[Path]:
+    """Collects (or completes) ``ceil(worlds / num_envs)`` chunk files in ``folder``; returns their paths.
+
+    Args:
+        folder: where ``chunk_<k>.pt`` go; chunks already there are kept (the run continues).
+        make_env: ``(seed, num_envs)`` -> a SAPIEN env with the switcher's crop (``crop_zoom``).
+        make_policy: env -> the policy that drives (the shipped full system).
+        worlds: episodes in all (one per world).
+        num_envs: worlds rendered at a time.
+        seed: chunk ``k``'s env seed is ``seed + k * num_envs``.
+        max_steps: episode length.
+        every: keep every ``every``-th step (neighbouring frames are nearly the same).
+        progress: called with ``(chunks done, chunks)`` after each chunk.
+    """
+    if worlds < 1 or num_envs < 1 or every < 1:
+        raise ValueError(f"worlds={worlds}, num_envs={num_envs} and every={every} must be >= 1")
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    chunks = math.ceil(worlds / num_envs)
+    paths = []
+    for k in range(chunks):
+        path = folder / f"chunk_{k:04d}.pt"
+        if not path.exists():
+            n = min(num_envs, worlds - k * num_envs)
+            data = _rollout_chunk(make_env, make_policy, seed + k * num_envs, n, max_steps, every)
+            atomic_torch_save({"seed": seed + k * num_envs, "worlds": n, "max_steps": max_steps, "every": every,
+                               **data}, path)
+        paths.append(path)
+        if progress is not None:
+            progress(k + 1, chunks)
+    return paths
+
+
+def load_switcher_data(paths: Sequence[str | os.PathLike]) -> dict[str, torch.Tensor]:
+    """The chunks' camera-steps concatenated (fields: :data:`SWITCHER_DATA_FIELDS`)."""
+    if not paths:
+        raise ValueError("no data chunks to load")
+    parts = [torch.load(p, map_location="cpu", weights_only=True) for p in paths]
+    return {f: torch.cat([p[f] for p in parts]) for f in SWITCHER_DATA_FIELDS}
+
+
+def _logits(switcher: torch.nn.Module, crop: torch.Tensor, psi: torch.Tensor) -> torch.Tensor:
+    return switcher.logit(crop, psi.float() if getattr(switcher, "feature_size", 0) else None)[..., 0]
+
+
+@torch.no_grad()
+def switcher_scores(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], *, batch_size: int = 1024
+                    ) -> dict[str, float]:
+    """Recall (visible camera-steps labelled "sees"), specificity (hidden ones labelled "hidden"), accuracy."""
+    was_training = switcher.training
+    switcher.eval()
+    probs = torch.cat([torch.sigmoid(_logits(switcher, data["crop"][i:i + batch_size], data["psi"][i:i + batch_size]))
+                       for i in range(0, len(data["visible"]), batch_size)])
+    switcher.train(was_training)
+    label, visible = probs > switcher.threshold, data["visible"].bool()
+    return {"recall": float((label & visible).sum() / visible.sum().clamp(min=1)),
+            "specificity": float((~label & ~visible).sum() / (~visible).sum().clamp(min=1)),
+            "accuracy": float((label == visible).float().mean()), "camera_steps": int(len(visible)),
+            "visible_fraction": float(visible.float().mean())}
+
+
+def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
+                 validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
+                 seed: int, checkpoint: str | os.PathLike, flip: bool = True,
+                 on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
+    """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
+
+    Args:
+        switcher: the module to train (its ``logit(crop, psi)`` and ``threshold`` are used).
+        train: training camera-steps (:data:`SWITCHER_DATA_FIELDS`).
+        validation: ``{map: camera-steps}``; the score is the mean over maps of (recall + specificity) / 2.
+        epochs, batch_size, lr: the optimisation.
+        seed: shuffling and augmentation.
+        checkpoint: the epoch checkpoint (written atomically after each epoch; an existing one is resumed).
+        flip: mirror half of each batch's crops left-right.
+        on_batch: called with ``(batch index within the epoch, loss)``.
+
+    Returns:
+        ``{"history": [per-epoch figures], "best_epoch": int, "best_score": float}``.
+    """
+    if epochs < 1 or batch_size < 1 or not lr > 0:
+        raise ValueError(f"epochs={epochs} and batch_size={batch_size} must be >= 1, lr={lr} > 0")
+    if not validation:
+        raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
+    optimizer = torch.optim.Adam(switcher.parameters(), lr=lr)
+    generator = torch.Generator().manual_seed(seed)
+    history: list[dict[str, Any]] = []
+    best: dict[str, Any] = {"epoch": -1, "score": -math.inf, "state": None}
+    checkpoint = Path(checkpoint)
+    if checkpoint.exists():
+        saved = torch.load(checkpoint, map_location="cpu", weights_only=False)
+        switcher.load_state_dict(saved["model"])
+        optimizer.load_state_dict(saved["optimizer"])
+        generator.set_state(saved["generator"])
+        history, best = saved["history"], saved["best"]
+    visible = train["visible"].float()
+    positive = float(visible.mean())
+    if not 0.0 < positive < 1.0:
+        raise ValueError(f"the training camera-steps are all {'visible' if positive else 'hidden'}: nothing to learn")
+    weights = torch.where(visible > 0.5, 0.5 / positive, 0.5 / (1.0 - positive))
+    n = len(visible)
+    for epoch in range(len(history), epochs):
+        start = time.perf_counter()
+        switcher.train()
+        order = torch.randperm(n, generator=generator)
+        total, batches = 0.0, 0
+        for b, i in enumerate(range(0, n, batch_size)):
+            idx = order[i:i + batch_size]
+            crop = train["crop"][idx]
+            if flip:
+                mirror = torch.rand(len(idx), generator=generator) < 0.5
+                crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
+            logit = _logits(switcher, crop, train["psi"][idx])
+            loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            total += float(loss)
+            batches += 1
+            if on_batch is not None:
+                on_batch(b, float(loss))
+        scores = {name: switcher_scores(switcher, data) for name, data in validation.items()}
+        score = sum((s["recall"] + s["specificity"]) / 2 for s in scores.values()) / len(scores)
+        history.append({"epoch": epoch, "loss": total / max(batches, 1), "validation": scores, "score": score,
+                        "seconds": round(time.perf_counter() - start, 1)})
+        if score > best["score"]:
+            best = {"epoch": epoch, "score": score,
+                    "state": {k: v.detach().clone() for k, v in switcher.state_dict().items()}}
+        atomic_torch_save({"model": switcher.state_dict(), "optimizer": optimizer.state_dict(),
+                           "generator": generator.get_state(), "history": history, "best": best}, checkpoint)
+    switcher.load_state_dict(best["state"])
+    switcher.eval()
+    return {"history": history, "best_epoch": best["epoch"], "best_score": best["score"]}
+
+
+# ---------------------------------------------------------------------- settings (recipes/conf/train_switcher.yaml)
+
+from dataclasses import dataclass, field  # noqa: E402
+
+from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps  # noqa: E402
+from pamc_torchrl.validation import check_float, check_int, check_positive, check_seed  # noqa: E402
+
+
+@dataclass
+class SwitcherCollectSettings:
+    """The camera-steps the switcher learns from.
+
+    Attributes:
+        scenario: training map (``families``: the hall / square / street families).
+        worlds: training episodes, one per world (each a fresh world of ``scenario``).
+        num_envs: worlds rendered at a time.
+        every: keep every ``every``-th step.
+        validation_scenarios: maps the epoch is chosen on (never a test map).
+        validation_worlds: worlds per validation map (seed :data:`VALIDATION_SEED`).
+        num_cameras, max_steps: the worlds' rig and episode length.
+        crop_zoom: the env's ``crop_zoom`` (the crop's magnification).
+    """
+
+    scenario: str = "families"
+    worlds: int = 128
+    num_envs: int = 8
+    every: int = 2
+    validation_scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))
+    validation_worlds: int = 4
+    num_cameras: int = 4
+    max_steps: int = 500
+    crop_zoom: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in ("worlds", "num_envs", "every", "validation_worlds", "max_steps"):
+            check_int(f"collect.{name}", getattr(self, name), minimum=1)
+        check_int("collect.num_cameras", self.num_cameras, minimum=2)
+        check_float("collect.crop_zoom", self.crop_zoom, minimum=1.0)
+        if not self.validation_scenarios:
+            raise ValueError("collect.validation_scenarios is empty: the epoch is chosen on them")
+        check_selection_maps("collect.validation_scenarios", self.validation_scenarios)
+
+
+@dataclass
+class SwitcherFitSettings:
+    """Attributes: ``epochs``, ``batch_size``, ``lr`` (Adam), ``flip`` (mirror augmentation)."""
+
+    epochs: int = 6
+    batch_size: int = 256
+    lr: float = 3e-4
+    flip: bool = True
+
+    def __post_init__(self) -> None:
+        check_int("fit.epochs", self.epochs, minimum=1)
+        check_int("fit.batch_size", self.batch_size, minimum=1)
+        check_positive("fit.lr", self.lr)
+
+
+@dataclass
+class TrainSwitcherConfig:
+    """``recipes/train_switcher.py``: a crop switcher for the shipped vision system.
+
+    Attributes:
+        vision_checkpoint: the vision system whose psi the switcher reads (and whose own switcher
+            drives during collection).
+        pose_checkpoint: the pose controller of the full system that drives.
+        output_dir: data chunks, epoch checkpoint, ``history.json``, ``curve.png``.
+        export_path: the shipped switcher file (with a ``.yaml`` beside it: command, commit, figures).
+        seed: training worlds (``seed + k * num_envs``) and shuffling.
+        crop_feature_size, hidden_sizes, use_psi: the :class:`~pamc_torchrl.modules.switcher.CropSwitcher`.
+        collect, fit: see :class:`SwitcherCollectSettings`, :class:`SwitcherFitSettings`.
+        num_threads: torch CPU threads.
+        progress: progress bars.
+    """
+
+    vision_checkpoint: str = "checkpoints/vision_controller.pt"
+    pose_checkpoint: str = "checkpoints/pose_controller.pt"
+    output_dir: str = "runs/train_switcher"
+    export_path: str = "checkpoints/crop_switcher.pt"
+    seed: int = 20_000
+    crop_feature_size: int = 256
+    hidden_sizes: list[int] = field(default_factory=lambda: [256, 256])
+    use_psi: bool = True
+    collect: SwitcherCollectSettings = field(default_factory=SwitcherCollectSettings)
+    fit: SwitcherFitSettings = field(default_factory=SwitcherFitSettings)
+    num_threads: int = 2
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        check_seed("seed", self.seed, allow_none=False)
+        if self.seed + self.collect.worlds >= VALIDATION_SEED:
+            raise ValueError(f"seed={self.seed} + collect.worlds={self.collect.worlds} reaches the validation seed "
+                             f"{VALIDATION_SEED}: training worlds must not be validation worlds")
+        check_int("num_threads", self.num_threads, minimum=1)
+
+
+def train_switcher_config(cfg: Any = None) -> TrainSwitcherConfig:
+    """:class:`TrainSwitcherConfig` from a Hydra config or a dict (unknown keys and wrong types are errors)."""
+    from pamc_torchrl.training.config import merge_settings
+
+    return merge_settings(TrainSwitcherConfig, cfg)
+
+
+__all__ += ["SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]

@@ -1,0 +1,36 @@
+# A crop switcher for the shipped vision system (recipes/train_switcher.py).
+# Schema and field docs: pamc_torchrl/training/switcher_training.py (TrainSwitcherConfig).
+vision_checkpoint: checkpoints/vision_controller.pt   # psi comes from it; its own switcher drives while collecting
+pose_checkpoint: checkpoints/pose_controller.pt
+output_dir: runs/train_switcher
+export_path: checkpoints/crop_switcher.pt
+seed: 20000             # training worlds seed + k * num_envs: none of phase 2's, far from the validation seed
+crop_feature_size: 256
+hidden_sizes: [256, 256]
+use_psi: true           # the MLP reads psi (detached) beside the crop's features; false: the crop only
+num_threads: 2
+progress: true
+
+collect:
+  scenario: families    # hall / square / street worlds, as phase 2
+  worlds: 128           # one 500-step episode each
+  num_envs: 8
+  every: 2              # keep every 2nd step
+  validation_scenarios: [random_room, hall, square, street, courtyard]   # the epoch is chosen here
+  validation_worlds: 4  # per validation map (seed 1000000)
+  num_cameras: 4
+  max_steps: 500
+  crop_zoom: 2.0        # the crop: the centre half of the view at twice the pixels
+
+fit:
+  epochs: 6
+  batch_size: 256
+  lr: 0.0003
+  flip: true            # mirror half of each batch left-right
+
+hydra:
+  run:
+    dir: ${output_dir}
+  output_subdir: null
+  job:
+    chdir: false

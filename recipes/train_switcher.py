@@ -1,0 +1,167 @@
+"""Train a crop switcher for the shipped vision system, by BCE on the camera-steps the full system visits.
+
+The switcher reads psi (the vision controller's features, as the paper's switcher) and a centred crop of
+each camera's view at ``collect.crop_zoom`` times the pixels (``pamc_torchrl.modules.switcher.CropSwitcher``);
+the vision controller and the pose controller are not changed. Steps (``pamc_torchrl.training.switcher_training``):
+
+1. collect ``collect.worlds`` training episodes (``collect.scenario``, seeds from ``seed``) and
+   ``collect.validation_worlds`` per validation map (seed 1000000), the shipped full system driving;
+2. fit the switcher (balanced BCE), choosing the epoch on the validation camera-steps;
+3. export ``export_path`` with a ``.yaml`` beside it (command, commit, budget, figures).
+
+    .venv/bin/python recipes/train_switcher.py                          # defaults: recipes/conf/train_switcher.yaml
+    .venv/bin/python recipes/train_switcher.py collect.worlds=16 fit.epochs=2 output_dir=runs/sw_small \
+        export_path=runs/sw_small/crop_switcher.pt                       # a small run
+    .venv/bin/python recipes/evaluate.py policy=ours env=sapien scenario=square seed=1000000 \
+        early_termination=false switcher_checkpoint=checkpoints/crop_switcher.pt   # evaluate it
+
+An interrupted run continues where it stopped when started again with the same settings: data chunks and
+the epoch checkpoint in ``output_dir`` are kept.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import torch
+import yaml
+from tqdm import tqdm
+
+from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
+from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.modules.systems import freeze, make_phase2_policy
+from pamc_torchrl.runtime import configure_cpu
+from pamc_torchrl.training.checkpoint import file_sha256, load_pose_controller, load_vision_system, save_switcher
+from pamc_torchrl.training.cli import hydra_recipe
+from pamc_torchrl.training.plots import save_figure
+from pamc_torchrl.training.rollouts import make_base_env
+from pamc_torchrl.training.schedule import provenance
+from pamc_torchrl.training.switcher_training import (
+    TrainSwitcherConfig,
+    collect_switcher_data,
+    fit_switcher,
+    load_switcher_data,
+    train_switcher_config,
+)
+
+
+def plot_history(history: list[dict], png: Path) -> Path:
+    """Loss and validation recall / specificity per epoch."""
+    import matplotlib.pyplot as plt
+
+    fig, (ax_loss, ax_val) = plt.subplots(1, 2, figsize=(10, 3.6))
+    epochs = [h["epoch"] + 1 for h in history]
+    ax_loss.plot(epochs, [h["loss"] for h in history], marker="o")
+    ax_loss.set(xlabel="epoch", ylabel="balanced BCE (training)")
+    for name in history[0]["validation"]:
+        line, = ax_val.plot(epochs, [h["validation"][name]["specificity"] for h in history], marker="o",
+                            label=f"{name} specificity")
+        ax_val.plot(epochs, [h["validation"][name]["recall"] for h in history], ls="--", color=line.get_color())
+    ax_val.set(xlabel="epoch", ylabel="validation (solid: specificity, dashed: recall)", ylim=(0.0, 1.02))
+    ax_val.legend(fontsize=7, loc="lower right")
+    return save_figure(fig, "crop switcher", png)
+
+
+def run(cfg: TrainSwitcherConfig) -> dict:
+    """The whole recipe; returns the summary written beside the export."""
+    configure_cpu(cfg.num_threads)
+    torch.manual_seed(cfg.seed)
+    out = Path(cfg.output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    c = cfg.collect
+    vision, own_switcher, vision_data = load_vision_system(cfg.vision_checkpoint, head="own")
+    pose, _ = load_pose_controller(cfg.pose_checkpoint)
+    freeze(pose)
+    freeze(vision)
+    env_settings = dict(vision_data.get("config", {}).get("env", {}))
+    render = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
+              "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
+              "early_termination": False}
+
+    def drive(env):
+        return make_phase2_policy(vision, own_switcher, pose, pose_memory=True, world=env.config)
+
+    def collect(name: str, scenario: str, worlds: int, seed: int, num_envs: int) -> list[Path]:
+        bar = tqdm(total=math.ceil(worlds / num_envs), desc=f"collect {name}", unit="chunk", disable=not cfg.progress)
+
+        def make_env(s: int, n: int):
+            return make_base_env("sapien", scenario, num_envs=n, num_cameras=c.num_cameras, max_steps=c.max_steps,
+                                 seed=s, **render)
+
+        def progress(done: int, total: int) -> None:
+            bar.n = done
+            bar.refresh()
+
+        paths = collect_switcher_data(out / "data" / name, make_env=make_env, make_policy=drive, worlds=worlds,
+                                      num_envs=num_envs, seed=seed, max_steps=c.max_steps, every=c.every,
+                                      progress=progress)
+        bar.close()
+        return paths
+
+    start = time.perf_counter()
+    train_paths = collect("train", c.scenario, c.worlds, cfg.seed, c.num_envs)
+    val_paths = {s: collect(f"val_{s}", s, c.validation_worlds, VALIDATION_SEED, c.validation_worlds)
+                 for s in c.validation_scenarios}
+    collect_s = time.perf_counter() - start
+    train = load_switcher_data(train_paths)
+    validation = {s: load_switcher_data(p) for s, p in val_paths.items()}
+
+    switcher = CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0, crop_zoom=c.crop_zoom,
+                            image_size=tuple(vision.config.image_size), crop_feature_size=cfg.crop_feature_size,
+                            hidden_sizes=tuple(cfg.hidden_sizes))
+    batches = math.ceil(len(train["visible"]) / cfg.fit.batch_size)
+    bar = tqdm(total=batches * cfg.fit.epochs, desc="fit", unit="batch", disable=not cfg.progress)
+
+    def on_batch(b: int, loss: float) -> None:
+        bar.update(1)
+        bar.set_postfix(loss=f"{loss:.3f}", refresh=False)
+
+    fit_start = time.perf_counter()
+    result = fit_switcher(switcher, train, validation, epochs=cfg.fit.epochs, batch_size=cfg.fit.batch_size,
+                          lr=cfg.fit.lr, seed=cfg.seed, checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip,
+                          on_batch=on_batch)
+    bar.close()
+    fit_s = time.perf_counter() - fit_start
+    (out / "history.json").write_text(json.dumps(result["history"], indent=1))
+    plot_history(result["history"], out / "curve.png")
+
+    best = result["history"][result["best_epoch"]]
+    summary = {
+        "budget": {"training_world_steps": c.worlds * c.max_steps, "training_worlds": c.worlds,
+                   "training_camera_steps_kept": int(len(train["visible"])),
+                   "validation_worlds_per_map": c.validation_worlds, "collect_s": round(collect_s, 1),
+                   "fit_s": round(fit_s, 1)},
+        "best_epoch": result["best_epoch"] + 1,
+        "validation_camera_steps": {s: {k: round(v, 4) if isinstance(v, float) else v for k, v in m.items()}
+                                    for s, m in best["validation"].items()},
+        "own_switcher_validation": {s: _own_scores(d) for s, d in validation.items()},
+    }
+    vision_sha = file_sha256(cfg.vision_checkpoint)
+    export = Path(cfg.export_path)
+    save_switcher(export, switcher, vision_sha256=vision_sha, config=asdict(cfg), summary=summary)
+    manifest = {"what": "crop switcher (recipes/train_switcher.py) for the vision system with SHA-256 "
+                        f"{vision_sha}", **provenance(), "seed": cfg.seed, "settings": asdict(cfg), "summary": summary}
+    export.with_suffix(".yaml").write_text(yaml.safe_dump(manifest, sort_keys=False, width=110))
+    print(json.dumps(summary, indent=1))
+    print(f"wrote {export} (and {export.with_suffix('.yaml')})")
+    return summary
+
+
+def _own_scores(data: dict) -> dict:
+    """What the vision system's own switcher scored on the same camera-steps (recorded while it drove)."""
+    label, visible = data["own_label"], data["visible"]
+    return {"recall": round(float((label & visible).sum() / visible.sum().clamp(min=1)), 4),
+            "specificity": round(float((~label & ~visible).sum() / (~visible).sum().clamp(min=1)), 4)}
+
+
+@hydra_recipe("train_switcher", schema=train_switcher_config)
+def main(cfg: TrainSwitcherConfig) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    main()
