@@ -7,7 +7,9 @@ SAPIEN env (``recipes/bench_sapien.py``): env-steps/s and camera-frames/s agains
 SAPIEN render loop on the same scene. Collectors (``recipes/bench_collectors.py``): frames/s
 with 1 and 2 env workers (processes, Ray) against one in-process env, and start-up seconds.
 Phase-2 training (``recipes/bench_phase2.py``): world-steps/s of short DAgger runs of
-``recipes/train_vision.py``, the previous release's loop against the current one.
+``recipes/train_vision.py``, the previous release's loop against the current one. Crop switcher
+(``recipes/bench_crop.py``): world-steps/s of the full system with the crop rendered and classified,
+against the shipped layout.
 
 Every row is the median of ``repeats`` timed runs after one warm-up run. Prints a table and
 writes JSON (``output``).
@@ -109,7 +111,7 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
     return rows
 
 
-SUITES: tuple[str, ...] = ("pose", "sapien", "collectors", "phase2")
+SUITES: tuple[str, ...] = ("pose", "sapien", "collectors", "phase2", "crop")
 
 
 def benchmark_config(cfg: DictConfig) -> DictConfig:
@@ -145,6 +147,10 @@ def main(cfg: DictConfig) -> None:
 
         settings = OmegaConf.to_container(cfg.phase2)
         rows += benchmark_phase2(**settings, repeats=int(cfg.phase2_repeats or cfg.repeats))
+    if "crop" in cfg.suites:
+        from bench_crop import benchmark_crop
+
+        rows += benchmark_crop(**OmegaConf.to_container(cfg.crop), repeats=int(cfg.repeats))
     out = {
         "machine": {"platform": platform.platform(), "processor": platform.processor(),
                     "cpu_count": torch.get_num_threads(), "torch": torch.__version__},

@@ -67,6 +67,7 @@ class RowSpec:
             follow the VirtualTracker): shown but never bold.
         episodes: this row's episodes per map instead of the table's (``None``: the table's); the
             OpenCV trackers use fewer, their CPU cost per step being several times the others'.
+        args: further ``recipes/evaluate.py`` settings of the row (e.g. ``switcher_checkpoint``).
     """
 
     name: str
@@ -78,6 +79,7 @@ class RowSpec:
     unavailable: str = ""
     reference: bool = False
     episodes: int | None = None
+    args: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.episodes is not None:
@@ -183,7 +185,8 @@ class MakeTableConfig:
         episodes = self.validation.episodes if validation else job.row.episodes or self.episodes
         return {"policy": job.row.name, "env": job.row.env, "scenario": job.map_name, "episodes": episodes,
                 "seed": self.validation.seed if validation else self.seed, "max_steps": self.max_steps,
-                "num_cameras": self.num_cameras, "early_termination": False if validation else None}
+                "num_cameras": self.num_cameras, "early_termination": False if validation else None,
+                **job.row.args}
 
     def job_dir(self, job: Job) -> Path:
         """Where one job writes ``metrics.json`` and ``log.txt``."""

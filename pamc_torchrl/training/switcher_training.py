@@ -186,10 +186,10 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
-            total += float(loss)
+            total += loss.item()
             batches += 1
             if on_batch is not None:
-                on_batch(b, float(loss))
+                on_batch(b, loss.item())
         scores = {name: switcher_scores(switcher, data) for name, data in validation.items()}
         score = sum((s["recall"] + s["specificity"]) / 2 for s in scores.values()) / len(scores)
         history.append({"epoch": epoch, "loss": total / max(batches, 1), "validation": scores, "score": score,

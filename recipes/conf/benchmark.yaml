@@ -1,5 +1,5 @@
 # Throughput benchmark: `python recipes/benchmark.py` (hydra overrides, e.g. `pose.num_envs=[64,4096]`).
-suites: [pose, sapien, collectors]   # which parts to run (also: phase2, the training loop, ~6 min)
+suites: [pose, sapien, collectors]   # which parts to run (also: phase2, the training loop, ~6 min; crop, ~2 min)
 repeats: 5               # timed runs per row; the table reports the median
 threads: 2               # torch intra-op threads (the CI machine has 2 cores)
 keep_heap: true          # pamc_torchrl.runtime.keep_heap: freed memory stays in the process (no page faults)
@@ -31,6 +31,11 @@ phase2:                  # recipes/bench_phase2.py: short train_vision.py DAgger
   updates_per_iteration: 4
   resolution: [80, 80]
   num_threads: 1
+crop:                    # recipes/bench_crop.py: the full system without / with the crop switcher
+  scenario: families
+  num_envs: 4
+  steps: 60
+  crop_zoom: 2.0
 phase2_repeats: 3        # runs per variant (null: repeats)
 hydra:
   run:

@@ -293,3 +293,38 @@ def test_missing_vulkan_device_gives_one_clear_error():
     last = proc.stderr.strip().splitlines()[-1]
     assert last.startswith("pamc_torchrl.envs.vulkan.VulkanDeviceError: SAPIEN could not find a Vulkan")
     assert "`make setup`" in last and "/nonexistent/icd.json" in last
+
+
+# ----------------------------------------------------------------------------- the crop (crop_zoom)
+
+
+def test_crop_is_the_view_of_a_camera_zoomed_crop_zoom_times():
+    """The crop at zoom 1 is what the same camera renders at zoom 2 (same pose, focal length x2)."""
+    OCCLUDER["on"] = False
+    crop_env = SapienTrackingEnv(STAGE, num_cameras=4, resolution=MEDIUM, seed=0, config=NO_NOISE, crop_zoom=2.0)
+    zoom_env = _staged_env(occluder=False)
+    a, b = crop_env.reset(), zoom_env.reset()
+    assert keys.CROP not in b.keys(True)
+    for _ in range(4):  # zoom 1 -> 2 in zoom_env; the crop env keeps still for the same time
+        a, b = _step(crop_env, a, [A["keep_still"]] * 4), _step(zoom_env, b, [A["zoom_in"]] * 4)
+    assert a[keys.POSE][0, :, 5].tolist() == [1.0] * 4 and b[keys.POSE][0, :, 5].tolist() == [2.0] * 4
+    crop, zoomed, whole = (t.float() for t in (a[keys.CROP], b[keys.PIXELS], a[keys.PIXELS]))
+    assert crop.shape == whole.shape == (1, 4, 3, *MEDIUM)
+    assert (crop - zoomed).abs().mean() < 1.0  # the same picture, up to rasterisation
+    assert (crop - whole).abs().mean() > 5.0  # and not the whole view
+    # the pixels and the visibility of the main cameras are those of an env without the crop
+    plain = _staged_env(occluder=False)
+    p = plain.reset()
+    for _ in range(4):
+        p = _step(plain, p, [A["keep_still"]] * 4)
+    assert torch.equal(p[keys.PIXELS], a[keys.PIXELS])
+    assert torch.equal(p[keys.GT_VISIBLE_FRACTION], a[keys.GT_VISIBLE_FRACTION])
+    check_env_specs(crop_env)
+    for env in (crop_env, zoom_env, plain):
+        env.close()
+
+
+@pytest.mark.parametrize("crop_zoom", [0.5, float("inf"), "2"])
+def test_invalid_crop_zoom_is_rejected(crop_zoom):
+    with pytest.raises(ValueError, match="crop_zoom"):
+        SapienTrackingEnv("garden", resolution=SMALL, crop_zoom=crop_zoom)

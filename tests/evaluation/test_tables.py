@@ -193,6 +193,19 @@ def test_validation_jobs_run_on_after_a_loss_with_the_validation_seed():
     assert cfg.job_dir(mt.Job(cfg.rows[0], "hall", "validation")).parent.name == "validation"
 
 
+def test_a_rows_own_settings_reach_its_command_and_its_resume_check():
+    mt = load_recipe("make_table")
+    cfg = mt.make_table_config({"rows": [{"name": "ours", "label": "Ours",
+                                          "args": {"switcher_checkpoint": "checkpoints/crop_switcher.pt"}},
+                                         {"name": "sv", "label": "SV"}], "validation": {"rows": ["ours"]}})
+    assert "switcher_checkpoint=checkpoints/crop_switcher.pt" in mt.evaluation_command(
+        cfg, mt.Job(cfg.rows[0], "garden"), Path("out"))
+    assert not any(a.startswith("switcher_checkpoint") for a in mt.evaluation_command(
+        cfg, mt.Job(cfg.rows[1], "garden"), Path("out")))
+    assert cfg.job_settings(mt.Job(cfg.rows[0], "hall", "validation"))["switcher_checkpoint"] == \
+        "checkpoints/crop_switcher.pt"  # an evaluation without it is not reused
+
+
 def test_resume_reuses_an_evaluation_only_while_its_weights_are_unchanged(tmp_path):
     import json
 

@@ -50,3 +50,15 @@ def test_phase2_suite_times_the_baseline_and_the_async_loop_at_equal_learning(tm
     assert rows[0]["updates_per_world_step"] == rows[1]["updates_per_world_step"] == 1.0
     with pytest.raises(ValueError, match="unknown phase2 variants"):
         benchmark_phase2(["fastest"])
+
+
+def test_crop_suite_times_the_crop_switcher_against_the_shipped_layout():
+    pytest.importorskip("sapien")
+    sys.path.insert(0, str(REPO / "recipes"))
+    from bench_crop import benchmark_crop
+
+    rows = benchmark_crop("random_room", num_envs=1, steps=3, repeats=1, resolution=(32, 32), print_rows=False)
+    assert [r["variant"] for r in rows] == ["baseline", "crop"]
+    assert rows[0]["over_baseline"] == 1.0
+    assert rows[1]["over_baseline"] == pytest.approx(rows[1]["world_steps_per_s"] / rows[0]["world_steps_per_s"])
+    assert all(r["world_steps_per_s"] > 0 for r in rows)

@@ -1,0 +1,115 @@
+"""What the crop switcher costs: the full system's steps with and without the crop, in the same run.
+
+Two loops, interleaved in each repeat so that they share the machine's state, each a deterministic
+``env.rollout`` of the full system (vision controller, switcher, pose controller with LastSeenMemory):
+
+* ``baseline``: the shipped layout, an 80x80 view per camera and the psi switcher;
+* ``crop``: the env also renders each camera's centre at ``crop_zoom`` x (a co-mounted camera,
+  ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it.
+
+The modules have the shipped architectures with fresh weights (the cost does not depend on them).
+Rows report world-steps/s (median of ``repeats`` runs after one warm-up) and the ratio to the baseline.
+
+    python recipes/bench_crop.py --repeats 5 --steps 60
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import torch
+from tensordict.nn import InteractionType, set_interaction_type
+
+from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
+from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.modules.systems import freeze, make_phase2_policy
+from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
+
+__all__ = ["benchmark_crop"]
+
+
+def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 60, repeats: int = 5,
+                   crop_zoom: float = 2.0, resolution: Sequence[int] = (80, 80), num_cameras: int = 4,
+                   seed: int = 0, print_rows: bool = True) -> list[dict]:
+    """World-steps/s of the full system without and with the crop switcher.
+
+    Args:
+        scenario: map of the worlds.
+        num_envs: worlds per env.
+        steps: steps per timed rollout.
+        repeats: timed rollouts per variant (rows hold medians).
+        crop_zoom: the crop's magnification.
+        resolution: ``(H, W)`` of the view and of the crop.
+        num_cameras: cameras per world.
+        seed: env seed (both variants drive the same worlds).
+        print_rows: print one line per row.
+
+    Returns:
+        One dict per variant: ``world_steps_per_s``, ``over_baseline`` (speed ratio), ``runs_s``.
+    """
+    torch.manual_seed(seed)
+    resolution = (int(resolution[0]), int(resolution[1]))
+    vision = freeze(VisionController(VisionControllerConfig(image_size=resolution)))
+    pose = freeze(PoseController())
+    switchers = {"baseline": freeze(LearnedSwitcher(feature_size=vision.config.hidden_size)),
+                 "crop": freeze(CropSwitcher(feature_size=vision.config.hidden_size, crop_zoom=crop_zoom,
+                                             image_size=resolution))}
+    loops = {}
+    envs = []
+    for name, switcher in switchers.items():
+        base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
+                             seed=seed, resolution=resolution, early_termination=False,
+                             crop_zoom=crop_zoom if name == "crop" else None)
+        policy = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config)
+        env = make_tracking_env(base, policy)
+        envs.append(env)
+
+        def loop(env=env, policy=policy):
+            with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
+                env.rollout(steps, policy, break_when_any_done=False)
+
+        loops[name] = loop
+    for fn in loops.values():  # warm-up: shaders, first reset, allocations
+        fn()
+    runs = {name: [] for name in loops}
+    for _ in range(repeats):
+        for name, fn in loops.items():
+            start = time.perf_counter()
+            fn()
+            runs[name].append(time.perf_counter() - start)
+    for env in envs:
+        env.close()
+    med = {name: statistics.median(t) for name, t in runs.items()}
+    rows = [{"suite": "crop", "variant": name, "scenario": scenario, "num_envs": num_envs, "steps": steps,
+             "repeats": repeats, "resolution": list(resolution), "crop_zoom": crop_zoom,
+             "world_steps_per_s": num_envs * steps / med[name], "over_baseline": med["baseline"] / med[name],
+             "runs_s": runs[name]} for name in loops]
+    if print_rows:
+        for r in rows:
+            print(f"crop {r['variant']:9s} {r['world_steps_per_s']:6.1f} world-steps/s  "
+                  f"x{r['over_baseline']:.2f} of the baseline's speed", flush=True)
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="families")
+    parser.add_argument("--num-envs", type=int, default=4)
+    parser.add_argument("--steps", type=int, default=60)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--crop-zoom", type=float, default=2.0)
+    parser.add_argument("--output", type=Path, default=None, help="write the rows as JSON here")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rows = benchmark_crop(args.scenario, args.num_envs, args.steps, args.repeats, args.crop_zoom)
+    if args.output:
+        args.output.write_text(json.dumps(rows, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,109 @@
+"""recipes/train_switcher.py on tiny SAPIEN worlds: collect, fit, export, continue, evaluate with the file."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+import torch
+import yaml
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
+from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.training import export_pose_controller
+from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher
+from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.switcher_training import fit_switcher, load_switcher_data, train_switcher_config
+from pamc_torchrl.validation import InvalidValueError
+from recipe_loading import load_recipe
+
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
+
+
+def _system(tmp_path: Path, seed: int = 0) -> tuple[Path, Path]:
+    torch.manual_seed(seed)
+    vision = VisionController(VisionControllerConfig(image_size=(32, 32), channels=(4, 4), kernel_sizes=(3, 3),
+                                                     strides=(2, 1), pools=(2, 2), feature_size=16, hidden_size=16))
+    vision_path = export_vision_system(tmp_path / f"vision_{seed}.pt", vision, LearnedSwitcher(feature_size=16),
+                                       config={"env": {"shader": "minimal"}}, summary={})
+    pose_path = export_pose_controller(tmp_path / "pose.pt", PoseController(embed_size=8, hidden_size=8, head_size=8),
+                                       config={}, summary={})
+    return vision_path, pose_path
+
+
+def _config(tmp_path: Path, vision: Path, pose: Path, epochs: int = 2):
+    return train_switcher_config({
+        "vision_checkpoint": str(vision), "pose_checkpoint": str(pose), "output_dir": str(tmp_path / "run"),
+        "export_path": str(tmp_path / "export" / "crop_switcher.pt"), "progress": False, "crop_feature_size": 8,
+        "hidden_sizes": [8], "num_threads": 1,
+        "collect": {"worlds": 3, "num_envs": 2, "max_steps": 6, "every": 2, "num_cameras": 2,
+                    "validation_scenarios": ["random_room"], "validation_worlds": 1},
+        "fit": {"epochs": epochs, "batch_size": 8},
+    })
+
+
+def test_collects_fits_exports_and_continues(tmp_path):
+    recipe = load_recipe("train_switcher")
+    vision, pose = _system(tmp_path)
+    summary = recipe.run(_config(tmp_path, vision, pose))
+    run = tmp_path / "run"
+    chunks = sorted((run / "data" / "train").glob("chunk_*.pt"))
+    assert [c.name for c in chunks] == ["chunk_0000.pt", "chunk_0001.pt"]  # 3 worlds, 2 at a time
+    data = load_switcher_data(chunks)
+    # 3 worlds x 2 cameras x steps 0, 2, 4 of 6
+    assert len(data["visible"]) == 3 * 2 * 3 and data["crop"].shape[1:] == (3, 32, 32)
+    assert data["crop"].dtype == torch.uint8 and data["psi"].shape[1] == 16
+    assert summary["budget"]["training_world_steps"] == 18 and 1 <= summary["best_epoch"] <= 2
+    for name in ("history.json", "curve.png", "epoch_checkpoint.pt"):
+        assert (run / name).is_file(), name
+    assert len(json.loads((run / "history.json").read_text())) == 2
+
+    switcher, file = load_switcher(tmp_path / "export" / "crop_switcher.pt", vision_checkpoint=vision)
+    assert isinstance(switcher, CropSwitcher) and switcher.feature_size == 16 and switcher.crop_zoom == 2.0
+    manifest = yaml.safe_load((tmp_path / "export" / "crop_switcher.yaml").read_text())
+    assert {"command", "commit", "seed", "settings", "summary"} <= set(manifest)
+
+    # started again with more epochs: the data is kept, the fit continues from its epoch checkpoint
+    stamps = [c.stat().st_mtime_ns for c in chunks]
+    recipe.run(_config(tmp_path, vision, pose, epochs=3))
+    assert [c.stat().st_mtime_ns for c in chunks] == stamps
+    assert len(json.loads((run / "history.json").read_text())) == 3
+
+    # the evaluation renders the crop and uses the file's switcher
+    metrics = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
+                                             num_cameras=2, return_rollout=True,
+                                             switcher_checkpoint=tmp_path / "export" / "crop_switcher.pt")
+    result, rollout = metrics
+    assert rollout[keys.CROP].shape[-3:] == (3, 32, 32)
+    expected = switcher.logit(rollout[keys.CROP][0, :1], rollout[keys.VISION_FEATURES][0, :1])
+    torch.testing.assert_close(rollout[keys.SWITCH_LOGIT][0, :1], expected)
+
+    # another vision controller's psi is refused
+    other, _ = _system(tmp_path, seed=1)
+    with pytest.raises(CheckpointError, match="retrain it"):
+        load_switcher(tmp_path / "export" / "crop_switcher.pt", vision_checkpoint=other)
+
+
+def test_fit_refuses_one_class_data_and_missing_validation():
+    switcher = CropSwitcher(feature_size=0, image_size=(8, 8), channels=(2,), kernel_sizes=(3,), strides=(1,),
+                            pools=(2,), crop_feature_size=4, hidden_sizes=(4,))
+    data = {"crop": torch.zeros(4, 3, 8, 8, dtype=torch.uint8), "psi": torch.zeros(4, 1),
+            "visible": torch.ones(4, dtype=torch.bool)}
+    with pytest.raises(ValueError, match="all visible"):
+        fit_switcher(switcher, data, {"v": data}, epochs=1, batch_size=2, lr=1e-3, seed=0, checkpoint="/nonexistent/x")
+    with pytest.raises(ValueError, match="validation"):
+        fit_switcher(switcher, data, {}, epochs=1, batch_size=2, lr=1e-3, seed=0, checkpoint="/nonexistent/x")
+
+
+@pytest.mark.parametrize("override, match", [
+    ({"collect": {"validation_scenarios": ["garden"]}}, "held-out test map"),
+    ({"collect": {"worlds": 0}}, "collect.worlds"),
+    ({"seed": 999_990}, "validation seed"),
+    ({"fit": {"lr": 0.0}}, "fit.lr"),
+])
+def test_bad_settings_name_the_field(override, match):
+    with pytest.raises((ValueError, InvalidValueError), match=match):
+        train_switcher_config(override)
