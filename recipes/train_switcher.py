@@ -82,10 +82,12 @@ def run(cfg: TrainSwitcherConfig) -> dict:
               "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
               "early_termination": False}
 
-    def drive(env):
-        return make_phase2_policy(vision, own_switcher, pose, pose_memory=True, world=env.config)
+    def driver(switcher):
+        def drive(env):
+            return make_phase2_policy(vision, switcher, pose, pose_memory=True, world=env.config)
+        return drive
 
-    def collect(name: str, scenario: str, worlds: int, seed: int, num_envs: int) -> list[Path]:
+    def collect(name: str, scenario: str, worlds: int, seed: int, num_envs: int, drive) -> list[Path]:
         bar = tqdm(total=math.ceil(worlds / num_envs), desc=f"collect {name}", unit="chunk", disable=not cfg.progress)
 
         def make_env(s: int, n: int):
@@ -102,36 +104,47 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         bar.close()
         return paths
 
+    timings = {"collect_s": 0.0, "fit_s": 0.0}
     start = time.perf_counter()
-    train_paths = collect("train", c.scenario, c.worlds, cfg.seed, c.num_envs)
-    val_paths = {s: collect(f"val_{s}", s, c.validation_worlds, VALIDATION_SEED, c.validation_worlds)
-                 for s in c.validation_scenarios}
-    collect_s = time.perf_counter() - start
-    train = load_switcher_data(train_paths)
+    val_paths = {s: collect(f"val_{s}", s, c.validation_worlds, VALIDATION_SEED, c.validation_worlds,
+                            driver(own_switcher)) for s in c.validation_scenarios}
     validation = {s: load_switcher_data(p) for s, p in val_paths.items()}
+    timings["collect_s"] += time.perf_counter() - start
 
     switcher = CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0, crop_zoom=c.crop_zoom,
                             image_size=tuple(vision.config.image_size), crop_feature_size=cfg.crop_feature_size,
                             hidden_sizes=tuple(cfg.hidden_sizes))
-    batches = math.ceil(len(train["visible"]) / cfg.fit.batch_size)
-    bar = tqdm(total=batches * cfg.fit.epochs, desc="fit", unit="batch", disable=not cfg.progress)
+    train_paths: list[Path] = []
+    for r in range(c.rounds):
+        # round 0: the shipped system drives; later rounds: the switcher fitted so far (DAgger for the switcher)
+        start = time.perf_counter()
+        train_paths += collect(f"train_round{r}" if r else "train", c.scenario, c.worlds, cfg.seed + r * c.worlds,
+                               c.num_envs, driver(own_switcher if r == 0 else freeze(switcher)))
+        train = load_switcher_data(train_paths)
+        timings["collect_s"] += time.perf_counter() - start
+        for p in switcher.parameters():
+            p.requires_grad_(True)
+        batches = math.ceil(len(train["visible"]) / cfg.fit.batch_size)
+        bar = tqdm(total=batches * cfg.fit.epochs, desc=f"fit round {r}", unit="batch", disable=not cfg.progress)
 
-    def on_batch(b: int, loss: float) -> None:
-        bar.update(1)
-        bar.set_postfix(loss=f"{loss:.3f}", refresh=False)
+        def on_batch(b: int, loss: float) -> None:
+            bar.update(1)
+            bar.set_postfix(loss=f"{loss:.3f}", refresh=False)
 
-    fit_start = time.perf_counter()
-    result = fit_switcher(switcher, train, validation, epochs=cfg.fit.epochs, batch_size=cfg.fit.batch_size,
-                          lr=cfg.fit.lr, seed=cfg.seed, checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip,
-                          on_batch=on_batch)
-    bar.close()
-    fit_s = time.perf_counter() - fit_start
-    (out / "history.json").write_text(json.dumps(result["history"], indent=1))
-    plot_history(result["history"], out / "curve.png")
+        start = time.perf_counter()
+        result = fit_switcher(switcher, train, validation, epochs=(r + 1) * cfg.fit.epochs,
+                              batch_size=cfg.fit.batch_size, lr=cfg.fit.lr, seed=cfg.seed,
+                              checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip, on_batch=on_batch)
+        bar.close()
+        timings["fit_s"] += time.perf_counter() - start
+        (out / "history.json").write_text(json.dumps(result["history"], indent=1))
+        plot_history(result["history"], out / "curve.png")
+    collect_s, fit_s = timings["collect_s"], timings["fit_s"]
 
     best = result["history"][result["best_epoch"]]
     summary = {
-        "budget": {"training_world_steps": c.worlds * c.max_steps, "training_worlds": c.worlds,
+        "budget": {"training_world_steps": c.rounds * c.worlds * c.max_steps, "training_worlds": c.rounds * c.worlds,
+                   "rounds": c.rounds,
                    "training_camera_steps_kept": int(len(train["visible"])),
                    "validation_worlds_per_map": c.validation_worlds, "collect_s": round(collect_s, 1),
                    "fit_s": round(fit_s, 1)},

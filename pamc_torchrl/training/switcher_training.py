@@ -218,7 +218,10 @@ class SwitcherCollectSettings:
 
     Attributes:
         scenario: training map (``families``: the hall / square / street families).
-        worlds: training episodes, one per world (each a fresh world of ``scenario``).
+        worlds: training episodes per round, one per world (each a fresh world of ``scenario``).
+        rounds: collection rounds; round 0 is driven by the shipped system, round ``r > 0`` by the
+            switcher fitted on rounds ``0 .. r-1`` (DAgger for the switcher: it learns on the
+            camera-steps its own choices lead to), each followed by ``fit.epochs`` more epochs on all data.
         num_envs: worlds rendered at a time.
         every: keep every ``every``-th step.
         validation_scenarios: maps the epoch is chosen on (never a test map).
@@ -229,6 +232,7 @@ class SwitcherCollectSettings:
 
     scenario: str = "families"
     worlds: int = 128
+    rounds: int = 1
     num_envs: int = 8
     every: int = 2
     validation_scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))
@@ -238,7 +242,7 @@ class SwitcherCollectSettings:
     crop_zoom: float = 2.0
 
     def __post_init__(self) -> None:
-        for name in ("worlds", "num_envs", "every", "validation_worlds", "max_steps"):
+        for name in ("worlds", "rounds", "num_envs", "every", "validation_worlds", "max_steps"):
             check_int(f"collect.{name}", getattr(self, name), minimum=1)
         check_int("collect.num_cameras", self.num_cameras, minimum=2)
         check_float("collect.crop_zoom", self.crop_zoom, minimum=1.0)
@@ -294,8 +298,9 @@ class TrainSwitcherConfig:
 
     def __post_init__(self) -> None:
         check_seed("seed", self.seed, allow_none=False)
-        if self.seed + self.collect.worlds >= VALIDATION_SEED:
-            raise ValueError(f"seed={self.seed} + collect.worlds={self.collect.worlds} reaches the validation seed "
+        if self.seed + self.collect.rounds * self.collect.worlds >= VALIDATION_SEED:
+            raise ValueError(f"seed={self.seed} + collect.rounds x collect.worlds={self.collect.rounds * self.collect.worlds} "
+                             f"reaches the validation seed "
                              f"{VALIDATION_SEED}: training worlds must not be validation worlds")
         check_int("num_threads", self.num_threads, minimum=1)
 

@@ -13,7 +13,8 @@ progress: true
 
 collect:
   scenario: families    # hall / square / street worlds, as phase 2
-  worlds: 128           # one 500-step episode each
+  worlds: 128           # per round, one 500-step episode each
+  rounds: 1             # > 1: round r is driven by the switcher fitted on rounds 0..r-1 (DAgger), then fit.epochs more
   num_envs: 8
   every: 2              # keep every 2nd step
   validation_scenarios: [random_room, hall, square, street, courtyard]   # the epoch is chosen here

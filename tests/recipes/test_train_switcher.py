@@ -34,12 +34,12 @@ def _system(tmp_path: Path, seed: int = 0) -> tuple[Path, Path]:
     return vision_path, pose_path
 
 
-def _config(tmp_path: Path, vision: Path, pose: Path, epochs: int = 2):
+def _config(tmp_path: Path, vision: Path, pose: Path, epochs: int = 2, rounds: int = 1):
     return train_switcher_config({
         "vision_checkpoint": str(vision), "pose_checkpoint": str(pose), "output_dir": str(tmp_path / "run"),
         "export_path": str(tmp_path / "export" / "crop_switcher.pt"), "progress": False, "crop_feature_size": 8,
         "hidden_sizes": [8], "num_threads": 1,
-        "collect": {"worlds": 3, "num_envs": 2, "max_steps": 6, "every": 2, "num_cameras": 2,
+        "collect": {"worlds": 3, "rounds": rounds, "num_envs": 2, "max_steps": 6, "every": 2, "num_cameras": 2,
                     "validation_scenarios": ["random_room"], "validation_worlds": 1},
         "fit": {"epochs": epochs, "batch_size": 8},
     })
@@ -66,11 +66,14 @@ def test_collects_fits_exports_and_continues(tmp_path):
     manifest = yaml.safe_load((tmp_path / "export" / "crop_switcher.yaml").read_text())
     assert {"command", "commit", "seed", "settings", "summary"} <= set(manifest)
 
-    # started again with more epochs: the data is kept, the fit continues from its epoch checkpoint
+    # started again with a second round: round 0's data is kept, the fitted switcher drives round 1's worlds,
+    # and the fit continues from its epoch checkpoint (2 more epochs)
     stamps = [c.stat().st_mtime_ns for c in chunks]
-    recipe.run(_config(tmp_path, vision, pose, epochs=3))
+    summary = recipe.run(_config(tmp_path, vision, pose, rounds=2))
     assert [c.stat().st_mtime_ns for c in chunks] == stamps
-    assert len(json.loads((run / "history.json").read_text())) == 3
+    assert len(list((run / "data" / "train_round1").glob("chunk_*.pt"))) == 2
+    assert len(json.loads((run / "history.json").read_text())) == 4
+    assert summary["budget"]["training_world_steps"] == 36
 
     # the evaluation renders the crop and uses the file's switcher
     metrics = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
