@@ -31,6 +31,7 @@ import torch
 import yaml
 from tqdm import tqdm
 
+from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
 from pamc_torchrl.modules.switcher import CropSwitcher
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
@@ -166,9 +167,9 @@ def run(cfg: TrainSwitcherConfig) -> dict:
 
 def _own_scores(data: dict) -> dict:
     """What the vision system's own switcher scored on the same camera-steps (recorded while it drove)."""
-    label, visible = data["own_label"], data["visible"]
-    return {"recall": round(float((label & visible).sum() / visible.sum().clamp(min=1)), 4),
-            "specificity": round(float((~label & ~visible).sum() / (~visible).sum().clamp(min=1)), 4)}
+    scores = switcher_scores(data["own_label"], data["visible"])
+    return {"recall": round(float(scores["switcher_recall"]), 4),
+            "specificity": round(float(scores["switcher_specificity"]), 4)}
 
 
 @hydra_recipe("train_switcher", schema=train_switcher_config)

@@ -198,6 +198,25 @@ SWITCH_PROB_THRESHOLD = 0.5
 """A learned switcher probability above this gives the label ``g = 1`` (the camera sees)."""
 
 
+def _logit_mlp(width: int, hidden_sizes: tuple[int, ...]) -> torch.nn.Sequential:
+    """Linear + ReLU per hidden width, then one logit."""
+    layers: list[torch.nn.Module] = []
+    for h in hidden_sizes:
+        layers += [torch.nn.Linear(width, h), torch.nn.ReLU()]
+        width = h
+    layers.append(torch.nn.Linear(width, 1))
+    return torch.nn.Sequential(*layers)
+
+
+def _write_outputs(tensordict: TensorDictBase, logit: torch.Tensor, out_keys, threshold: float) -> TensorDictBase:
+    """Writes a learned switcher's logit, probability and thresholded label (``out_keys`` in that order)."""
+    prob = torch.sigmoid(logit)
+    logit_key, prob_key, label_key = out_keys
+    tensordict.set(logit_key, logit)
+    tensordict.set(prob_key, prob)
+    return tensordict.set(label_key, (prob > threshold).to(prob.dtype))
+
+
 class LearnedSwitcher(TensorDictModuleBase):
     """The phase-2 switcher: an MLP on the vision features psi predicting "target visible".
 
@@ -249,13 +268,7 @@ class LearnedSwitcher(TensorDictModuleBase):
         if len(self.in_keys) != 1 or len(self.out_keys) != 3:
             raise ValueError(f"LearnedSwitcher needs 1 in_key (features) and 3 out_keys (logit, prob, label), "
                              f"got in_keys={self.in_keys}, out_keys={self.out_keys}")
-        layers: list[torch.nn.Module] = []
-        width = self.feature_size
-        for h in self.hidden_sizes:
-            layers += [torch.nn.Linear(width, h), torch.nn.ReLU()]
-            width = h
-        layers.append(torch.nn.Linear(width, 1))
-        self.net = torch.nn.Sequential(*layers)
+        self.net = _logit_mlp(self.feature_size, self.hidden_sizes)
 
     @property
     def config(self) -> dict:
@@ -268,13 +281,7 @@ class LearnedSwitcher(TensorDictModuleBase):
         return self.net(features.detach() if self.detach_features else features)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        logit = self.logit(tensordict.get(self.in_keys[0]))
-        prob = torch.sigmoid(logit)
-        logit_key, prob_key, label_key = self.out_keys
-        tensordict.set(logit_key, logit)
-        tensordict.set(prob_key, prob)
-        tensordict.set(label_key, (prob > self.threshold).to(prob.dtype))
-        return tensordict
+        return _write_outputs(tensordict, self.logit(tensordict.get(self.in_keys[0])), self.out_keys, self.threshold)
 
     def extra_repr(self) -> str:
         return f"feature_size={self.feature_size}, hidden_sizes={self.hidden_sizes}, threshold={self.threshold}"
@@ -354,13 +361,7 @@ class CropSwitcher(TensorDictModuleBase):
                              f"and 3 out_keys (logit, prob, label), got in_keys={self.in_keys}, out_keys={self.out_keys}")
         self.cnn, flat = conv_encoder(self.image_size, **self.cnn_layout)
         self.project = torch.nn.Sequential(torch.nn.Linear(flat, self.crop_feature_size), torch.nn.ReLU())
-        layers: list[torch.nn.Module] = []
-        width = self.feature_size + self.crop_feature_size
-        for h in self.hidden_sizes:
-            layers += [torch.nn.Linear(width, h), torch.nn.ReLU()]
-            width = h
-        layers.append(torch.nn.Linear(width, 1))
-        self.net = torch.nn.Sequential(*layers)
+        self.net = _logit_mlp(self.feature_size + self.crop_feature_size, self.hidden_sizes)
 
     @property
     def config(self) -> dict:
@@ -390,12 +391,7 @@ class CropSwitcher(TensorDictModuleBase):
             logit = self.logit(tensordict.get(self.in_keys[1]), tensordict.get(self.in_keys[0]))
         else:
             logit = self.logit(tensordict.get(self.in_keys[0]))
-        prob = torch.sigmoid(logit)
-        logit_key, prob_key, label_key = self.out_keys
-        tensordict.set(logit_key, logit)
-        tensordict.set(prob_key, prob)
-        tensordict.set(label_key, (prob > self.threshold).to(prob.dtype))
-        return tensordict
+        return _write_outputs(tensordict, logit, self.out_keys, self.threshold)
 
     def extra_repr(self) -> str:
         return (f"feature_size={self.feature_size}, crop_zoom={self.crop_zoom}, image_size={self.image_size}, "

@@ -18,7 +18,6 @@ from typing import Any
 
 import torch
 from tensordict import TensorDictBase
-from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
@@ -46,7 +45,7 @@ from pamc_torchrl.training.checkpoint import (
     warm_start_vision_system,
 )
 from pamc_torchrl.training.plots import dagger_to_a2c_frames, plot_vision_curve
-from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
+from pamc_torchrl.training.rollouts import deterministic_rollout, make_base_env, make_tracking_env
 
 __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ABLATION_POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss",
@@ -153,12 +152,7 @@ def evaluate_vision_system(
             vision, switcher, pose, pose_memory=pose_memory, world=base.config)
     else:
         policy = make_sv_policy(vision, switcher)
-    env = make_tracking_env(base, policy)
-    try:
-        with set_interaction_type(InteractionType.DETERMINISTIC):
-            rollout = env.rollout(max_steps, policy, break_when_any_done=False)
-    finally:
-        env.close()
+    rollout = deterministic_rollout(base, policy, max_steps)
     metrics = tracking_metrics(rollout)
     valid = valid_step_mask(rollout.get(("next", "done")))
     metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))

@@ -23,7 +23,8 @@ from pamc_torchrl.evaluation.metrics import blind_metrics_by_seeing, tracking_me
 from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.switcher import RandomSwitcher
 
-__all__ = ["ENV_KINDS", "make_base_env", "make_tracking_env", "evaluate_gated_system", "batch_statistics"]
+__all__ = ["ENV_KINDS", "make_base_env", "make_tracking_env", "deterministic_rollout", "evaluate_gated_system",
+           "batch_statistics"]
 
 #: ``env=`` choices: the analytic pose env, and the SAPIEN-rendered env (when installed).
 ENV_KINDS: tuple[str, ...] = ("pose", "sapien")
@@ -57,6 +58,16 @@ def make_base_env(kind: str, scenario: str, *, num_envs: int, num_cameras: int, 
 def make_tracking_env(base: EnvBase, policy: TensorDictModuleBase) -> TransformedEnv:
     """``base`` with the transforms ``policy`` needs (``InitTracker`` and its primers)."""
     return TransformedEnv(base, get_env_transforms_from_module(policy))
+
+
+def deterministic_rollout(base: EnvBase, policy: TensorDictModuleBase, steps: int) -> TensorDictBase:
+    """``steps`` deterministic steps of ``policy`` in ``base`` (with the transforms it needs), then closes the env."""
+    env = make_tracking_env(base, policy)
+    try:
+        with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
+            return env.rollout(steps, policy, break_when_any_done=False)
+    finally:
+        env.close()
 
 
 def evaluate_gated_system(

@@ -29,13 +29,13 @@ from typing import Any
 
 import torch
 import torch.nn.functional as F
-from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction_type
+from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.evaluation.metrics import valid_step_mask
+from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 
-__all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "switcher_scores"]
+__all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher"]
 
 SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
 """What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
@@ -47,16 +47,10 @@ SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "
 def _rollout_chunk(make_env: Callable[[int, int], Any], make_policy: Callable[[Any], TensorDictModuleBase],
                    seed: int, num_envs: int, max_steps: int, every: int) -> dict[str, torch.Tensor]:
     """One batch of worlds, one deterministic episode each; the kept camera-steps, flat."""
-    from pamc_torchrl.training.rollouts import make_tracking_env
+    from pamc_torchrl.training.rollouts import deterministic_rollout
 
     base = make_env(seed, num_envs)
-    policy = make_policy(base)
-    env = make_tracking_env(base, policy)
-    try:
-        with set_interaction_type(InteractionType.DETERMINISTIC):
-            rollout = env.rollout(max_steps, policy, break_when_any_done=False)
-    finally:
-        env.close()
+    rollout = deterministic_rollout(base, make_policy(base), max_steps)
     keep = valid_step_mask(rollout.get(("next", "done")))  # (B, T)
     keep[:, torch.arange(keep.shape[1]) % every != 0] = False
     return {"crop": rollout.get(keys.CROP)[keep].flatten(0, 1),
@@ -115,19 +109,19 @@ def _logits(switcher: torch.nn.Module, crop: torch.Tensor, psi: torch.Tensor) ->
 
 
 @torch.no_grad()
-def switcher_scores(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], *, batch_size: int = 1024
-                    ) -> dict[str, float]:
-    """Recall (visible camera-steps labelled "sees"), specificity (hidden ones labelled "hidden"), accuracy."""
+def score_switcher(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], *, batch_size: int = 1024
+                   ) -> dict[str, float]:
+    """``recall``, ``specificity``, ``accuracy`` (:func:`~pamc_torchrl.evaluation.metrics.switcher_scores`),
+    ``camera_steps`` and ``visible_fraction`` of ``switcher`` on collected camera-steps."""
     was_training = switcher.training
     switcher.eval()
     probs = torch.cat([torch.sigmoid(_logits(switcher, data["crop"][i:i + batch_size], data["psi"][i:i + batch_size]))
                        for i in range(0, len(data["visible"]), batch_size)])
     switcher.train(was_training)
-    label, visible = probs > switcher.threshold, data["visible"].bool()
-    return {"recall": float((label & visible).sum() / visible.sum().clamp(min=1)),
-            "specificity": float((~label & ~visible).sum() / (~visible).sum().clamp(min=1)),
-            "accuracy": float((label == visible).float().mean()), "camera_steps": int(len(visible)),
-            "visible_fraction": float(visible.float().mean())}
+    scores = switcher_scores(probs > switcher.threshold, data["visible"])
+    return {"recall": float(scores["switcher_recall"]), "specificity": float(scores["switcher_specificity"]),
+            "accuracy": float(scores["switcher_accuracy"]), "camera_steps": int(len(data["visible"])),
+            "visible_fraction": float(scores["visible_fraction"])}
 
 
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
@@ -190,7 +184,7 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             batches += 1
             if on_batch is not None:
                 on_batch(b, loss.item())
-        scores = {name: switcher_scores(switcher, data) for name, data in validation.items()}
+        scores = {name: score_switcher(switcher, data) for name, data in validation.items()}
         score = sum((s["recall"] + s["specificity"]) / 2 for s in scores.values()) / len(scores)
         history.append({"epoch": epoch, "loss": total / max(batches, 1), "validation": scores, "score": score,
                         "seconds": round(time.perf_counter() - start, 1)})
