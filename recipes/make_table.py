@@ -21,7 +21,6 @@ when its evaluation fails.
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
 import json
 import os
@@ -37,6 +36,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.evaluation.tables import TableRow, write_results
+from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import map_label
 from pamc_torchrl.validation import InvalidValueError, check_choice, check_int, check_positive, check_seed
@@ -235,7 +235,7 @@ INPUTS_FILE = "inputs.json"
 
 def input_digests(row: RowSpec) -> dict[str, str]:
     """``{path: sha256}`` of the files a row reads (its ``requires``), so that new weights are re-evaluated."""
-    return {p: hashlib.sha256((REPO / p).read_bytes()).hexdigest() for p in row.requires if (REPO / p).exists()}
+    return {p: file_sha256(REPO / p) for p in row.requires if (REPO / p).exists()}
 
 
 def _reusable(metrics_path: Path, cfg: "MakeTableConfig", job: Job) -> dict[str, Any] | None:

@@ -24,6 +24,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +34,12 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
+from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.training.checkpoint import atomic_torch_save
+from pamc_torchrl.validation import check_float, check_int, check_positive, check_seed
 
-__all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher"]
+__all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
+           "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]
 
 SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
 """What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
@@ -200,11 +204,6 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
 
 # ---------------------------------------------------------------------- settings (recipes/conf/train_switcher.yaml)
 
-from dataclasses import dataclass, field  # noqa: E402
-
-from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps  # noqa: E402
-from pamc_torchrl.validation import check_float, check_int, check_positive, check_seed  # noqa: E402
-
 
 @dataclass
 class SwitcherCollectSettings:
@@ -304,6 +303,3 @@ def train_switcher_config(cfg: Any = None) -> TrainSwitcherConfig:
     from pamc_torchrl.training.config import merge_settings
 
     return merge_settings(TrainSwitcherConfig, cfg)
-
-
-__all__ += ["SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]
