@@ -5,7 +5,12 @@ Two loops, interleaved in each repeat so that they share the machine's state, ea
 
 * ``baseline``: the shipped layout, an 80x80 view per camera and the psi switcher;
 * ``crop``: the env also renders each camera's centre at ``crop_zoom`` x (a co-mounted camera,
-  ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it.
+  ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it;
+* ``crop_lean``: ``crop`` storing no images (:func:`~pamc_torchrl.training.rollouts.rollout_without`
+  with ``IMAGE_KEYS``), as the evaluations and the switcher's data collection do.
+
+Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
+30-world, 500-step validation evaluation.
 
 The modules have the shipped architectures with fresh weights (the cost does not depend on them).
 Rows report world-steps/s (median of ``repeats`` runs after one warm-up) and the ratio to the baseline.
@@ -28,7 +33,7 @@ from tensordict.nn import InteractionType, set_interaction_type
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.switcher import CropSwitcher
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
-from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
+from pamc_torchrl.training.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
 
 __all__ = ["benchmark_crop"]
 
@@ -50,7 +55,8 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
         print_rows: print one line per row.
 
     Returns:
-        One dict per variant: ``world_steps_per_s``, ``over_baseline`` (speed ratio), ``runs_s``.
+        One dict per variant: ``world_steps_per_s``, ``over_baseline`` (speed ratio), ``runs_s``,
+        ``rollout_bytes_per_world_step`` and ``rollout_gib_30x500`` (the stored rollout's size).
     """
     torch.manual_seed(seed)
     resolution = (int(resolution[0]), int(resolution[1]))
@@ -59,19 +65,23 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
     switchers = {"baseline": freeze(LearnedSwitcher(feature_size=vision.config.hidden_size)),
                  "crop": freeze(CropSwitcher(feature_size=vision.config.hidden_size, crop_zoom=crop_zoom,
                                              image_size=resolution))}
+    variants = {"baseline": ("baseline", ()), "crop": ("crop", ()), "crop_lean": ("crop", IMAGE_KEYS)}
     loops = {}
+    stored = {}
     envs = []
-    for name, switcher in switchers.items():
+    for name, (switcher_name, exclude) in variants.items():
+        switcher = switchers[switcher_name]
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
-                             crop_zoom=crop_zoom if name == "crop" else None)
+                             crop_zoom=crop_zoom if switcher_name == "crop" else None)
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config)
         env = make_tracking_env(base, policy)
         envs.append(env)
 
-        def loop(env=env, policy=policy):
+        def loop(name=name, env=env, policy=policy, exclude=exclude):
             with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
-                env.rollout(steps, policy, break_when_any_done=False)
+                rollout = rollout_without(env, policy, steps, exclude)
+            stored[name] = sum(v.numel() * v.element_size() for v in rollout.values(True, True))
 
         loops[name] = loop
     for fn in loops.values():  # warm-up: shaders, first reset, allocations
@@ -88,11 +98,13 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
     rows = [{"suite": "crop", "variant": name, "scenario": scenario, "num_envs": num_envs, "steps": steps,
              "repeats": repeats, "resolution": list(resolution), "crop_zoom": crop_zoom,
              "world_steps_per_s": num_envs * steps / med[name], "over_baseline": med["baseline"] / med[name],
-             "runs_s": runs[name]} for name in loops]
+             "runs_s": runs[name], "rollout_bytes_per_world_step": stored[name] / (num_envs * steps),
+             "rollout_gib_30x500": stored[name] / (num_envs * steps) * 30 * 500 / 2**30} for name in loops]
     if print_rows:
         for r in rows:
             print(f"crop {r['variant']:9s} {r['world_steps_per_s']:6.1f} world-steps/s  "
-                  f"x{r['over_baseline']:.2f} of the baseline's speed", flush=True)
+                  f"x{r['over_baseline']:.2f} of the baseline's speed  stored rollout "
+                  f"{r['rollout_gib_30x500']:5.2f} GiB for 30 worlds x 500 steps", flush=True)
     return rows
 
 

@@ -9,11 +9,11 @@ use them, so the figures in the CSV log and in ``metrics.json`` are computed the
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import NestedKey, TensorDictBase
 from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction_type
 from torchrl.envs import EnvBase, TransformedEnv
 from torchrl.modules.utils import get_env_transforms_from_module
@@ -23,8 +23,8 @@ from pamc_torchrl.evaluation.metrics import blind_metrics_by_seeing, tracking_me
 from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.switcher import RandomSwitcher
 
-__all__ = ["ENV_KINDS", "make_base_env", "make_tracking_env", "deterministic_rollout", "evaluate_gated_system",
-           "batch_statistics"]
+__all__ = ["ENV_KINDS", "IMAGE_KEYS", "make_base_env", "make_tracking_env", "rollout_without", "deterministic_rollout",
+           "evaluate_gated_system", "batch_statistics"]
 
 #: ``env=`` choices: the analytic pose env, and the SAPIEN-rendered env (when installed).
 ENV_KINDS: tuple[str, ...] = ("pose", "sapien")
@@ -60,12 +60,51 @@ def make_tracking_env(base: EnvBase, policy: TensorDictModuleBase) -> Transforme
     return TransformedEnv(base, get_env_transforms_from_module(policy))
 
 
-def deterministic_rollout(base: EnvBase, policy: TensorDictModuleBase, steps: int) -> TensorDictBase:
-    """``steps`` deterministic steps of ``policy`` in ``base`` (with the transforms it needs), then closes the env."""
+IMAGE_KEYS: tuple[NestedKey, ...] = (keys.PIXELS, keys.CROP, ("next", *keys.PIXELS), ("next", *keys.CROP))
+"""The images of a step and of its ``"next"``: what dominates a stored rollout's memory (uint8
+``(B, T, N, 3, H, W)`` each; 30 worlds x 500 steps x 4 cameras at 80x80 are 1.15 GB per key)."""
+
+
+def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
+                    exclude: Sequence[NestedKey] = ()) -> TensorDictBase:
+    """``env.rollout(steps, policy, break_when_any_done=False)`` with ``exclude`` left out of every stored step.
+
+    The same steps as TorchRL's loop (done worlds are reset and run on; the last step is not
+    reset), returned as one ``(*batch, steps)`` TensorDict; the policy still reads the excluded
+    keys at every step. The caller sets the grad mode and the interaction type.
+
+    Args:
+        env: the env, with the transforms ``policy`` needs (:func:`make_tracking_env`).
+        policy: the acting module.
+        steps: how many steps.
+        exclude: keys (root or ``("next", ...)``) not kept. :data:`IMAGE_KEYS` keeps a long
+            evaluation's memory to its figures: the stored images otherwise grow with
+            worlds x steps x cameras, twice.
+    """
+    if not exclude:
+        return env.rollout(steps, policy, break_when_any_done=False)
+    tensordict = env.reset()
+    kept = []
+    for t in range(steps):
+        tensordict.update(policy(tensordict))
+        if t == steps - 1:
+            step = env.step(tensordict)
+        else:
+            step, tensordict = env.step_and_maybe_reset(tensordict)
+        kept.append(step.exclude(*exclude))
+    return torch.stack(kept, dim=len(env.batch_size))
+
+
+def deterministic_rollout(base: EnvBase, policy: TensorDictModuleBase, steps: int, *,
+                          exclude: Sequence[NestedKey] = ()) -> TensorDictBase:
+    """``steps`` deterministic steps of ``policy`` in ``base`` (with the transforms it needs), then closes the env.
+
+    ``exclude``: keys left out of the returned rollout (:func:`rollout_without`).
+    """
     env = make_tracking_env(base, policy)
     try:
         with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
-            return env.rollout(steps, policy, break_when_any_done=False)
+            return rollout_without(env, policy, steps, exclude)
     finally:
         env.close()
 
@@ -116,9 +155,7 @@ def evaluate_gated_system(
     switcher = RandomSwitcher(num_cameras, mode=switcher_mode, min_blind=min_blind, max_blind=max_blind,
                               seed=seed + 1)
     policy = make_phase1_policy(base, pose_side(base), switcher=switcher)
-    env = make_tracking_env(base, policy)
-    with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
-        rollout = env.rollout(max_steps, policy, break_when_any_done=False)
+    rollout = deterministic_rollout(base, policy, max_steps, exclude=() if return_rollout else IMAGE_KEYS)
     metrics = tracking_metrics(rollout)
     metrics["episodes"] = episodes
     metrics["blind_by_seeing"] = blind_metrics_by_seeing(rollout)

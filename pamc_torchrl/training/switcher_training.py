@@ -54,7 +54,9 @@ def _rollout_chunk(make_env: Callable[[int, int], Any], make_policy: Callable[[A
     from pamc_torchrl.training.rollouts import deterministic_rollout
 
     base = make_env(seed, num_envs)
-    rollout = deterministic_rollout(base, make_policy(base), max_steps)
+    # the root crop is the data; the controller's images and the next step's copy are not kept
+    rollout = deterministic_rollout(base, make_policy(base), max_steps,
+                                    exclude=(keys.PIXELS, ("next", *keys.PIXELS), ("next", *keys.CROP)))
     keep = valid_step_mask(rollout.get(("next", "done")))  # (B, T)
     keep[:, torch.arange(keep.shape[1]) % every != 0] = False
     return {"crop": rollout.get(keys.CROP)[keep].flatten(0, 1),
