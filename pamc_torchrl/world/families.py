@@ -11,10 +11,15 @@ families are registered as training scenarios:
                   in person colours, bollards, lamps, far buildings at the edge
 ``street``        street grid: building blocks 4-20 m tall, parked cars, lamps, signs
 ``courtyard``     a courtyard between facades 6-14 m: trees, benches, planters, mannequins
+``corridor``      an indoor corridor or concourse 5-10 m wide and 3-5 m high: pillars,
+                  partitions, benches, signs; cameras at 2-4.5 m
+``market``        an open-air market: rows of bright stalls, a crowd of 4-12 person-coloured
+                  figures, bollards, signs, buildings at the edge
 ``families``      each world one of ``hall``, ``square``, ``street`` (uniformly): the training mix
 ================  ==========================================================================
 
-``courtyard`` is drawn by no training mix: it is the archetype the validation set holds out.
+``courtyard``, ``corridor`` and ``market`` are drawn by no training mix: they are the archetypes
+the validation set holds out (:data:`HELD_OUT_FAMILIES`).
 Every family has 3-6 camera mounts at 2-10 m and accepts any camera count ``N >= 2``.
 
 Examples:
@@ -331,13 +336,36 @@ FAMILIES: dict[str, FamilySpec] = {spec.name: spec for spec in (
                                         bottom_m=(2.4, 3.0)),
                           MANNEQUINS),
                ground="grass"),
+    FamilySpec("corridor", "indoor corridor or concourse 5-10 m wide, 3-5 m high: pillars, partitions, benches, signs",
+               size_m=((30.0, 60.0), (5.0, 10.0)), wall_probability=1.0, wall_height_m=(3.0, 5.0),
+               camera_height_m=(2.0, 4.5), clearance_m=1.0,
+               boxes=(BoxGroup("block", (1, 5), half_xy_m=((0.4, 1.5), (0.15, 0.5)), half_z_m=(0.6, 1.3),
+                               palette="muted", axis_aligned=True),
+                      BoxGroup("bench", (0, 4), half_xy_m=((0.7, 1.0), (0.25, 0.35)), half_z_m=(0.22, 0.3),
+                               axis_aligned=True)),
+               cylinders=(CylinderGroup("pillar", (2, 8), radius_m=(0.15, 0.35), top_m=(4.0, 5.0), palette="muted"),
+                          CylinderGroup("sign", (0, 3), radius_m=(0.3, 0.5), top_m=(1.8, 2.4), palette="bright"),
+                          MANNEQUINS),
+               ground="room", light=(0.3, 1.5), ambient=(0.15, 0.5)),
+    FamilySpec("market", "open-air market: rows of stalls, a crowd of person-coloured figures, posts and signs",
+               size_m=((18.0, 35.0), (16.0, 30.0)), wall_probability=0.0, wall_height_m=(0.0, 0.0),
+               camera_height_m=(3.0, 8.0),
+               boxes=(BoxGroup("stall", (5, 12), half_xy_m=((0.6, 1.4), (0.5, 1.0)), half_z_m=(0.9, 1.4),
+                               palette="bright", axis_aligned=True),
+                      BoxGroup("building", (0, 4), half_xy_m=((4.0, 9.0), (2.0, 4.0)), half_z_m=(2.5, 7.0),
+                               at_edge=True, palette="wide")),
+               cylinders=(CylinderGroup("mannequin", (4, 12), radius_m=(0.18, 0.3), top_m=(1.5, 1.9),
+                                        palette="person"),
+                          CylinderGroup("bollard", (0, 6), radius_m=(0.08, 0.15), top_m=(0.6, 1.1), palette="dark"),
+                          CylinderGroup("sign", (0, 4), radius_m=(0.2, 0.5), top_m=(2.0, 3.0), palette="bright")),
+               ground="street", light=(0.6, 3.0)),
 )}
 """Every family by name."""
 
 TRAINING_FAMILIES: tuple[str, ...] = ("hall", "square", "street")
 """The families the ``families`` training mix draws."""
-HELD_OUT_FAMILIES: tuple[str, ...] = ("courtyard",)
-"""Families no training mix draws (validation only)."""
+HELD_OUT_FAMILIES: tuple[str, ...] = ("courtyard", "corridor", "market")
+"""Families no training mix draws (validation only): the stand-ins for maps nobody has seen."""
 
 
 def sample_mixture(names: Sequence[str], num_envs: int, num_cameras: int, gen: torch.Generator,
