@@ -7,8 +7,9 @@
 * **Validation** (:data:`VALIDATION_SCENARIOS`, :data:`VALIDATION_SEED`): randomised maps drawn
   from a seed that training never uses (training worlds are drawn from ``seed + iteration``),
   with episodes that run on after the target is lost: ``random_room``, the three map families
-  training draws (``hall``, ``square``, ``street``) and ``courtyard``, a family training never
-  draws. Every choice is made here; ``make table`` reports these apart from the test maps.
+  training draws (``hall``, ``square``, ``street``) and three families training never draws
+  (``courtyard``, ``corridor``, ``market``: the stand-ins for maps nobody has seen). Every choice
+  is made here; ``make table`` reports these apart from the test maps.
 * **Release bars** (:data:`ACCEPTANCE`, :func:`acceptance_checks`): what the full system must
   reach on every map, test and validation alike; ``make table`` prints them per map.
 
@@ -28,7 +29,7 @@ __all__ = ["ACCEPTANCE", "TEST_MAPS", "VALIDATION_SCENARIOS", "VALIDATION_SEED",
 
 TEST_MAPS: set[str] = {"garden", "urban_city", "parking_deck", "atrium"}
 """Held-out maps: reported by ``make table``, never used for a choice."""
-VALIDATION_SCENARIOS: tuple[str, ...] = ("random_room", "hall", "square", "street", "courtyard")
+VALIDATION_SCENARIOS: tuple[str, ...] = ("random_room", "hall", "square", "street", "courtyard", "corridor", "market")
 """The validation set. The training recipes' periodic evaluation uses the first (one map keeps it cheap)."""
 VALIDATION_SEED: int = 1_000_000
 """Seed of the validation worlds; far from the training seeds (``seed + iteration``)."""
@@ -51,7 +52,7 @@ def check_selection_maps(field: str, scenarios: Iterable[str]) -> None:
             f"{field}={list(scenarios)} is not allowed: {', '.join(held_out)} "
             f"{'is a held-out test map' if len(held_out) == 1 else 'are held-out test maps'}; the periodic "
             f"evaluation picks best.pt, so it runs on validation maps only (e.g. {list(VALIDATION_SCENARIOS)}, "
-            f"seed {VALIDATION_SEED}; or the 'courtyard' family). Report test maps with make table or "
+            f"seed {VALIDATION_SEED}). Report test maps with make table or "
             "recipes/evaluate.py")
 
 

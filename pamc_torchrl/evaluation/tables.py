@@ -37,7 +37,8 @@ __all__ = ["TableRow", "MAP_LABELS", "table_values", "results_markdown", "write_
 
 MAP_LABELS: dict[str, str] = {"garden": "Garden", "urban_city": "Urban City", "parking_deck": "Parking Deck",
                               "atrium": "Atrium", "random_room": "Random Room", "hall": "Hall", "square": "Square",
-                              "street": "Street", "courtyard": "Courtyard"}
+                              "street": "Street", "courtyard": "Courtyard",
+                              "corridor": "Corridor", "market": "Market"}
 """Display names of the maps."""
 
 AVERAGE_LABEL = "Average"

@@ -16,8 +16,8 @@ skip: {}                # rows not run, name: reason (listed as not available)
 only: []                # run only these rows (e.g. only=[tld,oracle]); empty: all
 scenario_modules: []     # modules (or .py files) that register extra maps: maps=[garden,urban_city,my_map]
 
-validation:             # where choices are made: seeds training never draws, one family (courtyard) it never draws
-  scenarios: [random_room, hall, square, street, courtyard]   # empty: no validation part
+validation:             # where choices are made: seeds training never draws, three families (courtyard, corridor, market) it never draws
+  scenarios: [random_room, hall, square, street, courtyard, corridor, market]   # empty: no validation part
   seed: 1000000
   episodes: 30          # as the selection protocol (10 moved a world's figure by up to 1.8x)
   early_termination: false  # episodes run on after a loss, as on the test maps

@@ -17,7 +17,7 @@ collect:
   rounds: 1             # > 1: round r is driven by the switcher fitted on rounds 0..r-1 (DAgger), then fit.epochs more
   num_envs: 8
   every: 2              # keep every 2nd step
-  validation_scenarios: [random_room, hall, square, street, courtyard]   # the epoch is chosen here
+  validation_scenarios: [random_room, hall, square, street, courtyard]   # the epoch is chosen here (a subset of the protocol's validation set; the round-2 switcher was chosen on it)
   validation_worlds: 4  # per validation map (seed 1000000)
   num_cameras: 4
   max_steps: 500
