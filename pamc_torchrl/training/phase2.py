@@ -23,7 +23,7 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
 from pamc_torchrl.modules.policy import VISION_SIDE
 from pamc_torchrl.modules.pose import PoseController
-from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, CropSwitcher, LearnedSwitcher
+from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, LearnedSwitcher
 from pamc_torchrl.modules.systems import (
     ABLATION_POLICIES,
     POLICIES,
@@ -193,7 +193,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
         from pamc_torchrl.training.checkpoint import load_switcher
 
         switcher, _ = load_switcher(switcher_checkpoint, map_location=device, vision_checkpoint=vision_checkpoint)
-        if isinstance(switcher, CropSwitcher):
+        if getattr(switcher, "crop_zoom", None) is not None:  # a CropSwitcher, or an ensemble with one
             kwargs["crop_zoom"] = switcher.crop_zoom
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
