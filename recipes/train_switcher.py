@@ -7,7 +7,8 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
 1. collect ``collect.worlds`` training episodes (``collect.scenario``, seeds from ``seed``) and
    ``collect.validation_worlds`` per validation map (seed 1000000), the shipped full system driving;
 2. fit the switcher (balanced BCE), choosing the epoch on the validation camera-steps;
-3. export ``export_path`` with a ``.yaml`` beside it (command, commit, budget, figures).
+3. export ``export_path`` with a ``.yaml`` beside it (command, commit, budget, figures); with
+   ``combine_with_own=mean`` the file is an ensemble of the vision file's own switcher and the crop switcher.
 
     .venv/bin/python recipes/train_switcher.py                          # defaults: recipes/conf/train_switcher.yaml
     .venv/bin/python recipes/train_switcher.py collect.worlds=16 fit.epochs=2 output_dir=runs/sw_small \
@@ -33,7 +34,7 @@ from tqdm import tqdm
 
 from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
-from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import file_sha256, load_pose_controller, load_vision_system, save_switcher
@@ -46,6 +47,7 @@ from pamc_torchrl.training.switcher_training import (
     collect_switcher_data,
     fit_switcher,
     load_switcher_data,
+    score_switcher,
     train_switcher_config,
 )
 
@@ -154,11 +156,18 @@ def run(cfg: TrainSwitcherConfig) -> dict:
                                     for s, m in best["validation"].items()},
         "own_switcher_validation": {s: _own_scores(d) for s, d in validation.items()},
     }
+    exported, what = switcher, "crop switcher"
+    if cfg.combine_with_own is not None:
+        exported = EnsembleSwitcher([own_switcher, switcher], reduce=cfg.combine_with_own).eval()
+        what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher and the crop switcher)"
+        summary["exported_validation_camera_steps"] = {
+            s: {k: round(v, 4) if isinstance(v, float) else v for k, v in score_switcher(exported, d).items()}
+            for s, d in validation.items()}
     vision_sha = file_sha256(cfg.vision_checkpoint)
     export = Path(cfg.export_path)
-    save_switcher(export, switcher, vision_sha256=vision_sha, config=asdict(cfg), summary=summary)
-    manifest = {"what": "crop switcher (recipes/train_switcher.py) for the vision system with SHA-256 "
-                        f"{vision_sha}", **provenance(), "seed": cfg.seed, "settings": asdict(cfg), "summary": summary}
+    save_switcher(export, exported, vision_sha256=vision_sha, config=asdict(cfg), summary=summary)
+    manifest = {"what": f"{what} (recipes/train_switcher.py) for the vision system with SHA-256 {vision_sha}",
+                **provenance(), "seed": cfg.seed, "settings": asdict(cfg), "summary": summary}
     export.with_suffix(".yaml").write_text(yaml.safe_dump(manifest, sort_keys=False, width=110))
     print(json.dumps(summary, indent=1))
     print(f"wrote {export} (and {export.with_suffix('.yaml')})")

@@ -35,8 +35,9 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
+from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS
 from pamc_torchrl.training.checkpoint import atomic_torch_save
-from pamc_torchrl.validation import check_float, check_int, check_positive, check_seed
+from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
 __all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
            "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]
@@ -273,6 +274,9 @@ class TrainSwitcherConfig:
         export_path: the shipped switcher file (with a ``.yaml`` beside it: command, commit, figures).
         seed: training worlds (``seed + k * num_envs``) and shuffling.
         crop_feature_size, hidden_sizes, use_psi: the :class:`~pamc_torchrl.modules.switcher.CropSwitcher`.
+        combine_with_own: ``None``: export the crop switcher; ``"mean"`` / ``"min"`` / ``"max"``: export an
+            :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the vision file's own switcher and
+            the crop switcher, their probabilities combined so.
         collect, fit: see :class:`SwitcherCollectSettings`, :class:`SwitcherFitSettings`.
         num_threads: torch CPU threads.
         progress: progress bars.
@@ -286,6 +290,7 @@ class TrainSwitcherConfig:
     crop_feature_size: int = 256
     hidden_sizes: list[int] = field(default_factory=lambda: [256, 256])
     use_psi: bool = True
+    combine_with_own: str | None = None
     collect: SwitcherCollectSettings = field(default_factory=SwitcherCollectSettings)
     fit: SwitcherFitSettings = field(default_factory=SwitcherFitSettings)
     num_threads: int = 2
@@ -298,6 +303,8 @@ class TrainSwitcherConfig:
                              f"reaches the validation seed "
                              f"{VALIDATION_SEED}: training worlds must not be validation worlds")
         check_int("num_threads", self.num_threads, minimum=1)
+        if self.combine_with_own is not None:
+            check_choice("combine_with_own", self.combine_with_own, ENSEMBLE_REDUCTIONS)
 
 
 def train_switcher_config(cfg: Any = None) -> TrainSwitcherConfig:

@@ -8,6 +8,7 @@ seed: 20000             # training worlds seed + k * num_envs: none of phase 2's
 crop_feature_size: 256
 hidden_sizes: [256, 256]
 use_psi: true           # the MLP reads psi (detached) beside the crop's features; false: the crop only
+combine_with_own: null  # mean | min | max: export an ensemble of the vision file's own switcher and the crop switcher
 num_threads: 2
 progress: true
 

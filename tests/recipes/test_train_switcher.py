@@ -12,9 +12,9 @@ import yaml
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
-from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
 from pamc_torchrl.training import export_pose_controller
-from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher
+from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher, load_vision_system
 from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
 from pamc_torchrl.training.switcher_training import fit_switcher, load_switcher_data, train_switcher_config
 from pamc_torchrl.validation import InvalidValueError
@@ -84,6 +84,25 @@ def test_collects_fits_exports_and_continues(tmp_path):
     expected = switcher.logit(rollout[keys.CROP][0, :1], rollout[keys.VISION_FEATURES][0, :1])
     torch.testing.assert_close(rollout[keys.SWITCH_LOGIT][0, :1], expected)
 
+    # started again with combine_with_own: nothing is collected or fitted again, the export is an ensemble of
+    # the vision file's own switcher and the crop switcher, and an evaluation with it renders the crop
+    cfg = _config(tmp_path, vision, pose, rounds=2)
+    cfg.combine_with_own, cfg.export_path = "mean", str(tmp_path / "export" / "ensemble.pt")
+    summary = recipe.run(cfg)
+    assert len(json.loads((run / "history.json").read_text())) == 4
+    assert set(summary["exported_validation_camera_steps"]) == {"random_room"}
+    ensemble, _ = load_switcher(tmp_path / "export" / "ensemble.pt", vision_checkpoint=vision)
+    assert isinstance(ensemble, EnsembleSwitcher) and ensemble.reduce == "mean"
+    member = ensemble.members[1].state_dict()  # the same fitted weights as the crop-only export
+    assert all(torch.equal(member[k], v) for k, v in switcher.state_dict().items())
+    _, own, _ = load_vision_system(vision)
+    _, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
+                                                num_cameras=2, return_rollout=True,
+                                                switcher_checkpoint=tmp_path / "export" / "ensemble.pt")
+    crop, psi = rollout[keys.CROP][0, :1], rollout[keys.VISION_FEATURES][0, :1]
+    expected = (torch.sigmoid(switcher.logit(crop, psi)) + torch.sigmoid(own.logit(psi))) / 2
+    torch.testing.assert_close(rollout[keys.SWITCH_PROB][0, :1], expected)
+
     # another vision controller's psi is refused
     other, _ = _system(tmp_path, seed=1)
     with pytest.raises(CheckpointError, match="retrain it"):
@@ -106,6 +125,7 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"collect": {"worlds": 0}}, "collect.worlds"),
     ({"seed": 999_990}, "validation seed"),
     ({"fit": {"lr": 0.0}}, "fit.lr"),
+    ({"combine_with_own": "median"}, "combine_with_own='median'"),
 ])
 def test_bad_settings_name_the_field(override, match):
     with pytest.raises((ValueError, InvalidValueError), match=match):
