@@ -150,7 +150,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
                    "rounds": c.rounds,
                    "training_camera_steps_kept": int(len(train["visible"])),
                    "validation_worlds_per_map": c.validation_worlds, "collect_s": round(collect_s, 1),
-                   "fit_s": round(fit_s, 1)},
+                   "fit_s": round(fit_s, 1),  # this invocation's (a continued run skips what is kept)
+                   "fit_s_all_epochs": round(sum(h["seconds"] for h in result["history"]), 1)},
         "best_epoch": result["best_epoch"] + 1,
         "validation_camera_steps": {s: {k: round(v, 4) if isinstance(v, float) else v for k, v in m.items()}
                                     for s, m in best["validation"].items()},
