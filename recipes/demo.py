@@ -2,10 +2,11 @@
 
 Which system runs (``system=auto`` picks the first whose files exist):
 
-1. ``full``: the paper's system, the trained vision controller + learned switcher
-   (``checkpoints/vision_controller.pt``) with the shipped pose controller
-   (``checkpoints/pose_controller.pt``): each camera follows its vision controller while the
-   switcher says it sees the target, the pose controller otherwise.
+1. ``full``: the paper's system, the trained vision controller (``checkpoints/vision_controller.pt``),
+   the shipped switcher (``checkpoints/switcher_ensemble.pt``: the mean of the vision file's own
+   switcher and a crop switcher) and the shipped pose controller (``checkpoints/pose_controller.pt``):
+   each camera follows its vision controller while the switcher says it sees the target, the pose
+   controller otherwise.
 2. ``phase1``: the phase-1 system: cameras that see the target (ground-truth visibility from
    SAPIEN's segmentation, standing in for the learned switcher) follow the VirtualTracker
    (ground truth, standing in for the vision controller), the others the shipped pose controller.
@@ -41,7 +42,7 @@ from pamc_torchrl.modules import GroundTruthSwitcher, SwitchGatedPolicy, Virtual
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
-from pamc_torchrl.training.checkpoint import CheckpointError
+from pamc_torchrl.training.checkpoint import CheckpointError, file_sha256, load_switcher
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import merge_settings
 from pamc_torchrl.training.vision_config import SHADERS
@@ -65,6 +66,8 @@ class DemoConfig:
         seed: env seed (the target's start on the route, the cameras' initial errors).
         shader: SAPIEN shader (``minimal`` is fast on a CPU; ``default`` looks nicer).
         vision_checkpoint: the vision controller + switcher (``full``).
+        switcher_checkpoint: the shipped switcher file (``full``), used when it was trained on
+            ``vision_checkpoint``'s features (else, or ``None``, the vision file's own switcher).
         pose_checkpoint: the pose controller (``full``, ``phase1``).
         output_dir: where the recording, the video and ``metrics.json`` go.
         record: write the rerun recording.
@@ -82,6 +85,7 @@ class DemoConfig:
     seed: int = 0
     shader: str = "minimal"
     vision_checkpoint: str = "checkpoints/vision_controller.pt"
+    switcher_checkpoint: str | None = "checkpoints/switcher_ensemble.pt"
     pose_checkpoint: str = "checkpoints/pose_controller.pt"
     output_dir: str = "outputs/demo"
     record: bool = True
@@ -152,6 +156,13 @@ def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
         from pamc_torchrl.training.phase2 import load_vision_system
 
         models["vision"], models["switcher"], _ = load_vision_system(cfg.vision_checkpoint, head="own")
+        if cfg.switcher_checkpoint and Path(cfg.switcher_checkpoint).is_file():
+            switcher, data = load_switcher(cfg.switcher_checkpoint)
+            if data.get("vision_sha256") == file_sha256(cfg.vision_checkpoint):
+                models["switcher"], models["switcher_file"] = switcher, cfg.switcher_checkpoint
+            else:
+                print(f"note: {cfg.switcher_checkpoint} was trained on another vision controller's features; "
+                      f"using {cfg.vision_checkpoint}'s own switcher")
     return models
 
 
@@ -162,8 +173,9 @@ def make_system(kind: str, env, models: dict[str, Any], cfg: DemoConfig) -> Demo
 
         policy = make_phase2_policy(models["vision"], models["switcher"], models["pose"], pose_memory=True,
                                     world=getattr(env, "base_env", env).config)  # the shipped system's pose side
-        return DemoSystem(kind, policy, f"full system: vision controller + learned switcher ({cfg.vision_checkpoint}) "
-                          f"+ pose controller ({cfg.pose_checkpoint}) with LastSeenMemory",
+        switcher = models.get("switcher_file", f"{cfg.vision_checkpoint}'s own")
+        return DemoSystem(kind, policy, f"full system: vision controller ({cfg.vision_checkpoint}) + switcher "
+                          f"({switcher}) + pose controller ({cfg.pose_checkpoint}) with LastSeenMemory",
                           {"vision": "vision controller", "pose": "pose controller"})
     if kind == "phase1":
         vision_side = VirtualTracker.from_env(env, out_keys=[keys.VISION_ACTION])
@@ -207,8 +219,9 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     start = time.perf_counter()
     from pamc_torchrl.envs import SapienTrackingEnv
 
+    crop_zoom = getattr(models.get("switcher"), "crop_zoom", None)  # a switcher that reads the crop
     base = SapienTrackingEnv(cfg.scenario, num_cameras=cfg.num_cameras, resolution=resolution, seed=cfg.seed,
-                             shader=cfg.shader, max_steps=cfg.max_steps)
+                             shader=cfg.shader, max_steps=cfg.max_steps, crop_zoom=crop_zoom)
     system = make_system(kind, base, models, cfg)
     env = make_tracking_env(base, system.policy)
     first = env.reset()  # builds the SAPIEN scene and compiles the shaders (the slow part of start-up)

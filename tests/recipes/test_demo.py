@@ -60,6 +60,8 @@ def test_demo_default_system(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "system: " in printed and "Mean Error (deg)" in printed and f"rerun {out / 'demo_garden.rrd'}" in printed
     assert result["system"] == demo.resolve_system(demo.DemoConfig())
+    if result["system"] == "full" and Path(demo.DemoConfig().switcher_checkpoint).is_file():
+        assert "switcher (checkpoints/switcher_ensemble.pt)" in result["system_description"]  # the shipped one
 
 
 def test_demo_phase1_system(tmp_path):
@@ -91,6 +93,7 @@ def test_demo_full_system_uses_a_vision_checkpoint_when_present(tmp_path):
                        f"num_cameras={FEW_CAMERAS}")
     _check_artefacts(result, out, num_cameras=FEW_CAMERAS)
     assert result["system"] == "full"
+    assert "vision.pt's own" in result["system_description"]  # the shipped switcher belongs to another vision file
     assert 0.0 <= result["switcher_accuracy"] <= 1.0
     contents = recording_contents(out / "demo_garden.rrd")
     assert all(contents[f"/plots/switch_prob/camera_{i}"].rows == STEPS for i in range(FEW_CAMERAS))
