@@ -44,7 +44,7 @@ from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import CheckpointError, file_sha256, load_switcher
 from pamc_torchrl.training.cli import hydra_recipe
-from pamc_torchrl.training.config import merge_settings
+from pamc_torchrl.training.config import SHIPPED_SWITCHER, merge_settings
 from pamc_torchrl.training.vision_config import SHADERS
 from pamc_torchrl.validation import check_choice, check_int, check_positive, check_seed
 from pamc_torchrl.world.scenarios import get_scenario
@@ -85,7 +85,7 @@ class DemoConfig:
     seed: int = 0
     shader: str = "minimal"
     vision_checkpoint: str = "checkpoints/vision_controller.pt"
-    switcher_checkpoint: str | None = "checkpoints/switcher_ensemble.pt"
+    switcher_checkpoint: str | None = SHIPPED_SWITCHER
     pose_checkpoint: str = "checkpoints/pose_controller.pt"
     output_dir: str = "outputs/demo"
     record: bool = True

@@ -322,8 +322,10 @@ class EvaluateConfig:
         checkpoint: the pose controller (``policy=pose``, and the pose side of ``policy=ours``).
         vision_checkpoint: the vision controller + learned switcher (``policy=ours`` / ``sv`` / ``gt_gate``, ``env=sapien``).
         switcher_checkpoint: a switcher file (``recipes/train_switcher.py``) used instead of the
-            vision-system file's own switcher (``None``: that one); a crop switcher makes the env
-            render its crop.
+            vision-system file's own switcher; a crop switcher makes the env render its crop.
+            ``None``: the shipped :data:`SHIPPED_SWITCHER` for ``policy=ours`` with the shipped vision
+            controller (when the file exists), the vision file's own otherwise; ``own``: the vision
+            file's own (:meth:`resolved_switcher_checkpoint`).
         output_dir: ``metrics.json`` goes here.
         switcher: the random blind-camera draw.
         device: torch device.
@@ -371,10 +373,23 @@ class EvaluateConfig:
         check_device("device", self.device)
         check_int("num_threads", self.num_threads, minimum=1)
 
+    def resolved_switcher_checkpoint(self) -> str | None:
+        """The switcher file the evaluation uses (``None``: the vision file's own switcher)."""
+        if self.switcher_checkpoint == "own":
+            return None
+        if self.switcher_checkpoint is not None:
+            return self.switcher_checkpoint
+        shipped = (self.policy == "ours" and self.vision_checkpoint == EvaluateConfig.vision_checkpoint
+                   and Path(SHIPPED_SWITCHER).is_file())
+        return SHIPPED_SWITCHER if shipped else None
+
     def uses_pose_memory(self) -> bool:
         """Whether the pose side is wrapped in LastSeenMemory (``pose_memory``; ``None``: ours / gt_gate only)."""
         return self.policy in SHIPPED_MEMORY_POLICIES if self.pose_memory is None else bool(self.pose_memory)
 
+
+SHIPPED_SWITCHER = "checkpoints/switcher_ensemble.pt"
+"""The shipped system's switcher file (the mean of the vision file's own switcher and a crop switcher)."""
 
 SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
 """The phase-2 systems with a pose side: it uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default

@@ -79,6 +79,21 @@ def test_valid_overrides_pass_through():
     assert cfg.episodes == 3 and cfg.switcher.mode == "step"
 
 
+def test_ours_evaluates_with_the_shipped_switcher_unless_told_otherwise(tmp_path, monkeypatch):
+    from pamc_torchrl.training.config import SHIPPED_SWITCHER, EvaluateConfig
+
+    monkeypatch.chdir(tmp_path)
+    assert EvaluateConfig(policy="ours").resolved_switcher_checkpoint() is None  # no shipped file here
+    (tmp_path / SHIPPED_SWITCHER).parent.mkdir(parents=True)
+    (tmp_path / SHIPPED_SWITCHER).write_bytes(b"")
+    assert EvaluateConfig(policy="ours").resolved_switcher_checkpoint() == SHIPPED_SWITCHER
+    assert EvaluateConfig(policy="ours", switcher_checkpoint="own").resolved_switcher_checkpoint() is None
+    assert EvaluateConfig(policy="ours", switcher_checkpoint="x.pt").resolved_switcher_checkpoint() == "x.pt"
+    # another vision controller, or another policy: the vision file's own switcher
+    assert EvaluateConfig(policy="ours", vision_checkpoint="mine.pt").resolved_switcher_checkpoint() is None
+    assert EvaluateConfig(policy="gt_gate").resolved_switcher_checkpoint() is None
+
+
 def _run(recipe: str, *overrides: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(REPO / "recipes" / f"{recipe}.py"), *overrides], cwd=REPO,
                           capture_output=True, text=True, timeout=300)
