@@ -1,3 +1,31 @@
+# Shipped weight: how it was made (command + commit rebuild it) and how it was chosen.
+release:
+  what: the switcher of Ours, the mean of checkpoints/vision_controller.pt's own switcher and a crop switcher
+    (CropSwitcher, the view's centre at 2x, own CNN + psi), EnsembleSwitcher(reduce=mean)
+  rebuild: python recipes/train_switcher.py collect.rounds=2 combine_with_own=mean export_path=checkpoints/switcher_ensemble.pt
+    (about 40 min on the 2-core machine from scratch; this file was exported by that command at the commit below from
+    round 2's kept data chunks and epoch checkpoint, collected and fitted at d1b25ea by the same code path; the crop
+    member is byte-identical to docs/runs/families/crop_switcher/round2/crop_switcher.pt)
+  budget: 128k world-steps (256 training worlds x 500 steps, families mix, seeds 20000+) of switcher-only supervision,
+    the vision and pose controllers frozen as shipped; the controllers' phase-2 budget (296k) is that of MV and SV+P
+  chosen_on: 'validation worlds only: 30 x 500-step episodes per validation map, seed 1000000, episodes running on
+    after a loss (docs/runs/families/crop_switcher/README.md, session 12); the reduction (mean, not min) on corridor;
+    no test map was evaluated before the choice'
+  validation:
+    ours_mean_error_deg: {random_room: 2.36, hall: 2.26, square: 1.77, street: 2.76, courtyard: 3.02, corridor: 4.91,
+      market: 3.32, mean: 2.91}
+    ours_success_rate: {random_room: 0.994, hall: 0.986, square: 0.991, street: 0.954, courtyard: 0.979,
+      corridor: 0.955, market: 0.960}
+    previous_release_mean_error_deg: {random_room: 2.47, hall: 2.19, square: 2.35, street: 3.29, courtyard: 3.55,
+      corridor: 5.75, market: 3.12, mean: 3.24}
+  test_maps:
+    protocol: make table (recipes/make_table.py resume=true; 10 x 500-step episodes per test map, seed 0, 4 cameras,
+      80x80); evaluated once for this release, after every choice; docs/results.md
+    row: Ours (vision_controller.pt + this switcher + pose_controller.pt with LastSeenMemory)
+    mean_error_deg: {garden: 3.42, urban_city: 3.67, parking_deck: 2.92, atrium: 3.20, mean: 3.30}
+    success_rate: {garden: 0.938, urban_city: 0.912, parking_deck: 0.963, atrium: 0.962, mean: 0.944}
+    previous_release_mean_error_deg: {garden: 5.97, urban_city: 2.07, parking_deck: 4.21, atrium: 5.20, mean: 4.36}
+# What recipes/train_switcher.py wrote:
 what: ensemble (mean of the vision file's own switcher and the crop switcher) (recipes/train_switcher.py) for the
   vision system with SHA-256 e334ef61908c2e6d4b47cc645f0247715da83a1d4ace9a819122104cf1e1f413
 command: python recipes/train_switcher.py collect.rounds=2 combine_with_own=mean export_path=checkpoints/switcher_ensemble.pt
