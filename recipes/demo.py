@@ -42,7 +42,7 @@ from pamc_torchrl.modules import GroundTruthSwitcher, SwitchGatedPolicy, Virtual
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
-from pamc_torchrl.training.checkpoint import CheckpointError, file_sha256, load_switcher
+from pamc_torchrl.training.checkpoint import CheckpointError, SwitcherMismatchError, load_switcher
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import SHIPPED_SWITCHER, merge_settings
 from pamc_torchrl.training.vision_config import SHADERS
@@ -157,10 +157,10 @@ def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
 
         models["vision"], models["switcher"], _ = load_vision_system(cfg.vision_checkpoint, head="own")
         if cfg.switcher_checkpoint and Path(cfg.switcher_checkpoint).is_file():
-            switcher, data = load_switcher(cfg.switcher_checkpoint)
-            if data.get("vision_sha256") == file_sha256(cfg.vision_checkpoint):
-                models["switcher"], models["switcher_file"] = switcher, cfg.switcher_checkpoint
-            else:
+            try:
+                models["switcher"], _ = load_switcher(cfg.switcher_checkpoint, vision_checkpoint=cfg.vision_checkpoint)
+                models["switcher_file"] = cfg.switcher_checkpoint
+            except SwitcherMismatchError:
                 print(f"note: {cfg.switcher_checkpoint} was trained on another vision controller's features; "
                       f"using {cfg.vision_checkpoint}'s own switcher")
     return models

@@ -200,6 +200,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     recording = cfg.record is not None or cfg.video is not None
     if cfg.policy in VISION_POLICIES and cfg.env != "sapien":
         raise InvalidValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
+    switcher_checkpoint = cfg.resolved_switcher_checkpoint()
     if cfg.policy in VISION_POLICIES:
         vision_checkpoint = cfg.vision_checkpoint
         if cfg.policy in ABLATION_POLICIES and vision_checkpoint == EvaluateConfig.vision_checkpoint:
@@ -208,7 +209,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
-            switcher_checkpoint=cfg.resolved_switcher_checkpoint())
+            switcher_checkpoint=switcher_checkpoint)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
@@ -233,7 +234,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.policy in VISION_POLICIES:
         result["switcher"] = {k: metrics[k] for k in ("switcher_accuracy", "switcher_recall", "switcher_specificity",
                                                       "visible_fraction")}
-        result["switcher_file"] = cfg.resolved_switcher_checkpoint() or f"{cfg.vision_checkpoint}'s own"
+        result["switcher_file"] = switcher_checkpoint or f"{cfg.vision_checkpoint}'s own"
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     if rollout is not None:

@@ -153,17 +153,15 @@ def run(cfg: TrainSwitcherConfig) -> dict:
                    "fit_s": round(fit_s, 1),  # this invocation's (a continued run skips what is kept)
                    "fit_s_all_epochs": round(sum(h["seconds"] for h in result["history"]), 1)},
         "best_epoch": result["best_epoch"] + 1,
-        "validation_camera_steps": {s: {k: round(v, 4) if isinstance(v, float) else v for k, v in m.items()}
-                                    for s, m in best["validation"].items()},
+        "validation_camera_steps": {s: _rounded(m) for s, m in best["validation"].items()},
         "own_switcher_validation": {s: _own_scores(d) for s, d in validation.items()},
     }
     exported, what = switcher, "crop switcher"
     if cfg.combine_with_own is not None:
         exported = EnsembleSwitcher([own_switcher, switcher], reduce=cfg.combine_with_own).eval()
         what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher and the crop switcher)"
-        summary["exported_validation_camera_steps"] = {
-            s: {k: round(v, 4) if isinstance(v, float) else v for k, v in score_switcher(exported, d).items()}
-            for s, d in validation.items()}
+        summary["exported_validation_camera_steps"] = {s: _rounded(score_switcher(exported, d))
+                                                       for s, d in validation.items()}
     vision_sha = file_sha256(cfg.vision_checkpoint)
     export = Path(cfg.export_path)
     save_switcher(export, exported, vision_sha256=vision_sha, config=asdict(cfg), summary=summary)
@@ -173,6 +171,11 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     print(json.dumps(summary, indent=1))
     print(f"wrote {export} (and {export.with_suffix('.yaml')})")
     return summary
+
+
+def _rounded(scores: dict) -> dict:
+    """Scores with their floats to 4 places, for the yaml."""
+    return {k: round(v, 4) if isinstance(v, float) else v for k, v in scores.items()}
 
 
 def _own_scores(data: dict) -> dict:

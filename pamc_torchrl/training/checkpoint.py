@@ -42,6 +42,7 @@ __all__ = [
     "CHECKPOINT_FORMAT",
     "CHECKPOINT_VERSION",
     "CheckpointError",
+    "SwitcherMismatchError",
     "TrainingState",
     "save_checkpoint",
     "atomic_torch_save",
@@ -75,6 +76,10 @@ _REQUIRED_FIELDS = ("format", "version", "kind", "model_config", "model")
 
 class CheckpointError(InputError, RuntimeError):
     """A checkpoint cannot be used: missing, corrupt, or made for another model."""
+
+
+class SwitcherMismatchError(CheckpointError):
+    """A switcher file trained on the features of another vision controller than the one given."""
 
 
 @dataclass
@@ -391,8 +396,9 @@ def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "c
     is not the one the switcher was trained on (its SHA-256 differs).
 
     Raises:
-        CheckpointError: unreadable file, another kind, an invalid architecture, weights that do
-            not fit, or another vision controller than the one it was trained with.
+        CheckpointError: unreadable file, another kind, an invalid architecture or weights that do
+            not fit; :class:`SwitcherMismatchError` for another vision controller than the one it was
+            trained with.
     """
     from pamc_torchrl.modules.switcher import switcher_from_config
 
@@ -405,7 +411,7 @@ def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "c
     if vision_checkpoint is not None and getattr(switcher, "feature_size", 0):
         actual = file_sha256(vision_checkpoint)
         if actual != data["vision_sha256"]:
-            raise CheckpointError(
+            raise SwitcherMismatchError(
                 f"switcher {str(path)!r} was trained on the features of a vision controller with SHA-256 "
                 f"{data['vision_sha256'][:12]}..., but {str(vision_checkpoint)!r} has {actual[:12]}...: "
                 "retrain it (recipes/train_switcher.py) or point to the vision controller it was trained with")
