@@ -29,7 +29,8 @@ import yaml
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules import HoldStill, PoseController, RandomSwitcher, TriangulationController, VirtualTracker
+from pamc_torchrl.modules import (FalseSeeingSwitcher, HoldStill, PoseController, RandomSwitcher, TriangulationController,
+                                  VirtualTracker)
 from pamc_torchrl.modules.policy import make_phase1_policy
 from pamc_torchrl.objectives import ControllerGate, GatedA2CLoss, ImitationLoss, TargetEstimateLoss
 from pamc_torchrl.training import (
@@ -81,6 +82,17 @@ def evaluate_maps(cfg: TrainPoseConfig, pose_side) -> dict[str, float]:
     return row
 
 
+def make_phase1_switcher(cfg: TrainPoseConfig) -> RandomSwitcher | FalseSeeingSwitcher:
+    """The labels of the training run: ``switcher.mode``, with false "seeing" episodes if enabled."""
+    seed = cfg.seed + 1
+    false_seeing = cfg.switcher.false_seeing
+    if false_seeing.enabled:
+        settings = {k: v for k, v in asdict(false_seeing).items() if k != "enabled"}
+        return FalseSeeingSwitcher(cfg.env.num_cameras, seed=seed, **settings)
+    return RandomSwitcher(cfg.env.num_cameras, mode=cfg.switcher.mode, min_blind=cfg.switcher.min_blind,
+                          max_blind=cfg.switcher.max_blind, see_probability=cfg.switcher.see_probability, seed=seed)
+
+
 def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     """Runs (or continues) a phase-1 training; returns the final summary."""
     configure_cpu(cfg.num_threads)
@@ -98,9 +110,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     spec_env = make_base_env(cfg.env.kind, cfg.env.scenario, num_envs=1, num_cameras=cfg.env.num_cameras,
                              max_steps=cfg.env.max_steps, seed=cfg.seed, device=cfg.device)
     controller = PoseController(cfg.model).to(cfg.device)
-    switcher = RandomSwitcher(cfg.env.num_cameras, mode=cfg.switcher.mode, min_blind=cfg.switcher.min_blind,
-                              max_blind=cfg.switcher.max_blind, see_probability=cfg.switcher.see_probability,
-                              seed=cfg.seed + 1)
+    switcher = make_phase1_switcher(cfg)
     policy = make_phase1_policy(spec_env, controller, switcher=switcher)
     loss_fn = GatedA2CLoss(policy.pose, controller, **asdict(cfg.loss))
     # DAgger (not in the paper): the VirtualTracker's proposal is the label on the pose-driven camera-steps

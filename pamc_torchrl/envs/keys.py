@@ -81,6 +81,9 @@ VISION_ACTION = (GROUP, "vision_action")
 """int64 ``(*batch, N)``: the vision side's proposal ``a_i^v`` (VirtualTracker in phase 1)."""
 VISION_LOG_PROB = (GROUP, "vision_action_log_prob")
 """float ``(*batch, N)``: log-probability of ``VISION_ACTION`` (0 for a deterministic vision side)."""
+FALSE_SEEING_STATE = (GROUP, "false_seeing_state")
+"""float ``(*batch, N, 3)``: the per-camera state of ``modules/switcher.py``'s ``FalseSeeingSwitcher``
+(in a false "seeing" episode, saw the target at the last step, the episode's per-step end probability)."""
 TARGET_MEMORY = "target_memory"
 """float ``(*batch, 8)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
 estimate, its velocity, steps since seen, valid; ``memory.MEMORY_FIELDS``)."""

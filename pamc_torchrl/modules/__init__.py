@@ -5,7 +5,7 @@ from pamc_torchrl.modules.baselines import HoldStill, RandomActions, Triangulati
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, PoseNet, make_pose_actor, pose_features
 from pamc_torchrl.modules.switcher import RandomSwitcher
-from pamc_torchrl.modules.switcher import GroundTruthSwitcher, LearnedSwitcher
+from pamc_torchrl.modules.switcher import FalseSeeingSwitcher, GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, VisionNet, make_vision_actor
 
 __all__ = [
@@ -14,7 +14,7 @@ __all__ = [
     "POSE_SIDE", "VISION_SIDE", "SwitchGatedPolicy", "make_phase1_policy",
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher",
-    "LearnedSwitcher", "GroundTruthSwitcher",
+    "LearnedSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
 

@@ -16,6 +16,8 @@ with the pose controller, and feeds every label to the pose controller.
   higher resolution (``("agents", "crop")``, rendered when the env has ``crop_zoom``), through
   its own CNN: the tracked person is near the centre and often only a few pixels tall.
 * :class:`EnsembleSwitcher` combines the probabilities of several learned switchers.
+* :class:`FalseSeeingSwitcher` (phase 1) gives the ground-truth labels plus false "seeing" episodes
+  of the kind a learned switcher makes, so that the pose controller learns to live with them.
 """
 
 from __future__ import annotations
@@ -25,14 +27,15 @@ from typing import Literal
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
-from torchrl.data import Bounded, Composite, TensorSpec
+from torchrl.data import Bounded, Composite, TensorSpec, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.validation import check_seed
+from pamc_torchrl.world.rig import NUM_ACTIONS
 
 __all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "EnsembleSwitcher",
-           "ENSEMBLE_REDUCTIONS", "GroundTruthSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
+           "ENSEMBLE_REDUCTIONS", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
 #: ``"step"``: labels redrawn at every step (the paper's text);
@@ -519,3 +522,150 @@ class GroundTruthSwitcher(TensorDictModuleBase):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         return tensordict.set(self.out_keys[0], tensordict.get(self.in_keys[0]).float())
+
+
+class FalseSeeingSwitcher(TensorDictModuleBase):
+    """Phase-1 labels that err like a learned switcher: occlusion labels plus false "seeing" episodes.
+
+    The learned switcher of phase 2 sometimes calls a camera seeing while it is not: for a few steps
+    after the person slips behind something (the label lags), and sometimes for a hundred steps,
+    while the vision controller stares at a distractor. Such a camera is vision-driven, so its pose
+    points away from the person while its label says "here", and the pose controller, trained only
+    with honest labels, trusts it: on the rendered ``corridor`` validation worlds the honestly blind
+    cameras are 3.6 deg off when no camera of their world is falsely seeing and 14-32 deg off when one
+    is (``docs/runs/families/false_seeing/``). This switcher trains the pose controller with that error
+    in its inputs.
+
+    The label is the env's ``gt_visible`` (``RandomSwitcher(mode="occlusion")``), except for cameras in
+    a false "seeing" episode: they are labelled 1 while hidden, and their vision-side action
+    (``("agents", "vision_action")``, which the phase-1 VirtualTracker has already written) is replaced
+    by that of a vision controller that lost the person: keep still, or with probability ``drift`` a
+    uniformly random action. An episode starts on a hidden camera-step with probability
+    ``start_on_loss`` on the step the camera loses the target and ``start_probability`` on any other;
+    it is long (mean ``long_mean_steps``) with probability ``long_fraction``, else short (mean
+    ``short_mean_steps``), and ends when the camera sees again. The defaults follow what the shipped
+    switcher does on the validation families (about 0.4-0.7 of losses are answered late, median
+    length 1 step, and in ``corridor`` 62 % of the false camera-steps lie in episodes longer than 20).
+
+    The state lives in the TensorDict at ``state_key`` (``(*batch, N, 3)``), carried from step to step
+    by :meth:`make_tensordict_primer` (``get_env_transforms_from_module(policy)`` finds it) and
+    cleared by ``"is_init"``. Place it after the vision side (as
+    :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy` does).
+
+    Args:
+        num_cameras: cameras per world ``N`` (the primer's shape).
+        start_on_loss: probability that a false episode starts on the step a camera loses the target.
+        start_probability: probability that one starts on any other hidden camera-step.
+        short_mean_steps: mean length of a short episode (geometric, >= 1).
+        long_mean_steps: mean length of a long episode (geometric, >= 1).
+        long_fraction: share of the episodes that are long.
+        drift: per-step probability that a falsely seeing camera takes a random action instead of
+            keeping still.
+        seed: seed of the switcher's own generator (``None``: random).
+        visible_key, init_key, vision_action_key, label_key, state_key: keys read and written.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> switcher = FalseSeeingSwitcher(num_cameras=2, start_on_loss=1.0, seed=0)
+        >>> td = TensorDict({keys.GT_VISIBLE: torch.tensor([[[True], [False]]]),
+        ...                  keys.VISION_ACTION: torch.tensor([[3, 4]])}, batch_size=[1])
+        >>> switcher(td)[keys.SWITCH_LABEL].squeeze(-1)
+        tensor([[1., 0.]])
+    """
+
+    def __init__(
+        self,
+        num_cameras: int,
+        start_on_loss: float = 0.5,
+        start_probability: float = 0.02,
+        short_mean_steps: float = 2.0,
+        long_mean_steps: float = 60.0,
+        long_fraction: float = 0.1,
+        drift: float = 0.2,
+        seed: int | None = None,
+        visible_key=keys.GT_VISIBLE,
+        init_key=keys.IS_INIT,
+        vision_action_key=keys.VISION_ACTION,
+        label_key=keys.SWITCH_LABEL,
+        state_key=keys.FALSE_SEEING_STATE,
+    ) -> None:
+        super().__init__()
+        if int(num_cameras) < 2:
+            raise ValueError(f"num_cameras={num_cameras} must be >= 2")
+        self.num_cameras = int(num_cameras)
+        for name, value in (("start_on_loss", start_on_loss), ("start_probability", start_probability),
+                            ("long_fraction", long_fraction), ("drift", drift)):
+            if not 0.0 <= float(value) <= 1.0:
+                raise ValueError(f"{name}={value} must be in [0, 1]")
+        for name, value in (("short_mean_steps", short_mean_steps), ("long_mean_steps", long_mean_steps)):
+            if not float(value) >= 1.0:
+                raise ValueError(f"{name}={value} must be >= 1 (a geometric length in steps)")
+        self.start_on_loss = float(start_on_loss)
+        self.start_probability = float(start_probability)
+        self.short_mean_steps = float(short_mean_steps)
+        self.long_mean_steps = float(long_mean_steps)
+        self.long_fraction = float(long_fraction)
+        self.drift = float(drift)
+        self.state_key = state_key
+        self.in_keys = [visible_key, init_key, vision_action_key, state_key]
+        self.out_keys = [label_key, vision_action_key, state_key]
+        self._generator = torch.Generator()
+        self.set_seed(seed)
+
+    def set_seed(self, seed: int | None) -> None:
+        """Re-seeds the switcher's generator (``None``: a random seed)."""
+        seed = check_seed("seed", seed)
+        if seed is None:
+            self._generator.seed()
+        else:
+            self._generator.manual_seed(seed)
+
+    def _uniform(self, like: torch.Tensor) -> torch.Tensor:
+        return torch.rand(like.shape, generator=self._generator).to(like.device)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        visible_key, init_key, action_key, state_key = self.in_keys
+        visible = tensordict.get(visible_key).bool()  # (*batch, N, 1)
+        state = tensordict.get(state_key, None)
+        if state is None:
+            state = torch.zeros(*visible.shape[:-1], 3, device=visible.device)
+        is_init = tensordict.get(init_key, None)
+        if is_init is not None:
+            init = is_init.reshape(*is_init.shape[: len(visible.shape) - 2], 1, 1).bool()
+            state = torch.where(init, torch.zeros_like(state), state)
+        was_false, saw, end_probability = state[..., 0:1] > 0.5, state[..., 1:2] > 0.5, state[..., 2:3]
+        start_p = torch.where(saw, self.start_on_loss, self.start_probability)
+        start = ~visible & ~was_false & (self._uniform(visible) < start_p)
+        long = self._uniform(visible) < self.long_fraction
+        fresh_end = torch.where(long, 1.0 / self.long_mean_steps, 1.0 / self.short_mean_steps)
+        keep = ~visible & was_false & (self._uniform(visible) >= end_probability)
+        false = start | keep
+        end_probability = torch.where(start, fresh_end, torch.where(keep, end_probability, 0.0))
+        action = tensordict.get(action_key)
+        lost_action = torch.where(self._uniform(action) < self.drift,
+                                  torch.randint(0, NUM_ACTIONS, action.shape, generator=self._generator).to(action),
+                                  torch.zeros_like(action))
+        tensordict.set(action_key, torch.where(false[..., 0], lost_action, action))
+        tensordict.set(state_key, torch.cat([false.float(), visible.float(), end_probability], dim=-1))
+        return tensordict.set(self.out_keys[0], (visible | false).float())
+
+    def make_tensordict_primer(self) -> TensorDictPrimer:
+        """The primer that registers the state in the env's specs and carries it across steps."""
+        n = self.num_cameras
+        specs: dict = {}
+        # the labels too (as RandomSwitcher's primer): a critic reads them at "next"
+        for key, leaf in ((self.out_keys[0], Bounded(0.0, 1.0, shape=(n, 1))), (self.state_key, Unbounded(shape=(n, 3)))):
+            key = (key,) if isinstance(key, str) else tuple(key)
+            spec: TensorSpec = leaf
+            for name in reversed(key[1:]):  # keep the group's (*batch, N) batch size
+                spec = Composite({name: spec}, shape=(n,))
+            if key[0] in specs:
+                specs[key[0]].update(spec)
+            else:
+                specs[key[0]] = spec
+        return TensorDictPrimer(specs, expand_specs=True, reset_key=_ROOT_RESET_KEY)
+
+    def extra_repr(self) -> str:
+        return (f"num_cameras={self.num_cameras}, start_on_loss={self.start_on_loss}, "
+                f"start_probability={self.start_probability}, short_mean_steps={self.short_mean_steps}, "
+                f"long_mean_steps={self.long_mean_steps}, long_fraction={self.long_fraction}, drift={self.drift}")

@@ -60,6 +60,35 @@ class EnvSettings:
 
 
 @dataclass
+class FalseSeeingSettings:
+    """False "seeing" labels in phase 1 (see :class:`~pamc_torchrl.modules.switcher.FalseSeeingSwitcher`).
+
+    Attributes:
+        enabled: add them (needs ``switcher.mode=occlusion``).
+        start_on_loss: probability of a false episode on the step a camera loses the target.
+        start_probability: probability of one on any other hidden camera-step.
+        short_mean_steps: mean length of a short episode.
+        long_mean_steps: mean length of a long episode.
+        long_fraction: share of long episodes.
+        drift: per-step probability of a random action (else keep still) while falsely seeing.
+    """
+
+    enabled: bool = False
+    start_on_loss: float = 0.5
+    start_probability: float = 0.03
+    short_mean_steps: float = 2.0
+    long_mean_steps: float = 60.0
+    long_fraction: float = 0.1
+    drift: float = 0.2
+
+    def __post_init__(self) -> None:
+        for name in ("start_on_loss", "start_probability", "long_fraction", "drift"):
+            check_float(f"switcher.false_seeing.{name}", getattr(self, name), minimum=0.0, maximum=1.0)
+        for name in ("short_mean_steps", "long_mean_steps"):
+            check_float(f"switcher.false_seeing.{name}", getattr(self, name), minimum=1.0)
+
+
+@dataclass
 class SwitcherSettings:
     """Random switcher of phase 1 (see :class:`~pamc_torchrl.modules.switcher.RandomSwitcher`).
 
@@ -69,12 +98,14 @@ class SwitcherSettings:
         min_blind: fewest blind cameras per episode.
         max_blind: most blind cameras per episode (``None``: ``num_cameras - 1``).
         see_probability: per-step probability of seeing (step mode).
+        false_seeing: false "seeing" episodes on top of the occlusion labels (occlusion mode).
     """
 
     mode: str = "episode"
     min_blind: int = 1
     max_blind: int | None = None
     see_probability: float = 0.5
+    false_seeing: FalseSeeingSettings = field(default_factory=FalseSeeingSettings)
 
     def __post_init__(self) -> None:
         from pamc_torchrl.modules.switcher import SWITCH_MODES
@@ -84,6 +115,9 @@ class SwitcherSettings:
         if self.max_blind is not None:
             check_int("switcher.max_blind", self.max_blind, minimum=self.min_blind)
         check_float("switcher.see_probability", self.see_probability, minimum=0.0, maximum=1.0)
+        if self.false_seeing.enabled and self.mode != "occlusion":
+            raise ValueError(f"switcher.false_seeing.enabled=true needs switcher.mode=occlusion (the false labels are "
+                             f"added to the ground-truth ones), got switcher.mode={self.mode!r}")
 
 
 @dataclass

@@ -20,6 +20,14 @@ switcher:
   min_blind: 1
   max_blind: null       # null = num_cameras - 1
   see_probability: 0.5  # step mode only
+  false_seeing:          # occlusion mode only: false "seeing" episodes as a learned switcher makes them
+    enabled: false
+    start_on_loss: 0.5    # probability of one on the step a camera loses the target (the label lags)
+    start_probability: 0.03   # on any other hidden camera-step
+    short_mean_steps: 2.0
+    long_mean_steps: 60.0     # a vision controller staring at a distractor
+    long_fraction: 0.1
+    drift: 0.2            # per-step probability of a random action (else keep still)
 
 model:
   embed_size: 128
