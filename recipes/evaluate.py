@@ -126,6 +126,10 @@ def format_table(result: dict[str, Any]) -> str:
         sw = result["switcher"]
         lines.append(f"switcher vs gt_visible: accuracy {sw['switcher_accuracy']:.3f}  recall {sw['switcher_recall']:.3f}"
                      f"  specificity {sw['switcher_specificity']:.3f}  (visible {sw['visible_fraction']:.3f})")
+    if "gate" in result:
+        gate = result["gate"]
+        lines.append(f"labels that drove the cameras: recall {gate['gate_recall']:.3f}  "
+                     f"specificity {gate['gate_specificity']:.3f}")
     return "\n".join(lines)
 
 
@@ -209,7 +213,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
-            switcher_checkpoint=switcher_checkpoint)
+            switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
@@ -235,6 +239,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         result["switcher"] = {k: metrics[k] for k in ("switcher_accuracy", "switcher_recall", "switcher_specificity",
                                                       "visible_fraction")}
         result["switcher_file"] = switcher_checkpoint or f"{cfg.vision_checkpoint}'s own"
+        if "gate_specificity" in metrics:  # ours: the labels that drove the cameras (after the consensus gate)
+            result["gate"] = {k: metrics[k] for k in ("gate_recall", "gate_specificity")}
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     if rollout is not None:

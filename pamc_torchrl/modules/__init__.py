@@ -5,6 +5,7 @@ from pamc_torchrl.modules.baselines import HoldStill, RandomActions, Triangulati
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, PoseNet, make_pose_actor, pose_features
 from pamc_torchrl.modules.switcher import RandomSwitcher
+from pamc_torchrl.modules.consensus import ConsensusGate, consensus_disagreement_deg
 from pamc_torchrl.modules.switcher import FalseSeeingSwitcher, GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, VisionNet, make_vision_actor
 
@@ -14,7 +15,7 @@ __all__ = [
     "POSE_SIDE", "VISION_SIDE", "SwitchGatedPolicy", "make_phase1_policy",
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher",
-    "LearnedSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher",
+    "LearnedSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "ConsensusGate", "consensus_disagreement_deg",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
 

@@ -18,6 +18,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.consensus import ConsensusGate
 from pamc_torchrl.modules.memory import LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -114,13 +115,17 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        pose: PoseController, *, pose_memory: bool = False,
-                       world: WorldConfig | None = None) -> SwitchGatedPolicy:
+                       world: WorldConfig | None = None, consensus_deg: float | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
     camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
     with the rig and reward rule of ``world`` (the env's ``config``).
+    ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.consensus.ConsensusGate` with this
+    threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     """
+    if consensus_deg is not None:
+        switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))
 
 

@@ -17,7 +17,8 @@ from omegaconf import DictConfig, OmegaConf
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.validation import check_choice, check_device, check_float, check_int, check_positive, check_seed
+from pamc_torchrl.validation import (InvalidValueError, check_choice, check_device, check_float, check_int,
+                                     check_positive, check_seed)
 from pamc_torchrl.world.maps import import_scenario_modules
 from pamc_torchrl.world.scenarios import MAP_FILE_SUFFIXES, get_scenario
 
@@ -375,6 +376,9 @@ class EvaluateConfig:
             worlds), off for the phase-1 policies (:meth:`uses_pose_memory`).
         scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first;
             ``scenario=`` may name their maps, or be a map file (``.yaml`` / ``.json``).
+        consensus_deg: ``policy=ours``: a camera the switcher calls seeing whose axis is this many
+            degrees off the other seeing cameras' target estimate is relabelled blind
+            (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
     """
 
     policy: str = "pose"
@@ -396,9 +400,15 @@ class EvaluateConfig:
     early_termination: bool | None = None
     scenario_modules: list[str] = field(default_factory=list)
     pose_memory: bool | None = None
+    consensus_deg: float | None = None
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
+        if self.consensus_deg is not None:
+            check_float("consensus_deg", self.consensus_deg, minimum=1e-6)
+            if self.policy != "ours":
+                raise InvalidValueError(f"consensus_deg={self.consensus_deg} relabels the learned switcher's answers: "
+                                        f"policy=ours only, got policy={self.policy}")
         get_scenario(self.scenario)
         check_int("episodes", self.episodes, minimum=1, hint="one parallel world per episode")
         check_seed("seed", self.seed, allow_none=False)

@@ -115,6 +115,7 @@ def evaluate_vision_system(
     device: str | torch.device = "cpu",
     return_rollout: bool = False,
     pose_memory: bool = False,
+    consensus_deg: float | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -133,10 +134,14 @@ def evaluate_vision_system(
         return_rollout: also return the rollout TensorDict.
         pose_memory: ``ours`` / ``gt_gate``: with no seeing camera, aim at the last seen target
             (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`).
+        consensus_deg: ``ours``: relabel a seeing camera this far off the other seeing cameras' target
+            estimate as blind (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
-        accuracy against ``gt_visible`` (:func:`switcher_accuracy`), ``episodes`` and ``policy``.
+        accuracy against ``gt_visible`` (:func:`switcher_accuracy`), ``episodes`` and ``policy``;
+        for ``ours``, also the scores of the labels that drove the cameras (``gate_recall``,
+        ``gate_specificity``: after the consensus gate, if any; the switcher's own otherwise).
     """
     if policy_name not in POLICIES:
         raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
@@ -147,15 +152,25 @@ def evaluate_vision_system(
                          f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
-    if policy_name in ("ours", "gt_gate"):
-        policy = (make_phase2_policy if policy_name == "ours" else make_gt_gate_policy)(
-            vision, switcher, pose, pose_memory=pose_memory, world=base.config)
+    if consensus_deg is not None and policy_name != "ours":
+        raise ValueError(f"consensus_deg={consensus_deg} relabels the learned switcher's answers: policy='ours' "
+                         f"only, got policy={policy_name!r}")
+    if policy_name == "ours":
+        policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
+                                    consensus_deg=consensus_deg)
+    elif policy_name == "gt_gate":
+        policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config)
     else:
         policy = make_sv_policy(vision, switcher)
     rollout = deterministic_rollout(base, policy, max_steps, exclude=() if return_rollout else IMAGE_KEYS)
     metrics = tracking_metrics(rollout)
     valid = valid_step_mask(rollout.get(("next", "done")))
     metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))
+    if policy_name == "ours":
+        drove = switcher_scores(rollout.get(keys.SWITCH_LABEL).squeeze(-1) > 0.5,
+                                rollout.get(keys.GT_VISIBLE).squeeze(-1), valid[..., None])
+        metrics.update({f"gate_{k.removeprefix('switcher_')}": float(v) for k, v in drove.items()
+                        if k in ("switcher_recall", "switcher_specificity")})
     metrics["episodes"] = episodes
     metrics["policy"] = policy_name
     return (metrics, rollout) if return_rollout else metrics
@@ -165,7 +180,8 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
                                    max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
                                    return_rollout: bool = False, early_termination: bool | None = None,
-                                   pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None
+                                   pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None,
+                                   consensus_deg: float | None = None,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
@@ -198,4 +214,4 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,
-                                  pose_memory=pose_memory)
+                                  pose_memory=pose_memory, consensus_deg=consensus_deg)

@@ -19,6 +19,7 @@ video: null             # PATH.mp4: camera mosaic of the first episode
 early_termination: null # null: the map's default (random_room ends episodes once < 2 cameras track; test maps never)
 scenario_modules: []     # modules (or .py files) that register your maps; scenario= may also be a map file (.yaml/.json)
 pose_memory: null       # true: when no camera has seen for 3 steps, aim all at the last seen target moved on (pose side only); null: on for ours / gt_gate
+consensus_deg: null     # policy=ours: a camera called seeing this many degrees off the other seeing cameras' target estimate is relabelled blind; null: off
 
 switcher:
   mode: episode         # at each reset 1..N-1 random cameras are blind

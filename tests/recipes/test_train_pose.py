@@ -43,6 +43,16 @@ def test_evaluate_yaml_matches_its_schema():
     assert cfg.switcher.mode == "episode" and cfg.episodes >= 20
 
 
+def test_evaluate_consensus_gate_is_for_ours_only():
+    assert evaluate_config(_compose("evaluate", [])).consensus_deg is None
+    cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "consensus_deg=20"]))
+    assert cfg.consensus_deg == 20.0
+    with pytest.raises(ValueError, match="policy=ours only, got policy=sv"):
+        evaluate_config(_compose("evaluate", ["policy=sv", "env=sapien", "consensus_deg=20"]))
+    with pytest.raises(ValueError, match="consensus_deg"):
+        evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "consensus_deg=-1"]))
+
+
 def _tiny(tmp_path: Path, total_frames: int, resume: bool = False):
     return train_pose_config(_compose("train_pose", [
         f"output_dir={tmp_path / 'run'}", f"resume={str(resume).lower()}", "progress=false",
@@ -95,6 +105,25 @@ def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path):
 
     with pytest.raises(CheckpointError, match="does not exist"):
         load_recipe("train_pose").train(_tiny(tmp_path, total_frames=FRAMES_PER_ITERATION, resume=True))
+
+
+def test_false_seeing_labels_train_and_need_the_occlusion_mode(tmp_path):
+    from pamc_torchrl.modules import FalseSeeingSwitcher, RandomSwitcher
+
+    recipe = load_recipe("train_pose")
+    cfg = _tiny(tmp_path, total_frames=FRAMES_PER_ITERATION)
+    cfg.switcher.mode = "occlusion"
+    assert isinstance(recipe.make_phase1_switcher(cfg), RandomSwitcher)
+    cfg.switcher.false_seeing.enabled = True
+    cfg.switcher.false_seeing.start_probability = 0.5
+    switcher = recipe.make_phase1_switcher(cfg)
+    assert isinstance(switcher, FalseSeeingSwitcher) and switcher.start_probability == 0.5
+    summary = recipe.train(cfg)
+    assert summary["iteration"] == 1
+    with pytest.raises(ValueError, match="switcher.mode=occlusion"):
+        train_pose_config(_compose("train_pose", ["switcher.false_seeing.enabled=true"]))
+    with pytest.raises(ValueError, match="switcher.false_seeing.drift"):
+        train_pose_config(_compose("train_pose", ["switcher.mode=occlusion", "switcher.false_seeing.drift=2"]))
 
 
 @pytest.mark.parametrize("policy", ["oracle", "triangulation", "hold_still", "random", "pose"])

@@ -58,3 +58,24 @@ def test_pose_memory_wraps_the_pose_side_of_the_gated_systems(policy):
     _, plain = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=3,
                                       num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True)
     assert keys.TARGET_MEMORY not in plain.keys()
+
+
+def test_the_consensus_gate_only_takes_labels_away_and_is_scored():
+    vision, switcher, pose = _models()
+    with torch.no_grad():  # a switcher that calls every camera seeing: the gate has labels to take away
+        [m for m in switcher.modules() if isinstance(m, torch.nn.Linear)][-1].bias.fill_(20.0)
+    kwargs = dict(episodes=2, seed=0, max_steps=4, num_cameras=4, env_kwargs={"resolution": (32, 32)},
+                  return_rollout=True)
+    plain, plain_rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", **kwargs)
+    # a tiny threshold: every camera that does not agree with the others' estimate to 1e-3 deg goes blind
+    gated, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", consensus_deg=1e-3, **kwargs)
+    label = rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    said = rollout[keys.SWITCH_PROB].squeeze(-1) > switcher.threshold
+    assert torch.equal(rollout[keys.CONTROLLER] == VISION_SIDE, label)  # the gate's labels drove the cameras
+    assert not (label & ~said).any()  # it never turns a "hidden" into "seeing"
+    assert plain["gate_specificity"] == plain["switcher_specificity"]  # without the gate: the switcher's own
+    assert (said.sum(-1) >= 3).any()  # some step has a camera with two others to outvote it ...
+    assert (said & ~label).any()  # ... and at 1e-3 deg it is outvoted
+    assert gated["gate_recall"] <= gated["switcher_recall"] and gated["gate_specificity"] >= gated["switcher_specificity"]
+    with pytest.raises(ValueError, match="policy='ours' only"):
+        evaluate_vision_system("gt_gate", vision, switcher, pose, "garden", consensus_deg=10.0, **kwargs)
