@@ -47,6 +47,26 @@ _ROOT_RESET_KEY = "_reset"
 """The envs have reset flags at the root and in the group; the labels follow the root (per world) one."""
 
 
+def _reseed(generator: torch.Generator, seed: int | None) -> None:
+    """Seeds ``generator`` with ``seed`` (``None``: a random seed)."""
+    seed = check_seed("seed", seed)
+    if seed is None:
+        generator.seed()
+    else:
+        generator.manual_seed(seed)
+
+
+def _group_spec(key, leaf: TensorSpec, num_cameras: int) -> tuple[str, TensorSpec]:
+    """``(root name, spec)`` of a per-camera leaf at ``key``, nested in Composites that carry the camera
+    dimension, so that the group sub-TensorDict keeps its ``(*batch, N)`` batch size (a flat nested key
+    would not)."""
+    key = (key,) if isinstance(key, str) else tuple(key)
+    spec = leaf
+    for name in reversed(key[1:]):
+        spec = Composite({name: spec}, shape=(num_cameras,))
+    return key[0], spec
+
+
 class RandomSwitcher(TensorDictModuleBase):
     """Random switcher labels for phase-1 training and evaluation.
 
@@ -127,11 +147,7 @@ class RandomSwitcher(TensorDictModuleBase):
 
     def set_seed(self, seed: int | None) -> None:
         """Re-seeds the switcher's generator (``None``: a random seed)."""
-        seed = check_seed("seed", seed)
-        if seed is None:
-            self._generator.seed()
-        else:
-            self._generator.manual_seed(seed)
+        _reseed(self._generator, seed)
 
     # ------------------------------------------------------------------ drawing
 
@@ -184,14 +200,8 @@ class RandomSwitcher(TensorDictModuleBase):
 
     def make_tensordict_primer(self) -> TensorDictPrimer:
         """The primer that registers the labels in the env's specs and carries them across steps."""
-        n = self.num_cameras
-        spec: TensorSpec = Bounded(0.0, 1.0, shape=(n, 1))
-        # Nest the leaf in Composites that carry the camera dimension, so that the group
-        # sub-TensorDict keeps its ``(*batch, N)`` batch size (a flat nested key would not).
-        key = (self.label_key,) if isinstance(self.label_key, str) else tuple(self.label_key)
-        for name in reversed(key[1:]):
-            spec = Composite({name: spec}, shape=(n,))
-        return TensorDictPrimer({key[0]: spec}, expand_specs=True, reset_key=_ROOT_RESET_KEY)
+        root, spec = _group_spec(self.label_key, Bounded(0.0, 1.0, shape=(self.num_cameras, 1)), self.num_cameras)
+        return TensorDictPrimer({root: spec}, expand_specs=True, reset_key=_ROOT_RESET_KEY)
 
     def extra_repr(self) -> str:
         return (f"num_cameras={self.num_cameras}, mode={self.mode!r}, blind={self.min_blind}..{self.max_blind}, "
@@ -577,7 +587,7 @@ class FalseSeeingSwitcher(TensorDictModuleBase):
         self,
         num_cameras: int,
         start_on_loss: float = 0.5,
-        start_probability: float = 0.02,
+        start_probability: float = 0.03,
         short_mean_steps: float = 2.0,
         long_mean_steps: float = 60.0,
         long_fraction: float = 0.1,
@@ -614,11 +624,7 @@ class FalseSeeingSwitcher(TensorDictModuleBase):
 
     def set_seed(self, seed: int | None) -> None:
         """Re-seeds the switcher's generator (``None``: a random seed)."""
-        seed = check_seed("seed", seed)
-        if seed is None:
-            self._generator.seed()
-        else:
-            self._generator.manual_seed(seed)
+        _reseed(self._generator, seed)
 
     def _uniform(self, like: torch.Tensor) -> torch.Tensor:
         return torch.rand(like.shape, generator=self._generator).to(like.device)
@@ -652,17 +658,14 @@ class FalseSeeingSwitcher(TensorDictModuleBase):
     def make_tensordict_primer(self) -> TensorDictPrimer:
         """The primer that registers the state in the env's specs and carries it across steps."""
         n = self.num_cameras
-        specs: dict = {}
+        specs: dict[str, TensorSpec] = {}
         # the labels too (as RandomSwitcher's primer): a critic reads them at "next"
         for key, leaf in ((self.out_keys[0], Bounded(0.0, 1.0, shape=(n, 1))), (self.state_key, Unbounded(shape=(n, 3)))):
-            key = (key,) if isinstance(key, str) else tuple(key)
-            spec: TensorSpec = leaf
-            for name in reversed(key[1:]):  # keep the group's (*batch, N) batch size
-                spec = Composite({name: spec}, shape=(n,))
-            if key[0] in specs:
-                specs[key[0]].update(spec)
+            root, spec = _group_spec(key, leaf, n)
+            if root in specs:
+                specs[root].update(spec)
             else:
-                specs[key[0]] = spec
+                specs[root] = spec
         return TensorDictPrimer(specs, expand_specs=True, reset_key=_ROOT_RESET_KEY)
 
     def extra_repr(self) -> str:

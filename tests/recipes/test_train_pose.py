@@ -227,3 +227,15 @@ def test_workers_act_with_the_learners_new_weights():
         assert torch.all(next(batches)[keys.POSE_STATE_VALUE] == 0), "the workers still act with the old weights"
     finally:
         collector.shutdown()
+
+
+def test_false_seeing_settings_default_to_the_switchers_defaults():
+    import inspect
+    from dataclasses import asdict
+
+    from pamc_torchrl.modules import FalseSeeingSwitcher
+    from pamc_torchrl.training.config import FalseSeeingSettings
+
+    defaults = {k: v for k, v in asdict(FalseSeeingSettings()).items() if k != "enabled"}
+    signature = inspect.signature(FalseSeeingSwitcher).parameters
+    assert defaults == {k: signature[k].default for k in defaults}
