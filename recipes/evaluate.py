@@ -177,6 +177,7 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
         "per_camera": metrics["per_camera"],
         "per_controller": {},
         "camera_steps": metrics["camera_steps"],
+        "per_world": metrics["per_world"],
         "two_stage": dict(policy.stats),
         "settings": to_dict(cfg),
     }
@@ -231,6 +232,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         "per_camera": metrics["per_camera"],
         "per_controller": metrics["per_controller"],
         "camera_steps": metrics["camera_steps"],
+        "per_world": metrics["per_world"],
         "settings": to_dict(cfg),
     }
     if "blind_by_seeing" in metrics:  # phase-1 runs: blind cameras by how many cameras see

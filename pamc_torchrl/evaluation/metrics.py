@@ -11,6 +11,7 @@ first ``done`` are not part of its episode and are left out.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import torch
@@ -18,7 +19,8 @@ from tensordict import TensorDictBase
 
 from pamc_torchrl.envs import keys
 
-__all__ = ["TrackingMetrics", "blind_metrics_by_seeing", "switcher_scores", "tracking_metrics", "valid_step_mask"]
+__all__ = ["TrackingMetrics", "blind_metrics_by_seeing", "paired_comparison", "switcher_scores", "tracking_metrics",
+           "valid_step_mask"]
 
 
 def switcher_scores(said: torch.Tensor, truth: torch.Tensor, counted: torch.Tensor | None = None
@@ -155,7 +157,51 @@ def tracking_metrics(rollout: TensorDictBase, controller_key: Any = keys.CONTROL
     valid = valid_step_mask(nxt.get("done"))
     metrics = TrackingMetrics(nxt.get(keys.GT_ERROR).shape[-2])
     metrics.update(nxt, valid, rollout.get(controller_key, None))
-    return metrics.compute()
+    out = metrics.compute()
+    # per world (= per episode of an evaluation): what a paired comparison of two policies on the same worlds reads
+    steps = valid.sum(-1).clamp(min=1).double() * nxt.get(keys.GT_ERROR).shape[-2]
+    error = (nxt.get(keys.GT_ERROR).abs().mean(-1).double() * valid[..., None]).sum((-1, -2)) / steps
+    in_view = (nxt.get(keys.GT_IN_VIEW)[..., 0].double() * valid[..., None]).sum((-1, -2)) / steps
+    out["per_world"] = {"mean_error_deg": error.tolist(), "success_rate": in_view.tolist()}
+    return out
+
+
+def paired_comparison(a: Sequence[float], b: Sequence[float], *, resamples: int = 10_000, seed: int = 0,
+                      level: float = 0.9) -> dict[str, float]:
+    """How much lower ``b`` is than ``a`` on the same worlds (e.g. ``per_world`` Mean Errors of two policies).
+
+    A map's Mean Error is heavy-tailed across worlds (one world where the person is lost for hundreds of
+    steps moves a 30-world mean by a degree), but two policies on the *same* worlds share most of that
+    spread; the per-world differences are what a choice between them should read.
+
+    Args:
+        a, b: one figure per world, same worlds in the same order.
+        resamples: bootstrap resamples of the worlds.
+        seed: the bootstrap's generator seed.
+        level: coverage of the interval.
+
+    Returns:
+        ``mean_difference`` (mean of ``a - b``: positive when ``b`` is lower), ``low`` / ``high`` (the
+        bootstrap percentile interval of it), ``b_lower`` / ``b_higher`` (worlds where ``b`` is lower /
+        higher) and ``worlds``.
+
+    Examples:
+        >>> r = paired_comparison([3.0, 5.0, 40.0, 2.0], [2.5, 4.0, 39.0, 2.2])
+        >>> round(r["mean_difference"], 3), r["b_lower"], r["b_higher"]
+        (0.575, 3, 1)
+    """
+    if len(a) != len(b) or len(a) == 0:
+        raise ValueError(f"need one figure per world for both, the same worlds: got {len(a)} and {len(b)}")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level={level} must be in (0, 1)")
+    difference = torch.tensor(a, dtype=torch.float64) - torch.tensor(b, dtype=torch.float64)
+    generator = torch.Generator().manual_seed(seed)
+    picks = torch.randint(0, len(difference), (int(resamples), len(difference)), generator=generator)
+    means = difference[picks].mean(-1)
+    tail = (1.0 - level) / 2.0
+    low, high = torch.quantile(means, torch.tensor([tail, 1.0 - tail], dtype=torch.float64)).tolist()
+    return {"mean_difference": float(difference.mean()), "low": low, "high": high,
+            "b_lower": int((difference > 0).sum()), "b_higher": int((difference < 0).sum()), "worlds": len(difference)}
 
 
 def blind_metrics_by_seeing(rollout: TensorDictBase, label_key: Any = keys.SWITCH_LABEL) -> dict[int, dict[str, Any]]:

@@ -74,3 +74,33 @@ def test_blind_metrics_by_seeing_groups_blind_camera_steps_by_seeing_count():
     assert sorted(out) == [1, 2]
     assert out[1] == {"mean_error_deg": pytest.approx((4.0 + 7.0) / 2), "success_rate": 0.5, "camera_steps": 2}
     assert out[2] == {"mean_error_deg": pytest.approx(10.0), "success_rate": 1.0, "camera_steps": 1}
+
+
+def test_per_world_figures_average_to_the_map_figures_and_skip_steps_after_done():
+    errors = torch.zeros(2, 4, 2, 2)
+    errors[0] = 4.0  # world 0: 4 deg everywhere ...
+    errors[0, 3] = 100.0  # ... but its last step is after its first done
+    errors[1, :, 1] = 6.0  # world 1: camera 0 on target, camera 1 6 deg off
+    in_view = torch.ones(2, 4, 2, dtype=torch.bool)
+    in_view[1, :2, 1] = False
+    done = torch.tensor([[False, False, True, False], [False, False, False, False]])
+    m = tracking_metrics(_rollout(errors, in_view, done))
+    assert m["per_world"]["mean_error_deg"] == pytest.approx([4.0, 3.0])
+    assert m["per_world"]["success_rate"] == pytest.approx([1.0, 0.75])
+
+
+def test_paired_comparison_reads_per_world_differences():
+    from pamc_torchrl.evaluation import paired_comparison
+
+    a = [2.0, 3.0, 40.0, 2.5, 3.5, 30.0]
+    better = [x - 0.5 for x in a]  # 0.5 lower on every world: a tight interval, although the worlds spread widely
+    r = paired_comparison(a, better, resamples=2000, seed=1)
+    assert r["mean_difference"] == pytest.approx(0.5) and r["low"] == pytest.approx(0.5) and r["high"] == pytest.approx(0.5)
+    assert (r["b_lower"], r["b_higher"], r["worlds"]) == (6, 0, 6)
+    mixed = paired_comparison(a, [2.5, 2.5, 30.0, 3.0, 3.0, 40.0], resamples=2000, seed=1)
+    assert mixed["low"] < 0.0 < mixed["high"]  # one world each way by 10 deg: no evidence either way
+    assert paired_comparison(a, better, resamples=500, seed=3) == paired_comparison(a, better, resamples=500, seed=3)
+    with pytest.raises(ValueError, match="same worlds"):
+        paired_comparison(a, a[:-1])
+    with pytest.raises(ValueError, match="level"):
+        paired_comparison(a, a, level=1.5)
