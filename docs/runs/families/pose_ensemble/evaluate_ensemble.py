@@ -11,10 +11,6 @@ from pathlib import Path
 import torch
 
 import pamc_torchrl.training.checkpoint as checkpoint
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
-
-torch.set_num_threads(1)
-scenario, out, paths = sys.argv[1], Path(sys.argv[2]), sys.argv[3:]
 
 
 class MeanPoseNet(torch.nn.Module):
@@ -32,16 +28,25 @@ class MeanPoseNet(torch.nn.Module):
         return logits, torch.stack([value for _, value in outs]).mean(0)
 
 
-load = checkpoint.load_pose_controller
-members = [load(p)[0] for p in paths]
-ensemble = members[0]
-ensemble.module = MeanPoseNet([m.module for m in members])
-checkpoint.load_pose_controller = lambda path, map_location=None: (ensemble, {})  # the recipe's loader, patched
-m = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "ensemble", scenario, episodes=30,
-                                   seed=1000000, max_steps=500, num_cameras=4, early_termination=False,
-                                   pose_memory=True, switcher_checkpoint="checkpoints/switcher_ensemble.pt")
-out.mkdir(parents=True, exist_ok=True)
-keep = ("mean_error_deg", "success_rate", "switcher_recall", "switcher_specificity", "per_controller")
-(out / "metrics.json").write_text(json.dumps({"members": paths, "scenario": scenario,
-                                              **{k: m[k] for k in keep}}, indent=1))
-print(f"{scenario}: {m['mean_error_deg']:.2f} / {m['success_rate']:.3f}")
+def ensemble(*paths):
+    """A PoseController whose net is the MeanPoseNet of the pose files' nets."""
+    members = [checkpoint.load_pose_controller(p)[0] for p in paths]
+    members[0].module = MeanPoseNet([m.module for m in members])
+    return members[0]
+
+
+if __name__ == "__main__":
+    from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+
+    torch.set_num_threads(1)
+    scenario, out, paths = sys.argv[1], Path(sys.argv[2]), sys.argv[3:]
+    pose = ensemble(*paths)
+    checkpoint.load_pose_controller = lambda path, map_location=None: (pose, {})  # the recipe's loader, patched
+    m = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "ensemble", scenario, episodes=30,
+                                       seed=1000000, max_steps=500, num_cameras=4, early_termination=False,
+                                       pose_memory=True, switcher_checkpoint="checkpoints/switcher_ensemble.pt")
+    out.mkdir(parents=True, exist_ok=True)
+    keep = ("mean_error_deg", "success_rate", "switcher_recall", "switcher_specificity", "per_controller")
+    (out / "metrics.json").write_text(json.dumps({"members": paths, "scenario": scenario,
+                                                  **{k: m[k] for k in keep}}, indent=1))
+    print(f"{scenario}: {m['mean_error_deg']:.2f} / {m['success_rate']:.3f}")

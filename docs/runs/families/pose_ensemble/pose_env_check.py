@@ -4,34 +4,16 @@ the ensemble of a controller with itself equals it; the ensemble of two lies bet
 python docs/runs/families/pose_ensemble/pose_env_check.py POSE_A POSE_B
 """
 import sys
+from pathlib import Path
 
 import torch
 
-from pamc_torchrl.training.checkpoint import load_pose_controller
 from pamc_torchrl.training.rollouts import evaluate_gated_system
 
+sys.path.insert(0, str(Path(__file__).parent))
+from evaluate_ensemble import ensemble  # noqa: E402
+
 torch.set_num_threads(1)
-
-
-class MeanPoseNet(torch.nn.Module):  # as in evaluate_ensemble.py
-    def __init__(self, nets):
-        super().__init__()
-        self.nets = torch.nn.ModuleList(nets)
-        self.config = nets[0].config
-
-    def forward(self, pose, label):
-        outs = [net(pose, label) for net in self.nets]
-        log_probs = torch.stack([torch.log_softmax(logits, -1) for logits, _ in outs])
-        logits = torch.logsumexp(log_probs, 0) - torch.log(torch.tensor(float(len(outs))))
-        return logits, torch.stack([value for _, value in outs]).mean(0)
-
-
-def ensemble(*paths):
-    members = [load_pose_controller(p)[0] for p in paths]
-    members[0].module = MeanPoseNet([m.module for m in members])
-    return members[0]
-
-
 a, b = sys.argv[1], sys.argv[2]
 for name, controller in [("A", ensemble(a)), ("B", ensemble(b)), ("A+A", ensemble(a, a)), ("A+B", ensemble(a, b))]:
     for scenario in ("corridor", "market"):
