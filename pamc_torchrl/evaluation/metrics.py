@@ -155,13 +155,15 @@ def tracking_metrics(rollout: TensorDictBase, controller_key: Any = keys.CONTROL
         raise ValueError(f"expected a rollout with batch dims (B, T), got batch_size={tuple(rollout.batch_size)}")
     nxt = rollout.get("next")
     valid = valid_step_mask(nxt.get("done"))
-    metrics = TrackingMetrics(nxt.get(keys.GT_ERROR).shape[-2])
+    gt_error = nxt.get(keys.GT_ERROR)
+    metrics = TrackingMetrics(gt_error.shape[-2])
     metrics.update(nxt, valid, rollout.get(controller_key, None))
     out = metrics.compute()
     # per world (= per episode of an evaluation): what a paired comparison of two policies on the same worlds reads
-    steps = valid.sum(-1).clamp(min=1).double() * nxt.get(keys.GT_ERROR).shape[-2]
-    error = (nxt.get(keys.GT_ERROR).abs().mean(-1).double() * valid[..., None]).sum((-1, -2)) / steps
-    in_view = (nxt.get(keys.GT_IN_VIEW)[..., 0].double() * valid[..., None]).sum((-1, -2)) / steps
+    counted = valid[..., None].double()
+    camera_steps = (valid.sum(-1).double() * gt_error.shape[-2]).clamp(min=1)
+    error = (gt_error.abs().mean(-1).double() * counted).sum((-1, -2)) / camera_steps
+    in_view = (nxt.get(keys.GT_IN_VIEW)[..., 0].double() * counted).sum((-1, -2)) / camera_steps
     out["per_world"] = {"mean_error_deg": error.tolist(), "success_rate": in_view.tolist()}
     return out
 

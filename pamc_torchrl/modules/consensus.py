@@ -70,8 +70,7 @@ def relabel_outliers(pose: torch.Tensor, seeing: torch.Tensor, threshold_deg: fl
     for _ in range(max(seeing.shape[-1] - min_others, 0)):
         disagreement = consensus_disagreement_deg(pose, seeing, min_others).nan_to_num(-1.0)
         worst, index = disagreement.max(-1, keepdim=True)
-        drop = (worst > threshold_deg) & torch.ones_like(seeing)
-        drop &= torch.arange(seeing.shape[-1], device=seeing.device) == index
+        drop = (worst > threshold_deg) & (torch.arange(seeing.shape[-1], device=seeing.device) == index)
         if not drop.any():
             break
         seeing &= ~drop

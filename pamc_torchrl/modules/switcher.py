@@ -32,7 +32,7 @@ from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.validation import check_seed
-from pamc_torchrl.world.rig import NUM_ACTIONS
+from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS
 
 __all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "EnsembleSwitcher",
            "ENSEMBLE_REDUCTIONS", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
@@ -45,6 +45,10 @@ SWITCH_MODES: tuple[str, ...] = ("episode", "step", "occlusion")
 
 _ROOT_RESET_KEY = "_reset"
 """The envs have reset flags at the root and in the group; the labels follow the root (per world) one."""
+
+
+_KEEP_STILL = ACTION_NAMES.index("keep_still")
+"""The action a falsely seeing camera takes when it does not drift."""
 
 
 def _reseed(generator: torch.Generator, seed: int | None) -> None:
@@ -637,7 +641,7 @@ class FalseSeeingSwitcher(TensorDictModuleBase):
             state = torch.zeros(*visible.shape[:-1], 3, device=visible.device)
         is_init = tensordict.get(init_key, None)
         if is_init is not None:
-            init = is_init.reshape(*is_init.shape[: len(visible.shape) - 2], 1, 1).bool()
+            init = is_init.reshape(*visible.shape[:-2], 1, 1).bool()
             state = torch.where(init, torch.zeros_like(state), state)
         was_false, saw, end_probability = state[..., 0:1] > 0.5, state[..., 1:2] > 0.5, state[..., 2:3]
         start_p = torch.where(saw, self.start_on_loss, self.start_probability)
@@ -650,7 +654,7 @@ class FalseSeeingSwitcher(TensorDictModuleBase):
         action = tensordict.get(action_key)
         lost_action = torch.where(self._uniform(action) < self.drift,
                                   torch.randint(0, NUM_ACTIONS, action.shape, generator=self._generator).to(action),
-                                  torch.zeros_like(action))
+                                  torch.full_like(action, _KEEP_STILL))
         tensordict.set(action_key, torch.where(false[..., 0], lost_action, action))
         tensordict.set(state_key, torch.cat([false.float(), visible.float(), end_probability], dim=-1))
         return tensordict.set(self.out_keys[0], (visible | false).float())
