@@ -17,7 +17,10 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
         early_termination=false switcher_checkpoint=checkpoints/crop_switcher.pt   # evaluate it
 
 An interrupted run continues where it stopped when started again with the same settings: data chunks and
-the epoch checkpoint in ``output_dir`` are kept.
+the epoch checkpoint in ``output_dir`` are kept. ``data_dir=`` another run's ``data`` folder and
+``init_checkpoint=`` a crop-switcher file refit on camera-steps already collected (nothing is rendered
+again when every chunk is there), e.g. with ``fit.sliver_weight`` (hidden camera-steps on which a few of the
+person's pixels show weigh more).
 """
 
 from __future__ import annotations
@@ -37,7 +40,13 @@ from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
 from pamc_torchrl.runtime import configure_cpu
-from pamc_torchrl.training.checkpoint import file_sha256, load_pose_controller, load_vision_system, save_switcher
+from pamc_torchrl.training.checkpoint import (
+    file_sha256,
+    load_pose_controller,
+    load_switcher,
+    load_vision_system,
+    save_switcher,
+)
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.plots import save_figure
 from pamc_torchrl.training.rollouts import make_base_env
@@ -69,12 +78,29 @@ def plot_history(history: list[dict], png: Path) -> Path:
     return save_figure(fig, "crop switcher", png)
 
 
+def initial_switcher(cfg: TrainSwitcherConfig, vision) -> CropSwitcher:
+    """A fresh crop switcher of the configured architecture, or ``cfg.init_checkpoint``'s (trainable)."""
+    if cfg.init_checkpoint is None:
+        return CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0,
+                            crop_zoom=cfg.collect.crop_zoom, image_size=tuple(vision.config.image_size), crop_feature_size=cfg.crop_feature_size,
+                            hidden_sizes=tuple(cfg.hidden_sizes))
+    switcher, _ = load_switcher(cfg.init_checkpoint, vision_checkpoint=cfg.vision_checkpoint)
+    if not isinstance(switcher, CropSwitcher):
+        raise ValueError(f"init_checkpoint={cfg.init_checkpoint!r} holds a {type(switcher).__name__}; "
+                         "a CropSwitcher file is needed (an ensemble's crop member is exported with combine_with_own=null)")
+    if switcher.crop_zoom != cfg.collect.crop_zoom:
+        raise ValueError(f"init_checkpoint={cfg.init_checkpoint!r} reads crops at zoom {switcher.crop_zoom}, "
+                         f"collect.crop_zoom={cfg.collect.crop_zoom}")
+    return switcher.train()
+
+
 def run(cfg: TrainSwitcherConfig) -> dict:
     """The whole recipe; returns the summary written beside the export."""
     configure_cpu(cfg.num_threads)
     torch.manual_seed(cfg.seed)
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
+    data_root = Path(cfg.data_dir) if cfg.data_dir is not None else out / "data"
     c = cfg.collect
     vision, own_switcher, vision_data = load_vision_system(cfg.vision_checkpoint, head="own")
     pose, _ = load_pose_controller(cfg.pose_checkpoint)
@@ -101,7 +127,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
             bar.n = done
             bar.refresh()
 
-        paths = collect_switcher_data(out / "data" / name, make_env=make_env, make_policy=drive, worlds=worlds,
+        paths = collect_switcher_data(data_root / name, make_env=make_env, make_policy=drive, worlds=worlds,
                                       num_envs=num_envs, seed=seed, max_steps=c.max_steps, every=c.every,
                                       progress=progress)
         bar.close()
@@ -114,9 +140,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     validation = {s: load_switcher_data(p) for s, p in val_paths.items()}
     timings["collect_s"] += time.perf_counter() - start
 
-    switcher = CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0, crop_zoom=c.crop_zoom,
-                            image_size=tuple(vision.config.image_size), crop_feature_size=cfg.crop_feature_size,
-                            hidden_sizes=tuple(cfg.hidden_sizes))
+    switcher = initial_switcher(cfg, vision)
     train_paths: list[Path] = []
     for r in range(c.rounds):
         # round 0: the shipped system drives; later rounds: the switcher fitted so far (DAgger for the switcher)
@@ -137,7 +161,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         start = time.perf_counter()
         result = fit_switcher(switcher, train, validation, epochs=(r + 1) * cfg.fit.epochs,
                               batch_size=cfg.fit.batch_size, lr=cfg.fit.lr, seed=cfg.seed,
-                              checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip, on_batch=on_batch)
+                              checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip,
+                              sliver_weight=cfg.fit.sliver_weight, on_batch=on_batch)
         bar.close()
         timings["fit_s"] += time.perf_counter() - start
         (out / "history.json").write_text(json.dumps(result["history"], indent=1))

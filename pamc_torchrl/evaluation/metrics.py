@@ -23,8 +23,8 @@ __all__ = ["TrackingMetrics", "blind_metrics_by_seeing", "paired_comparison", "s
            "valid_step_mask"]
 
 
-def switcher_scores(said: torch.Tensor, truth: torch.Tensor, counted: torch.Tensor | None = None
-                    ) -> dict[str, torch.Tensor]:
+def switcher_scores(said: torch.Tensor, truth: torch.Tensor, counted: torch.Tensor | None = None,
+                    fraction: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
     """How well a switcher's answers match the ground-truth visibility (0-d tensors; NaN when a
     class has no counted element).
 
@@ -34,10 +34,16 @@ def switcher_scores(said: torch.Tensor, truth: torch.Tensor, counted: torch.Tens
         said: bool, the switcher's "visible" answers (its probability above its threshold).
         truth: bool, ``gt_visible``, the same shape.
         counted: bool mask of the elements that count (``None``: all), broadcastable to ``said``.
+        fraction: the person's visible mask fraction (``gt_visible_fraction``), the same shape; with it
+            the hidden elements are split in two: *slivers*, on which some pixels of the person are in
+            view but no more than the label's threshold (a partly occluded or a far, small person), and
+            the fully hidden rest.
 
     Returns:
         ``switcher_accuracy``, ``switcher_recall`` (visible elements answered visible),
-        ``switcher_specificity`` (hidden elements answered hidden) and ``visible_fraction``.
+        ``switcher_specificity`` (hidden elements answered hidden) and ``visible_fraction``; with
+        ``fraction`` also ``switcher_specificity_fully_hidden``, ``switcher_sliver_seeing`` (slivers
+        answered visible) and ``sliver_share`` (the slivers' share of the hidden elements).
 
     Examples:
         >>> s = switcher_scores(torch.tensor([True, False, True, False]), torch.tensor([True, True, False, False]))
@@ -52,10 +58,15 @@ def switcher_scores(said: torch.Tensor, truth: torch.Tensor, counted: torch.Tens
         n = among.sum()
         return (hit & among).sum() / n if n > 0 else nan
 
-    return {"switcher_accuracy": share(said == truth, counted),
-            "switcher_recall": share(said, truth & counted),
-            "switcher_specificity": share(~said, ~truth & counted),
-            "visible_fraction": share(truth, counted)}
+    scores = {"switcher_accuracy": share(said == truth, counted),
+              "switcher_recall": share(said, truth & counted),
+              "switcher_specificity": share(~said, ~truth & counted),
+              "visible_fraction": share(truth, counted)}
+    if fraction is not None:
+        sliver = ~truth & counted & (fraction.reshape(said.shape) > 0)
+        scores.update(switcher_specificity_fully_hidden=share(~said, ~truth & counted & ~sliver),
+                      switcher_sliver_seeing=share(said, sliver), sliver_share=share(sliver, ~truth & counted))
+    return scores
 
 
 def valid_step_mask(done: torch.Tensor) -> torch.Tensor:

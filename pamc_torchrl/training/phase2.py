@@ -68,14 +68,17 @@ def switcher_accuracy(rollout: TensorDictBase, valid: torch.Tensor | None = None
     label drove the cameras (``ours``) or not (``sv``, ``gt_gate``).
 
     Args:
-        rollout: with ``("agents", "switch_prob")`` and ``("agents", "gt_visible")``.
+        rollout: with ``("agents", "switch_prob")`` and ``("agents", "gt_visible")`` (and, when it has
+            ``("agents", "gt_visible_fraction")``, the figures on slivers and fully hidden steps too).
         valid: ``(B, T)`` steps that count (``None``: all).
         threshold: the switcher's probability threshold.
     """
     said = rollout.get(keys.SWITCH_PROB).squeeze(-1) > threshold
     truth = rollout.get(keys.GT_VISIBLE).squeeze(-1)
     counted = None if valid is None else valid[..., None].expand(truth.shape)
-    return {k: float(v) for k, v in switcher_scores(said, truth, counted).items()}
+    fraction = rollout.get(keys.GT_VISIBLE_FRACTION, None)
+    fraction = None if fraction is None else fraction.squeeze(-1)
+    return {k: float(v) for k, v in switcher_scores(said, truth, counted, fraction).items()}
 
 
 @torch.no_grad()

@@ -40,7 +40,7 @@ from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
 __all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
-           "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]
+           "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]
 
 SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
 """What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
@@ -119,21 +119,40 @@ def _logits(switcher: torch.nn.Module, crop: torch.Tensor, psi: torch.Tensor) ->
 def score_switcher(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], *, batch_size: int = 1024
                    ) -> dict[str, float]:
     """``recall``, ``specificity``, ``accuracy`` (:func:`~pamc_torchrl.evaluation.metrics.switcher_scores`),
-    ``camera_steps`` and ``visible_fraction`` of ``switcher`` on collected camera-steps."""
+    ``camera_steps`` and ``visible_fraction`` of ``switcher`` on collected camera-steps, and with their
+    ``fraction`` ``specificity_fully_hidden``, ``sliver_seeing`` and ``sliver_share`` (the same function's)."""
     was_training = switcher.training
     switcher.eval()
     probs = torch.cat([torch.sigmoid(_logits(switcher, data["crop"][i:i + batch_size], data["psi"][i:i + batch_size]))
                        for i in range(0, len(data["visible"]), batch_size)])
     switcher.train(was_training)
-    scores = switcher_scores(probs > switcher.threshold, data["visible"])
-    return {"recall": float(scores["switcher_recall"]), "specificity": float(scores["switcher_specificity"]),
-            "accuracy": float(scores["switcher_accuracy"]), "camera_steps": int(len(data["visible"])),
-            "visible_fraction": float(scores["visible_fraction"])}
+    scores = {k.removeprefix("switcher_"): float(v)
+              for k, v in switcher_scores(probs > switcher.threshold, data["visible"],
+                                          fraction=data.get("fraction")).items()}
+    return {**scores, "camera_steps": int(len(data["visible"]))}
+
+
+def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None, *,
+                     sliver_weight: float = 1.0) -> torch.Tensor:
+    """Per-camera-step BCE weights: each class weighs half of the total (``len(visible)``); within the
+    hidden class a *sliver* (``fraction > 0``, :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs ``sliver_weight`` times a
+    fully hidden camera-step."""
+    visible = visible.bool()
+    n, positives = len(visible), int(visible.sum())
+    if not 0 < positives < n:
+        raise ValueError(f"the training camera-steps are all {'visible' if positives else 'hidden'}: nothing to learn")
+    hidden = torch.ones(n)
+    if sliver_weight != 1.0:
+        if fraction is None:
+            raise ValueError(f"sliver_weight={sliver_weight} needs the camera-steps' mask fraction")
+        hidden[~visible & (fraction.float() > 0)] = sliver_weight
+    hidden = hidden * (0.5 * n / float(hidden[~visible].sum()))
+    return torch.where(visible, 0.5 * n / positives, hidden)
 
 
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
-                 seed: int, checkpoint: str | os.PathLike, flip: bool = True,
+                 seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
                  on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
@@ -145,6 +164,9 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         seed: shuffling and augmentation.
         checkpoint: the epoch checkpoint (written atomically after each epoch; an existing one is resumed).
         flip: mirror half of each batch's crops left-right.
+        sliver_weight: how much more a *sliver* (a hidden camera-step with some of the person's pixels in
+            view, :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs than a fully hidden one; the hidden class still weighs half
+            in all. Needs ``train["fraction"]`` when it is not 1.
         on_batch: called with ``(batch index within the epoch, loss)``.
 
     Returns:
@@ -154,6 +176,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError(f"epochs={epochs} and batch_size={batch_size} must be >= 1, lr={lr} > 0")
     if not validation:
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
+    if not sliver_weight > 0:
+        raise ValueError(f"sliver_weight={sliver_weight} must be > 0")
     optimizer = torch.optim.Adam(switcher.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     history: list[dict[str, Any]] = []
@@ -166,11 +190,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         generator.set_state(saved["generator"])
         history, best = saved["history"], saved["best"]
     visible = train["visible"].float()
-    positive = float(visible.mean())
-    if not 0.0 < positive < 1.0:
-        raise ValueError(f"the training camera-steps are all {'visible' if positive else 'hidden'}: nothing to learn")
-    weights = torch.where(visible > 0.5, 0.5 / positive, 0.5 / (1.0 - positive))
     n = len(visible)
+    weights = balanced_weights(train["visible"], train.get("fraction"), sliver_weight=sliver_weight)
     for epoch in range(len(history), epochs):
         start = time.perf_counter()
         switcher.train()
@@ -249,17 +270,21 @@ class SwitcherCollectSettings:
 
 @dataclass
 class SwitcherFitSettings:
-    """Attributes: ``epochs``, ``batch_size``, ``lr`` (Adam), ``flip`` (mirror augmentation)."""
+    """Attributes: ``epochs``, ``batch_size``, ``lr`` (Adam), ``flip`` (mirror augmentation),
+    ``sliver_weight`` (:func:`fit_switcher`: the weight of a hidden camera-step with some of the person's
+    pixels in view, against 1 for a fully hidden one)."""
 
     epochs: int = 6
     batch_size: int = 256
     lr: float = 3e-4
     flip: bool = True
+    sliver_weight: float = 1.0
 
     def __post_init__(self) -> None:
         check_int("fit.epochs", self.epochs, minimum=1)
         check_int("fit.batch_size", self.batch_size, minimum=1)
         check_positive("fit.lr", self.lr)
+        check_positive("fit.sliver_weight", self.sliver_weight)
 
 
 @dataclass
@@ -270,7 +295,12 @@ class TrainSwitcherConfig:
         vision_checkpoint: the vision system whose psi the switcher reads (and whose own switcher
             drives during collection).
         pose_checkpoint: the pose controller of the full system that drives.
-        output_dir: data chunks, epoch checkpoint, ``history.json``, ``curve.png``.
+        output_dir: epoch checkpoint, ``history.json``, ``curve.png`` (and the data chunks, unless ``data_dir``).
+        data_dir: where the data chunks are collected, or found when already there (``None``:
+            ``output_dir/data``); another run's folder refits on that run's camera-steps.
+        init_checkpoint: a crop-switcher file to start the fit from (its architecture, not
+            ``crop_feature_size`` / ``hidden_sizes``; it must read this ``vision_checkpoint``'s psi);
+            ``None``: a fresh switcher.
         export_path: the shipped switcher file (with a ``.yaml`` beside it: command, commit, figures).
         seed: training worlds (``seed + k * num_envs``) and shuffling.
         crop_feature_size, hidden_sizes, use_psi: the :class:`~pamc_torchrl.modules.switcher.CropSwitcher`.
@@ -285,6 +315,8 @@ class TrainSwitcherConfig:
     vision_checkpoint: str = "checkpoints/vision_controller.pt"
     pose_checkpoint: str = "checkpoints/pose_controller.pt"
     output_dir: str = "runs/train_switcher"
+    data_dir: str | None = None
+    init_checkpoint: str | None = None
     export_path: str = "checkpoints/crop_switcher.pt"
     seed: int = 20_000
     crop_feature_size: int = 256

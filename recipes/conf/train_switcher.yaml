@@ -3,6 +3,8 @@
 vision_checkpoint: checkpoints/vision_controller.pt   # psi comes from it; its own switcher drives while collecting
 pose_checkpoint: checkpoints/pose_controller.pt
 output_dir: runs/train_switcher
+data_dir: null          # the data chunks' folder (null: output_dir/data); another run's folder refits on its camera-steps
+init_checkpoint: null   # a crop-switcher file to start the fit from (null: a fresh switcher)
 export_path: checkpoints/crop_switcher.pt
 seed: 20000             # training worlds seed + k * num_envs: none of phase 2's, far from the validation seed
 crop_feature_size: 256
@@ -29,6 +31,7 @@ fit:
   batch_size: 256
   lr: 0.0003
   flip: true            # mirror half of each batch left-right
+  sliver_weight: 1.0    # weight of a hidden camera-step with some of the person's pixels in view (fully hidden: 1)
 
 hydra:
   run:

@@ -104,3 +104,20 @@ def test_paired_comparison_reads_per_world_differences():
         paired_comparison(a, a[:-1])
     with pytest.raises(ValueError, match="level"):
         paired_comparison(a, a, level=1.5)
+
+
+def test_switcher_scores_split_hidden_steps_into_slivers_and_fully_hidden():
+    from pamc_torchrl.evaluation.metrics import switcher_scores
+
+    truth = torch.tensor([True, False, False, False, False, False])
+    fraction = torch.tensor([0.3, 0.0, 0.0, 0.0004, 0.0009, 0.0006])  # 3 slivers: some pixels, below the label's
+    said = torch.tensor([True, True, False, True, False, False])
+    counted = torch.tensor([True, True, True, True, True, False])  # the last step does not count
+    plain = switcher_scores(said, truth, counted)
+    scores = switcher_scores(said, truth, counted, fraction)
+    assert {k: float(v) for k, v in plain.items()} == {k: float(scores[k]) for k in plain}
+    assert float(scores["switcher_specificity"]) == 0.5
+    assert float(scores["switcher_specificity_fully_hidden"]) == 0.5  # steps 1, 2
+    assert float(scores["switcher_sliver_seeing"]) == 0.5  # steps 3, 4
+    assert float(scores["sliver_share"]) == 0.5
+    assert torch.isnan(switcher_scores(said, truth, None, torch.zeros(6))["switcher_sliver_seeing"])

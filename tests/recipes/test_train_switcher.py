@@ -125,8 +125,53 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"collect": {"worlds": 0}}, "collect.worlds"),
     ({"seed": 999_990}, "validation seed"),
     ({"fit": {"lr": 0.0}}, "fit.lr"),
+    ({"fit": {"sliver_weight": -1.0}}, "fit.sliver_weight"),
     ({"combine_with_own": "median"}, "combine_with_own='median'"),
 ])
 def test_bad_settings_name_the_field(override, match):
     with pytest.raises((ValueError, InvalidValueError), match=match):
         train_switcher_config(override)
+
+
+def test_balanced_weights_halve_the_classes_and_weigh_slivers():
+    from pamc_torchrl.training.switcher_training import balanced_weights
+
+    visible = torch.tensor([True, True, True, False, False, False, False, False])
+    fraction = torch.tensor([0.5, 0.2, 0.01, 0.0, 0.0, 0.0, 0.0005, 0.0008])  # the last two: slivers
+    plain = balanced_weights(visible, fraction)
+    torch.testing.assert_close(plain, torch.tensor([8 / 6] * 3 + [8 / 10] * 5))  # as without the fraction
+    torch.testing.assert_close(plain, balanced_weights(visible))
+    weighted = balanced_weights(visible, fraction, sliver_weight=4.0)
+    torch.testing.assert_close(weighted[visible].sum(), torch.tensor(4.0))
+    torch.testing.assert_close(weighted[~visible].sum(), torch.tensor(4.0))
+    torch.testing.assert_close(weighted[6] / weighted[3], torch.tensor(4.0))
+    torch.testing.assert_close(weighted[:3], plain[:3])
+    with pytest.raises(ValueError, match="mask fraction"):
+        balanced_weights(visible, None, sliver_weight=2.0)
+
+
+def test_refits_another_runs_data_from_a_switcher_file(tmp_path):
+    recipe = load_recipe("train_switcher")
+    vision, pose = _system(tmp_path)
+    recipe.run(_config(tmp_path, vision, pose, epochs=1))
+    first = tmp_path / "export" / "crop_switcher.pt"
+    cfg = _config(tmp_path, vision, pose, epochs=1)
+    cfg.output_dir, cfg.data_dir = str(tmp_path / "refit"), str(tmp_path / "run" / "data")
+    cfg.init_checkpoint, cfg.export_path = str(first), str(tmp_path / "export" / "refit.pt")
+    cfg.fit.sliver_weight = 3.0
+    stamps = {c: c.stat().st_mtime_ns for c in (tmp_path / "run" / "data").rglob("chunk_*.pt")}
+    summary = recipe.run(cfg)
+    assert {c: c.stat().st_mtime_ns for c in (tmp_path / "run" / "data").rglob("chunk_*.pt")} == stamps
+    assert not (tmp_path / "refit" / "data").exists()  # nothing collected again
+    assert {"specificity_fully_hidden", "sliver_seeing", "sliver_share"} <= set(summary["validation_camera_steps"]["random_room"])
+    refit, _ = load_switcher(tmp_path / "export" / "refit.pt", vision_checkpoint=vision)
+    start, _ = load_switcher(first)
+    assert refit.config == start.config  # the file's architecture, trained further
+    assert not all(torch.equal(v, start.state_dict()[k]) for k, v in refit.state_dict().items())
+
+    cfg.init_checkpoint, cfg.output_dir = str(tmp_path / "export" / "ensemble_as_init.pt"), str(tmp_path / "r2")
+    cfg_ens = _config(tmp_path, vision, pose, epochs=1)
+    cfg_ens.combine_with_own, cfg_ens.export_path = "mean", cfg.init_checkpoint
+    recipe.run(cfg_ens)
+    with pytest.raises(ValueError, match="a CropSwitcher file is needed"):
+        recipe.run(cfg)
