@@ -126,6 +126,10 @@ def format_table(result: dict[str, Any]) -> str:
         sw = result["switcher"]
         lines.append(f"switcher vs gt_visible: accuracy {sw['switcher_accuracy']:.3f}  recall {sw['switcher_recall']:.3f}"
                      f"  specificity {sw['switcher_specificity']:.3f}  (visible {sw['visible_fraction']:.3f})")
+        if "switcher_sliver_seeing" in sw:
+            lines.append(f"  hidden steps: fully hidden called hidden {sw['switcher_specificity_fully_hidden']:.3f}; "
+                         f"slivers (a few pixels in view, {sw['sliver_share']:.3f} of the hidden) called seeing "
+                         f"{sw['switcher_sliver_seeing']:.3f}")
     if "gate" in result:
         gate = result["gate"]
         lines.append(f"labels that drove the cameras: recall {gate['gate_recall']:.3f}  "
@@ -238,8 +242,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if "blind_by_seeing" in metrics:  # phase-1 runs: blind cameras by how many cameras see
         result["blind_by_seeing"] = {str(k): v for k, v in metrics["blind_by_seeing"].items()}
     if cfg.policy in VISION_POLICIES:
-        result["switcher"] = {k: metrics[k] for k in ("switcher_accuracy", "switcher_recall", "switcher_specificity",
-                                                      "visible_fraction")}
+        result["switcher"] = {k: v for k, v in metrics.items()  # switcher_scores' figures (slivers too on SAPIEN)
+                              if k.startswith("switcher_") or k in ("visible_fraction", "sliver_share")}
         result["switcher_file"] = switcher_checkpoint or f"{cfg.vision_checkpoint}'s own"
         if "gate_specificity" in metrics:  # ours: the labels that drove the cameras (after the consensus gate)
             result["gate"] = {k: metrics[k] for k in ("gate_recall", "gate_specificity")}
