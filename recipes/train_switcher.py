@@ -20,7 +20,8 @@ An interrupted run continues where it stopped when started again with the same s
 the epoch checkpoint in ``output_dir`` are kept. ``data_dir=`` another run's ``data`` folder and
 ``init_checkpoint=`` a crop-switcher file refit on camera-steps already collected (nothing is rendered
 again when every chunk is there), e.g. with ``fit.sliver_weight`` (hidden camera-steps on which a few of the
-person's pixels show weigh more).
+person's pixels show weigh more) or ``fit.false_seeing_weight`` (fully hidden camera-steps the driving
+switcher called seeing weigh more).
 """
 
 from __future__ import annotations
@@ -162,7 +163,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         result = fit_switcher(switcher, train, validation, epochs=(r + 1) * cfg.fit.epochs,
                               batch_size=cfg.fit.batch_size, lr=cfg.fit.lr, seed=cfg.seed,
                               checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip,
-                              sliver_weight=cfg.fit.sliver_weight, on_batch=on_batch)
+                              sliver_weight=cfg.fit.sliver_weight,
+                              false_seeing_weight=cfg.fit.false_seeing_weight, on_batch=on_batch)
         bar.close()
         timings["fit_s"] += time.perf_counter() - start
         (out / "history.json").write_text(json.dumps(result["history"], indent=1))

@@ -132,20 +132,32 @@ def score_switcher(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], 
     return {**scores, "camera_steps": int(len(data["visible"]))}
 
 
-def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None, *,
-                     sliver_weight: float = 1.0) -> torch.Tensor:
-    """Per-camera-step BCE weights: each class weighs half of the total (``len(visible)``); within the
-    hidden class a *sliver* (``fraction > 0``, :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs ``sliver_weight`` times a
-    fully hidden camera-step."""
+def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None,
+                     driven_label: torch.Tensor | None = None, *, sliver_weight: float = 1.0,
+                     false_seeing_weight: float = 1.0) -> torch.Tensor:
+    """Per-camera-step BCE weights: each class weighs half of the total (``len(visible)``).
+
+    Within the hidden class, against 1 for any other hidden camera-step, a *sliver* (``fraction > 0``,
+    :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs ``sliver_weight`` and a fully
+    hidden camera-step that the driving switcher called seeing (``driven_label``: the kept
+    ``own_label``) weighs ``false_seeing_weight``: the mistakes that lead a camera, and through its
+    pose the pose side, to a distractor.
+    """
     visible = visible.bool()
     n, positives = len(visible), int(visible.sum())
     if not 0 < positives < n:
         raise ValueError(f"the training camera-steps are all {'visible' if positives else 'hidden'}: nothing to learn")
     hidden = torch.ones(n)
-    if sliver_weight != 1.0:
+    if sliver_weight != 1.0 or false_seeing_weight != 1.0:
         if fraction is None:
-            raise ValueError(f"sliver_weight={sliver_weight} needs the camera-steps' mask fraction")
-        hidden[~visible & (fraction.float() > 0)] = sliver_weight
+            raise ValueError(f"sliver_weight={sliver_weight} and false_seeing_weight={false_seeing_weight} need "
+                             "the camera-steps' mask fraction")
+        sliver = ~visible & (fraction.float() > 0)
+        hidden[sliver] = sliver_weight
+        if false_seeing_weight != 1.0:
+            if driven_label is None:
+                raise ValueError(f"false_seeing_weight={false_seeing_weight} needs the driving switcher's labels")
+            hidden[~visible & ~sliver & driven_label.bool()] = false_seeing_weight
     hidden = hidden * (0.5 * n / float(hidden[~visible].sum()))
     return torch.where(visible, 0.5 * n / positives, hidden)
 
@@ -153,7 +165,7 @@ def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
-                 on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
+                 false_seeing_weight: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
     Args:
@@ -165,8 +177,10 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         checkpoint: the epoch checkpoint (written atomically after each epoch; an existing one is resumed).
         flip: mirror half of each batch's crops left-right.
         sliver_weight: how much more a *sliver* (a hidden camera-step with some of the person's pixels in
-            view, :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs than a fully hidden one; the hidden class still weighs half
-            in all. Needs ``train["fraction"]`` when it is not 1.
+            view) weighs than a fully hidden one; the hidden class still weighs half in all
+            (:func:`balanced_weights`). Needs ``train["fraction"]`` when it is not 1.
+        false_seeing_weight: the same for a fully hidden camera-step the driving switcher called seeing
+            (``train["own_label"]``).
         on_batch: called with ``(batch index within the epoch, loss)``.
 
     Returns:
@@ -176,8 +190,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError(f"epochs={epochs} and batch_size={batch_size} must be >= 1, lr={lr} > 0")
     if not validation:
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
-    if not sliver_weight > 0:
-        raise ValueError(f"sliver_weight={sliver_weight} must be > 0")
+    if not (sliver_weight > 0 and false_seeing_weight > 0):
+        raise ValueError(f"sliver_weight={sliver_weight} and false_seeing_weight={false_seeing_weight} must be > 0")
     optimizer = torch.optim.Adam(switcher.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     history: list[dict[str, Any]] = []
@@ -191,7 +205,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         history, best = saved["history"], saved["best"]
     visible = train["visible"].float()
     n = len(visible)
-    weights = balanced_weights(train["visible"], train.get("fraction"), sliver_weight=sliver_weight)
+    weights = balanced_weights(train["visible"], train.get("fraction"), train.get("own_label"),
+                               sliver_weight=sliver_weight, false_seeing_weight=false_seeing_weight)
     for epoch in range(len(history), epochs):
         start = time.perf_counter()
         switcher.train()
@@ -271,20 +286,23 @@ class SwitcherCollectSettings:
 @dataclass
 class SwitcherFitSettings:
     """Attributes: ``epochs``, ``batch_size``, ``lr`` (Adam), ``flip`` (mirror augmentation),
-    ``sliver_weight`` (:func:`fit_switcher`: the weight of a hidden camera-step with some of the person's
-    pixels in view, against 1 for a fully hidden one)."""
+    ``sliver_weight`` and ``false_seeing_weight`` (:func:`balanced_weights`: the weight of a hidden
+    camera-step with some of the person's pixels in view, and of a fully hidden one the driving switcher
+    called seeing, against 1 for any other hidden one)."""
 
     epochs: int = 6
     batch_size: int = 256
     lr: float = 3e-4
     flip: bool = True
     sliver_weight: float = 1.0
+    false_seeing_weight: float = 1.0
 
     def __post_init__(self) -> None:
         check_int("fit.epochs", self.epochs, minimum=1)
         check_int("fit.batch_size", self.batch_size, minimum=1)
         check_positive("fit.lr", self.lr)
         check_positive("fit.sliver_weight", self.sliver_weight)
+        check_positive("fit.false_seeing_weight", self.false_seeing_weight)
 
 
 @dataclass

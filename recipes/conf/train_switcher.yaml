@@ -32,6 +32,7 @@ fit:
   lr: 0.0003
   flip: true            # mirror half of each batch left-right
   sliver_weight: 1.0    # weight of a hidden camera-step with some of the person's pixels in view (fully hidden: 1)
+  false_seeing_weight: 1.0   # weight of a fully hidden camera-step the driving switcher called seeing
 
 hydra:
   run:

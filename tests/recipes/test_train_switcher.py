@@ -126,6 +126,7 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"seed": 999_990}, "validation seed"),
     ({"fit": {"lr": 0.0}}, "fit.lr"),
     ({"fit": {"sliver_weight": -1.0}}, "fit.sliver_weight"),
+    ({"fit": {"false_seeing_weight": 0.0}}, "fit.false_seeing_weight"),
     ({"combine_with_own": "median"}, "combine_with_own='median'"),
 ])
 def test_bad_settings_name_the_field(override, match):
@@ -158,7 +159,7 @@ def test_refits_another_runs_data_from_a_switcher_file(tmp_path):
     cfg = _config(tmp_path, vision, pose, epochs=1)
     cfg.output_dir, cfg.data_dir = str(tmp_path / "refit"), str(tmp_path / "run" / "data")
     cfg.init_checkpoint, cfg.export_path = str(first), str(tmp_path / "export" / "refit.pt")
-    cfg.fit.sliver_weight = 3.0
+    cfg.fit.sliver_weight, cfg.fit.false_seeing_weight = 3.0, 2.0
     stamps = {c: c.stat().st_mtime_ns for c in (tmp_path / "run" / "data").rglob("chunk_*.pt")}
     summary = recipe.run(cfg)
     assert {c: c.stat().st_mtime_ns for c in (tmp_path / "run" / "data").rglob("chunk_*.pt")} == stamps
@@ -175,3 +176,17 @@ def test_refits_another_runs_data_from_a_switcher_file(tmp_path):
     recipe.run(cfg_ens)
     with pytest.raises(ValueError, match="a CropSwitcher file is needed"):
         recipe.run(cfg)
+
+
+def test_balanced_weights_weigh_the_driving_switchers_false_seeing():
+    from pamc_torchrl.training.switcher_training import balanced_weights
+
+    visible = torch.tensor([True, True, False, False, False, False])
+    fraction = torch.tensor([0.5, 0.2, 0.0, 0.0, 0.0005, 0.0])
+    driven = torch.tensor([True, False, True, False, True, False])  # step 2: fully hidden, called seeing
+    w = balanced_weights(visible, fraction, driven, false_seeing_weight=5.0)
+    torch.testing.assert_close(w[~visible].sum(), torch.tensor(3.0))
+    torch.testing.assert_close(w[2] / w[3], torch.tensor(5.0))
+    torch.testing.assert_close(w[4], w[3])  # a sliver called seeing is not a false-seeing step here
+    with pytest.raises(ValueError, match="driving switcher's labels"):
+        balanced_weights(visible, fraction, None, false_seeing_weight=2.0)
