@@ -35,7 +35,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.evaluation.tables import TableRow, write_results
+from pamc_torchrl.evaluation.tables import RESULTS_MD_ONLY, TableRow, write_results
 from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import map_label
@@ -261,14 +261,15 @@ def _job_name(job: Job) -> str:
     return f"{job.row.name} on {job.map_name}" + (" (validation)" if job.split == "validation" else "")
 
 
-def run_evaluations(cfg: MakeTableConfig, jobs: list[Job]) -> dict[Job, Any]:
+def run_evaluations(cfg: MakeTableConfig, jobs: list[Job]) -> tuple[dict[Job, Any], int]:
     """Runs the evaluations, ``cfg.workers`` at once, printing progress.
 
     Returns:
         ``{job: metrics dict}`` for the ones that succeeded and ``{job: "error text"}`` for the
-        ones that failed.
+        ones that failed, and how many were run (not reused).
     """
     results: dict[Job, Any] = {}
+    made = 0
     pending = list(jobs)
     running: dict[Job, tuple[subprocess.Popen, float, Path]] = {}
     env = {**os.environ, **THREAD_ENV}
@@ -285,6 +286,7 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[Job]) -> dict[Job, Any]:
                 print(f"[{len(results)}/{total}] reused {out_dir / 'metrics.json'}", flush=True)
                 continue
             (out_dir / "metrics.json").unlink(missing_ok=True)
+            made += 1
             (out_dir / INPUTS_FILE).write_text(json.dumps(input_digests(job.row), indent=1))
             log = (out_dir / "log.txt").open("w")
             proc = subprocess.Popen(evaluation_command(cfg, job, out_dir), cwd=REPO, stdout=log,
@@ -311,14 +313,16 @@ def run_evaluations(cfg: MakeTableConfig, jobs: list[Job]) -> dict[Job, Any]:
             names = ", ".join(f"{_job_name(j)} ({now - t0:.0f} s)" for j, (_, t0, _) in running.items())
             print(f"[{len(results)}/{total}] {now - start:.0f} s elapsed; running: {names}", flush=True)
             last_beat = now
-    return results
+    return results, made
 
 
-def build_rows(cfg: MakeTableConfig, policies: Sequence[str]) -> tuple[list[TableRow], list[TableRow], float]:
+def build_rows(cfg: MakeTableConfig, policies: Sequence[str]
+               ) -> tuple[list[TableRow], list[TableRow], float | None]:
     """Evaluates every available row on every test map, and the validation rows on the validation worlds.
 
     Returns:
-        The test rows, the validation rows and the wall time in seconds.
+        The test rows, the validation rows and the wall time in seconds (``None`` when every
+        evaluation was reused).
     """
     specs = [r for r in cfg.rows if not cfg.only or r.name in cfg.only]
     validation_specs = [r for r in specs if r.name in cfg.validation.rows] if cfg.validation.scenarios else []
@@ -330,8 +334,8 @@ def build_rows(cfg: MakeTableConfig, policies: Sequence[str]) -> tuple[list[Tabl
         if reasons[r.name]:
             print(f"not available: {r.name}: {reasons[r.name]}", flush=True)
     start = time.monotonic()
-    results = run_evaluations(cfg, jobs)
-    wall_s = time.monotonic() - start
+    results, made = run_evaluations(cfg, jobs)
+    wall_s = time.monotonic() - start if made else None
     tables: list[list[TableRow]] = []
     for split, split_specs, maps in splits:
         rows = []
@@ -347,7 +351,7 @@ def build_rows(cfg: MakeTableConfig, policies: Sequence[str]) -> tuple[list[Tabl
     return tables[0], tables[1], wall_s
 
 
-def preamble(cfg: MakeTableConfig, wall_s: float) -> str:
+def preamble(cfg: MakeTableConfig, wall_s: float | None) -> str:
     """The settings paragraph under the heading of ``results.md``."""
     fewer = [r for r in cfg.rows if r.episodes is not None and (not cfg.only or r.name in cfg.only)]
     fewer_text = (f" ({', '.join(r.label for r in fewer)}: {', '.join(sorted({str(r.episodes) for r in fewer}))} "
@@ -357,13 +361,16 @@ def preamble(cfg: MakeTableConfig, wall_s: float) -> str:
         f" The validation worlds ({', '.join(v.scenarios)}; seed {v.seed}, which training never draws; "
         f"{v.episodes} episodes of {cfg.max_steps} steps, running on after a loss) are where every choice is made; "
         f"they are reported apart, for the rows {', '.join(v.rows)}." if v.scenarios else "")
+    timing = (f"Wall time {wall_s / 60:.1f} min on a 2-core CPU machine for the evaluations this run made, "
+              f"{cfg.workers} at once (rows reused with `resume=true` are not counted)." if wall_s is not None else
+              "Every evaluation was reused from an earlier run (`resume=true`: same settings, same weights; each "
+              "row's time is in its log).")
     return (
         f"Made by `make table` (`recipes/make_table.py`, settings in `recipes/conf/make_table.yaml`): every row runs "
         f"`recipes/evaluate.py` on each held-out test map ({', '.join(cfg.maps)}; none trained on, none used for a "
         f"choice) with **{cfg.episodes} episodes of {cfg.max_steps} steps**{fewer_text}, seed {cfg.seed}, "
         f"{cfg.num_cameras} cameras, 80x80 SAPIEN images (minimal shader, no shadows); every step counts."
-        f"{validation_text} Wall time {wall_s / 60:.1f} min on a 2-core CPU machine for the evaluations this run "
-        f"made, {cfg.workers} at once (rows reused with `resume=true` are not counted).\n\n"
+        f"{validation_text} {timing}\n\n"
         f"Rows marked `env=pose` read no pixels (they run on the unrendered `PoseTrackingEnv`: the same world "
         f"code, seed and dynamics as the SAPIEN env, so the same figures at a fraction of the cost). Per-camera "
         f"columns are `camera_0..3` of the env as `Cam_1..4`. Mean Error: mean over steps of "
@@ -377,14 +384,21 @@ README_START, README_END = "<!-- results:start (written by make table) -->", "<!
 
 def readme_block(results_md: str, image_dir: str = "docs/") -> str:
     """The README's summary of ``results.md``: each per-camera table's per-map Mean rows and the
-    Average row; the compact tables (validation, switcher, release bars) as they are.
+    Average row; the compact tables (validation, switcher, release bars) as they are, but for
+    ``RESULTS_MD_ONLY``'s.
 
     The per-camera rows, the settings and the legend stay in ``results.md`` (linked); section
     headings become ``###``; the picture's path is made relative to the README.
     """
     out: list[str] = []
-    current, per_camera = "", False
+    current, per_camera, skipping = "", False, False
     for line in results_md.splitlines():
+        if line.startswith("**") and line.endswith("**"):  # a table's title
+            skipping = line.strip("*") in RESULTS_MD_ONLY
+        elif line.startswith("## "):
+            skipping = False
+        if skipping:
+            continue
         if line.startswith("## "):
             out += ["", f"#{line}", ""]
         elif line.startswith("**") and line.endswith("**"):  # a table's title
@@ -454,7 +468,8 @@ def main(cfg: MakeTableConfig) -> None:
         print("make table: README.md results section updated", flush=True)
     summary = {"wall_s": wall_s, "settings": {k: v for k, v in asdict(cfg).items() if k != "rows"}}
     (Path(cfg.runs_dir) / "summary.json").write_text(json.dumps(summary, indent=2))
-    print(f"make table: {wall_s:.0f} s; wrote {', '.join(str(p) for p in paths.values())}", flush=True)
+    took = "every evaluation reused" if wall_s is None else f"{wall_s:.0f} s"
+    print(f"make table: {took}; wrote {', '.join(str(p) for p in paths.values())}", flush=True)
 
 
 if __name__ == "__main__":

@@ -33,7 +33,7 @@ from typing import Any
 from pamc_torchrl.evaluation.protocol import ACCEPTANCE, acceptance_checks
 
 __all__ = ["TableRow", "MAP_LABELS", "table_values", "results_markdown", "write_results_csv", "plot_results",
-           "write_results"]
+           "write_results", "RESULTS_MD_ONLY"]
 
 MAP_LABELS: dict[str, str] = {"garden": "Garden", "urban_city": "Urban City", "parking_deck": "Parking Deck",
                               "atrium": "Atrium", "random_room": "Random Room", "hall": "Hall", "square": "Square",
@@ -49,6 +49,10 @@ TEST_HEADING = "Test maps (held out: evaluated once per release, never used for 
 VALIDATION_HEADING = "Validation worlds (every choice is made on these)"
 SWITCHER_HEADING = "The switcher against the ground-truth visibility (Ours)"
 BARS_HEADING = "Release bars per map (pamc_torchrl/evaluation/protocol.py)"
+HIDDEN_HEADING = ("The hidden camera-steps of Ours, split (slivers: some of the person's pixels in view, "
+                  "no more than the label's 0.1 % of the image)")
+RESULTS_MD_ONLY = (HIDDEN_HEADING,)
+"""Titles of the tables that stay in ``results.md`` (the README's summary leaves them out)."""
 FULL_SYSTEM, SINGLE_VIEW, GT_GATE = "ours", "sv", "gt_gate"
 """Row names the switcher and release-bar tables read."""
 FIGURE_SIZE_IN = (11.0, 7.0)
@@ -173,6 +177,25 @@ def _switcher_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]
     return lines if len(lines) > 4 else []
 
 
+def _hidden_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
+    """Ours' specificity on the fully hidden camera-steps and how it labels the slivers (maps whose
+    ``metrics.json`` predates these figures are left out)."""
+    lines = [f"**{HIDDEN_HEADING}**", "",
+             "| Map | Split | Specificity (all hidden) | Specificity (fully hidden) | Slivers called seeing "
+             "| Sliver share of hidden |", "|---|---|---:|---:|---:|---:|"]
+    for split, rows, maps in parts:
+        ours = _by_name(rows).get(FULL_SYSTEM)
+        for m in maps:
+            sw = ((ours.metrics.get(m) or {}).get("switcher") if ours else None) or {}
+            if "switcher_sliver_seeing" not in sw:
+                continue
+            cells = [f"{sw[k]:.3f}" if sw[k] == sw[k] else "–" for k in
+                     ("switcher_specificity", "switcher_specificity_fully_hidden", "switcher_sliver_seeing",
+                      "sliver_share")]
+            lines.append(f"| {MAP_LABELS.get(m, m)} | {split} | " + " | ".join(cells) + " |")
+    return lines if len(lines) > 4 else []
+
+
 def _bars_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
     bars = ACCEPTANCE
     heads = (("mean_error", f"Mean Error <= {bars['max_mean_error_deg']:g}"),
@@ -237,7 +260,7 @@ def results_markdown(rows: Sequence[TableRow], maps: Sequence[str] = ("garden", 
                                per_camera=False) + [""]
         parts = (("test", rows, maps), ("validation", validation_rows, validation_maps))
         lines += ["## Per map", ""]
-        for table in (_switcher_table(parts), _bars_table(parts)):
+        for table in (_switcher_table(parts), _hidden_table(parts), _bars_table(parts)):
             lines += table + ([""] if table else [])
     notes = [r for r in rows if r.available and r.note]
     if notes:

@@ -225,3 +225,17 @@ def test_resume_reuses_an_evaluation_only_while_its_weights_are_unchanged(tmp_pa
     cfg.episodes += 1
     (out / mt.INPUTS_FILE).write_text(json.dumps(mt.input_digests(cfg.rows[0])))
     assert mt._reusable(out / "metrics.json", cfg, job) is None  # other settings
+
+
+def test_the_hidden_steps_table_reads_the_sliver_figures_and_stays_out_of_the_readme(split_rows):
+    test, validation = split_rows
+    validation[0].metrics["hall"]["switcher"].update(switcher_specificity_fully_hidden=0.97,
+                                                     switcher_sliver_seeing=0.4, sliver_share=0.25)
+    md = results_markdown(test, ["garden", "atrium"], validation_rows=validation, validation_maps=["hall"])
+    lines = md.splitlines()
+    assert f"**{tables.HIDDEN_HEADING}**" in lines
+    assert "| Hall | validation | 0.920 | 0.970 | 0.400 | 0.250 |" in lines
+    assert not any(line.startswith("| Garden | test | 0.950 |") for line in lines)  # no sliver figures: left out
+    block = load_recipe("make_table").readme_block(md)
+    assert tables.HIDDEN_HEADING not in block and "| Hall | validation | 0.920 | 0.970" not in block
+    assert f"**{tables.BARS_HEADING}**" in block  # the table after it is kept
