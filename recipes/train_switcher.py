@@ -38,6 +38,7 @@ from tqdm import tqdm
 
 from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
+from pamc_torchrl.modules import VisionController
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
 from pamc_torchrl.runtime import configure_cpu
@@ -79,16 +80,16 @@ def plot_history(history: list[dict], png: Path) -> Path:
     return save_figure(fig, "crop switcher", png)
 
 
-def initial_switcher(cfg: TrainSwitcherConfig, vision) -> CropSwitcher:
+def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> CropSwitcher:
     """A fresh crop switcher of the configured architecture, or ``cfg.init_checkpoint``'s (trainable)."""
     if cfg.init_checkpoint is None:
         return CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0,
-                            crop_zoom=cfg.collect.crop_zoom, image_size=tuple(vision.config.image_size), crop_feature_size=cfg.crop_feature_size,
-                            hidden_sizes=tuple(cfg.hidden_sizes))
+                            crop_zoom=cfg.collect.crop_zoom, image_size=tuple(vision.config.image_size),
+                            crop_feature_size=cfg.crop_feature_size, hidden_sizes=tuple(cfg.hidden_sizes))
     switcher, _ = load_switcher(cfg.init_checkpoint, vision_checkpoint=cfg.vision_checkpoint)
     if not isinstance(switcher, CropSwitcher):
         raise ValueError(f"init_checkpoint={cfg.init_checkpoint!r} holds a {type(switcher).__name__}; "
-                         "a CropSwitcher file is needed (an ensemble's crop member is exported with combine_with_own=null)")
+                         "a CropSwitcher file is needed (combine_with_own=null exports the crop switcher alone)")
     if switcher.crop_zoom != cfg.collect.crop_zoom:
         raise ValueError(f"init_checkpoint={cfg.init_checkpoint!r} reads crops at zoom {switcher.crop_zoom}, "
                          f"collect.crop_zoom={cfg.collect.crop_zoom}")

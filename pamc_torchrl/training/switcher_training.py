@@ -40,7 +40,8 @@ from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
 __all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
-           "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig", "train_switcher_config"]
+           "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
+           "train_switcher_config"]
 
 SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
 """What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
@@ -165,7 +166,8 @@ def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
-                 false_seeing_weight: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
+                 false_seeing_weight: float = 1.0, on_batch: Callable[[int, float], None] | None = None
+                 ) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
     Args:

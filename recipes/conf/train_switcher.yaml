@@ -3,7 +3,7 @@
 vision_checkpoint: checkpoints/vision_controller.pt   # psi comes from it; its own switcher drives while collecting
 pose_checkpoint: checkpoints/pose_controller.pt
 output_dir: runs/train_switcher
-data_dir: null          # the data chunks' folder (null: output_dir/data); another run's folder refits on its camera-steps
+data_dir: null          # the data chunks' folder (null: output_dir/data); another run's: refit on its data
 init_checkpoint: null   # a crop-switcher file to start the fit from (null: a fresh switcher)
 export_path: checkpoints/crop_switcher.pt
 seed: 20000             # training worlds seed + k * num_envs: none of phase 2's, far from the validation seed

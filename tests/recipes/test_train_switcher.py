@@ -164,7 +164,8 @@ def test_refits_another_runs_data_from_a_switcher_file(tmp_path):
     summary = recipe.run(cfg)
     assert {c: c.stat().st_mtime_ns for c in (tmp_path / "run" / "data").rglob("chunk_*.pt")} == stamps
     assert not (tmp_path / "refit" / "data").exists()  # nothing collected again
-    assert {"specificity_fully_hidden", "sliver_seeing", "sliver_share"} <= set(summary["validation_camera_steps"]["random_room"])
+    figures = summary["validation_camera_steps"]["random_room"]
+    assert {"specificity_fully_hidden", "sliver_seeing", "sliver_share"} <= set(figures)
     refit, _ = load_switcher(tmp_path / "export" / "refit.pt", vision_checkpoint=vision)
     start, _ = load_switcher(first)
     assert refit.config == start.config  # the file's architecture, trained further
