@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import csv
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -162,18 +162,27 @@ def _by_name(rows: Sequence[TableRow]) -> dict[str, TableRow]:
     return {r.name: r for r in rows if r.available}
 
 
-def _switcher_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
-    lines = [f"**{SWITCHER_HEADING}**", "", "| Map | Split | Accuracy | Recall (visible) | Specificity (hidden) | Visible share |",
-             "|---|---|---:|---:|---:|---:|"]
+def _ours_switcher(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]], needs: str | None = None
+                   ) -> Iterator[tuple[str, str, dict[str, Any]]]:
+    """``(split, map, Ours' switcher figures)`` of every map that has some (and ``needs`` among them)."""
     for split, rows, maps in parts:
         ours = _by_name(rows).get(FULL_SYSTEM)
         for m in maps:
             sw = ((ours.metrics.get(m) or {}).get("switcher") if ours else None) or {}
-            if not sw:
-                continue
-            cells = [f"{sw[k]:.3f}" if sw.get(k) == sw.get(k) else "–" for k in
-                     ("switcher_accuracy", "switcher_recall", "switcher_specificity", "visible_fraction")]
-            lines.append(f"| {MAP_LABELS.get(m, m)} | {split} | " + " | ".join(cells) + " |")
+            if sw and (needs is None or needs in sw):
+                yield split, m, sw
+
+
+def _figure_row(split: str, map_name: str, sw: dict[str, Any], names: Sequence[str]) -> str:
+    cells = [f"{sw[k]:.3f}" if sw.get(k) == sw.get(k) else "–" for k in names]
+    return f"| {MAP_LABELS.get(map_name, map_name)} | {split} | " + " | ".join(cells) + " |"
+
+
+def _switcher_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
+    lines = [f"**{SWITCHER_HEADING}**", "", "| Map | Split | Accuracy | Recall (visible) | Specificity (hidden) | Visible share |",
+             "|---|---|---:|---:|---:|---:|"]
+    names = ("switcher_accuracy", "switcher_recall", "switcher_specificity", "visible_fraction")
+    lines += [_figure_row(split, m, sw, names) for split, m, sw in _ours_switcher(parts)]
     return lines if len(lines) > 4 else []
 
 
@@ -183,16 +192,8 @@ def _hidden_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]
     lines = [f"**{HIDDEN_HEADING}**", "",
              "| Map | Split | Specificity (all hidden) | Specificity (fully hidden) | Slivers called seeing "
              "| Sliver share of hidden |", "|---|---|---:|---:|---:|---:|"]
-    for split, rows, maps in parts:
-        ours = _by_name(rows).get(FULL_SYSTEM)
-        for m in maps:
-            sw = ((ours.metrics.get(m) or {}).get("switcher") if ours else None) or {}
-            if "switcher_sliver_seeing" not in sw:
-                continue
-            cells = [f"{sw[k]:.3f}" if sw[k] == sw[k] else "–" for k in
-                     ("switcher_specificity", "switcher_specificity_fully_hidden", "switcher_sliver_seeing",
-                      "sliver_share")]
-            lines.append(f"| {MAP_LABELS.get(m, m)} | {split} | " + " | ".join(cells) + " |")
+    names = ("switcher_specificity", "switcher_specificity_fully_hidden", "switcher_sliver_seeing", "sliver_share")
+    lines += [_figure_row(split, m, sw, names) for split, m, sw in _ours_switcher(parts, "switcher_sliver_seeing")]
     return lines if len(lines) > 4 else []
 
 

@@ -76,8 +76,7 @@ def switcher_accuracy(rollout: TensorDictBase, valid: torch.Tensor | None = None
     said = rollout.get(keys.SWITCH_PROB).squeeze(-1) > threshold
     truth = rollout.get(keys.GT_VISIBLE).squeeze(-1)
     counted = None if valid is None else valid[..., None].expand(truth.shape)
-    fraction = rollout.get(keys.GT_VISIBLE_FRACTION, None)
-    fraction = None if fraction is None else fraction.squeeze(-1)
+    fraction = rollout.get(keys.GT_VISIBLE_FRACTION, None)  # (..., 1): switcher_scores reshapes it like `said`
     return {k: float(v) for k, v in switcher_scores(said, truth, counted, fraction).items()}
 
 

@@ -144,6 +144,8 @@ def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None
     ``own_label``) weighs ``false_seeing_weight``: the mistakes that lead a camera, and through its
     pose the pose side, to a distractor.
     """
+    if not (sliver_weight > 0 and false_seeing_weight > 0):
+        raise ValueError(f"sliver_weight={sliver_weight} and false_seeing_weight={false_seeing_weight} must be > 0")
     visible = visible.bool()
     n, positives = len(visible), int(visible.sum())
     if not 0 < positives < n:
@@ -192,8 +194,6 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError(f"epochs={epochs} and batch_size={batch_size} must be >= 1, lr={lr} > 0")
     if not validation:
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
-    if not (sliver_weight > 0 and false_seeing_weight > 0):
-        raise ValueError(f"sliver_weight={sliver_weight} and false_seeing_weight={false_seeing_weight} must be > 0")
     optimizer = torch.optim.Adam(switcher.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     history: list[dict[str, Any]] = []
