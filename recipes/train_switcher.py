@@ -113,6 +113,12 @@ def run(cfg: TrainSwitcherConfig) -> dict:
               "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
               "early_termination": False}
 
+    def exported(switcher):
+        """What the run exports: the crop switcher, or its ensemble with the vision file's own switcher."""
+        if cfg.combine_with_own is None:
+            return switcher
+        return EnsembleSwitcher([own_switcher, switcher], reduce=cfg.combine_with_own).eval()
+
     def driver(switcher):
         def drive(env):
             return make_phase2_policy(vision, switcher, pose, pose_memory=True, world=env.config)
@@ -147,8 +153,9 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     for r in range(c.rounds):
         # round 0: the shipped system drives; later rounds: the switcher fitted so far (DAgger for the switcher)
         start = time.perf_counter()
+        drives = own_switcher if r == 0 else freeze(switcher if c.dagger_driver == "fitted" else exported(switcher))
         train_paths += collect(f"train_round{r}" if r else "train", c.scenario, c.worlds, cfg.seed + r * c.worlds,
-                               c.num_envs, driver(own_switcher if r == 0 else freeze(switcher)))
+                               c.num_envs, driver(drives))
         train = load_switcher_data(train_paths)
         timings["collect_s"] += time.perf_counter() - start
         for p in switcher.parameters():
@@ -184,15 +191,14 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         "validation_camera_steps": {s: _rounded(m) for s, m in best["validation"].items()},
         "own_switcher_validation": {s: _own_scores(d) for s, d in validation.items()},
     }
-    exported, what = switcher, "crop switcher"
+    final, what = exported(switcher), "crop switcher"
     if cfg.combine_with_own is not None:
-        exported = EnsembleSwitcher([own_switcher, switcher], reduce=cfg.combine_with_own).eval()
         what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher and the crop switcher)"
-        summary["exported_validation_camera_steps"] = {s: _rounded(score_switcher(exported, d))
+        summary["exported_validation_camera_steps"] = {s: _rounded(score_switcher(final, d))
                                                        for s, d in validation.items()}
     vision_sha = file_sha256(cfg.vision_checkpoint)
     export = Path(cfg.export_path)
-    save_switcher(export, exported, vision_sha256=vision_sha, config=asdict(cfg), summary=summary)
+    save_switcher(export, final, vision_sha256=vision_sha, config=asdict(cfg), summary=summary)
     manifest = {"what": f"{what} (recipes/train_switcher.py) for the vision system with SHA-256 {vision_sha}",
                 **provenance(), "seed": cfg.seed, "settings": asdict(cfg), "summary": summary}
     export.with_suffix(".yaml").write_text(yaml.safe_dump(manifest, sort_keys=False, width=110))

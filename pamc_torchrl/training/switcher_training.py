@@ -39,9 +39,12 @@ from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
-__all__ = ["SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
+__all__ = ["DAGGER_DRIVERS", "SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
            "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
            "train_switcher_config"]
+
+DAGGER_DRIVERS: tuple[str, ...] = ("fitted", "exported")
+"""``collect.dagger_driver``'s choices: the switcher that drives the collection rounds after the first."""
 
 SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
 """What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
@@ -256,6 +259,10 @@ class SwitcherCollectSettings:
         rounds: collection rounds; round 0 is driven by the shipped system, round ``r > 0`` by the
             switcher fitted on rounds ``0 .. r-1`` (DAgger for the switcher: it learns on the
             camera-steps its own choices lead to), each followed by ``fit.epochs`` more epochs on all data.
+        dagger_driver: which switcher drives rounds ``r > 0``: ``fitted`` (the crop switcher fitted so far)
+            or ``exported`` (what the run exports: with ``combine_with_own`` the ensemble of the vision
+            file's own switcher and the crop switcher, so that it learns on the states the deployed
+            switcher leads to; without it the same as ``fitted``).
         num_envs: worlds rendered at a time.
         every: keep every ``every``-th step.
         validation_scenarios: maps the epoch is chosen on (never a test map).
@@ -267,6 +274,7 @@ class SwitcherCollectSettings:
     scenario: str = "families"
     worlds: int = 128
     rounds: int = 1
+    dagger_driver: str = "fitted"
     num_envs: int = 8
     every: int = 2
     validation_scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))
@@ -279,6 +287,7 @@ class SwitcherCollectSettings:
         for name in ("worlds", "rounds", "num_envs", "every", "validation_worlds", "max_steps"):
             check_int(f"collect.{name}", getattr(self, name), minimum=1)
         check_int("collect.num_cameras", self.num_cameras, minimum=2)
+        check_choice("collect.dagger_driver", self.dagger_driver, DAGGER_DRIVERS)
         check_float("collect.crop_zoom", self.crop_zoom, minimum=1.0)
         if not self.validation_scenarios:
             raise ValueError("collect.validation_scenarios is empty: the epoch is chosen on them")
