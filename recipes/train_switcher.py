@@ -21,7 +21,9 @@ the epoch checkpoint in ``output_dir`` are kept. ``data_dir=`` another run's ``d
 ``init_checkpoint=`` a crop-switcher file refit on camera-steps already collected (nothing is rendered
 again when every chunk is there), e.g. with ``fit.sliver_weight`` (hidden camera-steps on which a few of the
 person's pixels show weigh more) or ``fit.false_seeing_weight`` (fully hidden camera-steps the driving
-switcher called seeing weigh more).
+switcher called seeing weigh more). ``collect.rounds=R`` adds DAgger rounds: round ``r > 0`` is driven by
+the crop switcher fitted so far, or with ``collect.dagger_driver=exported`` by what the run exports (with
+``combine_with_own``, the ensemble), so that the switcher learns on the states the deployed one leads to.
 """
 
 from __future__ import annotations

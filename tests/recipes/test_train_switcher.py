@@ -23,11 +23,17 @@ from recipe_loading import load_recipe
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
 
 
-def _system(tmp_path: Path, seed: int = 0) -> tuple[Path, Path]:
+def _system(tmp_path: Path, seed: int = 0, own_bias: float | None = None) -> tuple[Path, Path]:
+    """A tiny vision system and pose controller; ``own_bias``: the own switcher's last bias (its confidence)."""
     torch.manual_seed(seed)
     vision = VisionController(VisionControllerConfig(image_size=(32, 32), channels=(4, 4), kernel_sizes=(3, 3),
                                                      strides=(2, 1), pools=(2, 2), feature_size=16, hidden_size=16))
-    vision_path = export_vision_system(tmp_path / f"vision_{seed}.pt", vision, LearnedSwitcher(feature_size=16),
+    own = LearnedSwitcher(feature_size=16)
+    if own_bias is not None:
+        with torch.no_grad():
+            own.net[-1].weight.zero_()
+            own.net[-1].bias.fill_(own_bias)
+    vision_path = export_vision_system(tmp_path / f"vision_{seed}.pt", vision, own,
                                        config={"env": {"shader": "minimal"}}, summary={})
     pose_path = export_pose_controller(tmp_path / "pose.pt", PoseController(embed_size=8, hidden_size=8, head_size=8),
                                        config={}, summary={})
@@ -109,6 +115,27 @@ def test_collects_fits_exports_and_continues(tmp_path):
         load_switcher(tmp_path / "export" / "crop_switcher.pt", vision_checkpoint=other)
 
 
+def test_dagger_rounds_driven_by_the_exported_ensemble(tmp_path):
+    # the own switcher is sure the person is hidden (p = sigmoid(-6)); the crop switcher, barely trained, is
+    # near 0.5. Driven by the ensemble (mean), round 1's labels are the ensemble's, not the crop switcher's.
+    recipe = load_recipe("train_switcher")
+    vision, pose = _system(tmp_path, own_bias=-6.0)
+    cfg = _config(tmp_path, vision, pose, epochs=1, rounds=1)
+    cfg.combine_with_own, cfg.collect.dagger_driver = "mean", "exported"
+    recipe.run(cfg)  # round 0: the exported crop member is the switcher that will drive round 1
+    ensemble, _ = load_switcher(tmp_path / "export" / "crop_switcher.pt", vision_checkpoint=vision)
+    crop_switcher = ensemble.members[1]
+    _, own, _ = load_vision_system(vision)
+    cfg = _config(tmp_path, vision, pose, epochs=1, rounds=2)
+    cfg.combine_with_own, cfg.collect.dagger_driver = "mean", "exported"
+    recipe.run(cfg)
+    data = load_switcher_data(sorted((tmp_path / "run" / "data" / "train_round1").glob("chunk_*.pt")))
+    crop_prob = torch.sigmoid(crop_switcher.logit(data["crop"], data["psi"].float()))[..., 0]
+    ensemble_prob = (crop_prob + torch.sigmoid(own.logit(data["psi"].float()))[..., 0]) / 2
+    assert ((crop_prob > 0.5) != (ensemble_prob > 0.5)).any(), "the crop switcher alone would have driven otherwise"
+    assert torch.equal(data["own_label"], ensemble_prob > 0.5)
+
+
 def test_fit_refuses_one_class_data_and_missing_validation():
     switcher = CropSwitcher(feature_size=0, image_size=(8, 8), channels=(2,), kernel_sizes=(3,), strides=(1,),
                             pools=(2,), crop_feature_size=4, hidden_sizes=(4,))
@@ -128,6 +155,7 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"fit": {"sliver_weight": -1.0}}, "fit.sliver_weight"),
     ({"fit": {"false_seeing_weight": 0.0}}, "fit.false_seeing_weight"),
     ({"combine_with_own": "median"}, "combine_with_own='median'"),
+    ({"collect": {"dagger_driver": "crop"}}, "collect.dagger_driver='crop'"),
 ])
 def test_bad_settings_name_the_field(override, match):
     with pytest.raises((ValueError, InvalidValueError), match=match):
