@@ -218,7 +218,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
-            switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg)
+            switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
+            still_view_share=cfg.still_view_share)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

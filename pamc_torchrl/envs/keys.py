@@ -84,6 +84,11 @@ VISION_LOG_PROB = (GROUP, "vision_action_log_prob")
 FALSE_SEEING_STATE = (GROUP, "false_seeing_state")
 """float ``(*batch, N, 3)``: the per-camera state of ``modules/switcher.py``'s ``FalseSeeingSwitcher``
 (in a false "seeing" episode, saw the target at the last step, the episode's per-step end probability)."""
+VIEW_HISTORY = (GROUP, "view_history")
+"""uint8 ``(*batch, N, L, 3, H, W)``: the last ``L`` images of every camera, newest first, kept by
+``modules/motion.py``'s ``StillViewGate``."""
+VIEW_HISTORY_STEPS = (GROUP, "view_history_steps")
+"""float ``(*batch, N, 1)``: how many of ``VIEW_HISTORY``'s images are from this episode."""
 TARGET_MEMORY = "target_memory"
 """float ``(*batch, 8)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
 estimate, its velocity, steps since seen, valid; ``memory.MEMORY_FIELDS``)."""

@@ -6,6 +6,7 @@ from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE, SwitchGatedPolic
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, PoseNet, make_pose_actor, pose_features
 from pamc_torchrl.modules.switcher import RandomSwitcher
 from pamc_torchrl.modules.consensus import ConsensusGate, consensus_disagreement_deg
+from pamc_torchrl.modules.motion import StillViewGate, changed_share
 from pamc_torchrl.modules.switcher import FalseSeeingSwitcher, GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, VisionNet, make_vision_actor
 
@@ -16,6 +17,7 @@ __all__ = [
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher",
     "LearnedSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "ConsensusGate", "consensus_disagreement_deg",
+    "StillViewGate", "changed_share",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
 

@@ -19,6 +19,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.consensus import ConsensusGate
+from pamc_torchrl.modules.motion import StillViewGate
 from pamc_torchrl.modules.memory import LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -115,7 +116,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        pose: PoseController, *, pose_memory: bool = False,
-                       world: WorldConfig | None = None, consensus_deg: float | None = None) -> SwitchGatedPolicy:
+                       world: WorldConfig | None = None, consensus_deg: float | None = None,
+                       still_view_share: float | None = None, num_cameras: int | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -123,7 +125,15 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     with the rig and reward rule of ``world`` (the env's ``config``).
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.consensus.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
+    ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
+    ``max_changed_share`` (a seeing camera whose view is the same as one or two steps ago is relabelled blind);
+    it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``.
+    Both gates: the still-view gate first.
     """
+    if still_view_share is not None:
+        if num_cameras is None:
+            raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")
+        switcher = StillViewGate(switcher, num_cameras, vision.config.image_size, max_changed_share=still_view_share)
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))

@@ -379,6 +379,9 @@ class EvaluateConfig:
         consensus_deg: ``policy=ours``: a camera the switcher calls seeing whose axis is this many
             degrees off the other seeing cameras' target estimate is relabelled blind
             (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
+        still_view_share: ``policy=ours``: a camera the switcher calls seeing whose view changed on at most
+            this share of its pixels since one or two steps ago is relabelled blind
+            (:class:`~pamc_torchrl.modules.motion.StillViewGate`; 0: an identical view); ``None``: off.
     """
 
     policy: str = "pose"
@@ -401,13 +404,17 @@ class EvaluateConfig:
     scenario_modules: list[str] = field(default_factory=list)
     pose_memory: bool | None = None
     consensus_deg: float | None = None
+    still_view_share: float | None = None
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
         if self.consensus_deg is not None:
             check_float("consensus_deg", self.consensus_deg, minimum=1e-6)
-            if self.policy != "ours":
-                raise InvalidValueError(f"consensus_deg={self.consensus_deg} relabels the learned switcher's answers: "
+        if self.still_view_share is not None:
+            check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
+        for name in ("consensus_deg", "still_view_share"):
+            if getattr(self, name) is not None and self.policy != "ours":
+                raise InvalidValueError(f"{name}={getattr(self, name)} relabels the learned switcher's answers: "
                                         f"policy=ours only, got policy={self.policy}")
         get_scenario(self.scenario)
         check_int("episodes", self.episodes, minimum=1, hint="one parallel world per episode")

@@ -45,7 +45,7 @@ from pamc_torchrl.training.checkpoint import (
     warm_start_vision_system,
 )
 from pamc_torchrl.training.plots import dagger_to_a2c_frames, plot_vision_curve
-from pamc_torchrl.training.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env, make_tracking_env
+from pamc_torchrl.training.rollouts import GATE_IMAGE_KEYS, IMAGE_KEYS, deterministic_rollout, make_base_env, make_tracking_env
 
 __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ABLATION_POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss",
@@ -118,6 +118,7 @@ def evaluate_vision_system(
     return_rollout: bool = False,
     pose_memory: bool = False,
     consensus_deg: float | None = None,
+    still_view_share: float | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -138,12 +139,15 @@ def evaluate_vision_system(
             (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`).
         consensus_deg: ``ours``: relabel a seeing camera this far off the other seeing cameras' target
             estimate as blind (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
+        still_view_share: ``ours``: relabel a seeing camera whose view changed on at most this share of its
+            pixels since one or two steps ago as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
+            ``None``: off.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
         accuracy against ``gt_visible`` (:func:`switcher_accuracy`), ``episodes`` and ``policy``;
         for ``ours``, also the scores of the labels that drove the cameras (``gate_recall``,
-        ``gate_specificity``: after the consensus gate, if any; the switcher's own otherwise).
+        ``gate_specificity``: after the gates, if any; the switcher's own otherwise).
     """
     if policy_name not in POLICIES:
         raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
@@ -154,17 +158,19 @@ def evaluate_vision_system(
                          f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
-    if consensus_deg is not None and policy_name != "ours":
-        raise ValueError(f"consensus_deg={consensus_deg} relabels the learned switcher's answers: policy='ours' "
-                         f"only, got policy={policy_name!r}")
+    for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share)):
+        if value is not None and policy_name != "ours":
+            raise ValueError(f"{name}={value} relabels the learned switcher's answers: policy='ours' "
+                             f"only, got policy={policy_name!r}")
     if policy_name == "ours":
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
-                                    consensus_deg=consensus_deg)
+                                    consensus_deg=consensus_deg, still_view_share=still_view_share,
+                                    num_cameras=num_cameras)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config)
     else:
         policy = make_sv_policy(vision, switcher)
-    rollout = deterministic_rollout(base, policy, max_steps, exclude=() if return_rollout else IMAGE_KEYS)
+    rollout = deterministic_rollout(base, policy, max_steps, exclude=GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS)
     metrics = tracking_metrics(rollout)
     valid = valid_step_mask(rollout.get(("next", "done")))
     metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))
@@ -183,7 +189,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
                                    return_rollout: bool = False, early_termination: bool | None = None,
                                    pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None,
-                                   consensus_deg: float | None = None,
+                                   consensus_deg: float | None = None, still_view_share: float | None = None,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
@@ -216,4 +222,5 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,
-                                  pose_memory=pose_memory, consensus_deg=consensus_deg)
+                                  pose_memory=pose_memory, consensus_deg=consensus_deg,
+                                  still_view_share=still_view_share)

@@ -23,7 +23,7 @@ from pamc_torchrl.evaluation.metrics import blind_metrics_by_seeing, tracking_me
 from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.switcher import RandomSwitcher
 
-__all__ = ["ENV_KINDS", "IMAGE_KEYS", "make_base_env", "make_tracking_env", "rollout_without", "deterministic_rollout",
+__all__ = ["ENV_KINDS", "GATE_IMAGE_KEYS", "IMAGE_KEYS", "make_base_env", "make_tracking_env", "rollout_without", "deterministic_rollout",
            "evaluate_gated_system", "batch_statistics"]
 
 #: ``env=`` choices: the analytic pose env, and the SAPIEN-rendered env (when installed).
@@ -60,9 +60,14 @@ def make_tracking_env(base: EnvBase, policy: TensorDictModuleBase) -> Transforme
     return TransformedEnv(base, get_env_transforms_from_module(policy))
 
 
-IMAGE_KEYS: tuple[NestedKey, ...] = (keys.PIXELS, keys.CROP, ("next", *keys.PIXELS), ("next", *keys.CROP))
-"""The images of a step and of its ``"next"``: what dominates a stored rollout's memory (uint8
-``(B, T, N, 3, H, W)`` each; 30 worlds x 500 steps x 4 cameras at 80x80 are 1.15 GB per key)."""
+GATE_IMAGE_KEYS: tuple[NestedKey, ...] = (keys.VIEW_HISTORY, ("next", *keys.VIEW_HISTORY))
+"""The images ``StillViewGate`` keeps from step to step (``L`` per camera-step): left out of every stored rollout."""
+
+IMAGE_KEYS: tuple[NestedKey, ...] = (keys.PIXELS, keys.CROP, ("next", *keys.PIXELS), ("next", *keys.CROP),
+                                     *GATE_IMAGE_KEYS)
+"""The images of a step and of its ``"next"`` (and the ones ``StillViewGate`` keeps): what dominates a
+stored rollout's memory (uint8 ``(B, T, N, 3, H, W)`` each; 30 worlds x 500 steps x 4 cameras at 80x80 are
+1.15 GB per key)."""
 
 
 def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
