@@ -53,6 +53,15 @@ def test_evaluate_consensus_gate_is_for_ours_only():
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "consensus_deg=-1"]))
 
 
+def test_evaluate_still_view_gate_is_for_ours_only():
+    assert evaluate_config(_compose("evaluate", [])).still_view_share is None
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=0"])).still_view_share == 0
+    with pytest.raises(ValueError, match="still_view_share=0.0 relabels .* policy=ours only, got policy=gt_gate"):
+        evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien", "still_view_share=0.0"]))
+    with pytest.raises(ValueError, match="still_view_share"):
+        evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=1.5"]))
+
+
 def _tiny(tmp_path: Path, total_frames: int, resume: bool = False):
     return train_pose_config(_compose("train_pose", [
         f"output_dir={tmp_path / 'run'}", f"resume={str(resume).lower()}", "progress=false",

@@ -7,6 +7,7 @@ import torch
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
+from pamc_torchrl.modules.baselines import KEEP_STILL
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
 from pamc_torchrl.training.phase2 import ABLATION_POLICIES, POLICIES, evaluate_vision_system
 
@@ -79,3 +80,23 @@ def test_the_consensus_gate_only_takes_labels_away_and_is_scored():
     assert gated["gate_recall"] <= gated["switcher_recall"] and gated["gate_specificity"] >= gated["switcher_specificity"]
     with pytest.raises(ValueError, match="policy='ours' only"):
         evaluate_vision_system("gt_gate", vision, switcher, pose, "garden", consensus_deg=10.0, **kwargs)
+
+
+def test_the_still_view_gate_drives_the_cameras_and_keeps_its_images_out_of_the_rollout():
+    vision, switcher, pose = _models()
+    with torch.no_grad():  # every camera called seeing, and the vision side keeps it still: views stay the same
+        [m for m in switcher.modules() if isinstance(m, torch.nn.Linear)][-1].bias.fill_(20.0)
+        head = next(m.policy_head for m in vision.modules() if hasattr(m, "policy_head"))
+        head.weight.zero_()
+        head.bias.copy_(20.0 * (torch.arange(head.bias.numel()) == KEEP_STILL))
+    kwargs = dict(episodes=2, seed=0, max_steps=6, num_cameras=4, env_kwargs={"resolution": (32, 32)},
+                  return_rollout=True)
+    gated, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", still_view_share=0.0, **kwargs)
+    label = rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    said = rollout[keys.SWITCH_PROB].squeeze(-1) > switcher.threshold
+    assert torch.equal(rollout[keys.CONTROLLER] == VISION_SIDE, label)  # the gate's labels drove the cameras
+    assert said.all() and not label.all() and label[:, 0].all()  # some taken away, never on the first frame
+    assert keys.VIEW_HISTORY not in rollout.keys(True) and rollout[keys.VIEW_HISTORY_STEPS].shape == (2, 6, 4, 1)
+    assert gated["gate_specificity"] >= gated["switcher_specificity"]
+    with pytest.raises(ValueError, match="policy='ours' only"):
+        evaluate_vision_system("sv", vision, switcher, pose, "garden", still_view_share=0.0, **kwargs)
