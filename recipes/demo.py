@@ -40,6 +40,7 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation import tracking_metrics
 from pamc_torchrl.modules import GroundTruthSwitcher, SwitchGatedPolicy, VirtualTracker, make_pose_actor
 from pamc_torchrl.training import load_pose_controller, make_tracking_env
+from pamc_torchrl.training.rollouts import GATE_IMAGE_KEYS, rollout_without
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import CheckpointError, SwitcherMismatchError, load_switcher
@@ -169,13 +170,17 @@ def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
 def make_system(kind: str, env, models: dict[str, Any], cfg: DemoConfig) -> DemoSystem:
     """The policy of ``kind`` for ``env``."""
     if kind == "full":
+        from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
         from pamc_torchrl.training.phase2 import make_phase2_policy
 
+        base = getattr(env, "base_env", env)
         policy = make_phase2_policy(models["vision"], models["switcher"], models["pose"], pose_memory=True,
-                                    world=getattr(env, "base_env", env).config)  # the shipped system's pose side
+                                    world=base.config, still_view_share=SHIPPED_STILL_VIEW_SHARE,
+                                    num_cameras=base.num_cameras)  # the shipped system's gates
         switcher = models.get("switcher_file", f"{cfg.vision_checkpoint}'s own")
         return DemoSystem(kind, policy, f"full system: vision controller ({cfg.vision_checkpoint}) + switcher "
-                          f"({switcher}) + pose controller ({cfg.pose_checkpoint}) with LastSeenMemory",
+                          f"({switcher}) with StillViewGate + pose controller ({cfg.pose_checkpoint}) with "
+                          "LastSeenMemory",
                           {"vision": "vision controller", "pose": "pose controller"})
     if kind == "phase1":
         vision_side = VirtualTracker.from_env(env, out_keys=[keys.VISION_ACTION])
@@ -232,8 +237,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
 
     start = time.perf_counter()
     with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
-        rollout = env.rollout(cfg.max_steps, system.policy, tensordict=first, auto_reset=False,
-                              break_when_any_done=False)
+        rollout = rollout_without(env, system.policy, cfg.max_steps, GATE_IMAGE_KEYS, tensordict=first)
     timings["episode_s"] = time.perf_counter() - start
     metrics = tracking_metrics(rollout)
     if kind == "full":

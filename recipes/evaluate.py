@@ -133,7 +133,9 @@ def format_table(result: dict[str, Any]) -> str:
     if "gate" in result:
         gate = result["gate"]
         lines.append(f"labels that drove the cameras: recall {gate['gate_recall']:.3f}  "
-                     f"specificity {gate['gate_specificity']:.3f}")
+                     f"specificity {gate['gate_specificity']:.3f}"
+                     + (f" (fully hidden {gate['gate_specificity_fully_hidden']:.3f})"
+                        if "gate_specificity_fully_hidden" in gate else ""))
     return "\n".join(lines)
 
 
@@ -219,7 +221,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
             switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
-            still_view_share=cfg.still_view_share)
+            still_view_share=cfg.still_view_share if cfg.uses_still_view() else None)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
@@ -246,8 +248,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
         result["switcher"] = {k: v for k, v in metrics.items()  # switcher_scores' figures (slivers too on SAPIEN)
                               if k.startswith("switcher_") or k in ("visible_fraction", "sliver_share")}
         result["switcher_file"] = switcher_checkpoint or f"{cfg.vision_checkpoint}'s own"
-        if "gate_specificity" in metrics:  # ours: the labels that drove the cameras (after the consensus gate)
-            result["gate"] = {k: metrics[k] for k in ("gate_recall", "gate_specificity")}
+        if "gate_specificity" in metrics:  # ours: the labels that drove the cameras (after the gates)
+            result["gate"] = {k: v for k, v in metrics.items() if k.startswith("gate_")}
     out = Path(cfg.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     if rollout is not None:

@@ -64,7 +64,8 @@ ACCEPTANCE: dict[str, float] = {
 }
 """The full system's bars on every map: Mean Error at most 4 deg, Success Rate at least 95 %, Mean
 Error within 1.5x that of the same system with the ground-truth gate, never worse than SV on
-either metric, and a switcher that answers "hidden" on at least 90 % of the hidden camera-steps."""
+either metric, and a switcher that answers "hidden" on at least 90 % of the hidden camera-steps (the labels that
+drove the cameras: after the still-view gate, which is part of the shipped switcher)."""
 
 
 def acceptance_checks(ours: Mapping[str, Any], sv: Mapping[str, Any] | None = None,
@@ -73,6 +74,7 @@ def acceptance_checks(ours: Mapping[str, Any], sv: Mapping[str, Any] | None = No
 
     Args:
         ours: the full system's ``metrics.json`` dict (``mean_error_deg``, ``success_rate`` and
+            ``gate.gate_specificity``, the labels that drove the cameras, or where it has none
             ``switcher.switcher_specificity``).
         sv: SV's on the same map, or ``None``.
         gt_gate: the ground-truth-gate row's on the same map, or ``None``.
@@ -84,10 +86,13 @@ def acceptance_checks(ours: Mapping[str, Any], sv: Mapping[str, Any] | None = No
         >>> ours = {"mean_error_deg": 2.0, "success_rate": 0.99, "switcher": {"switcher_specificity": 0.8}}
         >>> acceptance_checks(ours, sv={"mean_error_deg": 9.0, "success_rate": 0.8}, gt_gate=None)
         {'mean_error': True, 'success_rate': True, 'vs_gt_gate': None, 'vs_sv': True, 'specificity': False}
+        >>> acceptance_checks({**ours, "gate": {"gate_specificity": 0.93}})["specificity"]  # the labels that drove
+        True
     """
     bars = ACCEPTANCE
     err, rate = float(ours["mean_error_deg"]), float(ours["success_rate"])
-    specificity = (ours.get("switcher") or {}).get("switcher_specificity")
+    specificity = (ours.get("gate") or {}).get("gate_specificity",
+                                                (ours.get("switcher") or {}).get("switcher_specificity"))
     return {
         "mean_error": err <= bars["max_mean_error_deg"],
         "success_rate": rate >= bars["min_success_rate"],

@@ -164,17 +164,19 @@ def _by_name(rows: Sequence[TableRow]) -> dict[str, TableRow]:
 
 def _ours_switcher(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]], needs: str | None = None
                    ) -> Iterator[tuple[str, str, dict[str, Any]]]:
-    """``(split, map, Ours' switcher figures)`` of every map that has some (and ``needs`` among them)."""
+    """``(split, map, Ours' switcher figures)`` of every map that has some (and ``needs`` among them); the
+    figures of the labels that drove the cameras (``gate_*``, after the gates) are merged in."""
     for split, rows, maps in parts:
         ours = _by_name(rows).get(FULL_SYSTEM)
         for m in maps:
-            sw = ((ours.metrics.get(m) or {}).get("switcher") if ours else None) or {}
+            metrics = (ours.metrics.get(m) or {}) if ours else {}
+            sw = metrics.get("switcher") or {}
             if sw and (needs is None or needs in sw):
-                yield split, m, sw
+                yield split, m, {**sw, **(metrics.get("gate") or {})}
 
 
 def _figure_row(split: str, map_name: str, sw: dict[str, Any], names: Sequence[str]) -> str:
-    cells = [f"{sw[k]:.3f}" if sw.get(k) == sw.get(k) else "–" for k in names]
+    cells = [f"{sw[k]:.3f}" if isinstance(sw.get(k), (int, float)) and sw[k] == sw[k] else "–" for k in names]
     return f"| {MAP_LABELS.get(map_name, map_name)} | {split} | " + " | ".join(cells) + " |"
 
 
@@ -191,8 +193,10 @@ def _hidden_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]
     ``metrics.json`` predates these figures are left out)."""
     lines = [f"**{HIDDEN_HEADING}**", "",
              "| Map | Split | Specificity (all hidden) | Specificity (fully hidden) | Slivers called seeing "
-             "| Sliver share of hidden |", "|---|---|---:|---:|---:|---:|"]
-    names = ("switcher_specificity", "switcher_specificity_fully_hidden", "switcher_sliver_seeing", "sliver_share")
+             "| Sliver share of hidden | After the gates: specificity (all hidden) | (fully hidden) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    names = ("switcher_specificity", "switcher_specificity_fully_hidden", "switcher_sliver_seeing", "sliver_share",
+             "gate_specificity", "gate_specificity_fully_hidden")
     lines += [_figure_row(split, m, sw, names) for split, m, sw in _ours_switcher(parts, "switcher_sliver_seeing")]
     return lines if len(lines) > 4 else []
 

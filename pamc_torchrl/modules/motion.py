@@ -35,7 +35,11 @@ from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 
-__all__ = ["StillViewGate", "changed_share"]
+__all__ = ["SHIPPED_STILL_VIEW_SHARE", "StillViewGate", "changed_share"]
+
+SHIPPED_STILL_VIEW_SHARE = 0.0
+"""The shipped system's ``max_changed_share``: a view counts as still when no pixel changed (chosen before any
+closed-loop run, from the offline study; validated on the validation worlds)."""
 
 _RESET_KEY = "_reset"
 

@@ -14,6 +14,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
@@ -379,9 +380,11 @@ class EvaluateConfig:
         consensus_deg: ``policy=ours``: a camera the switcher calls seeing whose axis is this many
             degrees off the other seeing cameras' target estimate is relabelled blind
             (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
-        still_view_share: ``policy=ours``: a camera the switcher calls seeing whose view changed on at most
-            this share of its pixels since one or two steps ago is relabelled blind
-            (:class:`~pamc_torchrl.modules.motion.StillViewGate`; 0: an identical view); ``None``: off.
+        still_view: ``policy=ours``: a camera the switcher calls seeing whose view is the same as one or two
+            steps ago is relabelled blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
+            ``None``: on for ``ours`` (the shipped system: chosen on the validation worlds), ``false``: off.
+        still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
+            share of its pixels changed (0: none).
     """
 
     policy: str = "pose"
@@ -404,16 +407,16 @@ class EvaluateConfig:
     scenario_modules: list[str] = field(default_factory=list)
     pose_memory: bool | None = None
     consensus_deg: float | None = None
-    still_view_share: float | None = None
+    still_view: bool | None = None
+    still_view_share: float = SHIPPED_STILL_VIEW_SHARE
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
         if self.consensus_deg is not None:
             check_float("consensus_deg", self.consensus_deg, minimum=1e-6)
-        if self.still_view_share is not None:
-            check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
-        for name in ("consensus_deg", "still_view_share"):
-            if getattr(self, name) is not None and self.policy != "ours":
+        check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
+        for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True)):
+            if on and self.policy != "ours":
                 raise InvalidValueError(f"{name}={getattr(self, name)} relabels the learned switcher's answers: "
                                         f"policy=ours only, got policy={self.policy}")
         get_scenario(self.scenario)
@@ -437,6 +440,11 @@ class EvaluateConfig:
     def uses_pose_memory(self) -> bool:
         """Whether the pose side is wrapped in LastSeenMemory (``pose_memory``; ``None``: ours / gt_gate only)."""
         return self.policy in SHIPPED_MEMORY_POLICIES if self.pose_memory is None else bool(self.pose_memory)
+
+
+    def uses_still_view(self) -> bool:
+        """Whether the switcher is wrapped in StillViewGate (``still_view``; ``None``: ours only)."""
+        return self.policy == "ours" if self.still_view is None else bool(self.still_view)
 
 
 SHIPPED_SWITCHER = "checkpoints/switcher_ensemble.pt"

@@ -59,6 +59,12 @@ __all__ = [
 # ---------------------------------------------------------------------- statistics and evaluation
 
 
+GATE_SCORES: tuple[str, ...] = ("switcher_recall", "switcher_specificity", "switcher_specificity_fully_hidden",
+                                "switcher_sliver_seeing")
+"""The :func:`~pamc_torchrl.evaluation.metrics.switcher_scores` figures of the labels that drove ``ours``' cameras
+(written ``gate_recall``, ``gate_specificity``, ...)."""
+
+
 def switcher_accuracy(rollout: TensorDictBase, valid: torch.Tensor | None = None,
                       threshold: float = SWITCH_PROB_THRESHOLD) -> dict[str, float]:
     """:func:`~pamc_torchrl.evaluation.metrics.switcher_scores` of a ``(B, T)`` rollout, as floats.
@@ -147,7 +153,8 @@ def evaluate_vision_system(
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
         accuracy against ``gt_visible`` (:func:`switcher_accuracy`), ``episodes`` and ``policy``;
         for ``ours``, also the scores of the labels that drove the cameras (``gate_recall``,
-        ``gate_specificity``: after the gates, if any; the switcher's own otherwise).
+        ``gate_specificity`` and, on SAPIEN, ``gate_specificity_fully_hidden``, ``gate_sliver_seeing``: after the
+        gates, if any; the switcher's own otherwise).
     """
     if policy_name not in POLICIES:
         raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
@@ -176,9 +183,9 @@ def evaluate_vision_system(
     metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))
     if policy_name == "ours":
         drove = switcher_scores(rollout.get(keys.SWITCH_LABEL).squeeze(-1) > 0.5,
-                                rollout.get(keys.GT_VISIBLE).squeeze(-1), valid[..., None])
-        metrics.update({f"gate_{k.removeprefix('switcher_')}": float(v) for k, v in drove.items()
-                        if k in ("switcher_recall", "switcher_specificity")})
+                                rollout.get(keys.GT_VISIBLE).squeeze(-1), valid[..., None],
+                                rollout.get(keys.GT_VISIBLE_FRACTION, None))
+        metrics.update({f"gate_{k.removeprefix('switcher_')}": float(v) for k, v in drove.items() if k in GATE_SCORES})
     metrics["episodes"] = episodes
     metrics["policy"] = policy_name
     return (metrics, rollout) if return_rollout else metrics

@@ -71,7 +71,7 @@ stored rollout's memory (uint8 ``(B, T, N, 3, H, W)`` each; 30 worlds x 500 step
 
 
 def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
-                    exclude: Sequence[NestedKey] = ()) -> TensorDictBase:
+                    exclude: Sequence[NestedKey] = (), tensordict: TensorDictBase | None = None) -> TensorDictBase:
     """``env.rollout(steps, policy, break_when_any_done=False)`` with ``exclude`` left out of every stored step.
 
     The same steps as TorchRL's loop (done worlds are reset and run on; the last step is not
@@ -85,10 +85,13 @@ def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
         exclude: keys (root or ``("next", ...)``) not kept. :data:`IMAGE_KEYS` keeps a long
             evaluation's memory to its figures: the stored images otherwise grow with
             worlds x steps x cameras, twice.
+        tensordict: the first step's TensorDict, from ``env.reset()`` (``None``: reset here).
     """
     if not exclude:
-        return env.rollout(steps, policy, break_when_any_done=False)
-    tensordict = env.reset()
+        return env.rollout(steps, policy, break_when_any_done=False, tensordict=tensordict,
+                           auto_reset=tensordict is None)
+    if tensordict is None:
+        tensordict = env.reset()
     kept = []
     for t in range(steps):
         tensordict.update(policy(tensordict))

@@ -20,7 +20,8 @@ early_termination: null # null: the map's default (random_room ends episodes onc
 scenario_modules: []     # modules (or .py files) that register your maps; scenario= may also be a map file (.yaml/.json)
 pose_memory: null       # true: when no camera has seen for 3 steps, aim all at the last seen target moved on (pose side only); null: on for ours / gt_gate
 consensus_deg: null     # policy=ours: a camera called seeing this many degrees off the other seeing cameras' target estimate is relabelled blind; null: off
-still_view_share: null  # policy=ours: a camera called seeing whose view changed on at most this share of its pixels since 1 or 2 steps ago is relabelled blind (0: identical); null: off
+still_view: null        # policy=ours: a camera called seeing whose view is the same as 1 or 2 steps ago is relabelled blind (StillViewGate); null: on for ours, false: off
+still_view_share: 0.0   # the view counts as the same when at most this share of its pixels changed
 
 switcher:
   mode: episode         # at each reset 1..N-1 random cameras are blind

@@ -234,7 +234,12 @@ def test_the_hidden_steps_table_reads_the_sliver_figures_and_stays_out_of_the_re
     md = results_markdown(test, ["garden", "atrium"], validation_rows=validation, validation_maps=["hall"])
     lines = md.splitlines()
     assert f"**{tables.HIDDEN_HEADING}**" in lines
-    assert "| Hall | validation | 0.920 | 0.970 | 0.400 | 0.250 |" in lines
+    assert "| Hall | validation | 0.920 | 0.970 | 0.400 | 0.250 | – | – |" in lines  # no gate figures: dashes
+    validation[0].metrics["hall"]["gate"] = {"gate_recall": 0.9, "gate_specificity": 0.93,
+                                             "gate_specificity_fully_hidden": 0.99}
+    md = results_markdown(test, ["garden", "atrium"], validation_rows=validation, validation_maps=["hall"])
+    lines = md.splitlines()
+    assert "| Hall | validation | 0.920 | 0.970 | 0.400 | 0.250 | 0.930 | 0.990 |" in lines
     assert not any(line.startswith("| Garden | test | 0.950 |") for line in lines)  # no sliver figures: left out
     block = load_recipe("make_table").readme_block(md)
     assert tables.HIDDEN_HEADING not in block and "| Hall | validation | 0.920 | 0.970" not in block

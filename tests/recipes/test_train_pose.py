@@ -53,11 +53,14 @@ def test_evaluate_consensus_gate_is_for_ours_only():
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "consensus_deg=-1"]))
 
 
-def test_evaluate_still_view_gate_is_for_ours_only():
-    assert evaluate_config(_compose("evaluate", [])).still_view_share is None
-    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=0"])).still_view_share == 0
-    with pytest.raises(ValueError, match="still_view_share=0.0 relabels .* policy=ours only, got policy=gt_gate"):
-        evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien", "still_view_share=0.0"]))
+def test_evaluate_still_view_gate_is_on_for_ours_only():
+    cfg = evaluate_config(_compose("evaluate", []))
+    assert cfg.still_view is None and cfg.still_view_share == 0.0 and not cfg.uses_still_view()  # policy=pose
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien"])).uses_still_view()
+    assert not evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view=false"])).uses_still_view()
+    assert not evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien"])).uses_still_view()
+    with pytest.raises(ValueError, match="still_view=True relabels .* policy=ours only, got policy=gt_gate"):
+        evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien", "still_view=true"]))
     with pytest.raises(ValueError, match="still_view_share"):
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=1.5"]))
 
