@@ -1,13 +1,15 @@
 """What the crop switcher costs: the full system's steps with and without the crop, in the same run.
 
-Two loops, interleaved in each repeat so that they share the machine's state, each a deterministic
+Four loops, interleaved in each repeat so that they share the machine's state, each a deterministic
 ``env.rollout`` of the full system (vision controller, switcher, pose controller with LastSeenMemory):
 
 * ``baseline``: the shipped layout, an 80x80 view per camera and the psi switcher;
 * ``crop``: the env also renders each camera's centre at ``crop_zoom`` x (a co-mounted camera,
   ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it;
 * ``crop_lean``: ``crop`` storing no images (:func:`~pamc_torchrl.training.rollouts.rollout_without`
-  with ``IMAGE_KEYS``), as the evaluations and the switcher's data collection do.
+  with ``IMAGE_KEYS``), as the evaluations and the switcher's data collection do;
+* ``crop_still``: ``crop_lean`` with :class:`~pamc_torchrl.modules.motion.StillViewGate` after the switcher,
+  as the shipped system runs (its kept images ride in the TensorDict and are not stored).
 
 Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
 30-world, 500-step validation evaluation.
@@ -32,6 +34,7 @@ from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
 from pamc_torchrl.training.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
 
@@ -65,16 +68,20 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
     switchers = {"baseline": freeze(LearnedSwitcher(feature_size=vision.config.hidden_size)),
                  "crop": freeze(CropSwitcher(feature_size=vision.config.hidden_size, crop_zoom=crop_zoom,
                                              image_size=resolution))}
-    variants = {"baseline": ("baseline", ()), "crop": ("crop", ()), "crop_lean": ("crop", IMAGE_KEYS)}
+    # (switcher, keys left out of the stored rollout, StillViewGate after the switcher)
+    variants = {"baseline": ("baseline", (), False), "crop": ("crop", (), False), "crop_lean": ("crop", IMAGE_KEYS, False),
+                "crop_still": ("crop", IMAGE_KEYS, True)}
     loops = {}
     stored = {}
     envs = []
-    for name, (switcher_name, exclude) in variants.items():
+    for name, (switcher_name, exclude, still_view) in variants.items():
         switcher = switchers[switcher_name]
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
                              crop_zoom=crop_zoom if switcher_name == "crop" else None)
-        policy = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config)
+        policy = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config,
+                                    still_view_share=SHIPPED_STILL_VIEW_SHARE if still_view else None,
+                                    num_cameras=num_cameras)
         env = make_tracking_env(base, policy)
         envs.append(env)
 
