@@ -263,6 +263,8 @@ class SwitcherCollectSettings:
             or ``exported`` (what the run exports: with ``combine_with_own`` the ensemble of the vision
             file's own switcher and the crop switcher, so that it learns on the states the deployed
             switcher leads to; without it the same as ``fitted``).
+        still_view: the driving system has :class:`~pamc_torchrl.modules.motion.StillViewGate` after its
+            switcher, as the shipped system since session 15 (``False``: as the shipped switcher was collected).
         num_envs: worlds rendered at a time.
         every: keep every ``every``-th step.
         validation_scenarios: maps the epoch is chosen on (never a test map).
@@ -275,6 +277,7 @@ class SwitcherCollectSettings:
     worlds: int = 128
     rounds: int = 1
     dagger_driver: str = "fitted"
+    still_view: bool = False
     num_envs: int = 8
     every: int = 2
     validation_scenarios: list[str] = field(default_factory=lambda: list(VALIDATION_SCENARIOS))

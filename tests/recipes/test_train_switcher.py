@@ -12,6 +12,7 @@ import yaml
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
+from pamc_torchrl.modules.baselines import KEEP_STILL
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
 from pamc_torchrl.training import export_pose_controller
 from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher, load_vision_system
@@ -23,11 +24,18 @@ from recipe_loading import load_recipe
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
 
 
-def _system(tmp_path: Path, seed: int = 0, own_bias: float | None = None) -> tuple[Path, Path]:
-    """A tiny vision system and pose controller; ``own_bias``: the own switcher's last bias (its confidence)."""
+def _system(tmp_path: Path, seed: int = 0, own_bias: float | None = None, keep_still: bool = False
+            ) -> tuple[Path, Path]:
+    """A tiny vision system and pose controller; ``own_bias``: the own switcher's last bias (its confidence);
+    ``keep_still``: the vision controller always keeps its camera still."""
     torch.manual_seed(seed)
     vision = VisionController(VisionControllerConfig(image_size=(32, 32), channels=(4, 4), kernel_sizes=(3, 3),
                                                      strides=(2, 1), pools=(2, 2), feature_size=16, hidden_size=16))
+    if keep_still:
+        with torch.no_grad():
+            head = next(m.policy_head for m in vision.modules() if hasattr(m, "policy_head"))
+            head.weight.zero_()
+            head.bias.copy_(20.0 * (torch.arange(head.bias.numel()) == KEEP_STILL))
     own = LearnedSwitcher(feature_size=16)
     if own_bias is not None:
         with torch.no_grad():
@@ -134,6 +142,19 @@ def test_dagger_rounds_driven_by_the_exported_ensemble(tmp_path):
     ensemble_prob = (crop_prob + torch.sigmoid(own.logit(data["psi"].float()))[..., 0]) / 2
     assert ((crop_prob > 0.5) != (ensemble_prob > 0.5)).any(), "the crop switcher alone would have driven otherwise"
     assert torch.equal(data["own_label"], ensemble_prob > 0.5)
+
+
+@pytest.mark.parametrize("still_view", [False, True])
+def test_the_driving_system_has_the_still_view_gate_when_asked(tmp_path, still_view):
+    # the own switcher calls every camera seeing and the vision controller keeps it still: only the gate
+    # (a still view is blind) can make a driving label "hidden"
+    recipe = load_recipe("train_switcher")
+    vision, pose = _system(tmp_path, own_bias=20.0, keep_still=True)
+    cfg = _config(tmp_path, vision, pose, epochs=1)
+    cfg.collect.still_view = still_view
+    recipe.run(cfg)
+    data = load_switcher_data(sorted((tmp_path / "run" / "data" / "train").glob("chunk_*.pt")))
+    assert data["own_label"].all() != still_view
 
 
 def test_fit_refuses_one_class_data_and_missing_validation():
