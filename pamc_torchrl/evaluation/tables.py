@@ -181,9 +181,9 @@ def _figure_row(split: str, map_name: str, sw: dict[str, Any], names: Sequence[s
 
 
 def _switcher_table(parts: Sequence[tuple[str, Sequence[TableRow], Sequence[str]]]) -> list[str]:
-    lines = [f"**{SWITCHER_HEADING}**", "", "| Map | Split | Accuracy | Recall (visible) | Specificity (hidden) | Visible share |",
-             "|---|---|---:|---:|---:|---:|"]
-    names = ("switcher_accuracy", "switcher_recall", "switcher_specificity", "visible_fraction")
+    lines = [f"**{SWITCHER_HEADING}**", "", "| Map | Split | Accuracy | Recall (visible) | Specificity (hidden) "
+             "| Specificity after the gate | Visible share |", "|---|---|---:|---:|---:|---:|---:|"]
+    names = ("switcher_accuracy", "switcher_recall", "switcher_specificity", "gate_specificity", "visible_fraction")
     lines += [_figure_row(split, m, sw, names) for split, m, sw in _ours_switcher(parts)]
     return lines if len(lines) > 4 else []
 

@@ -148,8 +148,8 @@ def test_validation_is_reported_apart_with_the_switcher_and_the_release_bars(spl
     assert test_at < val_at
     assert "| Hall | **3.00** | 8.00 |" in lines[val_at:]      # compact: one line per validation map
     assert not any(line.startswith("| Hall") for line in lines[:val_at])
-    assert "| Garden | test | 0.900 | 0.950 | 0.950 | 0.700 |" in lines
-    assert "| Hall | validation | 0.900 | 0.950 | 0.920 | 0.700 |" in lines
+    assert "| Garden | test | 0.900 | 0.950 | 0.950 | – | 0.700 |" in lines  # no gate figures: a dash
+    assert "| Hall | validation | 0.900 | 0.950 | 0.920 | – | 0.700 |" in lines
     # garden passes every bar; atrium fails the error, success, GT-gate, SV and specificity bars;
     # hall has no GT-gate row, so its verdict is unknown even though every known bar passes
     assert "| Garden | test | yes | yes | yes | yes | yes | yes |" in lines
@@ -240,6 +240,7 @@ def test_the_hidden_steps_table_reads_the_sliver_figures_and_stays_out_of_the_re
     md = results_markdown(test, ["garden", "atrium"], validation_rows=validation, validation_maps=["hall"])
     lines = md.splitlines()
     assert "| Hall | validation | 0.920 | 0.970 | 0.400 | 0.250 | 0.930 | 0.990 |" in lines
+    assert "| Hall | validation | 0.900 | 0.950 | 0.920 | 0.930 | 0.700 |" in lines  # and in the switcher table
     assert not any(line.startswith("| Garden | test | 0.950 |") for line in lines)  # no sliver figures: left out
     block = load_recipe("make_table").readme_block(md)
     assert tables.HIDDEN_HEADING not in block and "| Hall | validation | 0.920 | 0.970" not in block
