@@ -22,6 +22,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.baselines import triangulate_poses
+from pamc_torchrl.modules.switcher import SwitcherGate
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
 
 __all__ = ["ConsensusGate", "consensus_disagreement_deg", "relabel_outliers"]
@@ -77,7 +78,7 @@ def relabel_outliers(pose: torch.Tensor, seeing: torch.Tensor, threshold_deg: fl
     return seeing
 
 
-class ConsensusGate(TensorDictModuleBase):
+class ConsensusGate(SwitcherGate):
     """Switcher wrapper: a seeing camera far off the other seeing cameras' target estimate is relabelled blind.
 
     Args:
@@ -87,8 +88,8 @@ class ConsensusGate(TensorDictModuleBase):
         min_others: fewest other seeing cameras needed to outvote one.
         pose_key, label_key: keys read (and the label written).
 
-    Attributes ``threshold`` and ``crop_zoom`` of the wrapped switcher are passed through, so the
-    evaluation code reads them as from the switcher itself.
+    Attributes ``threshold`` and ``crop_zoom`` of the wrapped switcher are passed through
+    (:class:`~pamc_torchrl.modules.switcher.SwitcherGate`).
 
     Examples:
         >>> from pamc_torchrl.modules import GroundTruthSwitcher
@@ -104,30 +105,17 @@ class ConsensusGate(TensorDictModuleBase):
 
     def __init__(self, switcher: TensorDictModuleBase, threshold_deg: float = 15.0, min_others: int = 2,
                  pose_key=keys.POSE, label_key=keys.SWITCH_LABEL) -> None:
-        super().__init__()
+        super().__init__(switcher, label_key)
         if not float(threshold_deg) > 0.0:
             raise ValueError(f"threshold_deg={threshold_deg} must be > 0")
         if int(min_others) < 2:
             raise ValueError(f"min_others={min_others} must be >= 2 (with one other camera, two disagreeing "
                              "cameras cannot tell which of them is off)")
-        if label_key not in switcher.out_keys:
-            raise ValueError(f"{type(switcher).__name__} must write {label_key}; its out_keys are {switcher.out_keys}")
-        self.switcher = switcher
         self.threshold_deg = float(threshold_deg)
         self.min_others = int(min_others)
-        self.pose_key, self.label_key = pose_key, label_key
+        self.pose_key = pose_key
         self.in_keys = list(dict.fromkeys([*switcher.in_keys, pose_key]))
         self.out_keys = list(switcher.out_keys)
-
-    @property
-    def threshold(self) -> float:
-        """The wrapped switcher's probability threshold."""
-        return getattr(self.switcher, "threshold", 0.5)
-
-    @property
-    def crop_zoom(self) -> float | None:
-        """The wrapped switcher's crop zoom (``None``: it reads no crop)."""
-        return getattr(self.switcher, "crop_zoom", None)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict = self.switcher(tensordict)

@@ -34,6 +34,7 @@ from torchrl.data import Composite, TensorSpec, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.switcher import SwitcherGate
 
 __all__ = ["SHIPPED_STILL_VIEW_SHARE", "StillViewGate", "changed_share"]
 
@@ -58,7 +59,7 @@ def changed_share(view: torch.Tensor, before: torch.Tensor, delta: float) -> tor
     return (difference > delta).float().mean((-2, -1))
 
 
-class StillViewGate(TensorDictModuleBase):
+class StillViewGate(SwitcherGate):
     """Switcher wrapper: a camera labelled seeing whose view is the same as one or two steps ago is blind.
 
     Args:
@@ -75,8 +76,8 @@ class StillViewGate(TensorDictModuleBase):
             the root episode-start flag ``(*batch, 1)``); the label is written.
         history_key, steps_key: where the last images and their count are kept.
 
-    Attributes ``threshold`` and ``crop_zoom`` of the wrapped switcher are passed through, so the
-    evaluation code reads them as from the switcher itself.
+    Attributes ``threshold`` and ``crop_zoom`` of the wrapped switcher are passed through
+    (:class:`~pamc_torchrl.modules.switcher.SwitcherGate`).
 
     Examples:
         >>> from tensordict import TensorDict
@@ -98,7 +99,7 @@ class StillViewGate(TensorDictModuleBase):
                  max_changed_share: float = 0.0, delta: float = 8.0, lags: Sequence[int] = (1, 2),
                  pixels_key=keys.PIXELS, label_key=keys.SWITCH_LABEL, init_key=keys.IS_INIT,
                  history_key=keys.VIEW_HISTORY, steps_key=keys.VIEW_HISTORY_STEPS) -> None:
-        super().__init__()
+        super().__init__(switcher, label_key)
         if int(num_cameras) < 1 or int(num_cameras) != num_cameras:
             raise ValueError(f"num_cameras={num_cameras!r} must be an integer >= 1")
         image_size = tuple(int(s) for s in image_size)
@@ -111,25 +112,12 @@ class StillViewGate(TensorDictModuleBase):
         lags = tuple(sorted({int(lag) for lag in lags}))
         if not lags or lags[0] < 1:
             raise ValueError(f"lags={lags!r} must be one or more step counts >= 1")
-        if label_key not in switcher.out_keys:
-            raise ValueError(f"{type(switcher).__name__} must write {label_key}; its out_keys are {switcher.out_keys}")
-        self.switcher = switcher
         self.num_cameras, self.image_size = int(num_cameras), image_size
         self.max_changed_share, self.delta, self.lags = float(max_changed_share), float(delta), lags
-        self.pixels_key, self.label_key, self.init_key = pixels_key, label_key, init_key
+        self.pixels_key, self.init_key = pixels_key, init_key
         self.history_key, self.steps_key = history_key, steps_key
         self.in_keys = list(dict.fromkeys([*switcher.in_keys, pixels_key, init_key, history_key, steps_key]))
         self.out_keys = list(dict.fromkeys([*switcher.out_keys, history_key, steps_key]))
-
-    @property
-    def threshold(self) -> float:
-        """The wrapped switcher's probability threshold."""
-        return getattr(self.switcher, "threshold", 0.5)
-
-    @property
-    def crop_zoom(self) -> float | None:
-        """The wrapped switcher's crop zoom (``None``: it reads no crop)."""
-        return getattr(self.switcher, "crop_zoom", None)
 
     def still(self, view: torch.Tensor, history: torch.Tensor, steps: torch.Tensor) -> torch.Tensor:
         """``(*batch, N)`` bool: the view is the same as ``lag`` steps ago for some lag with a kept frame.

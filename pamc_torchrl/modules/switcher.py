@@ -35,7 +35,7 @@ from pamc_torchrl.validation import check_seed
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS
 
 __all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "EnsembleSwitcher",
-           "ENSEMBLE_REDUCTIONS", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
+           "ENSEMBLE_REDUCTIONS", "SwitcherGate", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
 #: ``"step"``: labels redrawn at every step (the paper's text);
@@ -510,6 +510,33 @@ def switcher_from_config(config: dict) -> "LearnedSwitcher | CropSwitcher | Ense
     if kind == "ensemble":
         config["members"] = [switcher_from_config(c) for c in config.get("members", ())]
     return classes[kind](**config)
+
+
+class SwitcherGate(TensorDictModuleBase):
+    """Base of the modules placed after a switcher that take some of its "seeing" labels away.
+
+    It holds the wrapped ``switcher`` and ``label_key`` (which the switcher must write) and passes the
+    switcher's ``threshold`` and ``crop_zoom`` through, so that the evaluation code reads them as from
+    the switcher itself. Subclasses: :class:`~pamc_torchrl.modules.consensus.ConsensusGate`,
+    :class:`~pamc_torchrl.modules.motion.StillViewGate`.
+    """
+
+    def __init__(self, switcher: TensorDictModuleBase, label_key=keys.SWITCH_LABEL) -> None:
+        super().__init__()
+        if label_key not in switcher.out_keys:
+            raise ValueError(f"{type(switcher).__name__} must write {label_key}; its out_keys are {switcher.out_keys}")
+        self.switcher = switcher
+        self.label_key = label_key
+
+    @property
+    def threshold(self) -> float:
+        """The wrapped switcher's probability threshold."""
+        return getattr(self.switcher, "threshold", SWITCH_PROB_THRESHOLD)
+
+    @property
+    def crop_zoom(self) -> float | None:
+        """The wrapped switcher's crop zoom (``None``: it reads no crop)."""
+        return getattr(self.switcher, "crop_zoom", None)
 
 
 class GroundTruthSwitcher(TensorDictModuleBase):
