@@ -11,19 +11,30 @@ release:
   chosen_on: 'validation worlds only: 30 x 500-step episodes per validation map, seed 1000000, episodes running on
     after a loss (docs/runs/families/crop_switcher/README.md, session 12); the reduction (mean, not min) on corridor;
     no test map was evaluated before the choice'
+  gate: 'since session 15 Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/motion.py; recipes:
+    evaluate.py still_view=null, on for ours; still_view_share 0.0): a camera labelled seeing whose image is the
+    same as one or two steps ago is relabelled blind. Chosen on the validation protocol only, paired per world
+    against this switcher alone (docs/runs/families/temporal/README.md); no weight changed. The figures below are
+    with the gate; those of session 12, without it, are kept as session12_*'
   validation:
-    ours_mean_error_deg: {random_room: 2.36, hall: 2.26, square: 1.77, street: 2.76, courtyard: 3.02, corridor: 4.91,
+    ours_mean_error_deg: {random_room: 2.30, hall: 2.16, square: 1.71, street: 2.74, courtyard: 2.71, corridor: 4.39,
+      market: 2.88, mean: 2.70}
+    ours_success_rate: {random_room: 0.996, hall: 0.990, square: 0.993, street: 0.955, courtyard: 0.990,
+      corridor: 0.966, market: 0.976}
+    session12_mean_error_deg: {random_room: 2.36, hall: 2.26, square: 1.77, street: 2.76, courtyard: 3.02, corridor: 4.91,
       market: 3.32, mean: 2.91}
-    ours_success_rate: {random_room: 0.994, hall: 0.986, square: 0.991, street: 0.954, courtyard: 0.979,
+    session12_success_rate: {random_room: 0.994, hall: 0.986, square: 0.991, street: 0.954, courtyard: 0.979,
       corridor: 0.955, market: 0.960}
     previous_release_mean_error_deg: {random_room: 2.47, hall: 2.19, square: 2.35, street: 3.29, courtyard: 3.55,
       corridor: 5.75, market: 3.12, mean: 3.24}
   test_maps:
     protocol: make table (recipes/make_table.py resume=true; 10 x 500-step episodes per test map, seed 0, 4 cameras,
       80x80); evaluated once for this release, after every choice; docs/results.md
-    row: Ours (vision_controller.pt + this switcher + pose_controller.pt with LastSeenMemory)
-    mean_error_deg: {garden: 3.42, urban_city: 3.67, parking_deck: 2.92, atrium: 3.20, mean: 3.30}
-    success_rate: {garden: 0.938, urban_city: 0.912, parking_deck: 0.963, atrium: 0.962, mean: 0.944}
+    row: Ours (vision_controller.pt + this switcher with StillViewGate + pose_controller.pt with LastSeenMemory)
+    mean_error_deg: {garden: 2.64, urban_city: 3.67, parking_deck: 2.76, atrium: 2.16, mean: 2.80}
+    success_rate: {garden: 0.975, urban_city: 0.912, parking_deck: 0.971, atrium: 0.989, mean: 0.962}
+    session12_mean_error_deg: {garden: 3.42, urban_city: 3.67, parking_deck: 2.92, atrium: 3.20, mean: 3.30}
+    session12_success_rate: {garden: 0.938, urban_city: 0.912, parking_deck: 0.963, atrium: 0.962, mean: 0.944}
     previous_release_mean_error_deg: {garden: 5.97, urban_city: 2.07, parking_deck: 4.21, atrium: 5.20, mean: 4.36}
 # What recipes/train_switcher.py wrote:
 what: ensemble (mean of the vision file's own switcher and the crop switcher) (recipes/train_switcher.py) for the
