@@ -205,6 +205,9 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.pose_memory is True and cfg.policy not in (*POLICIES, *SHIPPED_MEMORY_POLICIES):
         raise InvalidValueError(f"pose_memory=true wraps the pose side; policy={cfg.policy} has none (allowed with: "
                                 f"{', '.join((*POLICIES, *SHIPPED_MEMORY_POLICIES))})")
+    if cfg.switcher_threshold is not None and cfg.policy not in VISION_POLICIES:
+        raise InvalidValueError(f"switcher_threshold={cfg.switcher_threshold} sets the learned switcher's threshold; "
+                                f"policy={cfg.policy} has none (allowed with: {', '.join(VISION_POLICIES)})")
     if cfg.policy in TWO_STAGE_POLICIES:
         return evaluate_two_stage(cfg)
     configure_cpu(cfg.num_threads)
@@ -221,7 +224,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
             switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
-            still_view_share=cfg.still_view_share if cfg.uses_still_view() else None)
+            still_view_share=cfg.still_view_share if cfg.uses_still_view() else None,
+            switcher_threshold=cfg.switcher_threshold)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

@@ -385,6 +385,8 @@ class EvaluateConfig:
             ``None``: on for ``ours`` (the shipped system: chosen on the validation worlds), ``false``: off.
         still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
             share of its pixels changed (0: none).
+        switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
+            in place of the one stored in its file (``None``: the file's).
     """
 
     policy: str = "pose"
@@ -409,12 +411,15 @@ class EvaluateConfig:
     consensus_deg: float | None = None
     still_view: bool | None = None
     still_view_share: float = SHIPPED_STILL_VIEW_SHARE
+    switcher_threshold: float | None = None
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
         if self.consensus_deg is not None:
             check_float("consensus_deg", self.consensus_deg, minimum=1e-6)
         check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
+        if self.switcher_threshold is not None:
+            check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True)):
             if on and self.policy != "ours":
                 raise InvalidValueError(f"{name}={getattr(self, name)} relabels the learned switcher's answers: "

@@ -197,12 +197,14 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    return_rollout: bool = False, early_termination: bool | None = None,
                                    pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None,
                                    consensus_deg: float | None = None, still_view_share: float | None = None,
+                                   switcher_threshold: float | None = None,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
     ``switcher_checkpoint``: a switcher file (:func:`~pamc_torchrl.training.checkpoint.save_switcher`,
     e.g. ``recipes/train_switcher.py``'s crop switcher) that replaces the vision-system file's own
-    switcher; the env then renders the crop it reads.
+    switcher; the env then renders the crop it reads. ``switcher_threshold``: the probability above which the
+    switcher says "visible", in place of the one stored in its file.
 
     The images are rendered as the vision controller was trained: its ``image_size``, and the
     shader and shadows of the training settings stored in the file. ``early_termination`` is the
@@ -226,6 +228,10 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
         switcher, _ = load_switcher(switcher_checkpoint, map_location=device, vision_checkpoint=vision_checkpoint)
         if getattr(switcher, "crop_zoom", None) is not None:  # a CropSwitcher, or an ensemble with one
             kwargs["crop_zoom"] = switcher.crop_zoom
+    if switcher_threshold is not None:
+        if not 0.0 < float(switcher_threshold) < 1.0:
+            raise ValueError(f"switcher_threshold={switcher_threshold} must be in (0, 1)")
+        switcher.threshold = float(switcher_threshold)
     return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,

@@ -65,6 +65,18 @@ def test_evaluate_still_view_gate_is_on_for_ours_only():
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=1.5"]))
 
 
+def test_evaluate_switcher_threshold_is_checked_and_for_the_learned_switcher_only():
+    from pamc_torchrl.validation import InvalidValueError
+
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "switcher_threshold=0.4"])
+                           ).switcher_threshold == 0.4
+    with pytest.raises(ValueError, match="switcher_threshold"):
+        evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "switcher_threshold=1.0"]))
+    cfg = evaluate_config(_compose("evaluate", ["policy=pose", "switcher_threshold=0.4"]))
+    with pytest.raises(InvalidValueError, match="switcher_threshold=0.4 sets the learned switcher's threshold; policy=pose"):
+        load_recipe("evaluate").evaluate(cfg)
+
+
 def _tiny(tmp_path: Path, total_frames: int, resume: bool = False):
     return train_pose_config(_compose("train_pose", [
         f"output_dir={tmp_path / 'run'}", f"resume={str(resume).lower()}", "progress=false",

@@ -157,6 +157,18 @@ def test_the_driving_system_has_the_still_view_gate_when_asked(tmp_path, still_v
     assert data["own_label"].all() != still_view
 
 
+def test_an_evaluation_can_set_the_switchers_threshold(tmp_path):
+    vision, pose = _system(tmp_path)  # an untrained own switcher: probabilities near 0.5
+    kwargs = dict(episodes=1, seed=0, max_steps=3, num_cameras=2, return_rollout=True)
+    for threshold, label in ((0.999, 0.0), (0.001, 1.0)):
+        metrics, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room",
+                                                          switcher_threshold=threshold, **kwargs)
+        assert rollout[keys.SWITCH_LABEL].eq(label).all(), threshold
+        assert metrics["switcher_recall"] == label  # the switcher's own figures use the same threshold
+    with pytest.raises(ValueError, match="switcher_threshold=1.0 must be in"):
+        evaluate_shipped_vision_system("ours", vision, pose, "random_room", switcher_threshold=1.0, **kwargs)
+
+
 def test_fit_refuses_one_class_data_and_missing_validation():
     switcher = CropSwitcher(feature_size=0, image_size=(8, 8), channels=(2,), kernel_sizes=(3,), strides=(1,),
                             pools=(2,), crop_feature_size=4, hidden_sizes=(4,))
