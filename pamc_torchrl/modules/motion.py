@@ -5,9 +5,10 @@ mistakes on the validation maps are cameras left staring at the stall or wall th
 called "seeing" for many steps (docs/runs/families/slivers/README.md). Those cameras are still, or swing
 back and forth between two poses, so their image at ``t`` equals the image at ``t - 1`` or ``t - 2``;
 a view with the walking person in it changes from step to step (its legs, its place, the camera
-turning to follow it). On four market validation worlds, "fewer than 0.1 % of the pixels changed
-since one or two steps ago" holds on 88 % of the fully hidden camera-steps labelled seeing and on 1.5 %
-of the visible ones (docs/runs/families/temporal/README.md).
+turning to follow it). On the first four validation worlds of market (courtyard), "no pixel changed since
+one or two steps ago" holds on 84 % (80 %) of the fully hidden camera-steps labelled seeing and on 0.15 %
+(0.02 %) of the visible ones; closed loop it lowers the validation maps' mean error from 2.91 to 2.70 deg
+(docs/runs/families/temporal/README.md).
 
 :class:`StillViewGate` wraps any switcher and relabels as blind every camera whose view changed on at
 most ``max_changed_share`` of its pixels (a pixel changes when one of its channels moves by more than
