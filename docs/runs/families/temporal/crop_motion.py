@@ -11,14 +11,10 @@ import torch
 
 from pamc_torchrl.envs import keys as K
 from pamc_torchrl.evaluation.metrics import valid_step_mask
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from _rollout import shipped_rollout
 
-torch.set_num_threads(1)
 n, scen, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
-m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt",
-                                       scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
-                                       early_termination=False, pose_memory=True, return_rollout=True,
-                                       switcher_checkpoint="checkpoints/switcher_ensemble.pt")
+m, ro = shipped_rollout(n, scen, still_view=False)  # the system as it was before the gate
 lab = ro[K.SWITCH_LABEL][..., 0] > 0.5  # (B, T, N)
 gt = ro[K.GT_VISIBLE][..., 0]
 empty = ~gt & (ro[K.GT_VISIBLE_FRACTION][..., 0] == 0)

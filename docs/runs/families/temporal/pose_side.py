@@ -11,17 +11,12 @@ import torch
 from pamc_torchrl.envs import keys as K
 from pamc_torchrl.evaluation.metrics import valid_step_mask
 from pamc_torchrl.modules.policy import POSE_SIDE
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from _rollout import shipped_rollout
 
-torch.set_num_threads(1)
 n, scen, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
 result = {"map": scen, "worlds": n}
 for policy in ("ours", "gt_gate"):
-    m, ro = evaluate_shipped_vision_system(policy, "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt",
-                                           scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
-                                           early_termination=False, pose_memory=True, return_rollout=True,
-                                           switcher_checkpoint="checkpoints/switcher_ensemble.pt",
-                                           still_view_share=0.0 if policy == "ours" else None)
+    m, ro = shipped_rollout(n, scen, policy=policy)
     valid = valid_step_mask(ro.get(("next", "done")))[..., None]  # (B, T, 1)
     error = ro.get(("next", *K.GT_ERROR)).abs().mean(-1)  # (B, T, N): the Mean Error's per camera-step term
     pose_driven = (ro[K.CONTROLLER] == POSE_SIDE) & valid

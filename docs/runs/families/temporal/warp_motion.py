@@ -17,15 +17,11 @@ import torch.nn.functional as F
 
 from pamc_torchrl.envs import keys as K
 from pamc_torchrl.evaluation.metrics import valid_step_mask
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from _rollout import shipped_rollout
 from pamc_torchrl.world.rig import RigConfig
 
-torch.set_num_threads(1)
 n, scen, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
-m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt",
-                                       scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
-                                       early_termination=False, pose_memory=True, return_rollout=True,
-                                       switcher_checkpoint="checkpoints/switcher_ensemble.pt", still_view_share=0.0)
+m, ro = shipped_rollout(n, scen)  # with the gate
 rig = RigConfig()
 lab = ro[K.SWITCH_LABEL][..., 0] > 0.5  # (B, T, N), after the gate
 gt = ro[K.GT_VISIBLE][..., 0]
