@@ -34,8 +34,7 @@ from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.switcher import CropSwitcher
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
-from pamc_torchrl.modules.systems import freeze, make_phase2_policy
+from pamc_torchrl.modules.systems import freeze, make_shipped_policy
 from pamc_torchrl.training.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
 
 __all__ = ["benchmark_crop"]
@@ -69,8 +68,8 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
                  "crop": freeze(CropSwitcher(feature_size=vision.config.hidden_size, crop_zoom=crop_zoom,
                                              image_size=resolution))}
     # (switcher, keys left out of the stored rollout, StillViewGate after the switcher)
-    variants = {"baseline": ("baseline", (), False), "crop": ("crop", (), False), "crop_lean": ("crop", IMAGE_KEYS, False),
-                "crop_still": ("crop", IMAGE_KEYS, True)}
+    variants = {"baseline": ("baseline", (), False), "crop": ("crop", (), False),
+                "crop_lean": ("crop", IMAGE_KEYS, False), "crop_still": ("crop", IMAGE_KEYS, True)}
     loops = {}
     stored = {}
     envs = []
@@ -79,9 +78,7 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
                              crop_zoom=crop_zoom if switcher_name == "crop" else None)
-        policy = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config,
-                                    still_view_share=SHIPPED_STILL_VIEW_SHARE if still_view else None,
-                                    num_cameras=num_cameras)
+        policy = make_shipped_policy(vision, switcher, pose, base, still_view=still_view)
         env = make_tracking_env(base, policy)
         envs.append(env)
 

@@ -170,13 +170,9 @@ def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
 def make_system(kind: str, env, models: dict[str, Any], cfg: DemoConfig) -> DemoSystem:
     """The policy of ``kind`` for ``env``."""
     if kind == "full":
-        from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
-        from pamc_torchrl.training.phase2 import make_phase2_policy
+        from pamc_torchrl.modules.systems import make_shipped_policy
 
-        base = getattr(env, "base_env", env)
-        policy = make_phase2_policy(models["vision"], models["switcher"], models["pose"], pose_memory=True,
-                                    world=base.config, still_view_share=SHIPPED_STILL_VIEW_SHARE,
-                                    num_cameras=base.num_cameras)  # the shipped system's gates
+        policy = make_shipped_policy(models["vision"], models["switcher"], models["pose"], env)
         switcher = models.get("switcher_file", f"{cfg.vision_checkpoint}'s own")
         return DemoSystem(kind, policy, f"full system: vision controller ({cfg.vision_checkpoint}) + switcher "
                           f"({switcher}) with StillViewGate + pose controller ({cfg.pose_checkpoint}) with "

@@ -41,9 +41,8 @@ from tqdm import tqdm
 from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
 from pamc_torchrl.modules import VisionController
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
-from pamc_torchrl.modules.systems import freeze, make_phase2_policy
+from pamc_torchrl.modules.systems import freeze, make_shipped_policy
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import (
     file_sha256,
@@ -124,9 +123,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
 
     def driver(switcher):
         def drive(env):
-            return make_phase2_policy(vision, switcher, pose, pose_memory=True, world=env.config,
-                                      still_view_share=SHIPPED_STILL_VIEW_SHARE if c.still_view else None,
-                                      num_cameras=c.num_cameras)
+            return make_shipped_policy(vision, switcher, pose, env, still_view=c.still_view)
         return drive
 
     def collect(name: str, scenario: str, worlds: int, seed: int, num_envs: int, drive) -> list[Path]:

@@ -19,7 +19,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.consensus import ConsensusGate
-from pamc_torchrl.modules.motion import StillViewGate
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE, StillViewGate
 from pamc_torchrl.modules.memory import LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -28,8 +28,8 @@ from pamc_torchrl.modules.switcher import GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, make_vision_actor
 from pamc_torchrl.world.simulation import WorldConfig
 
-__all__ = ["POLICIES", "ABLATION_POLICIES", "DAggerPolicy", "freeze", "make_phase2_policy", "make_pose_side", "make_sv_policy",
-           "make_gt_gate_policy"]
+__all__ = ["POLICIES", "ABLATION_POLICIES", "DAggerPolicy", "freeze", "make_phase2_policy", "make_shipped_policy",
+           "make_pose_side", "make_sv_policy", "make_gt_gate_policy"]
 
 POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
 """``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone;
@@ -137,6 +137,17 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))
+
+
+def make_shipped_policy(vision: VisionController, switcher: TensorDictModuleBase, pose: PoseController, env, *,
+                        still_view: bool = True) -> SwitchGatedPolicy:
+    """The full system as shipped, for ``env`` (a base env or one wrapped in transforms): the pose side with
+    :class:`~pamc_torchrl.modules.memory.LastSeenMemory` and, unless ``still_view=False``, the switcher followed by
+    :class:`~pamc_torchrl.modules.motion.StillViewGate` (``SHIPPED_STILL_VIEW_SHARE``)."""
+    base = getattr(env, "base_env", env)
+    return make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config,
+                              still_view_share=SHIPPED_STILL_VIEW_SHARE if still_view else None,
+                              num_cameras=base.num_cameras)
 
 
 class _FilledLike(TensorDictModuleBase):

@@ -446,7 +446,6 @@ class EvaluateConfig:
         """Whether the pose side is wrapped in LastSeenMemory (``pose_memory``; ``None``: ours / gt_gate only)."""
         return self.policy in SHIPPED_MEMORY_POLICIES if self.pose_memory is None else bool(self.pose_memory)
 
-
     def uses_still_view(self) -> bool:
         """Whether the switcher is wrapped in StillViewGate (``still_view``; ``None``: ours only)."""
         return self.policy == "ours" if self.still_view is None else bool(self.still_view)

@@ -45,7 +45,8 @@ from pamc_torchrl.training.checkpoint import (
     warm_start_vision_system,
 )
 from pamc_torchrl.training.plots import dagger_to_a2c_frames, plot_vision_curve
-from pamc_torchrl.training.rollouts import GATE_IMAGE_KEYS, IMAGE_KEYS, deterministic_rollout, make_base_env, make_tracking_env
+from pamc_torchrl.training.rollouts import (GATE_IMAGE_KEYS, IMAGE_KEYS, deterministic_rollout, make_base_env,
+                                            make_tracking_env)
 
 __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ABLATION_POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss",
@@ -177,7 +178,8 @@ def evaluate_vision_system(
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config)
     else:
         policy = make_sv_policy(vision, switcher)
-    rollout = deterministic_rollout(base, policy, max_steps, exclude=GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS)
+    exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS
+    rollout = deterministic_rollout(base, policy, max_steps, exclude=exclude)
     metrics = tracking_metrics(rollout)
     valid = valid_step_mask(rollout.get(("next", "done")))
     metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))

@@ -23,8 +23,8 @@ from pamc_torchrl.evaluation.metrics import blind_metrics_by_seeing, tracking_me
 from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.switcher import RandomSwitcher
 
-__all__ = ["ENV_KINDS", "GATE_IMAGE_KEYS", "IMAGE_KEYS", "make_base_env", "make_tracking_env", "rollout_without", "deterministic_rollout",
-           "evaluate_gated_system", "batch_statistics"]
+__all__ = ["ENV_KINDS", "GATE_IMAGE_KEYS", "IMAGE_KEYS", "make_base_env", "make_tracking_env", "rollout_without",
+           "deterministic_rollout", "evaluate_gated_system", "batch_statistics"]
 
 #: ``env=`` choices: the analytic pose env, and the SAPIEN-rendered env (when installed).
 ENV_KINDS: tuple[str, ...] = ("pose", "sapien")

@@ -39,8 +39,8 @@ from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
-__all__ = ["DAGGER_DRIVERS", "SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher", "score_switcher",
-           "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
+__all__ = ["DAGGER_DRIVERS", "SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
+           "score_switcher", "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
            "train_switcher_config"]
 
 DAGGER_DRIVERS: tuple[str, ...] = ("fitted", "exported")
