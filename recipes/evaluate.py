@@ -225,7 +225,7 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
             switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
             still_view_share=cfg.still_view_share if cfg.uses_still_view() else None,
-            switcher_threshold=cfg.switcher_threshold)
+            switcher_threshold=cfg.switcher_threshold, still_view_lags=tuple(cfg.still_view_lags))
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

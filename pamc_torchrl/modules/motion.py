@@ -37,11 +37,14 @@ from torchrl.envs.transforms import TensorDictPrimer
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.switcher import SwitcherGate
 
-__all__ = ["SHIPPED_STILL_VIEW_SHARE", "StillViewGate", "changed_share"]
+__all__ = ["SHIPPED_STILL_VIEW_LAGS", "SHIPPED_STILL_VIEW_SHARE", "StillViewGate", "changed_share"]
 
 SHIPPED_STILL_VIEW_SHARE = 0.0
 """The shipped system's ``max_changed_share``: a view counts as still when no pixel changed (chosen before any
 closed-loop run, from the offline study; validated on the validation worlds)."""
+
+SHIPPED_STILL_VIEW_LAGS: tuple[int, ...] = (1, 2)
+"""The shipped system's ``lags``: the steps back a view is compared with."""
 
 _RESET_KEY = "_reset"
 
@@ -97,7 +100,7 @@ class StillViewGate(SwitcherGate):
     """
 
     def __init__(self, switcher: TensorDictModuleBase, num_cameras: int, image_size: Sequence[int], *,
-                 max_changed_share: float = 0.0, delta: float = 8.0, lags: Sequence[int] = (1, 2),
+                 max_changed_share: float = 0.0, delta: float = 8.0, lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
                  pixels_key=keys.PIXELS, label_key=keys.SWITCH_LABEL, init_key=keys.IS_INIT,
                  history_key=keys.VIEW_HISTORY, steps_key=keys.VIEW_HISTORY_STEPS) -> None:
         super().__init__(switcher, label_key)

@@ -13,13 +13,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.consensus import ConsensusGate
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE, StillViewGate
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE, StillViewGate
 from pamc_torchrl.modules.memory import LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -117,7 +119,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        pose: PoseController, *, pose_memory: bool = False,
                        world: WorldConfig | None = None, consensus_deg: float | None = None,
-                       still_view_share: float | None = None, num_cameras: int | None = None) -> SwitchGatedPolicy:
+                       still_view_share: float | None = None, num_cameras: int | None = None,
+                       still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -127,13 +130,15 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
     ``max_changed_share`` (a seeing camera whose view is the same as one or two steps ago is relabelled blind);
-    it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``.
+    it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``;
+    ``still_view_lags``: the gate's ``lags`` (the steps back a view is compared with).
     Both gates: the still-view gate first.
     """
     if still_view_share is not None:
         if num_cameras is None:
             raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")
-        switcher = StillViewGate(switcher, num_cameras, vision.config.image_size, max_changed_share=still_view_share)
+        switcher = StillViewGate(switcher, num_cameras, vision.config.image_size, max_changed_share=still_view_share,
+                                 lags=still_view_lags)
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))
@@ -143,7 +148,7 @@ def make_shipped_policy(vision: VisionController, switcher: TensorDictModuleBase
                         still_view: bool = True) -> SwitchGatedPolicy:
     """The full system as shipped, for ``env`` (a base env or one wrapped in transforms): the pose side with
     :class:`~pamc_torchrl.modules.memory.LastSeenMemory` and, unless ``still_view=False``, the switcher followed by
-    :class:`~pamc_torchrl.modules.motion.StillViewGate` (``SHIPPED_STILL_VIEW_SHARE``)."""
+    :class:`~pamc_torchrl.modules.motion.StillViewGate` (``SHIPPED_STILL_VIEW_SHARE``, ``SHIPPED_STILL_VIEW_LAGS``)."""
     base = getattr(env, "base_env", env)
     return make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config,
                               still_view_share=SHIPPED_STILL_VIEW_SHARE if still_view else None,

@@ -14,7 +14,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
@@ -385,6 +385,7 @@ class EvaluateConfig:
             ``None``: on for ``ours`` (the shipped system: chosen on the validation worlds), ``false``: off.
         still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
             share of its pixels changed (0: none).
+        still_view_lags: the steps back the gate compares a view with (``SHIPPED_STILL_VIEW_LAGS``).
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the one stored in its file (``None``: the file's).
     """
@@ -411,6 +412,7 @@ class EvaluateConfig:
     consensus_deg: float | None = None
     still_view: bool | None = None
     still_view_share: float = SHIPPED_STILL_VIEW_SHARE
+    still_view_lags: list[int] = field(default_factory=lambda: list(SHIPPED_STILL_VIEW_LAGS))
     switcher_threshold: float | None = None
 
     def __post_init__(self) -> None:
@@ -418,6 +420,10 @@ class EvaluateConfig:
         if self.consensus_deg is not None:
             check_float("consensus_deg", self.consensus_deg, minimum=1e-6)
         check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
+        if not self.still_view_lags:
+            raise InvalidValueError("still_view_lags=[] must name one or more step counts >= 1, e.g. [1, 2]")
+        for i, lag in enumerate(self.still_view_lags):
+            check_int(f"still_view_lags[{i}]", lag, minimum=1, hint="steps back the view is compared with")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True)):

@@ -14,6 +14,7 @@ curve in :mod:`pamc_torchrl.training.plots`.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import torch
@@ -21,6 +22,7 @@ from tensordict import TensorDictBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS
 from pamc_torchrl.modules.policy import VISION_SIDE
 from pamc_torchrl.modules.pose import PoseController
 from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, LearnedSwitcher
@@ -126,6 +128,7 @@ def evaluate_vision_system(
     pose_memory: bool = False,
     consensus_deg: float | None = None,
     still_view_share: float | None = None,
+    still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -149,6 +152,7 @@ def evaluate_vision_system(
         still_view_share: ``ours``: relabel a seeing camera whose view changed on at most this share of its
             pixels since one or two steps ago as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
             ``None``: off.
+        still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -173,7 +177,7 @@ def evaluate_vision_system(
     if policy_name == "ours":
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
-                                    num_cameras=num_cameras)
+                                    num_cameras=num_cameras, still_view_lags=still_view_lags)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config)
     else:
@@ -200,6 +204,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None,
                                    consensus_deg: float | None = None, still_view_share: float | None = None,
                                    switcher_threshold: float | None = None,
+                                   still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
@@ -238,4 +243,4 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,
                                   pose_memory=pose_memory, consensus_deg=consensus_deg,
-                                  still_view_share=still_view_share)
+                                  still_view_share=still_view_share, still_view_lags=still_view_lags)
