@@ -81,7 +81,9 @@ def pose_side_factory(cfg: EvaluateConfig):
 
     def with_memory(env):
         inner = side(env)
-        return LastSeenMemory.from_env(env, make_pose_actor(inner) if isinstance(inner, PoseController) else inner)
+        extra = {} if cfg.memory_start_at_aim is None else {"start_at_aim": bool(cfg.memory_start_at_aim)}
+        return LastSeenMemory.from_env(env, make_pose_actor(inner) if isinstance(inner, PoseController) else inner,
+                                       **extra)
 
     return with_memory
 
@@ -225,7 +227,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
             switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
             still_view_share=cfg.still_view_share if cfg.uses_still_view() else None,
-            switcher_threshold=cfg.switcher_threshold, still_view_lags=tuple(cfg.still_view_lags))
+            switcher_threshold=cfg.switcher_threshold, still_view_lags=tuple(cfg.still_view_lags),
+            memory_start_at_aim=cfg.memory_start_at_aim)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

@@ -90,8 +90,8 @@ VIEW_HISTORY = (GROUP, "view_history")
 VIEW_HISTORY_STEPS = (GROUP, "view_history_steps")
 """float ``(*batch, N, 1)``: how many of ``VIEW_HISTORY``'s images are from this episode."""
 TARGET_MEMORY = "target_memory"
-"""float ``(*batch, 8)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
-estimate, its velocity, steps since seen, valid; ``memory.MEMORY_FIELDS``)."""
+"""float ``(*batch, 9)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
+estimate, its velocity, steps since seen, valid, start prior; ``memory.MEMORY_FIELDS``)."""
 ADVANTAGE = (GROUP, "advantage")
 """float ``(*batch, N, 1)``: GAE advantage written by the gated A2C loss's value estimator."""
 VALUE_TARGET = (GROUP, "value_target")

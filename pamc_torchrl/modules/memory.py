@@ -19,8 +19,16 @@ the greedy rule of :func:`~pamc_torchrl.modules.baselines.aim_actions`. Where a 
 wrapped pose side's proposal is kept unchanged, so in phase 1's episode mode, where at least one
 camera always sees, the wrapper changes nothing.
 
-The state lives in the TensorDict at ``memory_key`` (``(*batch, 8)``: position, velocity,
-steps since seen, valid), carried from step to step by the primer of
+With ``start_at_aim``, a world that has not been seen yet starts from where its cameras' axes meet at
+the episode start: the envs start every camera aimed at the person (give or take
+``WorldConfig.init_yaw_noise_deg`` / ``init_pitch_noise_deg``, for every mount without a given aim), so that
+point is about 5 deg off for the cameras against 15-28 deg for the middle of the set (validation maps, 30
+worlds each). That prior is held (no velocity) until a camera sees; it matters where the person starts hidden
+from every camera (street: 6 of 30 worlds). Turn it off where the cameras start aimed elsewhere
+(``Layout.camera_aim_given``).
+
+The state lives in the TensorDict at ``memory_key`` (``(*batch, 9)``: position, velocity,
+steps since seen, valid, start prior), carried from step to step by the primer of
 :meth:`LastSeenMemory.make_tensordict_primer` (``get_env_transforms_from_module(policy)`` finds
 it) and cleared at episode starts by ``"is_init"``.
 
@@ -49,7 +57,7 @@ MEMORY_KEY = keys.TARGET_MEMORY
 """Root key of the per-world memory state (``keys.TARGET_MEMORY``)."""
 
 #: Layout of the last dimension of the memory state.
-MEMORY_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "vx_m", "vy_m", "vz_m", "unseen_steps", "valid")
+MEMORY_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "vx_m", "vy_m", "vz_m", "unseen_steps", "valid", "start_prior")
 
 _RESET_KEY = "_reset"
 
@@ -74,6 +82,9 @@ class LastSeenMemory(TensorDictModuleBase):
             one-step misses are left to the wrapped pose side).
         keep_zoom: the memory only turns the cameras, it does not change their zoom.
         aim_height_m: height of the plane prior of the one-seeing-camera estimate.
+        start_at_aim: at an episode start, the state starts from the point every camera's axis points at
+            (the envs start the cameras aimed at the person); it is kept, without a velocity, until a camera
+            sees. ``False``: nothing is known until a camera sees.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -89,7 +100,7 @@ class LastSeenMemory(TensorDictModuleBase):
         >>> policy = make_phase1_policy(base, side, seed=0)
         >>> env = TransformedEnv(base, get_env_transforms_from_module(policy))
         >>> env.rollout(5, policy)[MEMORY_KEY].shape
-        torch.Size([2, 5, 8])
+        torch.Size([2, 5, 9])
     """
 
     def __init__(
@@ -105,6 +116,7 @@ class LastSeenMemory(TensorDictModuleBase):
         min_unseen_steps: int = 3,
         keep_zoom: bool = False,
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+        start_at_aim: bool = False,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -134,6 +146,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.min_unseen_steps = int(min_unseen_steps)
         self.keep_zoom = bool(keep_zoom)
         self.aim_height_m = float(aim_height_m)
+        self.start_at_aim = bool(start_at_aim)
         self.pose_key, self.label_key, self.init_key = pose_key, label_key, init_key
         self.action_key, self.memory_key = action_key, memory_key
         self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key]))
@@ -149,7 +162,7 @@ class LastSeenMemory(TensorDictModuleBase):
         """One step of the state.
 
         Args:
-            memory: ``(*batch, 8)`` previous state (zeros: nothing seen yet).
+            memory: ``(*batch, 9)`` previous state (zeros: nothing seen yet).
             pose: ``(*batch, N, 6)`` poses.
             seeing: ``(*batch, N)`` bool labels.
 
@@ -157,13 +170,14 @@ class LastSeenMemory(TensorDictModuleBase):
             The new state and the ``(*batch, 3)`` point the blind cameras aim at when none sees.
         """
         position, velocity = memory[..., 0:3], memory[..., 3:6]
-        unseen, valid = memory[..., 6:7], memory[..., 7:8] > 0.5
+        unseen, valid, prior = memory[..., 6:7], memory[..., 7:8] > 0.5, memory[..., 8:9] > 0.5
         any_seen = seeing.sum(-1, keepdim=True) >= self.update_min_seeing
         estimate = triangulate_poses(pose, seeing.to(pose.dtype), reward=self.reward, zoom_range=self.rig.zoom_range,
                                      aim_height_m=self.aim_height_m)
         step_velocity = (estimate - position) / (unseen + 1.0)
         step_velocity = step_velocity * torch.tensor([1.0, 1.0, 0.0], dtype=pose.dtype, device=pose.device)
-        blended = torch.where(valid, (1.0 - self.smoothing) * velocity + self.smoothing * step_velocity,
+        # (the start prior is no sighting: no velocity from it to the first estimate)
+        blended = torch.where(valid & ~prior, (1.0 - self.smoothing) * velocity + self.smoothing * step_velocity,
                               torch.zeros_like(velocity))
         speed = blended.norm(dim=-1, keepdim=True)
         blended = blended * (self.max_speed_m_per_step / speed.clamp(min=1e-9)).clamp(max=1.0)
@@ -171,8 +185,20 @@ class LastSeenMemory(TensorDictModuleBase):
         new_velocity = torch.where(any_seen, blended, velocity)
         new_unseen = torch.where(any_seen, torch.zeros_like(unseen), unseen + valid.to(unseen.dtype))
         new_valid = (valid | any_seen).to(memory.dtype)  # (fewer seeing than update_min_seeing: counts as unseen)
-        state = torch.cat([new_position, new_velocity, new_unseen, new_valid], dim=-1)
+        new_prior = (prior & ~any_seen).to(memory.dtype)
+        state = torch.cat([new_position, new_velocity, new_unseen, new_valid, new_prior], dim=-1)
         return state, new_position + new_velocity * new_unseen
+
+    def start_state(self, pose: torch.Tensor) -> torch.Tensor:
+        """``(*batch, 9)`` state at an episode start: zeros, or (``start_at_aim``) the point every camera aims at."""
+        state = torch.zeros(*pose.shape[:-2], len(MEMORY_FIELDS), dtype=pose.dtype, device=pose.device)
+        if not self.start_at_aim:
+            return state
+        state[..., 0:3] = triangulate_poses(pose, torch.ones(pose.shape[:-1], dtype=pose.dtype, device=pose.device),
+                                            reward=self.reward, zoom_range=self.rig.zoom_range,
+                                            aim_height_m=self.aim_height_m)
+        state[..., 7:9] = 1.0  # valid, a start prior
+        return state
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict = self.pose_side(tensordict)
@@ -184,7 +210,8 @@ class LastSeenMemory(TensorDictModuleBase):
             memory = torch.zeros(*batch, len(MEMORY_FIELDS), dtype=pose.dtype, device=pose.device)
         is_init = tensordict.get(self.init_key, None)
         if is_init is not None:
-            memory = torch.where(is_init.reshape(*batch, 1).bool(), torch.zeros_like(memory), memory.to(pose.dtype))
+            start = is_init.reshape(*batch, 1).bool()
+            memory = torch.where(start, self.start_state(pose), memory.to(pose.dtype))
         state, point = self.update(memory, pose, seeing)
         proposal = tensordict.get(self.action_key)
         # (*batch, 1): nobody sees, something was seen, not longer ago than the horizon
@@ -202,4 +229,4 @@ class LastSeenMemory(TensorDictModuleBase):
 
     def extra_repr(self) -> str:
         return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
-                f"max_speed_m_per_step={self.max_speed_m_per_step}")
+                f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}")

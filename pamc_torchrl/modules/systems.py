@@ -103,29 +103,33 @@ def freeze(module: torch.nn.Module) -> torch.nn.Module:
     return module
 
 
-def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None
-                   ) -> TensorDictModuleBase:
+def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None,
+                   memory_start_at_aim: bool | None = None) -> TensorDictModuleBase:
     """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
+    ``memory_start_at_aim``: the memory's ``start_at_aim`` (``None``: its default).
     """
     actor = make_pose_actor(pose)
     if not pose_memory:
         return actor
     world = world or WorldConfig()
-    return LastSeenMemory(actor, rig=world.rig, reward=world.reward)
+    extra = {} if memory_start_at_aim is None else {"start_at_aim": bool(memory_start_at_aim)}
+    return LastSeenMemory(actor, rig=world.rig, reward=world.reward, **extra)
 
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        pose: PoseController, *, pose_memory: bool = False,
                        world: WorldConfig | None = None, consensus_deg: float | None = None,
                        still_view_share: float | None = None, num_cameras: int | None = None,
-                       still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS) -> SwitchGatedPolicy:
+                       still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
+                       memory_start_at_aim: bool | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
     camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
-    with the rig and reward rule of ``world`` (the env's ``config``).
+    with the rig and reward rule of ``world`` (the env's ``config``); ``memory_start_at_aim``: its ``start_at_aim``
+    (``None``: its default).
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.consensus.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
@@ -141,7 +145,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                                  lags=still_view_lags)
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
-    return SwitchGatedPolicy(make_vision_actor(vision), switcher, make_pose_side(pose, pose_memory, world))
+    return SwitchGatedPolicy(make_vision_actor(vision), switcher,
+                             make_pose_side(pose, pose_memory, world, memory_start_at_aim))
 
 
 def make_shipped_policy(vision: VisionController, switcher: TensorDictModuleBase, pose: PoseController, env, *,
@@ -190,7 +195,8 @@ def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = 
 
 
 def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController, *,
-                        pose_memory: bool = False, world: WorldConfig | None = None) -> SwitchGatedPolicy:
+                        pose_memory: bool = False, world: WorldConfig | None = None,
+                        memory_start_at_aim: bool | None = None) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
@@ -199,4 +205,4 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
     from tensordict.nn import TensorDictSequential
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
-                             make_pose_side(pose, pose_memory, world))
+                             make_pose_side(pose, pose_memory, world, memory_start_at_aim))

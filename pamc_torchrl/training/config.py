@@ -386,6 +386,8 @@ class EvaluateConfig:
         still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
             share of its pixels changed (0: none).
         still_view_lags: the steps back the gate compares a view with (``SHIPPED_STILL_VIEW_LAGS``).
+        memory_start_at_aim: with the memory (``pose_memory``), start each episode from the point the cameras
+            aim at (``LastSeenMemory.start_at_aim``); ``None``: its default.
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the one stored in its file (``None``: the file's).
     """
@@ -413,6 +415,7 @@ class EvaluateConfig:
     still_view: bool | None = None
     still_view_share: float = SHIPPED_STILL_VIEW_SHARE
     still_view_lags: list[int] = field(default_factory=lambda: list(SHIPPED_STILL_VIEW_LAGS))
+    memory_start_at_aim: bool | None = None
     switcher_threshold: float | None = None
 
     def __post_init__(self) -> None:

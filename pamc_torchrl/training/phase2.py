@@ -129,6 +129,7 @@ def evaluate_vision_system(
     consensus_deg: float | None = None,
     still_view_share: float | None = None,
     still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
+    memory_start_at_aim: bool | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -153,6 +154,7 @@ def evaluate_vision_system(
             pixels since one or two steps ago as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
             ``None``: off.
         still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with).
+        memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -177,9 +179,11 @@ def evaluate_vision_system(
     if policy_name == "ours":
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
-                                    num_cameras=num_cameras, still_view_lags=still_view_lags)
+                                    num_cameras=num_cameras, still_view_lags=still_view_lags,
+                                    memory_start_at_aim=memory_start_at_aim)
     elif policy_name == "gt_gate":
-        policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config)
+        policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
+                                     memory_start_at_aim=memory_start_at_aim)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS
@@ -205,6 +209,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    consensus_deg: float | None = None, still_view_share: float | None = None,
                                    switcher_threshold: float | None = None,
                                    still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
+                                   memory_start_at_aim: bool | None = None,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
@@ -243,4 +248,5 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                   episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,
                                   pose_memory=pose_memory, consensus_deg=consensus_deg,
-                                  still_view_share=still_view_share, still_view_lags=still_view_lags)
+                                  still_view_share=still_view_share, still_view_lags=still_view_lags,
+                                  memory_start_at_aim=memory_start_at_aim)

@@ -23,6 +23,7 @@ consensus_deg: null     # policy=ours: a camera called seeing this many degrees 
 still_view: null        # policy=ours: a camera called seeing whose view is the same as 1 or 2 steps ago is relabelled blind (StillViewGate); null: on for ours, false: off
 still_view_share: 0.0   # the view counts as the same when at most this share of its pixels changed
 still_view_lags: [1, 2] # the steps back the view is compared with
+memory_start_at_aim: null # with pose_memory: start each episode from the point the cameras aim at; null: LastSeenMemory's default
 switcher_threshold: null # env=sapien: the learned switcher says visible above this probability; null: the one in its file
 
 switcher:

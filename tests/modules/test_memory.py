@@ -75,6 +75,29 @@ def test_the_memory_waits_min_unseen_steps_and_stops_after_the_horizon_and_at_an
     assert restarted[MEMORY_KEY][0, 7] == 0 and torch.equal(restarted[keys.POSE_ACTION], torch.zeros(1, 4).long())
 
 
+@pytest.mark.parametrize("start_at_aim", [False, True])
+def test_start_at_aim_holds_where_the_cameras_pointed_at_the_episode_start_until_one_sees(start_at_aim):
+    memory = LastSeenMemory(HoldStill(), horizon_steps=10, min_unseen_steps=2, start_at_aim=start_at_aim)
+    start = torch.tensor([2.0, -1.0, 0.875])
+    pose = _poses_at(start, POSITIONS)
+    out = _step(memory, pose, torch.zeros(4), init=True)  # the person starts hidden from every camera
+    state = out[MEMORY_KEY]
+    turned = pose + torch.tensor([0, 0, 0, 0.0, 30.0, 0])  # the pose side has turned them away since
+    out = _step(memory, turned, torch.zeros(4), state=state)
+    if not start_at_aim:
+        assert state[0, 7] == 0 and torch.equal(out[keys.POSE_ACTION], torch.zeros(1, 4).long())
+        return
+    torch.testing.assert_close(state[0, :3], triangulate_poses(pose[None], torch.ones(1, 4))[0])
+    assert state[0, 3:6].abs().max() == 0 and state[0, 8] == 1  # no velocity; a start prior
+    # from the 2nd unseen step on, every camera turns back toward the start point
+    assert torch.equal(out[keys.POSE_ACTION], aim_actions(turned[None], state[:, :3], memory.rig, memory.reward))
+    # the first sighting replaces the prior and gives no velocity (the prior was no sighting)
+    seen_at = torch.tensor([4.0, 1.0, 0.875])
+    seen = _step(memory, _poses_at(seen_at, POSITIONS), torch.tensor([1, 1, 0, 0]), state=out[MEMORY_KEY])
+    assert seen[MEMORY_KEY][0, 8] == 0 and seen[MEMORY_KEY][0, 3:6].abs().max() == 0
+    torch.testing.assert_close(seen[MEMORY_KEY][0, :2], seen_at[:2], atol=0.05, rtol=0)
+
+
 def test_in_an_env_rollout_the_primer_carries_the_state_and_episode_mode_is_unchanged():
     """In phase 1's episode mode a camera always sees, so the wrapper never overrides."""
     base = PoseTrackingEnv("garden", num_envs=2, num_cameras=4, seed=3)
