@@ -427,6 +427,10 @@ class EvaluateConfig:
             raise InvalidValueError("still_view_lags=[] must name one or more step counts >= 1, e.g. [1, 2]")
         for i, lag in enumerate(self.still_view_lags):
             check_int(f"still_view_lags[{i}]", lag, minimum=1, hint="steps back the view is compared with")
+        if self.memory_start_at_aim is not None and not self.uses_pose_memory():
+            raise InvalidValueError(f"memory_start_at_aim={self.memory_start_at_aim} sets LastSeenMemory's start; "
+                                    f"policy={self.policy} runs without it here (pose_memory={self.pose_memory}; "
+                                    "on by default for ours / gt_gate, pose_memory=true for the phase-1 policies)")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True)):

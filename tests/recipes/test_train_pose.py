@@ -63,6 +63,24 @@ def test_evaluate_still_view_gate_is_on_for_ours_only():
         evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien", "still_view=true"]))
     with pytest.raises(ValueError, match="still_view_share"):
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=1.5"]))
+    from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS
+
+    assert tuple(cfg.still_view_lags) == SHIPPED_STILL_VIEW_LAGS
+    lags = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_lags=[1,2,3]"]))
+    assert lags.still_view_lags == [1, 2, 3]
+    for bad, match in (("[0]", r"still_view_lags\[0\]=0"), ("[]", "still_view_lags=\\[\\]")):
+        with pytest.raises(ValueError, match=match):
+            evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", f"still_view_lags={bad}"]))
+
+
+def test_evaluate_memory_start_at_aim_needs_the_memory():
+    assert evaluate_config(_compose("evaluate", [])).memory_start_at_aim is None
+    cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_start_at_aim=true"]))
+    assert cfg.memory_start_at_aim is True and cfg.uses_pose_memory()
+    assert evaluate_config(_compose("evaluate", ["policy=triangulation", "pose_memory=true",
+                                                 "memory_start_at_aim=false"])).memory_start_at_aim is False
+    with pytest.raises(ValueError, match="memory_start_at_aim=True .* policy=triangulation runs without it"):
+        evaluate_config(_compose("evaluate", ["policy=triangulation", "memory_start_at_aim=true"]))
 
 
 def test_evaluate_switcher_threshold_is_checked_and_for_the_learned_switcher_only():
