@@ -19,13 +19,14 @@ the greedy rule of :func:`~pamc_torchrl.modules.baselines.aim_actions`. Where a 
 wrapped pose side's proposal is kept unchanged, so in phase 1's episode mode, where at least one
 camera always sees, the wrapper changes nothing.
 
-With ``start_at_aim``, a world that has not been seen yet starts from where its cameras' axes meet at
-the episode start: the envs start every camera aimed at the person (give or take
+With ``start_at_aim`` (the default), a world that has not been seen yet starts from where its cameras' axes meet
+at the episode start: the envs start every camera aimed at the person (give or take
 ``WorldConfig.init_yaw_noise_deg`` / ``init_pitch_noise_deg``, for every mount without a given aim), so that
 point is about 5 deg off for the cameras against 15-28 deg for the middle of the set (validation maps, 30
 worlds each). That prior is held (no velocity) until a camera sees; it matters where the person starts hidden
 from every camera (street: 6 of 30 worlds). Turn it off where the cameras start aimed elsewhere
-(``Layout.camera_aim_given``).
+(``Layout.camera_aim_given``). On the validation maps it lowers street's Mean Error from 2.74 to 1.89 deg
+(docs/runs/families/long_occlusion/README.md).
 
 The state lives in the TensorDict at ``memory_key`` (``(*batch, 9)``: position, velocity,
 steps since seen, valid, start prior), carried from step to step by the primer of
@@ -84,7 +85,7 @@ class LastSeenMemory(TensorDictModuleBase):
         aim_height_m: height of the plane prior of the one-seeing-camera estimate.
         start_at_aim: at an episode start, the state starts from the point every camera's axis points at
             (the envs start the cameras aimed at the person); it is kept, without a velocity, until a camera
-            sees. ``False``: nothing is known until a camera sees.
+            sees. ``False``: nothing is known until a camera sees (the memory before session 16).
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -116,7 +117,7 @@ class LastSeenMemory(TensorDictModuleBase):
         min_unseen_steps: int = 3,
         keep_zoom: bool = False,
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
-        start_at_aim: bool = False,
+        start_at_aim: bool = True,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,

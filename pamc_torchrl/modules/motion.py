@@ -8,7 +8,10 @@ a view with the walking person in it changes from step to step (its legs, its pl
 turning to follow it). On the first four validation worlds of market (courtyard), "no pixel changed since
 one or two steps ago" holds on 84 % (80 %) of the fully hidden camera-steps labelled seeing and on 0.15 %
 (0.02 %) of the visible ones; closed loop it lowers the validation maps' mean error from 2.91 to 2.70 deg
-(docs/runs/families/temporal/README.md).
+(docs/runs/families/temporal/README.md). A rig caught in a longer cycle (two steps driven by the vision side on
+a distractor, two by the pose side back, and again) repeats its views 4 or 6 steps apart: the shipped gate compares
+with each of the last 8 views, which lowers the validation mean further, 2.70 -> 2.66 deg
+(docs/runs/families/long_occlusion/README.md).
 
 :class:`StillViewGate` wraps any switcher and relabels as blind every camera whose view changed on at
 most ``max_changed_share`` of its pixels (a pixel changes when one of its channels moves by more than
@@ -43,8 +46,10 @@ SHIPPED_STILL_VIEW_SHARE = 0.0
 """The shipped system's ``max_changed_share``: a view counts as still when no pixel changed (chosen before any
 closed-loop run, from the offline study; validated on the validation worlds)."""
 
-SHIPPED_STILL_VIEW_LAGS: tuple[int, ...] = (1, 2)
-"""The shipped system's ``lags``: the steps back a view is compared with."""
+SHIPPED_STILL_VIEW_LAGS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
+"""The shipped system's ``lags``: a view is compared with each of the last 8 (a still camera, one swinging between
+two poses, and the rig cycles of 4 and 6 steps that the first two lags leave; chosen from the offline count of
+``docs/runs/families/long_occlusion/lag_repeats.py``, then validated)."""
 
 _RESET_KEY = "_reset"
 
@@ -64,7 +69,7 @@ def changed_share(view: torch.Tensor, before: torch.Tensor, delta: float) -> tor
 
 
 class StillViewGate(SwitcherGate):
-    """Switcher wrapper: a camera labelled seeing whose view is the same as one or two steps ago is blind.
+    """Switcher wrapper: a camera labelled seeing whose view is the same as one of its last few is blind.
 
     Args:
         switcher: the wrapped switcher (writes ``label_key``; its probability is left as it is, so the
@@ -75,7 +80,7 @@ class StillViewGate(SwitcherGate):
             (0: none; 0.001: fewer than the 0.1 % of the image that the visibility label counts as a person).
         delta: a pixel changed when one of its channels moved by more than this (of 255).
         lags: the steps back the view is compared with (``(1, 2)``: a still camera and one swinging
-            between two poses).
+            between two poses; the default, :data:`SHIPPED_STILL_VIEW_LAGS`: the last 8).
         pixels_key, label_key, init_key: inputs (images ``(*batch, N, 3, H, W)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``); the label is written.
         history_key, steps_key: where the last images and their count are kept.

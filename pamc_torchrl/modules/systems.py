@@ -133,7 +133,7 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.consensus.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
-    ``max_changed_share`` (a seeing camera whose view is the same as one or two steps ago is relabelled blind);
+    ``max_changed_share`` (a seeing camera whose view is the same as one of its last few is relabelled blind);
     it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``;
     ``still_view_lags``: the gate's ``lags`` (the steps back a view is compared with).
     Both gates: the still-view gate first.

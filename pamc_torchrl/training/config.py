@@ -380,12 +380,12 @@ class EvaluateConfig:
         consensus_deg: ``policy=ours``: a camera the switcher calls seeing whose axis is this many
             degrees off the other seeing cameras' target estimate is relabelled blind
             (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
-        still_view: ``policy=ours``: a camera the switcher calls seeing whose view is the same as one or two
-            steps ago is relabelled blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
+        still_view: ``policy=ours``: a camera the switcher calls seeing whose view is the same as one of its
+            last ``still_view_lags`` views is relabelled blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
             ``None``: on for ``ours`` (the shipped system: chosen on the validation worlds), ``false``: off.
         still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
             share of its pixels changed (0: none).
-        still_view_lags: the steps back the gate compares a view with (``SHIPPED_STILL_VIEW_LAGS``).
+        still_view_lags: the steps back the gate compares a view with (``SHIPPED_STILL_VIEW_LAGS``: 1 to 8).
         memory_start_at_aim: with the memory (``pose_memory``), start each episode from the point the cameras
             aim at (``LastSeenMemory.start_at_aim``); ``None``: its default.
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",

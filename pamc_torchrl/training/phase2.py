@@ -151,7 +151,7 @@ def evaluate_vision_system(
         consensus_deg: ``ours``: relabel a seeing camera this far off the other seeing cameras' target
             estimate as blind (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
         still_view_share: ``ours``: relabel a seeing camera whose view changed on at most this share of its
-            pixels since one or two steps ago as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
+            pixels since one of its last few views as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
             ``None``: off.
         still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with).
         memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).

@@ -20,10 +20,10 @@ early_termination: null # null: the map's default (random_room ends episodes onc
 scenario_modules: []     # modules (or .py files) that register your maps; scenario= may also be a map file (.yaml/.json)
 pose_memory: null       # true: when no camera has seen for 3 steps, aim all at the last seen target moved on (pose side only); null: on for ours / gt_gate
 consensus_deg: null     # policy=ours: a camera called seeing this many degrees off the other seeing cameras' target estimate is relabelled blind; null: off
-still_view: null        # policy=ours: a camera called seeing whose view is the same as 1 or 2 steps ago is relabelled blind (StillViewGate); null: on for ours, false: off
+still_view: null        # policy=ours: a camera called seeing whose view is the same as one of its last still_view_lags is relabelled blind (StillViewGate); null: on for ours, false: off
 still_view_share: 0.0   # the view counts as the same when at most this share of its pixels changed
-still_view_lags: [1, 2] # the steps back the view is compared with
-memory_start_at_aim: null # with pose_memory: start each episode from the point the cameras aim at; null: LastSeenMemory's default
+still_view_lags: [1, 2, 3, 4, 5, 6, 7, 8]  # the steps back the view is compared with
+memory_start_at_aim: null # with pose_memory: start each episode from the point the cameras aim at (false: from nothing); null: LastSeenMemory's default (true)
 switcher_threshold: null # env=sapien: the learned switcher says visible above this probability; null: the one in its file
 
 switcher:

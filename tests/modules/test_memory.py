@@ -72,7 +72,9 @@ def test_the_memory_waits_min_unseen_steps_and_stops_after_the_horizon_and_at_an
         acted.append(not torch.equal(out[keys.POSE_ACTION], torch.zeros_like(out[keys.POSE_ACTION])))
     assert acted == [False, True, True, False, False]  # from the 2nd unseen step to the 3rd
     restarted = _step(memory, pose, torch.zeros(4), state=state, init=True)
-    assert restarted[MEMORY_KEY][0, 7] == 0 and torch.equal(restarted[keys.POSE_ACTION], torch.zeros(1, 4).long())
+    # the last estimate is forgotten: a fresh start prior, one unseen step old, and the wrapped proposal kept
+    assert restarted[MEMORY_KEY][0, 6] == 1 and restarted[MEMORY_KEY][0, 8] == 1
+    assert torch.equal(restarted[keys.POSE_ACTION], torch.zeros(1, 4).long())
 
 
 @pytest.mark.parametrize("start_at_aim", [False, True])

@@ -1,4 +1,4 @@
-"""StillViewGate: a camera labelled seeing whose view is the same as one or two steps ago is relabelled blind."""
+"""StillViewGate: a camera labelled seeing whose view is the same as one of its last few is relabelled blind."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from torchrl.modules.utils import get_env_transforms_from_module
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import GroundTruthSwitcher, HoldStill, RandomSwitcher, StillViewGate, SwitchGatedPolicy
-from pamc_torchrl.modules.motion import changed_share
+from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, changed_share
 
 _has_sapien = importlib.util.find_spec("sapien") is not None
 
@@ -52,12 +52,25 @@ def test_a_still_view_is_relabelled_a_moving_one_kept_and_the_first_frame_never_
     assert _labels(td) == [1.0, 1.0, 1.0]  # nothing to compare with yet
     td = _step(gate, _views(0, 50, 0), td)
     assert _labels(td) == [0.0, 1.0, 0.0]
-    assert td[keys.VIEW_HISTORY].shape == (1, 3, 2, 3, 4, 4) and td[keys.VIEW_HISTORY_STEPS].flatten().tolist() == [2] * 3
+    depth = max(SHIPPED_STILL_VIEW_LAGS)
+    assert td[keys.VIEW_HISTORY].shape == (1, 3, depth, 3, 4, 4)
+    assert td[keys.VIEW_HISTORY_STEPS].flatten().tolist() == [2] * 3
 
 
 def test_a_camera_swinging_between_two_views_is_caught_by_lag_two_only():
     views = [_views(0, 0), _views(90, 90), _views(0, 120)]  # camera 0 back where it was two steps ago
     for lags, expected in (((1, 2), [0.0, 1.0]), ((1,), [1.0, 1.0])):
+        gate = StillViewGate(GroundTruthSwitcher(), num_cameras=2, image_size=(4, 4), lags=lags)
+        td = None
+        for view in views:
+            td = _step(gate, view, td)
+        assert _labels(td) == expected, lags
+
+
+def test_the_shipped_lags_catch_a_rig_cycle_of_four_views_that_lags_one_and_two_miss():
+    # camera 0 goes round four poses (vision side two steps, pose side two back); camera 1 follows a walking person
+    views = [_views(0, 10), _views(40, 20), _views(80, 30), _views(40, 40), _views(0, 50)]
+    for lags, expected in ((SHIPPED_STILL_VIEW_LAGS, [0.0, 1.0]), ((1, 2), [1.0, 1.0])):
         gate = StillViewGate(GroundTruthSwitcher(), num_cameras=2, image_size=(4, 4), lags=lags)
         td = None
         for view in views:
@@ -117,7 +130,7 @@ def test_in_a_rendered_rollout_still_cameras_lose_the_label_unless_the_walking_p
     start = torch.cumsum(first.long(), 0)  # the episode of each step
     moved = torch.ones_like(label, dtype=torch.bool)
     for t in range(steps):
-        for lag in (1, 2):
+        for lag in gate.lags:
             if t >= lag and start[t - lag] == start[t]:
                 moved[t] &= changed_share(view[t], view[t - lag], 8.0) > 0
     assert torch.equal(label > 0.5, moved)  # the kept views crossed the steps through the primer
