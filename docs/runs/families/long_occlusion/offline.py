@@ -4,7 +4,9 @@ The shipped system (Ours with the still-view gate) drives N validation worlds of
 camera is labelled seeing and none truly sees, every guess below is scored as the error (mean of |pitch| and |yaw|
 error, as the Mean Error) the cameras would have if they pointed exactly at it, against the person's position one
 step later, bucketed by LastSeenMemory's count of unseen steps. ``actual`` is what the system's cameras had.
-python docs/runs/families/long_occlusion/offline.py N MAP OUT.json   (from the repository root)
+python docs/runs/families/long_occlusion/offline.py N MAP OUT.json [CACHE.pt]   (from the repository root)
+The rollout's keys read here are cached (default ``runs/long_occlusion/MAPN.pt``; ``street10.pt`` and ``hall10.pt``
+there were made with session 15's system) and read back on the next run.
 """
 import json
 import sys
@@ -22,7 +24,7 @@ from pamc_torchrl.modules.memory import MEMORY_KEY  # noqa: E402
 from pamc_torchrl.world.geometry import direction_angles_deg, wrap_deg  # noqa: E402
 
 n, scen, out = int(sys.argv[1]), sys.argv[2], sys.argv[3]
-cache = Path(f"runs/long_occlusion/{scen}{n}.pt")  # the rollout's few keys this reads, kept for reruns
+cache = Path(sys.argv[4] if len(sys.argv) > 4 else f"runs/long_occlusion/{scen}{n}.pt")  # kept for reruns
 if cache.exists():
     metrics, ro = torch.load(cache, weights_only=False)
 else:
