@@ -15,11 +15,18 @@ release:
     evaluate.py still_view=null, on for ours; still_view_share 0.0): a camera labelled seeing whose image is the
     same as one or two steps ago is relabelled blind. Chosen on the validation protocol only, paired per world
     against this switcher alone (docs/runs/families/temporal/README.md); no weight changed. The figures below are
-    with the gate; those of session 12, without it, are kept as session12_*'
+    with the gate; those of session 12, without it, are kept as session12_*. Since session 16 the gate compares a
+    view with each of its last 8 (SHIPPED_STILL_VIEW_LAGS) and the pose side''s LastSeenMemory starts each episode
+    from the point the cameras are aimed at (start_at_aim=True), both chosen on the validation protocol only
+    (docs/runs/families/long_occlusion/README.md); the figures below are with both, session 15''s as session15_*'
   validation:
-    ours_mean_error_deg: {random_room: 2.30, hall: 2.16, square: 1.71, street: 2.74, courtyard: 2.71, corridor: 4.39,
+    ours_mean_error_deg: {random_room: 2.37, hall: 2.08, square: 1.71, street: 1.89, courtyard: 2.71, corridor: 4.20,
+      market: 2.28, mean: 2.46}
+    ours_success_rate: {random_room: 0.993, hall: 0.993, square: 0.993, street: 0.989, courtyard: 0.990,
+      corridor: 0.969, market: 0.995}
+    session15_mean_error_deg: {random_room: 2.30, hall: 2.16, square: 1.71, street: 2.74, courtyard: 2.71, corridor: 4.39,
       market: 2.88, mean: 2.70}
-    ours_success_rate: {random_room: 0.996, hall: 0.990, square: 0.993, street: 0.955, courtyard: 0.990,
+    session15_success_rate: {random_room: 0.996, hall: 0.990, square: 0.993, street: 0.955, courtyard: 0.990,
       corridor: 0.966, market: 0.976}
     session12_mean_error_deg: {random_room: 2.36, hall: 2.26, square: 1.77, street: 2.76, courtyard: 3.02, corridor: 4.91,
       market: 3.32, mean: 2.91}
@@ -31,8 +38,10 @@ release:
     protocol: make table (recipes/make_table.py resume=true; 10 x 500-step episodes per test map, seed 0, 4 cameras,
       80x80); evaluated once for this release, after every choice; docs/results.md
     row: Ours (vision_controller.pt + this switcher with StillViewGate + pose_controller.pt with LastSeenMemory)
-    mean_error_deg: {garden: 2.64, urban_city: 3.67, parking_deck: 2.76, atrium: 2.16, mean: 2.80}
-    success_rate: {garden: 0.975, urban_city: 0.912, parking_deck: 0.971, atrium: 0.989, mean: 0.962}
+    mean_error_deg: {garden: 2.59, urban_city: 3.26, parking_deck: 2.69, atrium: 2.15, mean: 2.67}
+    success_rate: {garden: 0.977, urban_city: 0.935, parking_deck: 0.975, atrium: 0.989, mean: 0.969}
+    session15_mean_error_deg: {garden: 2.64, urban_city: 3.67, parking_deck: 2.76, atrium: 2.16, mean: 2.80}
+    session15_success_rate: {garden: 0.975, urban_city: 0.912, parking_deck: 0.971, atrium: 0.989, mean: 0.962}
     session12_mean_error_deg: {garden: 3.42, urban_city: 3.67, parking_deck: 2.92, atrium: 3.20, mean: 3.30}
     session12_success_rate: {garden: 0.938, urban_city: 0.912, parking_deck: 0.963, atrium: 0.962, mean: 0.944}
     previous_release_mean_error_deg: {garden: 5.97, urban_city: 2.07, parking_deck: 4.21, atrium: 5.20, mean: 4.36}
