@@ -152,6 +152,7 @@ def test_the_driving_system_has_the_still_view_gate_when_asked(tmp_path, still_v
     vision, pose = _system(tmp_path, own_bias=20.0, keep_still=True)
     cfg = _config(tmp_path, vision, pose, epochs=1)
     cfg.collect.still_view = still_view
+    cfg.collect.every = 1  # keep every step: a relabelled camera turns away, so the kept steps must not skip it
     recipe.run(cfg)
     data = load_switcher_data(sorted((tmp_path / "run" / "data" / "train").glob("chunk_*.pt")))
     assert data["own_label"].all() != still_view
