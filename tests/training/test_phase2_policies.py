@@ -8,6 +8,7 @@ import torch
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.baselines import KEEP_STILL
+from pamc_torchrl.modules.memory import MEMORY_FIELDS
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
 from pamc_torchrl.training.phase2 import ABLATION_POLICIES, POLICIES, evaluate_vision_system
 
@@ -55,7 +56,7 @@ def test_pose_memory_wraps_the_pose_side_of_the_gated_systems(policy):
     _, rollout = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=3,
                                         num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True,
                                         pose_memory=True)
-    assert rollout[keys.TARGET_MEMORY].shape == (1, 3, 8)
+    assert rollout[keys.TARGET_MEMORY].shape == (1, 3, len(MEMORY_FIELDS))
     _, plain = evaluate_vision_system(policy, vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=3,
                                       num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True)
     assert keys.TARGET_MEMORY not in plain.keys()
