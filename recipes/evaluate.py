@@ -81,9 +81,8 @@ def pose_side_factory(cfg: EvaluateConfig):
 
     def with_memory(env):
         inner = side(env)
-        extra = {} if cfg.memory_start_at_aim is None else {"start_at_aim": bool(cfg.memory_start_at_aim)}
         return LastSeenMemory.from_env(env, make_pose_actor(inner) if isinstance(inner, PoseController) else inner,
-                                       **extra)
+                                       start_at_aim=cfg.memory_start_at_aim)
 
     return with_memory
 

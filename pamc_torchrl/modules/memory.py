@@ -85,7 +85,8 @@ class LastSeenMemory(TensorDictModuleBase):
         aim_height_m: height of the plane prior of the one-seeing-camera estimate.
         start_at_aim: at an episode start, the state starts from the point every camera's axis points at
             (the envs start the cameras aimed at the person); it is kept, without a velocity, until a camera
-            sees. ``False``: nothing is known until a camera sees (the memory before session 16).
+            sees. ``False``: nothing is known until a camera sees (the memory before session 16). ``None``
+            (the default): ``True``, the shipped setting, so callers can pass an unset option straight through.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -117,7 +118,7 @@ class LastSeenMemory(TensorDictModuleBase):
         min_unseen_steps: int = 3,
         keep_zoom: bool = False,
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
-        start_at_aim: bool = True,
+        start_at_aim: bool | None = None,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -147,7 +148,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.min_unseen_steps = int(min_unseen_steps)
         self.keep_zoom = bool(keep_zoom)
         self.aim_height_m = float(aim_height_m)
-        self.start_at_aim = bool(start_at_aim)
+        self.start_at_aim = True if start_at_aim is None else bool(start_at_aim)
         self.pose_key, self.label_key, self.init_key = pose_key, label_key, init_key
         self.action_key, self.memory_key = action_key, memory_key
         self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key]))

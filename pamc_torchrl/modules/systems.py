@@ -114,8 +114,7 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     if not pose_memory:
         return actor
     world = world or WorldConfig()
-    extra = {} if memory_start_at_aim is None else {"start_at_aim": bool(memory_start_at_aim)}
-    return LastSeenMemory(actor, rig=world.rig, reward=world.reward, **extra)
+    return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim)
 
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
