@@ -52,13 +52,18 @@ from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, tr
 from pamc_torchrl.world.reward import RewardConfig
 from pamc_torchrl.world.rig import RigConfig
 
-__all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS"]
+__all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS", "MEMORY_AFTER_HORIZON"]
 
 MEMORY_KEY = keys.TARGET_MEMORY
 """Root key of the per-world memory state (``keys.TARGET_MEMORY``)."""
 
 #: Layout of the last dimension of the memory state.
 MEMORY_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "vx_m", "vy_m", "vz_m", "unseen_steps", "valid", "start_prior")
+
+MEMORY_AFTER_HORIZON: tuple[str, ...] = ("pose", "vision")
+"""Who drives a world's cameras once it has gone unseen for longer than the memory's horizon (the recipes'
+``memory_after_horizon``): the wrapped pose side (the paper's pose controller) or the vision controller
+(``after_horizon_key=keys.VISION_ACTION``)."""
 
 _RESET_KEY = "_reset"
 
@@ -87,6 +92,9 @@ class LastSeenMemory(TensorDictModuleBase):
             (the envs start the cameras aimed at the person); it is kept, without a velocity, until a camera
             sees. ``False``: nothing is known until a camera sees (the memory before session 16). ``None``
             (the default): ``True``, the shipped setting, so callers can pass an unset option straight through.
+        after_horizon_key: where a world has been seen but no camera has seen it for more than ``horizon_steps``,
+            the proposal at this key drives instead of the wrapped pose side's, e.g. ``keys.VISION_ACTION`` (the
+            vision controller, which reacts to what the images show, searches); ``None``: the wrapped pose side's.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -119,6 +127,7 @@ class LastSeenMemory(TensorDictModuleBase):
         keep_zoom: bool = False,
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
         start_at_aim: bool | None = None,
+        after_horizon_key=None,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -151,7 +160,9 @@ class LastSeenMemory(TensorDictModuleBase):
         self.start_at_aim = True if start_at_aim is None else bool(start_at_aim)
         self.pose_key, self.label_key, self.init_key = pose_key, label_key, init_key
         self.action_key, self.memory_key = action_key, memory_key
-        self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key]))
+        self.after_horizon_key = after_horizon_key
+        extra = [] if after_horizon_key is None else [after_horizon_key]
+        self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key, *extra]))
         self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key]))
 
     @classmethod
@@ -221,7 +232,12 @@ class LastSeenMemory(TensorDictModuleBase):
         act = (~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (unseen >= self.min_unseen_steps)
                & (unseen <= self.horizon_steps))
         fallback = aim_actions(pose, point, self.rig, self.reward, keep_zoom=self.keep_zoom).to(proposal.dtype)
-        tensordict.set(self.action_key, torch.where(act.expand_as(proposal), fallback, proposal))
+        action = torch.where(act.expand_as(proposal), fallback, proposal)
+        if self.after_horizon_key is not None:
+            lost = ~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (unseen > self.horizon_steps)
+            other = tensordict.get(self.after_horizon_key).reshape(proposal.shape).to(proposal.dtype)
+            action = torch.where(lost.expand_as(proposal), other, action)
+        tensordict.set(self.action_key, action)
         return tensordict.set(self.memory_key, state)
 
     def make_tensordict_primer(self) -> TensorDictPrimer:
@@ -231,4 +247,5 @@ class LastSeenMemory(TensorDictModuleBase):
 
     def extra_repr(self) -> str:
         return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
-                f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}")
+                f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}, "
+                f"after_horizon_key={self.after_horizon_key}")

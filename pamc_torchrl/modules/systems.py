@@ -22,7 +22,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.consensus import ConsensusGate
 from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE, StillViewGate
-from pamc_torchrl.modules.memory import LastSeenMemory
+from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
@@ -104,17 +104,27 @@ def freeze(module: torch.nn.Module) -> torch.nn.Module:
 
 
 def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None,
-                   memory_start_at_aim: bool | None = None) -> TensorDictModuleBase:
+                   memory_start_at_aim: bool | None = None, memory_after_horizon: str | None = None
+                   ) -> TensorDictModuleBase:
     """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
     ``memory_start_at_aim``: the memory's ``start_at_aim`` (``None``: its default).
+    ``memory_after_horizon``: one of :data:`MEMORY_AFTER_HORIZON` (``None``: ``"pose"``); ``"vision"`` needs a policy
+    whose vision side writes ``keys.VISION_ACTION`` before the pose side runs (:class:`SwitchGatedPolicy` does).
     """
+    after = "pose" if memory_after_horizon is None else memory_after_horizon
+    if after not in MEMORY_AFTER_HORIZON:
+        raise ValueError(f"memory_after_horizon={memory_after_horizon!r}; valid: {MEMORY_AFTER_HORIZON} or None")
     actor = make_pose_actor(pose)
     if not pose_memory:
+        if after != "pose":
+            raise ValueError(f"memory_after_horizon={after!r} sets what LastSeenMemory does after its horizon; "
+                             "pose_memory=False runs without the memory")
         return actor
     world = world or WorldConfig()
-    return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim)
+    return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim,
+                          after_horizon_key=keys.VISION_ACTION if after == "vision" else None)
 
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
@@ -122,13 +132,14 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        world: WorldConfig | None = None, consensus_deg: float | None = None,
                        still_view_share: float | None = None, num_cameras: int | None = None,
                        still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
-                       memory_start_at_aim: bool | None = None) -> SwitchGatedPolicy:
+                       memory_start_at_aim: bool | None = None,
+                       memory_after_horizon: str | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
     camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
     with the rig and reward rule of ``world`` (the env's ``config``); ``memory_start_at_aim``: its ``start_at_aim``
-    (``None``: its default).
+    (``None``: its default); ``memory_after_horizon``: see :func:`make_pose_side`.
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.consensus.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
@@ -145,7 +156,7 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
-                             make_pose_side(pose, pose_memory, world, memory_start_at_aim))
+                             make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon))
 
 
 def make_shipped_policy(vision: VisionController, switcher: TensorDictModuleBase, pose: PoseController, env, *,
@@ -195,7 +206,8 @@ def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = 
 
 def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController, *,
                         pose_memory: bool = False, world: WorldConfig | None = None,
-                        memory_start_at_aim: bool | None = None) -> SwitchGatedPolicy:
+                        memory_start_at_aim: bool | None = None,
+                        memory_after_horizon: str | None = None) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
@@ -204,4 +216,4 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
     from tensordict.nn import TensorDictSequential
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
-                             make_pose_side(pose, pose_memory, world, memory_start_at_aim))
+                             make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon))

@@ -14,6 +14,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON
 from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
@@ -388,6 +389,9 @@ class EvaluateConfig:
         still_view_lags: the steps back the gate compares a view with (``SHIPPED_STILL_VIEW_LAGS``: 1 to 8).
         memory_start_at_aim: with the memory (``pose_memory``), start each episode from the point the cameras
             aim at (``LastSeenMemory.start_at_aim``); ``None``: its default.
+        memory_after_horizon: with the memory, who drives once no camera has seen the person for longer than its
+            horizon: ``pose`` (the pose controller, the paper's rule) or ``vision`` (the vision controller searches;
+            the vision policies only); ``None``: ``pose``.
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the one stored in its file (``None``: the file's).
     """
@@ -416,6 +420,7 @@ class EvaluateConfig:
     still_view_share: float = SHIPPED_STILL_VIEW_SHARE
     still_view_lags: list[int] = field(default_factory=lambda: list(SHIPPED_STILL_VIEW_LAGS))
     memory_start_at_aim: bool | None = None
+    memory_after_horizon: str | None = None
     switcher_threshold: float | None = None
 
     def __post_init__(self) -> None:
@@ -431,6 +436,15 @@ class EvaluateConfig:
             raise InvalidValueError(f"memory_start_at_aim={self.memory_start_at_aim} sets LastSeenMemory's start; "
                                     f"policy={self.policy} runs without it here (pose_memory={self.pose_memory}; "
                                     "on by default for ours / gt_gate, pose_memory=true for the phase-1 policies)")
+        if self.memory_after_horizon is not None:
+            check_choice("memory_after_horizon", self.memory_after_horizon, MEMORY_AFTER_HORIZON)
+            if not self.uses_pose_memory():
+                raise InvalidValueError(f"memory_after_horizon={self.memory_after_horizon} sets what LastSeenMemory "
+                                        f"does after its horizon; policy={self.policy} runs without it here "
+                                        f"(pose_memory={self.pose_memory})")
+            if self.memory_after_horizon == "vision" and self.policy not in ("ours", "gt_gate"):
+                raise InvalidValueError(f"memory_after_horizon=vision hands lost cameras to the vision controller: "
+                                        f"policy=ours or gt_gate only, got policy={self.policy}")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True)):

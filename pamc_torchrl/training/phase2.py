@@ -130,6 +130,7 @@ def evaluate_vision_system(
     still_view_share: float | None = None,
     still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
     memory_start_at_aim: bool | None = None,
+    memory_after_horizon: str | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -155,6 +156,8 @@ def evaluate_vision_system(
             ``None``: off.
         still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with).
         memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
+        memory_after_horizon: with ``pose_memory``, who drives once nobody has seen the person for longer than the
+            memory's horizon (:data:`~pamc_torchrl.modules.systems.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -180,10 +183,12 @@ def evaluate_vision_system(
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
                                     num_cameras=num_cameras, still_view_lags=still_view_lags,
-                                    memory_start_at_aim=memory_start_at_aim)
+                                    memory_start_at_aim=memory_start_at_aim,
+                                    memory_after_horizon=memory_after_horizon)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
-                                     memory_start_at_aim=memory_start_at_aim)
+                                     memory_start_at_aim=memory_start_at_aim,
+                                     memory_after_horizon=memory_after_horizon)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS
@@ -210,6 +215,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    switcher_threshold: float | None = None,
                                    still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
                                    memory_start_at_aim: bool | None = None,
+                                   memory_after_horizon: str | None = None,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
@@ -249,4 +255,5 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                   env_kwargs=kwargs, device=device, return_rollout=return_rollout,
                                   pose_memory=pose_memory, consensus_deg=consensus_deg,
                                   still_view_share=still_view_share, still_view_lags=still_view_lags,
-                                  memory_start_at_aim=memory_start_at_aim)
+                                  memory_start_at_aim=memory_start_at_aim,
+                                  memory_after_horizon=memory_after_horizon)
