@@ -77,6 +77,37 @@ def test_the_memory_waits_min_unseen_steps_and_stops_after_the_horizon_and_at_an
     assert torch.equal(restarted[keys.POSE_ACTION], torch.zeros(1, 4).long())
 
 
+def test_after_the_horizon_the_after_horizon_key_drives_and_never_before_a_sighting():
+    memory = LastSeenMemory(HoldStill(), horizon_steps=3, min_unseen_steps=2, start_at_aim=False,
+                            after_horizon_key=keys.VISION_ACTION)
+    assert keys.VISION_ACTION in memory.in_keys
+    pose = _poses_at(torch.tensor([2.0, -1.0, 0.875]), POSITIONS)
+    turned = pose + torch.tensor([0, 0, 0, 5.0, 5.0, 0])
+    vision = torch.full((1, 4), 3, dtype=torch.long)
+
+    def step(label, state=None, init=False, p=turned):
+        td = TensorDict({keys.POSE: p[None], keys.SWITCH_LABEL: label[None, :, None].float(),
+                         keys.IS_INIT: torch.tensor([[init]]), keys.VISION_ACTION: vision}, batch_size=[1])
+        if state is not None:
+            td.set(MEMORY_KEY, state)
+        return memory(td)
+
+    never_seen = step(torch.zeros(4), init=True)
+    for _ in range(5):  # nothing was ever seen (and no start prior): the wrapped pose side's proposal throughout
+        never_seen = step(torch.zeros(4), state=never_seen[MEMORY_KEY])
+        assert torch.equal(never_seen[keys.POSE_ACTION], torch.zeros(1, 4).long())
+    state = step(torch.ones(4), p=pose)[MEMORY_KEY]
+    drivers = []
+    for _ in range(5):
+        out = step(torch.zeros(4), state=state)
+        state = out[MEMORY_KEY]
+        action = out[keys.POSE_ACTION]
+        drivers.append("vision" if torch.equal(action, vision) else "pose" if not action.any() else "memory")
+    assert drivers == ["pose", "memory", "memory", "vision", "vision"]  # min_unseen_steps, horizon, then vision
+    seeing_again = step(torch.tensor([0, 1, 0, 0]), state=state)
+    assert torch.equal(seeing_again[keys.POSE_ACTION], torch.zeros(1, 4).long())
+
+
 @pytest.mark.parametrize("start_at_aim", [False, True])
 def test_start_at_aim_holds_where_the_cameras_pointed_at_the_episode_start_until_one_sees(start_at_aim):
     memory = LastSeenMemory(HoldStill(), horizon_steps=10, min_unseen_steps=2, start_at_aim=start_at_aim)

@@ -83,6 +83,20 @@ def test_evaluate_memory_start_at_aim_needs_the_memory():
         evaluate_config(_compose("evaluate", ["policy=triangulation", "memory_start_at_aim=true"]))
 
 
+def test_evaluate_memory_after_horizon_is_checked_and_vision_is_for_the_vision_policies():
+    assert evaluate_config(_compose("evaluate", [])).memory_after_horizon is None
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_after_horizon=vision"])
+                           ).memory_after_horizon == "vision"
+    assert evaluate_config(_compose("evaluate", ["policy=triangulation", "pose_memory=true",
+                                                 "memory_after_horizon=pose"])).memory_after_horizon == "pose"
+    for overrides, match in ((["policy=ours", "env=sapien", "memory_after_horizon=search"], "memory_after_horizon"),
+                             (["policy=triangulation", "pose_memory=true", "memory_after_horizon=vision"],
+                              "policy=ours or gt_gate only, got policy=triangulation"),
+                             (["policy=triangulation", "memory_after_horizon=pose"], "runs without it")):
+        with pytest.raises(ValueError, match=match):
+            evaluate_config(_compose("evaluate", overrides))
+
+
 def test_evaluate_switcher_threshold_is_checked_and_for_the_learned_switcher_only():
     from pamc_torchrl.validation import InvalidValueError
 

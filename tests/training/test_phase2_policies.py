@@ -62,6 +62,24 @@ def test_pose_memory_wraps_the_pose_side_of_the_gated_systems(policy):
     assert keys.TARGET_MEMORY not in plain.keys()
 
 
+def test_with_memory_after_horizon_vision_the_vision_controller_drives_a_world_lost_past_the_horizon():
+    vision, switcher, pose = _models()
+    switcher.threshold = 0.9999  # nobody is ever called seeing: the memory holds the start prior, then hands over
+    _, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=30,
+                                        num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True,
+                                        pose_memory=True, memory_after_horizon="vision")
+    unseen = rollout[keys.TARGET_MEMORY][0, :, 6]
+    lost = unseen > 25  # LastSeenMemory's default horizon_steps
+    assert lost.any() and not lost.all()
+    action = rollout[keys.ACTION][0]
+    assert torch.equal(action[lost], rollout[keys.VISION_ACTION][0][lost].reshape(action[lost].shape))
+    assert torch.all(rollout[keys.CONTROLLER] == POSE_SIDE)  # the labels (and the pose controller's inputs) stay
+    with pytest.raises(ValueError, match="memory_after_horizon='search'"):
+        evaluate_vision_system("ours", vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=2,
+                               num_cameras=2, env_kwargs={"resolution": (32, 32)}, pose_memory=True,
+                               memory_after_horizon="search")
+
+
 def test_the_consensus_gate_only_takes_labels_away_and_is_scored():
     vision, switcher, pose = _models()
     with torch.no_grad():  # a switcher that calls every camera seeing: the gate has labels to take away
