@@ -229,12 +229,12 @@ class LastSeenMemory(TensorDictModuleBase):
         proposal = tensordict.get(self.action_key)
         # (*batch, 1): nobody sees, something was seen, not longer ago than the horizon
         unseen = state[..., 6:7]
-        act = (~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (unseen >= self.min_unseen_steps)
-               & (unseen <= self.horizon_steps))
+        unseen_known = ~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5)
+        act = unseen_known & (unseen >= self.min_unseen_steps) & (unseen <= self.horizon_steps)
         fallback = aim_actions(pose, point, self.rig, self.reward, keep_zoom=self.keep_zoom).to(proposal.dtype)
         action = torch.where(act.expand_as(proposal), fallback, proposal)
         if self.after_horizon_key is not None:
-            lost = ~seeing.any(-1, keepdim=True) & (state[..., 7:8] > 0.5) & (unseen > self.horizon_steps)
+            lost = unseen_known & (unseen > self.horizon_steps)
             other = tensordict.get(self.after_horizon_key).reshape(proposal.shape).to(proposal.dtype)
             action = torch.where(lost.expand_as(proposal), other, action)
         tensordict.set(self.action_key, action)

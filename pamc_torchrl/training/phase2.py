@@ -157,7 +157,7 @@ def evaluate_vision_system(
         still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with).
         memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
         memory_after_horizon: with ``pose_memory``, who drives once nobody has seen the person for longer than the
-            memory's horizon (:data:`~pamc_torchrl.modules.systems.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
+            memory's horizon (:data:`~pamc_torchrl.modules.memory.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
