@@ -15,11 +15,17 @@ families are registered as training scenarios:
                   partitions, benches, signs; cameras at 2-4.5 m
 ``market``        an open-air market: rows of bright stalls, a crowd of 4-12 person-coloured
                   figures, bollards, signs, buildings at the edge
+``room``          a small room, shop or lobby 8-18 m by 7-14 m, walls 3-5 m, cameras at 2-4.5 m:
+                  desks, shelves, counters, columns, mannequins; the person passes close to
+                  the cameras, so it often fills a large part of the image
 ``families``      each world one of ``hall``, ``square``, ``street`` (uniformly): the training mix
+``families_room`` each world one of ``hall``, ``square``, ``street``, ``room`` (uniformly): the
+                  training mix with close-range cameras (:data:`CLOSE_RANGE_TRAINING_FAMILIES`)
 ================  ==========================================================================
 
 ``courtyard``, ``corridor`` and ``market`` are drawn by no training mix: they are the archetypes
-the validation set holds out (:data:`HELD_OUT_FAMILIES`).
+the validation set holds out (:data:`HELD_OUT_FAMILIES`). ``room`` is drawn only by
+``families_room``; the shipped controllers were trained on ``families``.
 Every family has 3-6 camera mounts at 2-10 m and accepts any camera count ``N >= 2``.
 
 Examples:
@@ -52,7 +58,7 @@ from pamc_torchrl.world.scenarios import (
 )
 
 __all__ = ["BoxGroup", "CylinderGroup", "FamilySpec", "FAMILIES", "TRAINING_FAMILIES", "HELD_OUT_FAMILIES",
-           "sample_family", "sample_mixture"]
+           "CLOSE_RANGE_TRAINING_FAMILIES", "sample_family", "sample_mixture"]
 
 Range = tuple[float, float]
 _BACKDROP_GAP_M = 1.0
@@ -359,6 +365,18 @@ FAMILIES: dict[str, FamilySpec] = {spec.name: spec for spec in (
                           CylinderGroup("bollard", (0, 6), radius_m=(0.08, 0.15), top_m=(0.6, 1.1), palette="dark"),
                           CylinderGroup("sign", (0, 4), radius_m=(0.2, 0.5), top_m=(2.0, 3.0), palette="bright")),
                ground="street", light=(0.6, 3.0)),
+    FamilySpec("room", "small room, shop or lobby 8-18 m by 7-14 m, 3-5 m high: desks, shelves, counters, columns",
+               size_m=((8.0, 18.0), (7.0, 14.0)), wall_probability=1.0, wall_height_m=(3.0, 5.0),
+               camera_height_m=(2.0, 4.5), clearance_m=1.0,
+               boxes=(BoxGroup("block", (1, 5), half_xy_m=((0.5, 1.0), (0.3, 0.6)), half_z_m=(0.35, 0.45),
+                               axis_aligned=True),
+                      BoxGroup("rack", (0, 3), half_xy_m=((0.8, 2.5), (0.25, 0.45)), half_z_m=(0.8, 1.1),
+                               palette="wide", axis_aligned=True),
+                      BoxGroup("stall", (0, 2), half_xy_m=((0.8, 1.5), (0.3, 0.5)), half_z_m=(0.5, 0.6),
+                               palette="bright", axis_aligned=True)),
+               cylinders=(CylinderGroup("pillar", (0, 3), radius_m=(0.15, 0.4), top_m=(3.0, 5.0), palette="muted"),
+                          MANNEQUINS),
+               ground="room", light=(0.3, 1.8), ambient=(0.15, 0.6)),
 )}
 """Every family by name."""
 
@@ -366,6 +384,8 @@ TRAINING_FAMILIES: tuple[str, ...] = ("hall", "square", "street")
 """The families the ``families`` training mix draws."""
 HELD_OUT_FAMILIES: tuple[str, ...] = ("courtyard", "corridor", "market")
 """Families no training mix draws (validation only): the stand-ins for maps nobody has seen."""
+CLOSE_RANGE_TRAINING_FAMILIES: tuple[str, ...] = (*TRAINING_FAMILIES, "room")
+"""The ``families_room`` mix: the training families and small rooms, where the cameras see the person close."""
 
 
 def sample_mixture(names: Sequence[str], num_envs: int, num_cameras: int, gen: torch.Generator,
@@ -382,3 +402,5 @@ for _spec in FAMILIES.values():
     register_scenario(Scenario(_spec.name, True, partial(sample_family, _spec), _spec.description))
 register_scenario(Scenario("families", True, partial(sample_mixture, TRAINING_FAMILIES),
                            "the training mix: each world a hall, a square or a street"))
+register_scenario(Scenario("families_room", True, partial(sample_mixture, CLOSE_RANGE_TRAINING_FAMILIES),
+                           "the training mix with close-range cameras: each world a hall, a square, a street or a room"))
