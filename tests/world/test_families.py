@@ -10,7 +10,13 @@ import torch
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import VirtualTracker
 from pamc_torchrl.world import OBSTACLE_KINDS, get_scenario
-from pamc_torchrl.world.families import FAMILIES, HELD_OUT_FAMILIES, TRAINING_FAMILIES, sample_family
+from pamc_torchrl.world.families import (
+    CLOSE_RANGE_TRAINING_FAMILIES,
+    FAMILIES,
+    HELD_OUT_FAMILIES,
+    TRAINING_FAMILIES,
+    sample_family,
+)
 from pamc_torchrl.world.scenarios import footprint_clear
 
 CPU = torch.device("cpu")
@@ -50,8 +56,9 @@ def test_a_family_draws_valid_worlds(name, num_cameras):
     assert not torch.equal(sample(name, num_cameras=num_cameras, seed=1).box_center_m, layout.box_center_m)
 
 
-def test_the_training_mix_never_draws_the_held_out_archetype():
-    layout = sample("families", num_envs=256)
+@pytest.mark.parametrize("mix", ["families", "families_room"])
+def test_the_training_mix_never_draws_the_held_out_archetype(mix):
+    layout = sample(mix, num_envs=256)
     held_out_kinds = {OBSTACLE_KINDS.index(g.kind) for name in HELD_OUT_FAMILIES
                       for g in (*FAMILIES[name].boxes, *FAMILIES[name].cylinders)}
     training_kinds = {OBSTACLE_KINDS.index(g.kind) for name in TRAINING_FAMILIES
@@ -62,6 +69,29 @@ def test_the_training_mix_never_draws_the_held_out_archetype():
     assert not set(used) & only_held_out
     # every training family appears: the ground kinds of halls (room), squares (grass), streets (street)
     assert len(layout.ground_kind.unique()) == 3
+
+
+def test_the_close_range_mix_adds_small_rooms_and_keeps_the_training_families():
+    assert CLOSE_RANGE_TRAINING_FAMILIES[:len(TRAINING_FAMILIES)] == TRAINING_FAMILIES
+    assert not set(CLOSE_RANGE_TRAINING_FAMILIES) & set(HELD_OUT_FAMILIES)
+    layout = sample("families_room", num_envs=256)
+    length = layout.bounds_xy_m[:, 1] - layout.bounds_xy_m[:, 0]
+    small = length <= FAMILIES["room"].size_m[0][1] + 1e-4  # every other family is longer than 18 m
+    assert 0.15 < small.float().mean() < 0.35  # about a quarter of the worlds are rooms
+    z = layout.camera_position_m[small][..., 2]
+    assert (z <= FAMILIES["room"].camera_height_m[1] + 1e-6).all()
+    # the person passes close to the cameras: a point of the floor is much nearer the nearest camera than in a hall
+    def nearest_camera_m(name: str) -> float:
+        world = sample(name, num_envs=128)
+        u = torch.rand(128, 64, 2, generator=torch.Generator().manual_seed(1))
+        b = world.bounds_xy_m
+        points = b[:, None, [0, 2]] + u * (b[:, None, [1, 3]] - b[:, None, [0, 2]])
+        return torch.cdist(points, world.camera_position_m[..., :2]).min(-1).values.median().item()
+
+    assert nearest_camera_m("room") < 0.5 * nearest_camera_m("hall")
+    # the room adds no obstacle kind the training families lack (what is new is the range, not the things)
+    kinds = {g.kind for g in (*FAMILIES["room"].boxes, *FAMILIES["room"].cylinders)}
+    assert kinds <= {g.kind for n in TRAINING_FAMILIES for g in (*FAMILIES[n].boxes, *FAMILIES[n].cylinders)}
 
 
 def test_person_sized_distractors_wear_the_targets_colours():
