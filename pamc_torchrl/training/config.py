@@ -479,7 +479,8 @@ class EvaluateConfig:
 
 
 SHIPPED_SWITCHER = "checkpoints/switcher_ensemble.pt"
-"""The shipped system's switcher file (the mean of the vision file's own switcher and a crop switcher)."""
+"""The shipped system's switcher file: the mean of the vision file's own switcher and two crop
+switchers (checkpoints/switcher_ensemble.yaml)."""
 
 SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
 """The phase-2 systems with a pose side: it uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default

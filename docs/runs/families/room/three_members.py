@@ -1,18 +1,21 @@
-"""The mean of three switchers: the vision file's own, the shipped crop member and the room round's crop member.
+"""The mean of three switchers: the vision file's own, session 12's crop switcher and the room round's crop member.
 
     python docs/runs/families/room/three_members.py runs/s18/three/switcher_ensemble.pt
 
-A draft for a closed-loop look (docs/runs/families/room/README.md); nothing is trained here.
+Nothing is trained here. The members come from committed files: the vision file's own switcher
+(checkpoints/vision_controller.pt), session 12's round-2 crop switcher (the crop member of the two-member ensemble
+shipped in sessions 12-17: docs/runs/families/crop_switcher/round2/crop_switcher.pt) and the crop member of this
+study's run (docs/runs/families/room/switcher_ensemble.pt).
 """
 import sys
 
 from pamc_torchrl.modules.switcher import EnsembleSwitcher
-from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, save_switcher
+from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, load_vision_system, save_switcher
 
 VISION = "checkpoints/vision_controller.pt"
-shipped, _ = load_switcher("checkpoints/switcher_ensemble.pt", vision_checkpoint=VISION)
+_, own, _ = load_vision_system(VISION, head="own")
+shipped_crop, _ = load_switcher("docs/runs/families/crop_switcher/round2/crop_switcher.pt", vision_checkpoint=VISION)
 room, _ = load_switcher("docs/runs/families/room/switcher_ensemble.pt", vision_checkpoint=VISION)
-own, shipped_crop = shipped.members
 room_crop = room.members[1]
 three = EnsembleSwitcher([own, shipped_crop, room_crop], reduce="mean").eval()
 save_switcher(sys.argv[1], three, vision_sha256=file_sha256(VISION),
