@@ -15,7 +15,7 @@ num_threads: 2
 progress: true
 
 collect:
-  scenario: families    # hall / square / street worlds, as phase 2
+  scenario: families    # hall / square / street worlds, as phase 2 (families_room: with small rooms, the person close; the shipped third member)
   worlds: 128           # per round, one 500-step episode each
   rounds: 1             # > 1: round r is driven by the switcher fitted on rounds 0..r-1 (DAgger), then fit.epochs more
   dagger_driver: fitted # rounds > 0 driven by: fitted (the crop switcher so far) | exported (with combine_with_own: the ensemble)
