@@ -5,27 +5,28 @@ cylinders of given kinds, sizes and palettes, light) and one sampler turns it in
 :class:`~pamc_torchrl.world.Layout` per world, fresh every episode like ``random_room``. The
 families are registered as training scenarios:
 
-================  ==========================================================================
-``hall``          indoor hall / warehouse: walls 5-10 m, long and tall shelves, columns
-``square``        open square or park: no walls, stalls, statues and person-sized mannequins
-                  in person colours, bollards, lamps, far buildings at the edge
-``street``        street grid: building blocks 4-20 m tall, parked cars, lamps, signs
-``courtyard``     a courtyard between facades 6-14 m: trees, benches, planters, mannequins
-``corridor``      an indoor corridor or concourse 5-10 m wide and 3-5 m high: pillars,
-                  partitions, benches, signs; cameras at 2-4.5 m
-``market``        an open-air market: rows of bright stalls, a crowd of 4-12 person-coloured
-                  figures, bollards, signs, buildings at the edge
-``room``          a small room, shop or lobby 8-18 m by 7-14 m, walls 3-5 m, cameras at 2-4.5 m:
-                  desks, shelves, counters, columns, mannequins; the person passes close to
-                  the cameras, so it often fills a large part of the image
-``families``      each world one of ``hall``, ``square``, ``street`` (uniformly): the training mix
-``families_room`` each world one of ``hall``, ``square``, ``street``, ``room`` (uniformly): the
-                  training mix with close-range cameras (:data:`CLOSE_RANGE_TRAINING_FAMILIES`)
-================  ==========================================================================
+==================  ==========================================================================
+``hall``            indoor hall / warehouse: walls 5-10 m, long and tall shelves, columns
+``square``          open square or park: no walls, stalls, statues and person-sized mannequins
+                    in person colours, bollards, lamps, far buildings at the edge
+``street``          street grid: building blocks 4-20 m tall, parked cars, lamps, signs
+``courtyard``       a courtyard between facades 6-14 m: trees, benches, planters, mannequins
+``corridor``        an indoor corridor or concourse 5-10 m wide and 3-5 m high: pillars,
+                    partitions, benches, signs; cameras at 2-4.5 m
+``market``          an open-air market: rows of bright stalls, a crowd of 4-12 person-coloured
+                    figures, bollards, signs, buildings at the edge
+``room``            a small room, shop or lobby 8-18 m by 7-14 m, walls 3-5 m, cameras at 2-4.5 m:
+                    desks, shelves, counters, columns, mannequins; the person passes close to
+                    the cameras, so it often fills a large part of the image
+``families``        each world one of ``hall``, ``square``, ``street`` (uniformly): the training mix
+``families_room``   each world one of ``hall``, ``square``, ``street``, ``room`` (uniformly): the
+                    training mix with close-range cameras (:data:`CLOSE_RANGE_TRAINING_FAMILIES`)
+==================  ==========================================================================
 
 ``courtyard``, ``corridor`` and ``market`` are drawn by no training mix: they are the archetypes
 the validation set holds out (:data:`HELD_OUT_FAMILIES`). ``room`` is drawn only by
-``families_room``; the shipped controllers were trained on ``families``.
+``families_room``; the shipped controllers were trained on ``families``, and so was one of the
+shipped switcher's crop members (the other on ``families_room``).
 Every family has 3-6 camera mounts at 2-10 m and accepts any camera count ``N >= 2``.
 
 Examples:
