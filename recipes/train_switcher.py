@@ -8,11 +8,14 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
    ``collect.validation_worlds`` per validation map (seed 1000000), the shipped full system driving;
 2. fit the switcher (balanced BCE), choosing the epoch on the validation camera-steps;
 3. export ``export_path`` with a ``.yaml`` beside it (command, commit, budget, figures); with
-   ``combine_with_own=mean`` the file is an ensemble of the vision file's own switcher and the crop switcher.
+   ``combine_with_own=mean`` the file is an ensemble of the vision file's own switcher and the crop switcher,
+   and ``combine_with=[files]`` adds those files' crop switchers to it (between the two).
 
     .venv/bin/python recipes/train_switcher.py                          # defaults: recipes/conf/train_switcher.yaml
     .venv/bin/python recipes/train_switcher.py collect.worlds=16 fit.epochs=2 output_dir=runs/sw_small \
         export_path=runs/sw_small/crop_switcher.pt                       # a small run
+    .venv/bin/python recipes/train_switcher.py ... combine_with_own=mean \
+        combine_with=[docs/runs/families/crop_switcher/round2/crop_switcher.pt]   # an ensemble of three
     .venv/bin/python recipes/evaluate.py policy=ours env=sapien scenario=square seed=1000000 \
         early_termination=false switcher_checkpoint=checkpoints/crop_switcher.pt   # evaluate it
 
@@ -98,6 +101,22 @@ def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> Crop
     return switcher.train()
 
 
+def crop_members(path: str, vision_checkpoint: str) -> list[CropSwitcher]:
+    """The crop switchers of a switcher file (one, or an ensemble's crop members), frozen.
+
+    Raises:
+        ValueError: the file holds no crop switcher, or its crops are not ``crop_zoom``'s.
+        CheckpointError: the file is not a switcher of ``vision_checkpoint``'s psi.
+    """
+    switcher, _ = load_switcher(path, vision_checkpoint=vision_checkpoint)
+    members = list(switcher.members) if isinstance(switcher, EnsembleSwitcher) else [switcher]
+    crops = [m for m in members if isinstance(m, CropSwitcher)]
+    if not crops:
+        raise ValueError(f"combine_with: {path!r} holds a {type(switcher).__name__} with no CropSwitcher "
+                         "(the vision file's own switcher joins through combine_with_own)")
+    return [freeze(m) for m in crops]
+
+
 def run(cfg: TrainSwitcherConfig) -> dict:
     """The whole recipe; returns the summary written beside the export."""
     configure_cpu(cfg.num_threads)
@@ -115,11 +134,14 @@ def run(cfg: TrainSwitcherConfig) -> dict:
               "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
               "early_termination": False}
 
+    joined = [m for path in cfg.combine_with for m in crop_members(path, cfg.vision_checkpoint)]
+
     def exported(switcher):
-        """What the run exports: the crop switcher, or its ensemble with the vision file's own switcher."""
+        """What the run exports: the crop switcher, or its ensemble with the vision file's own switcher
+        (and ``combine_with``'s crop switchers)."""
         if cfg.combine_with_own is None:
             return switcher
-        return EnsembleSwitcher([own_switcher, switcher], reduce=cfg.combine_with_own).eval()
+        return EnsembleSwitcher([own_switcher, *joined, switcher], reduce=cfg.combine_with_own).eval()
 
     def driver(switcher):
         def drive(env):
@@ -195,7 +217,10 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     }
     final, what = exported(switcher), "crop switcher"
     if cfg.combine_with_own is not None:
-        what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher and the crop switcher)"
+        joins = f", the {len(joined)} crop switcher(s) of {', '.join(cfg.combine_with)}" if joined else ""
+        what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the crop switcher)"
+        if joined:
+            summary["combined_with"] = [{"file": p, "sha256": file_sha256(p)} for p in cfg.combine_with]
         summary["exported_validation_camera_steps"] = {s: _rounded(score_switcher(final, d))
                                                        for s, d in validation.items()}
     vision_sha = file_sha256(cfg.vision_checkpoint)

@@ -339,6 +339,10 @@ class TrainSwitcherConfig:
         combine_with_own: ``None``: export the crop switcher; ``"mean"`` / ``"min"`` / ``"max"``: export an
             :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the vision file's own switcher and
             the crop switcher, their probabilities combined so.
+        combine_with: further switcher files whose crop switchers join that ensemble, in this order
+            between the own switcher and this run's crop switcher (an ensemble file gives its
+            :class:`~pamc_torchrl.modules.switcher.CropSwitcher` members; each must read this
+            ``vision_checkpoint``'s psi); needs ``combine_with_own``. ``[]``: none.
         collect, fit: see :class:`SwitcherCollectSettings`, :class:`SwitcherFitSettings`.
         num_threads: torch CPU threads.
         progress: progress bars.
@@ -355,6 +359,7 @@ class TrainSwitcherConfig:
     hidden_sizes: list[int] = field(default_factory=lambda: [256, 256])
     use_psi: bool = True
     combine_with_own: str | None = None
+    combine_with: list[str] = field(default_factory=list)
     collect: SwitcherCollectSettings = field(default_factory=SwitcherCollectSettings)
     fit: SwitcherFitSettings = field(default_factory=SwitcherFitSettings)
     num_threads: int = 2
@@ -369,6 +374,13 @@ class TrainSwitcherConfig:
         check_int("num_threads", self.num_threads, minimum=1)
         if self.combine_with_own is not None:
             check_choice("combine_with_own", self.combine_with_own, ENSEMBLE_REDUCTIONS)
+        if self.combine_with and self.combine_with_own is None:
+            raise ValueError(f"combine_with={self.combine_with}: joining other switchers needs combine_with_own "
+                             f"(one of {ENSEMBLE_REDUCTIONS}), the ensemble's reduction")
+        for i, path in enumerate(self.combine_with):
+            if not os.path.isfile(path):
+                raise ValueError(f"combine_with[{i}]={path!r}: no such file (a switcher file, e.g. "
+                                 "docs/runs/families/crop_switcher/round2/crop_switcher.pt)")
 
 
 def train_switcher_config(cfg: Any = None) -> TrainSwitcherConfig:

@@ -11,6 +11,7 @@ crop_feature_size: 256
 hidden_sizes: [256, 256]
 use_psi: true           # the MLP reads psi (detached) beside the crop's features; false: the crop only
 combine_with_own: null  # mean | min | max: export an ensemble of the vision file's own switcher and the crop switcher
+combine_with: []        # switcher files whose crop switchers join that ensemble (between the own and this run's)
 num_threads: 2
 progress: true
 

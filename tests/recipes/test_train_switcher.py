@@ -123,6 +123,41 @@ def test_collects_fits_exports_and_continues(tmp_path):
         load_switcher(tmp_path / "export" / "crop_switcher.pt", vision_checkpoint=other)
 
 
+def test_combine_with_joins_other_files_crop_switchers(tmp_path):
+    # two crop switchers from files (one alone, one inside an ensemble file) join the own switcher and the
+    # run's: the export is the mean of four, in the order own, the files' (as listed), the run's
+    from pamc_torchrl.training.checkpoint import file_sha256, save_switcher
+
+    recipe = load_recipe("train_switcher")
+    vision, pose = _system(tmp_path)
+    _, own, _ = load_vision_system(vision)
+    sha = file_sha256(vision)
+    files = []
+    for seed, wrap in ((5, False), (6, True)):
+        torch.manual_seed(seed)
+        crop = CropSwitcher(feature_size=16, image_size=(32, 32), crop_feature_size=8, hidden_sizes=(8,))
+        switcher = EnsembleSwitcher([own, crop]) if wrap else crop
+        files.append(save_switcher(tmp_path / f"joined_{seed}.pt", switcher, vision_sha256=sha))
+    cfg = _config(tmp_path, vision, pose, epochs=1)
+    cfg.combine_with_own, cfg.combine_with = "mean", [str(f) for f in files]
+    summary = recipe.run(cfg)
+    ensemble, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
+    assert [type(m).__name__ for m in ensemble.members] == ["LearnedSwitcher"] + ["CropSwitcher"] * 3
+    alone, _ = load_switcher(files[0])
+    wrapped, _ = load_switcher(files[1])
+    for member, source in zip(ensemble.members, (own, alone, wrapped.members[1])):
+        assert all(torch.equal(member.state_dict()[k], v) for k, v in source.state_dict().items())
+    assert [j["sha256"] for j in summary["combined_with"]] == [file_sha256(f) for f in files]
+    manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
+    assert "crop switcher(s) of" in manifest["what"] and manifest["settings"]["combine_with"] == cfg.combine_with
+
+    # a file with no crop switcher is refused, naming it
+    own_only = save_switcher(tmp_path / "own.pt", own, vision_sha256=sha)
+    cfg.combine_with = [str(own_only)]
+    with pytest.raises(ValueError, match="own.pt' holds a LearnedSwitcher with no CropSwitcher"):
+        recipe.run(cfg)
+
+
 def test_dagger_rounds_driven_by_the_exported_ensemble(tmp_path):
     # the own switcher is sure the person is hidden (p = sigmoid(-6)); the crop switcher, barely trained, is
     # near 0.5. Driven by the ensemble (mean), round 1's labels are the ensemble's, not the crop switcher's.
@@ -189,6 +224,8 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"fit": {"sliver_weight": -1.0}}, "fit.sliver_weight"),
     ({"fit": {"false_seeing_weight": 0.0}}, "fit.false_seeing_weight"),
     ({"combine_with_own": "median"}, "combine_with_own='median'"),
+    ({"combine_with": ["checkpoints/switcher_ensemble.pt"]}, "needs combine_with_own"),
+    ({"combine_with_own": "mean", "combine_with": ["/nowhere/switcher.pt"]}, r"combine_with\[0\]='/nowhere"),
     ({"collect": {"dagger_driver": "crop"}}, "collect.dagger_driver='crop'"),
 ])
 def test_bad_settings_name_the_field(override, match):
