@@ -479,7 +479,7 @@ class EvaluateConfig:
 
 
 SHIPPED_SWITCHER = "checkpoints/switcher_ensemble.pt"
-"""The shipped system's switcher file: the mean of the vision file's own switcher and two crop
+"""The shipped system's switcher file: the mean of the vision file's own switcher and three crop
 switchers (checkpoints/switcher_ensemble.yaml)."""
 
 SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")

@@ -1,24 +1,61 @@
-"""The shipped switcher file is what its committed command builds from committed files, byte for byte."""
+"""The shipped switcher holds what its committed command names: the vision file's own switcher, the crop switchers
+of the committed ``combine_with`` files (their weights, in order), and the run's crop switcher last."""
 
 from __future__ import annotations
 
+import shlex
 import subprocess
 import sys
 from pathlib import Path
 
+import torch
 import yaml
+
+from pamc_torchrl.modules.switcher import EnsembleSwitcher
+from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, load_vision_system
+from recipe_loading import load_recipe
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "checkpoints/switcher_ensemble.pt"
 
 
-def test_the_shipped_switcher_rebuilds_byte_for_byte_from_its_members(tmp_path):
+def _same(a: torch.nn.Module, b: torch.nn.Module) -> bool:
+    sa, sb = a.state_dict(), b.state_dict()
+    return sa.keys() == sb.keys() and all(torch.equal(sa[k], sb[k]) for k in sa)
+
+
+def test_the_shipped_switcher_is_its_commands_ensemble_of_committed_members():
     manifest = yaml.safe_load((REPO / "checkpoints/switcher_ensemble.yaml").read_text())
-    script, target = manifest["command"].split()[1:]
-    assert target == "checkpoints/switcher_ensemble.pt"
-    out = tmp_path / "switcher_ensemble.pt"
-    subprocess.run([sys.executable, script, str(out)], cwd=REPO, check=True, capture_output=True)
-    assert out.read_bytes() == SHIPPED.read_bytes()
-    # every member the manifest names is a committed file
-    for member in manifest["members"]:
-        assert (REPO / member["file"].split()[0]).is_file(), member["file"]
+    switcher, data = load_switcher(SHIPPED, vision_checkpoint=REPO / "checkpoints/vision_controller.pt")
+    settings = data["config"]
+    assert isinstance(switcher, EnsembleSwitcher) and switcher.reduce == settings["combine_with_own"] == "mean"
+    # the yaml's command is the one that wrote the file (its overrides are the file's settings)
+    command = shlex.split(manifest["command"])
+    assert command[:2] == ["python", "recipes/train_switcher.py"]
+    overrides = dict(arg.split("=", 1) for arg in command[2:])
+    assert overrides["combine_with"] == "[" + ",".join(settings["combine_with"]) + "]"
+    assert int(overrides["seed"]) == settings["seed"] == manifest["seed"]
+
+    _, own, _ = load_vision_system(REPO / "checkpoints/vision_controller.pt", head="own")
+    crop_members = load_recipe("train_switcher").crop_members
+    expected = [own] + [m for f in settings["combine_with"]
+                        for m in crop_members(str(REPO / f), str(REPO / "checkpoints/vision_controller.pt"))]
+    assert len(switcher.members) == len(expected) + 1  # the run's own crop switcher last
+    for i, (member, source) in enumerate(zip(switcher.members, expected)):
+        assert _same(member, source), f"member {i} is not the committed file's"
+    # the committed member files are byte for byte those the export read
+    for joined in data["summary"]["combined_with"]:
+        assert file_sha256(REPO / joined["file"]) == joined["sha256"], joined["file"]
+
+
+def test_the_session18_release_is_the_first_three_members(tmp_path):
+    # docs/runs/families/room/three_members.py rebuilds session 18's release (the mean of three) from committed
+    # files: the same members as the shipped file's first three
+    out = tmp_path / "three.pt"
+    subprocess.run([sys.executable, "docs/runs/families/room/three_members.py", str(out)], cwd=REPO, check=True,
+                   capture_output=True)
+    three, _ = load_switcher(out)
+    shipped, _ = load_switcher(SHIPPED)
+    assert len(three.members) == 3
+    for i, (a, b) in enumerate(zip(three.members, shipped.members)):
+        assert _same(a, b), f"member {i}"
