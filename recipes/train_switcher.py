@@ -101,11 +101,12 @@ def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> Crop
     return switcher.train()
 
 
-def crop_members(path: str, vision_checkpoint: str) -> list[CropSwitcher]:
+def crop_members(path: str, vision_checkpoint: str, crop_zoom: float | None = None) -> list[CropSwitcher]:
     """The crop switchers of a switcher file (one, or an ensemble's crop members), frozen.
 
     Raises:
-        ValueError: the file holds no crop switcher, or its crops are not ``crop_zoom``'s.
+        ValueError: the file holds no crop switcher, or one reads crops at another zoom than
+            ``crop_zoom`` (when given: the env renders one crop for every member).
         CheckpointError: the file is not a switcher of ``vision_checkpoint``'s psi.
     """
     switcher, _ = load_switcher(path, vision_checkpoint=vision_checkpoint)
@@ -114,6 +115,9 @@ def crop_members(path: str, vision_checkpoint: str) -> list[CropSwitcher]:
     if not crops:
         raise ValueError(f"combine_with: {path!r} holds a {type(switcher).__name__} with no CropSwitcher "
                          "(the vision file's own switcher joins through combine_with_own)")
+    zooms = sorted({m.crop_zoom for m in crops} - ({crop_zoom} if crop_zoom is not None else set()))
+    if crop_zoom is not None and zooms:
+        raise ValueError(f"combine_with: {path!r} reads crops at zoom {zooms}, collect.crop_zoom={crop_zoom}")
     return [freeze(m) for m in crops]
 
 
@@ -134,7 +138,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
               "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
               "early_termination": False}
 
-    joined = [m for path in cfg.combine_with for m in crop_members(path, cfg.vision_checkpoint)]
+    joined = [m for path in cfg.combine_with for m in crop_members(path, cfg.vision_checkpoint, c.crop_zoom)]
 
     def exported(switcher):
         """What the run exports: the crop switcher, or its ensemble with the vision file's own switcher

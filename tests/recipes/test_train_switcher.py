@@ -156,6 +156,14 @@ def test_combine_with_joins_other_files_crop_switchers(tmp_path):
     cfg.combine_with = [str(own_only)]
     with pytest.raises(ValueError, match="own.pt' holds a LearnedSwitcher with no CropSwitcher"):
         recipe.run(cfg)
+    # so is one whose crops are of another zoom than the run renders, before anything is collected
+    wide = save_switcher(tmp_path / "wide.pt", CropSwitcher(feature_size=16, image_size=(32, 32), crop_zoom=3.0,
+                                                            crop_feature_size=8, hidden_sizes=(8,)),
+                         vision_sha256=sha)
+    cfg.combine_with, cfg.output_dir = [str(wide)], str(tmp_path / "other_run")
+    with pytest.raises(ValueError, match=r"wide.pt' reads crops at zoom \[3.0\], collect.crop_zoom=2.0"):
+        recipe.run(cfg)
+    assert not (tmp_path / "other_run" / "data").exists()
 
 
 def test_dagger_rounds_driven_by_the_exported_ensemble(tmp_path):
