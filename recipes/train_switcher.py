@@ -115,9 +115,9 @@ def crop_members(path: str, vision_checkpoint: str, crop_zoom: float | None = No
     if not crops:
         raise ValueError(f"combine_with: {path!r} holds a {type(switcher).__name__} with no CropSwitcher "
                          "(the vision file's own switcher joins through combine_with_own)")
-    zooms = sorted({m.crop_zoom for m in crops} - ({crop_zoom} if crop_zoom is not None else set()))
-    if crop_zoom is not None and zooms:
-        raise ValueError(f"combine_with: {path!r} reads crops at zoom {zooms}, collect.crop_zoom={crop_zoom}")
+    other = sorted({m.crop_zoom for m in crops if m.crop_zoom != crop_zoom}) if crop_zoom is not None else []
+    if other:
+        raise ValueError(f"combine_with: {path!r} reads crops at zoom {other}, collect.crop_zoom={crop_zoom}")
     return [freeze(m) for m in crops]
 
 
