@@ -9,7 +9,8 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
 2. fit the switcher (balanced BCE), choosing the epoch on the validation camera-steps;
 3. export ``export_path`` with a ``.yaml`` beside it (command, commit, budget, figures); with
    ``combine_with_own=mean`` the file is an ensemble of the vision file's own switcher and the crop switcher,
-   and ``combine_with=[files]`` adds those files' crop switchers to it (between the two).
+   and ``combine_with=[files]`` adds those files' crop switchers to it (between the two);
+   ``export_threshold=`` sets the exported file's threshold (the epoch is chosen at 0.5).
 
     .venv/bin/python recipes/train_switcher.py                          # defaults: recipes/conf/train_switcher.yaml
     .venv/bin/python recipes/train_switcher.py collect.worlds=16 fit.epochs=2 output_dir=runs/sw_small \
@@ -225,6 +226,10 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the crop switcher)"
         if joined:
             summary["combined_with"] = [{"file": p, "sha256": file_sha256(p)} for p in cfg.combine_with]
+    if cfg.export_threshold is not None:  # the export's alone: the epoch was chosen at the default
+        final.threshold = cfg.export_threshold
+        what += f" with threshold {cfg.export_threshold}"
+    if final is not switcher or cfg.export_threshold is not None:
         summary["exported_validation_camera_steps"] = {s: _rounded(score_switcher(final, d))
                                                        for s, d in validation.items()}
     vision_sha = file_sha256(cfg.vision_checkpoint)

@@ -343,6 +343,12 @@ class TrainSwitcherConfig:
             between the own switcher and this run's crop switcher (an ensemble file gives its
             :class:`~pamc_torchrl.modules.switcher.CropSwitcher` members; each must read this
             ``vision_checkpoint``'s psi); needs ``combine_with_own``. ``[]``: none.
+        export_threshold: the exported switcher's threshold, the probability above which it says "seeing"
+            (``None``: :data:`~pamc_torchrl.modules.switcher.SWITCH_PROB_THRESHOLD`, 0.5). Only the export
+            carries it: the epoch is chosen, and DAgger rounds are driven, at 0.5. A deployed system's
+            threshold is chosen closed loop on the validation protocol (``recipes/evaluate.py
+            switcher_threshold=``), then written into the file by starting the run again with it (nothing is
+            collected or fitted again).
         collect, fit: see :class:`SwitcherCollectSettings`, :class:`SwitcherFitSettings`.
         num_threads: torch CPU threads.
         progress: progress bars.
@@ -360,6 +366,7 @@ class TrainSwitcherConfig:
     use_psi: bool = True
     combine_with_own: str | None = None
     combine_with: list[str] = field(default_factory=list)
+    export_threshold: float | None = None
     collect: SwitcherCollectSettings = field(default_factory=SwitcherCollectSettings)
     fit: SwitcherFitSettings = field(default_factory=SwitcherFitSettings)
     num_threads: int = 2
@@ -372,6 +379,9 @@ class TrainSwitcherConfig:
                              f"reaches the validation seed "
                              f"{VALIDATION_SEED}: training worlds must not be validation worlds")
         check_int("num_threads", self.num_threads, minimum=1)
+        if self.export_threshold is not None and not 0.0 < self.export_threshold < 1.0:
+            raise ValueError(f"export_threshold={self.export_threshold}: a probability in (0, 1) "
+                             "(null: 0.5, the threshold the epoch is chosen at)")
         if self.combine_with_own is not None:
             check_choice("combine_with_own", self.combine_with_own, ENSEMBLE_REDUCTIONS)
         if self.combine_with and self.combine_with_own is None:

@@ -12,6 +12,7 @@ hidden_sizes: [256, 256]
 use_psi: true           # the MLP reads psi (detached) beside the crop's features; false: the crop only
 combine_with_own: null  # mean | min | max: export an ensemble of the vision file's own switcher and the crop switcher
 combine_with: []        # switcher files whose crop switchers join that ensemble (between the own and this run's)
+export_threshold: null  # the exported file's threshold (null: 0.5, at which the epoch is chosen); chosen closed loop on the validation protocol
 num_threads: 2
 progress: true
 

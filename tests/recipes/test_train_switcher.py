@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 import torch
 import yaml
+from tensordict import TensorDict
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
@@ -116,6 +117,21 @@ def test_collects_fits_exports_and_continues(tmp_path):
     crop, psi = rollout[keys.CROP][0, :1], rollout[keys.VISION_FEATURES][0, :1]
     expected = (torch.sigmoid(switcher.logit(crop, psi)) + torch.sigmoid(own.logit(psi))) / 2
     torch.testing.assert_close(rollout[keys.SWITCH_PROB][0, :1], expected)
+
+    # started again with export_threshold: the same ensemble (nothing fitted again), saying "seeing" above it
+    cfg.export_threshold, cfg.export_path = 0.7, str(tmp_path / "export" / "ensemble_t70.pt")
+    summary = recipe.run(cfg)
+    assert len(json.loads((run / "history.json").read_text())) == 4
+    strict, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
+    assert strict.threshold == 0.7 and ensemble.threshold == 0.5
+    assert strict.state_dict().keys() == ensemble.state_dict().keys()
+    assert all(torch.equal(v, ensemble.state_dict()[k]) for k, v in strict.state_dict().items())
+    assert "with threshold 0.7" in yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())["what"]
+    steps = TensorDict({keys.CROP: rollout[keys.CROP][0], keys.VISION_FEATURES: rollout[keys.VISION_FEATURES][0]},
+                       batch_size=rollout.shape[1:])
+    out = strict(steps.clone())
+    torch.testing.assert_close(out[keys.SWITCH_PROB], ensemble(steps.clone())[keys.SWITCH_PROB])
+    assert torch.equal(out[keys.SWITCH_LABEL], (out[keys.SWITCH_PROB] > 0.7).float())
 
     # another vision controller's psi is refused
     other, _ = _system(tmp_path, seed=1)
@@ -235,6 +251,7 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"combine_with": ["checkpoints/switcher_ensemble.pt"]}, "needs combine_with_own"),
     ({"combine_with_own": "mean", "combine_with": ["/nowhere/switcher.pt"]}, r"combine_with\[0\]='/nowhere"),
     ({"collect": {"dagger_driver": "crop"}}, "collect.dagger_driver='crop'"),
+    ({"export_threshold": 1.0}, r"export_threshold=1.0: a probability in \(0, 1\)"),
 ])
 def test_bad_settings_name_the_field(override, match):
     with pytest.raises((ValueError, InvalidValueError), match=match):
