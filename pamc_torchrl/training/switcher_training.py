@@ -78,7 +78,8 @@ def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int,
     """Collects (or completes) ``ceil(worlds / num_envs)`` chunk files in ``folder``; returns their paths.
 
     Args:
-        folder: where ``chunk_<k>.pt`` go; chunks already there are kept (the run continues).
+        folder: where ``chunk_<k>.pt`` go; chunks already there are kept (the run continues), and refused
+            when they hold other worlds (another ``seed``, ``num_envs``, ``max_steps`` or ``every``).
         make_env: ``(seed, num_envs)`` -> a SAPIEN env with the switcher's crop (``crop_zoom``).
         make_policy: env -> the policy that drives (the shipped full system).
         worlds: episodes in all (one per world).
@@ -96,11 +97,18 @@ def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int,
     paths = []
     for k in range(chunks):
         path = folder / f"chunk_{k:04d}.pt"
+        n = min(num_envs, worlds - k * num_envs)
+        asked = {"seed": seed + k * num_envs, "worlds": n, "max_steps": max_steps, "every": every}
         if not path.exists():
-            n = min(num_envs, worlds - k * num_envs)
-            data = _rollout_chunk(make_env, make_policy, seed + k * num_envs, n, max_steps, every)
-            atomic_torch_save({"seed": seed + k * num_envs, "worlds": n, "max_steps": max_steps, "every": every,
-                               **data}, path)
+            data = _rollout_chunk(make_env, make_policy, asked["seed"], n, max_steps, every)
+            atomic_torch_save({**asked, **data}, path)
+        else:  # kept: it must hold the worlds this run asks for (mmap: the header only is read)
+            kept = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
+            other = {f: (kept.get(f), v) for f, v in asked.items() if kept.get(f) != v}
+            if other:
+                raise ValueError(f"{path} was collected with {', '.join(f'{f}={a}' for f, (a, _) in other.items())}; "
+                                 f"this run asks for {', '.join(f'{f}={b}' for f, (_, b) in other.items())}: "
+                                 "run with the settings it was collected with, or another data_dir / output_dir")
         paths.append(path)
         if progress is not None:
             progress(k + 1, chunks)

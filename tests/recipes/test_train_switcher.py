@@ -133,6 +133,13 @@ def test_collects_fits_exports_and_continues(tmp_path):
     torch.testing.assert_close(out[keys.SWITCH_PROB], ensemble(steps.clone())[keys.SWITCH_PROB])
     assert torch.equal(out[keys.SWITCH_LABEL], (out[keys.SWITCH_PROB] > 0.7).float())
 
+    # kept chunks of other worlds are refused, not silently learnt from
+    cfg = _config(tmp_path, vision, pose)
+    cfg.seed = 20_001
+    with pytest.raises(ValueError, match=r"train/chunk_0000.pt was collected with seed=20000; this run asks for "
+                                         r"seed=20001"):
+        recipe.run(cfg)
+
     # another vision controller's psi is refused
     other, _ = _system(tmp_path, seed=1)
     with pytest.raises(CheckpointError, match="retrain it"):
