@@ -23,6 +23,8 @@ for m in maps:
     print(f"{m:12s} A {x['mean_error_deg']:.2f} / {x['success_rate']:.3f}   B {y['mean_error_deg']:.2f} / "
           f"{y['success_rate']:.3f}   specificity {sx['switcher_specificity']:.3f} -> {sy['switcher_specificity']:.3f}"
           f" (fully hidden {sx['switcher_specificity_fully_hidden']:.3f} -> {sy['switcher_specificity_fully_hidden']:.3f})"
-          f"   recall {sx['switcher_recall']:.3f} -> {sy['switcher_recall']:.3f}   A - B per world: {pc}")
+          f"   recall {sx['switcher_recall']:.3f} -> {sy['switcher_recall']:.3f}"
+          + (f"   gate specificity {x['gate']['gate_specificity']:.3f} -> {y['gate']['gate_specificity']:.3f}"
+             if "gate" in x and "gate" in y else "") + f"   A - B per world: {pc}")
     means.append((x["mean_error_deg"], y["mean_error_deg"]))
 print(f"mean over {len(means)} maps: A {sum(p[0] for p in means) / len(means):.2f}, B {sum(p[1] for p in means) / len(means):.2f}")
