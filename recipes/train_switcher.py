@@ -21,7 +21,8 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
         early_termination=false switcher_checkpoint=checkpoints/crop_switcher.pt   # evaluate it
 
 An interrupted run continues where it stopped when started again with the same settings: data chunks and
-the epoch checkpoint in ``output_dir`` are kept. ``data_dir=`` another run's ``data`` folder and
+the epoch checkpoint in ``output_dir`` are kept (a kept chunk of other worlds, another ``seed`` or episode
+length, is refused). ``data_dir=`` another run's ``data`` folder and
 ``init_checkpoint=`` a crop-switcher file refit on camera-steps already collected (nothing is rendered
 again when every chunk is there), e.g. with ``fit.sliver_weight`` (hidden camera-steps on which a few of the
 person's pixels show weigh more) or ``fit.false_seeing_weight`` (fully hidden camera-steps the driving
