@@ -21,6 +21,7 @@ from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
 from pamc_torchrl.training.switcher_training import fit_switcher, load_switcher_data, train_switcher_config
 from pamc_torchrl.validation import InvalidValueError
 from recipe_loading import load_recipe
+from weights import same_weights
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
 
@@ -108,8 +109,7 @@ def test_collects_fits_exports_and_continues(tmp_path):
     assert set(summary["exported_validation_camera_steps"]) == {"random_room"}
     ensemble, _ = load_switcher(tmp_path / "export" / "ensemble.pt", vision_checkpoint=vision)
     assert isinstance(ensemble, EnsembleSwitcher) and ensemble.reduce == "mean"
-    member = ensemble.members[1].state_dict()  # the same fitted weights as the crop-only export
-    assert all(torch.equal(member[k], v) for k, v in switcher.state_dict().items())
+    assert same_weights(ensemble.members[1], switcher)  # the same fitted weights as the crop-only export
     _, own, _ = load_vision_system(vision)
     _, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
                                                 num_cameras=2, return_rollout=True,
@@ -124,8 +124,7 @@ def test_collects_fits_exports_and_continues(tmp_path):
     assert len(json.loads((run / "history.json").read_text())) == 4
     strict, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
     assert strict.threshold == 0.7 and ensemble.threshold == 0.5
-    assert strict.state_dict().keys() == ensemble.state_dict().keys()
-    assert all(torch.equal(v, ensemble.state_dict()[k]) for k, v in strict.state_dict().items())
+    assert same_weights(strict, ensemble)
     assert "with threshold 0.7" in yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())["what"]
     steps = TensorDict({keys.CROP: rollout[keys.CROP][0], keys.VISION_FEATURES: rollout[keys.VISION_FEATURES][0]},
                        batch_size=rollout.shape[1:])
@@ -169,7 +168,7 @@ def test_combine_with_joins_other_files_crop_switchers(tmp_path):
     alone, _ = load_switcher(files[0])
     wrapped, _ = load_switcher(files[1])
     for member, source in zip(ensemble.members, (own, alone, wrapped.members[1])):
-        assert all(torch.equal(member.state_dict()[k], v) for k, v in source.state_dict().items())
+        assert same_weights(member, source)
     assert [j["sha256"] for j in summary["combined_with"]] == [file_sha256(f) for f in files]
     manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
     assert "crop switcher(s) of" in manifest["what"] and manifest["settings"]["combine_with"] == cfg.combine_with
@@ -300,7 +299,7 @@ def test_refits_another_runs_data_from_a_switcher_file(tmp_path):
     refit, _ = load_switcher(tmp_path / "export" / "refit.pt", vision_checkpoint=vision)
     start, _ = load_switcher(first)
     assert refit.config == start.config  # the file's architecture, trained further
-    assert not all(torch.equal(v, start.state_dict()[k]) for k, v in refit.state_dict().items())
+    assert not same_weights(refit, start)
 
     cfg.init_checkpoint, cfg.output_dir = str(tmp_path / "export" / "ensemble_as_init.pt"), str(tmp_path / "r2")
     cfg_ens = _config(tmp_path, vision, pose, epochs=1)

@@ -8,20 +8,15 @@ import subprocess
 import sys
 from pathlib import Path
 
-import torch
 import yaml
 
 from pamc_torchrl.modules.switcher import EnsembleSwitcher
 from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, load_vision_system
 from recipe_loading import load_recipe
+from weights import same_weights
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "checkpoints/switcher_ensemble.pt"
-
-
-def _same(a: torch.nn.Module, b: torch.nn.Module) -> bool:
-    sa, sb = a.state_dict(), b.state_dict()
-    return sa.keys() == sb.keys() and all(torch.equal(sa[k], sb[k]) for k in sa)
 
 
 def test_the_shipped_switcher_is_its_commands_ensemble_of_committed_members():
@@ -42,7 +37,7 @@ def test_the_shipped_switcher_is_its_commands_ensemble_of_committed_members():
                         for m in crop_members(str(REPO / f), str(REPO / "checkpoints/vision_controller.pt"))]
     assert len(switcher.members) == len(expected) + 1  # the run's own crop switcher last
     for i, (member, source) in enumerate(zip(switcher.members, expected)):
-        assert _same(member, source), f"member {i} is not the committed file's"
+        assert same_weights(member, source), f"member {i} is not the committed file's"
     # the committed member files are byte for byte those the export read
     for joined in data["summary"]["combined_with"]:
         assert file_sha256(REPO / joined["file"]) == joined["sha256"], joined["file"]
@@ -58,4 +53,4 @@ def test_the_session18_release_is_the_first_three_members(tmp_path):
     shipped, _ = load_switcher(SHIPPED)
     assert len(three.members) == 3
     for i, (a, b) in enumerate(zip(three.members, shipped.members)):
-        assert _same(a, b), f"member {i}"
+        assert same_weights(a, b), f"member {i}"
