@@ -26,7 +26,8 @@ length, is refused). ``data_dir=`` another run's ``data`` folder and
 ``init_checkpoint=`` a crop-switcher file refit on camera-steps already collected (nothing is rendered
 again when every chunk is there), e.g. with ``fit.sliver_weight`` (hidden camera-steps on which a few of the
 person's pixels show weigh more) or ``fit.false_seeing_weight`` (fully hidden camera-steps the driving
-switcher called seeing weigh more). ``collect.rounds=R`` adds DAgger rounds: round ``r > 0`` is driven by
+switcher called seeing weigh more) or ``fit.fraction_weight`` (the switcher also regresses how much of the
+person shows, an auxiliary target). ``collect.rounds=R`` adds DAgger rounds: round ``r > 0`` is driven by
 the crop switcher fitted so far, or with ``collect.dagger_driver=exported`` by what the run exports (with
 ``combine_with_own``, the ensemble), so that the switcher learns on the states the deployed one leads to.
 """
@@ -92,11 +93,15 @@ def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> Crop
     if cfg.init_checkpoint is None:
         return CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0,
                             crop_zoom=cfg.collect.crop_zoom, image_size=tuple(vision.config.image_size),
-                            crop_feature_size=cfg.crop_feature_size, hidden_sizes=tuple(cfg.hidden_sizes))
+                            crop_feature_size=cfg.crop_feature_size, hidden_sizes=tuple(cfg.hidden_sizes),
+                            fraction_head=cfg.fit.fraction_weight > 0)
     switcher, _ = load_switcher(cfg.init_checkpoint, vision_checkpoint=cfg.vision_checkpoint)
     if not isinstance(switcher, CropSwitcher):
         raise ValueError(f"init_checkpoint={cfg.init_checkpoint!r} holds a {type(switcher).__name__}; "
                          "a CropSwitcher file is needed (combine_with_own=null exports the crop switcher alone)")
+    if cfg.fit.fraction_weight > 0 and not switcher.fraction_head:
+        raise ValueError(f"fit.fraction_weight={cfg.fit.fraction_weight} needs a fraction head; "
+                         f"init_checkpoint={cfg.init_checkpoint!r} has none (start from a fresh switcher)")
     if switcher.crop_zoom != cfg.collect.crop_zoom:
         raise ValueError(f"init_checkpoint={cfg.init_checkpoint!r} reads crops at zoom {switcher.crop_zoom}, "
                          f"collect.crop_zoom={cfg.collect.crop_zoom}")
@@ -202,7 +207,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
                               batch_size=cfg.fit.batch_size, lr=cfg.fit.lr, seed=cfg.seed,
                               checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip,
                               sliver_weight=cfg.fit.sliver_weight,
-                              false_seeing_weight=cfg.fit.false_seeing_weight, on_batch=on_batch)
+                              false_seeing_weight=cfg.fit.false_seeing_weight,
+                              fraction_weight=cfg.fit.fraction_weight, on_batch=on_batch)
         bar.close()
         timings["fit_s"] += time.perf_counter() - start
         (out / "history.json").write_text(json.dumps(result["history"], indent=1))

@@ -33,6 +33,7 @@ from torchrl.envs.transforms import TensorDictPrimer
 from pamc_torchrl.envs import keys
 from pamc_torchrl.validation import check_seed
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS
+from pamc_torchrl.world.simulation import WorldConfig
 
 __all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "EnsembleSwitcher",
            "ENSEMBLE_REDUCTIONS", "SwitcherGate", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
@@ -326,6 +327,11 @@ class CropSwitcher(TensorDictModuleBase):
         crop_feature_size: width of the linear layer after the crop CNN.
         hidden_sizes: the MLP's hidden widths.
         threshold: probability above which the label is 1.
+        fraction_head: a second output on the MLP's last hidden layer that regresses how much of the
+            person shows (:func:`fraction_target` of the visible mask fraction), trained beside the BCE
+            as an auxiliary target (``fit.fraction_weight`` in ``recipes/train_switcher.py``) so that
+            the features grade a sliver against the label's line instead of only learning its sign;
+            :meth:`heads` returns it, the env outputs are unchanged.
         in_keys: ``[features, crop]`` (``[crop]`` when ``feature_size`` is 0).
         out_keys: ``[logit, prob, label]``.
 
@@ -350,6 +356,7 @@ class CropSwitcher(TensorDictModuleBase):
         crop_feature_size: int = 256,
         hidden_sizes: tuple[int, ...] = (256, 256),
         threshold: float = SWITCH_PROB_THRESHOLD,
+        fraction_head: bool = False,
         in_keys=None,
         out_keys=(keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL),
     ) -> None:
@@ -380,16 +387,34 @@ class CropSwitcher(TensorDictModuleBase):
         self.cnn, flat = conv_encoder(self.image_size, **self.cnn_layout)
         self.project = torch.nn.Sequential(torch.nn.Linear(flat, self.crop_feature_size), torch.nn.ReLU())
         self.net = _logit_mlp(self.feature_size + self.crop_feature_size, self.hidden_sizes)
+        self.fraction_head = bool(fraction_head)
+        self.fraction = torch.nn.Linear(self.net[-1].in_features, 1) if self.fraction_head else None
 
     @property
     def config(self) -> dict:
         """The architecture, as stored in checkpoints (``kind`` picks the class: :func:`switcher_from_config`)."""
+        extra = {"fraction_head": True} if self.fraction_head else {}
         return {"kind": "crop", "feature_size": self.feature_size, "crop_zoom": self.crop_zoom,
                 "image_size": list(self.image_size), **self.cnn_layout, "crop_feature_size": self.crop_feature_size,
-                "hidden_sizes": list(self.hidden_sizes), "threshold": self.threshold}
+                "hidden_sizes": list(self.hidden_sizes), "threshold": self.threshold, **extra}
 
     def logit(self, crop: torch.Tensor, features: torch.Tensor | None = None) -> torch.Tensor:
         """``(*lead, N, 3, H, W)`` crops (and ``(*lead, N, F)`` psi) -> ``(*lead, N, 1)`` logit of "visible"."""
+        return self.net(self._inputs(crop, features))
+
+    def heads(self, crop: torch.Tensor, features: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """The logit of "visible" and the fraction head's :func:`fraction_target` estimate, ``(*lead, N, 1)`` each.
+
+        Raises:
+            ValueError: the switcher was built without ``fraction_head``.
+        """
+        if self.fraction is None:
+            raise ValueError("this CropSwitcher has no fraction head (build it with fraction_head=True)")
+        hidden = self.net[:-1](self._inputs(crop, features))
+        return self.net[-1](hidden), self.fraction(hidden)
+
+    def _inputs(self, crop: torch.Tensor, features: torch.Tensor | None) -> torch.Tensor:
+        """The MLP's input: the crop CNN's features, after psi when the switcher reads it."""
         from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
 
         if tuple(crop.shape[-2:]) != self.image_size or crop.shape[-3] != 3:
@@ -402,7 +427,7 @@ class CropSwitcher(TensorDictModuleBase):
             if features is None:
                 raise ValueError(f"this switcher reads psi too (feature_size={self.feature_size}); pass features")
             z = torch.cat([features.detach().to(z.dtype), z], dim=-1)
-        return self.net(z)
+        return z
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         if self.feature_size:
@@ -413,7 +438,23 @@ class CropSwitcher(TensorDictModuleBase):
 
     def extra_repr(self) -> str:
         return (f"feature_size={self.feature_size}, crop_zoom={self.crop_zoom}, image_size={self.image_size}, "
-                f"hidden_sizes={self.hidden_sizes}, threshold={self.threshold}")
+                f"hidden_sizes={self.hidden_sizes}, threshold={self.threshold}, fraction_head={self.fraction_head}")
+
+
+FRACTION_LINE: float = WorldConfig.min_visible_fraction
+"""The visible mask fraction at the label's line (:class:`~pamc_torchrl.world.simulation.WorldConfig`'s
+``min_visible_fraction`` default, 0.001: 6.4 px of an 80 x 80 view)."""
+
+
+def fraction_target(fraction: torch.Tensor, line: float = FRACTION_LINE) -> torch.Tensor:
+    """``log(1 + fraction / line)``: what :class:`CropSwitcher`'s fraction head regresses.
+
+    0 for a fully hidden person and ``log 2`` at the label's line; logarithmic, so that a sliver of a
+    few pixels and a person filling the view both count in the loss.
+    """
+    if not line > 0:
+        raise ValueError(f"line={line} must be > 0")
+    return torch.log1p(fraction.float().clamp_min(0.0) / line)
 
 
 ENSEMBLE_REDUCTIONS: tuple[str, ...] = ("mean", "min", "max")

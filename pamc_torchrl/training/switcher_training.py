@@ -35,7 +35,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS
+from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, fraction_target
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
@@ -123,8 +123,12 @@ def load_switcher_data(paths: Sequence[str | os.PathLike]) -> dict[str, torch.Te
     return {f: torch.cat([p[f] for p in parts]) for f in SWITCHER_DATA_FIELDS}
 
 
+def _psi(switcher: torch.nn.Module, psi: torch.Tensor) -> torch.Tensor | None:
+    return psi.float() if getattr(switcher, "feature_size", 0) else None
+
+
 def _logits(switcher: torch.nn.Module, crop: torch.Tensor, psi: torch.Tensor) -> torch.Tensor:
-    return switcher.logit(crop, psi.float() if getattr(switcher, "feature_size", 0) else None)[..., 0]
+    return switcher.logit(crop, _psi(switcher, psi))[..., 0]
 
 
 @torch.no_grad()
@@ -179,8 +183,8 @@ def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
-                 false_seeing_weight: float = 1.0, on_batch: Callable[[int, float], None] | None = None
-                 ) -> dict[str, Any]:
+                 false_seeing_weight: float = 1.0, fraction_weight: float = 0.0,
+                 on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
     Args:
@@ -196,6 +200,10 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             (:func:`balanced_weights`). Needs ``train["fraction"]`` when it is not 1.
         false_seeing_weight: the same for a fully hidden camera-step the driving switcher called seeing
             (``train["own_label"]``).
+        fraction_weight: > 0: the loss adds this times the fraction head's squared error against
+            :func:`~pamc_torchrl.modules.switcher.fraction_target` of ``train["fraction"]`` (with the same
+            per-camera-step weights as the BCE); needs a switcher with a fraction head
+            (:meth:`~pamc_torchrl.modules.switcher.CropSwitcher.heads`). The epoch is still chosen on the label.
         on_batch: called with ``(batch index within the epoch, loss)``.
 
     Returns:
@@ -205,6 +213,11 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError(f"epochs={epochs} and batch_size={batch_size} must be >= 1, lr={lr} > 0")
     if not validation:
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
+    if fraction_weight < 0:
+        raise ValueError(f"fraction_weight={fraction_weight} must be >= 0 (0: no fraction target)")
+    if fraction_weight > 0 and not getattr(switcher, "fraction_head", False):
+        raise ValueError(f"fraction_weight={fraction_weight} needs a switcher with a fraction head "
+                         f"(CropSwitcher(fraction_head=True)); got {type(switcher).__name__} without one")
     optimizer = torch.optim.Adam(switcher.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     history: list[dict[str, Any]] = []
@@ -231,8 +244,14 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             if flip:
                 mirror = torch.rand(len(idx), generator=generator) < 0.5
                 crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
-            logit = _logits(switcher, crop, train["psi"][idx])
-            loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
+            if fraction_weight > 0:
+                logit, estimate = (h[..., 0] for h in switcher.heads(crop, _psi(switcher, train["psi"][idx])))
+                loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
+                error = (estimate - fraction_target(train["fraction"][idx])).square()
+                loss = loss + fraction_weight * (weights[idx] * error).mean()
+            else:
+                logit = _logits(switcher, crop, train["psi"][idx])
+                loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -310,7 +329,8 @@ class SwitcherFitSettings:
     """Attributes: ``epochs``, ``batch_size``, ``lr`` (Adam), ``flip`` (mirror augmentation),
     ``sliver_weight`` and ``false_seeing_weight`` (:func:`balanced_weights`: the weight of a hidden
     camera-step with some of the person's pixels in view, and of a fully hidden one the driving switcher
-    called seeing, against 1 for any other hidden one)."""
+    called seeing, against 1 for any other hidden one), ``fraction_weight`` (> 0: the switcher has a fraction
+    head, and its squared error against the visible mask fraction joins the loss with this weight)."""
 
     epochs: int = 6
     batch_size: int = 256
@@ -318,6 +338,7 @@ class SwitcherFitSettings:
     flip: bool = True
     sliver_weight: float = 1.0
     false_seeing_weight: float = 1.0
+    fraction_weight: float = 0.0
 
     def __post_init__(self) -> None:
         check_int("fit.epochs", self.epochs, minimum=1)
@@ -325,6 +346,7 @@ class SwitcherFitSettings:
         check_positive("fit.lr", self.lr)
         check_positive("fit.sliver_weight", self.sliver_weight)
         check_positive("fit.false_seeing_weight", self.false_seeing_weight)
+        check_float("fit.fraction_weight", self.fraction_weight, minimum=0.0)
 
 
 @dataclass

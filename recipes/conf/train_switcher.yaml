@@ -37,6 +37,7 @@ fit:
   flip: true            # mirror half of each batch left-right
   sliver_weight: 1.0    # weight of a hidden camera-step with some of the person's pixels in view (fully hidden: 1)
   false_seeing_weight: 1.0   # weight of a fully hidden camera-step the driving switcher called seeing
+  fraction_weight: 0.0  # > 0: a fraction head regresses log(1 + mask fraction / label's line) beside the BCE, with this weight
 
 hydra:
   run:

@@ -77,3 +77,24 @@ def test_wrong_crop_size_and_unknown_kind_are_clear_errors():
         CropSwitcher(feature_size=6, **SMALL)(_td(size=20))
     with pytest.raises(ValueError, match="kind='boxes'"):
         switcher_from_config({"kind": "boxes"})
+
+
+def test_fraction_head_shares_the_trunk_and_leaves_the_logit_as_it_was():
+    from pamc_torchrl.modules.switcher import fraction_target
+
+    plain = CropSwitcher(feature_size=6, **SMALL)
+    with pytest.raises(ValueError, match="no fraction head"):
+        plain.heads(_td()[keys.CROP], _td()[keys.VISION_FEATURES])
+    torch.manual_seed(0)
+    switcher = CropSwitcher(feature_size=6, fraction_head=True, **SMALL)
+    td = _td()
+    logit, estimate = switcher.heads(td[keys.CROP], td[keys.VISION_FEATURES])
+    assert estimate.shape == logit.shape == (2, 3, 1)
+    torch.testing.assert_close(logit, switcher(td.clone())[keys.SWITCH_LOGIT])
+    rebuilt = switcher_from_config(switcher.config)
+    rebuilt.load_state_dict(switcher.state_dict())  # the head's weights are in the state dict
+    torch.testing.assert_close(rebuilt.heads(td[keys.CROP], td[keys.VISION_FEATURES])[1], estimate)
+    assert "fraction_head" not in plain.config  # files without a head keep the old config
+    assert switcher_from_config(plain.config).fraction_head is False
+    torch.testing.assert_close(fraction_target(torch.tensor([0.0, 1e-3, -1e-4])),
+                               torch.tensor([0.0, 0.6931472, 0.0]))

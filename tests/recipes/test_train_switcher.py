@@ -301,6 +301,16 @@ def test_refits_another_runs_data_from_a_switcher_file(tmp_path):
     assert refit.config == start.config  # the file's architecture, trained further
     assert not same_weights(refit, start)
 
+    cfg.fit.fraction_weight = 1.0
+    with pytest.raises(ValueError, match="needs a fraction head"):
+        recipe.run(cfg)  # the file to start from has none
+    cfg.init_checkpoint, cfg.output_dir = None, str(tmp_path / "aux")
+    cfg.export_path = str(tmp_path / "export" / "aux.pt")
+    recipe.run(cfg)
+    aux, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
+    assert aux.fraction_head and aux.config["fraction_head"]
+    cfg.fit.fraction_weight, cfg.init_checkpoint = 0.0, None
+
     cfg.init_checkpoint, cfg.output_dir = str(tmp_path / "export" / "ensemble_as_init.pt"), str(tmp_path / "r2")
     cfg_ens = _config(tmp_path, vision, pose, epochs=1)
     cfg_ens.combine_with_own, cfg_ens.export_path = "mean", cfg.init_checkpoint
@@ -321,3 +331,31 @@ def test_balanced_weights_weigh_the_driving_switchers_false_seeing():
     torch.testing.assert_close(w[4], w[3])  # a sliver called seeing is not a false-seeing step here
     with pytest.raises(ValueError, match="driving switcher's labels"):
         balanced_weights(visible, fraction, None, false_seeing_weight=2.0)
+
+
+def test_fraction_weight_trains_the_fraction_head_and_needs_one(tmp_path):
+    from pamc_torchrl.modules.switcher import fraction_target
+
+    g = torch.Generator().manual_seed(0)
+    n = 256
+    fraction = torch.rand(n, generator=g) ** 3 * 0.01  # many slivers, some large
+    crop = (fraction * 25_500).clamp(max=255).to(torch.uint8)[:, None, None, None].expand(n, 3, 8, 8).contiguous()
+    data = {"crop": crop, "psi": torch.zeros(n, 1), "visible": fraction > 1e-3, "fraction": fraction.half()}
+    small = dict(feature_size=0, image_size=(8, 8), channels=(2,), kernel_sizes=(3,), strides=(1,), pools=(2,),
+                 crop_feature_size=8, hidden_sizes=(8,))
+    with pytest.raises(ValueError, match="needs a switcher with a fraction head"):
+        fit_switcher(CropSwitcher(**small), data, {"v": data}, epochs=1, batch_size=32, lr=1e-2, seed=0,
+                     checkpoint=tmp_path / "a.pt", fraction_weight=1.0)
+
+    def error(switcher):
+        with torch.no_grad():
+            return float((switcher.heads(data["crop"])[1][..., 0] - fraction_target(fraction)).square().mean())
+
+    torch.manual_seed(0)
+    switcher = CropSwitcher(fraction_head=True, **small)
+    before = error(switcher)
+    fit_switcher(switcher, data, {"v": data}, epochs=8, batch_size=32, lr=1e-2, seed=0,
+                 checkpoint=tmp_path / "b.pt", fraction_weight=1.0)
+    assert error(switcher) < 0.25 * before
+    with pytest.raises((ValueError, InvalidValueError), match="fit.fraction_weight"):
+        train_switcher_config({"fit": {"fraction_weight": -1.0}})
