@@ -227,7 +227,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
             switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
             still_view_share=cfg.still_view_share if cfg.uses_still_view() else None,
             switcher_threshold=cfg.switcher_threshold, still_view_lags=tuple(cfg.still_view_lags),
-            memory_start_at_aim=cfg.memory_start_at_aim, memory_after_horizon=cfg.memory_after_horizon)
+            memory_start_at_aim=cfg.memory_start_at_aim, memory_after_horizon=cfg.memory_after_horizon,
+            onset_steps=cfg.onset_steps)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,

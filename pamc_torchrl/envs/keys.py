@@ -89,6 +89,9 @@ VIEW_HISTORY = (GROUP, "view_history")
 ``modules/motion.py``'s ``StillViewGate``."""
 VIEW_HISTORY_STEPS = (GROUP, "view_history_steps")
 """float ``(*batch, N, 1)``: how many of ``VIEW_HISTORY``'s images are from this episode."""
+SEEING_RUN = (GROUP, "seeing_run")
+"""float ``(*batch, N, 1)``: consecutive steps each camera's switcher has said "seeing", kept by
+``modules/onset.py``'s ``OnsetGate``."""
 TARGET_MEMORY = "target_memory"
 """float ``(*batch, 9)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
 estimate, its velocity, steps since seen, valid, start prior; ``memory.MEMORY_FIELDS``)."""

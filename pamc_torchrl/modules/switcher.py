@@ -559,7 +559,7 @@ class SwitcherGate(TensorDictModuleBase):
     It holds the wrapped ``switcher`` and ``label_key`` (which the switcher must write) and passes the
     switcher's ``threshold`` and ``crop_zoom`` through, so that the evaluation code reads them as from
     the switcher itself. Subclasses: :class:`~pamc_torchrl.modules.consensus.ConsensusGate`,
-    :class:`~pamc_torchrl.modules.motion.StillViewGate`.
+    :class:`~pamc_torchrl.modules.motion.StillViewGate`, :class:`~pamc_torchrl.modules.onset.OnsetGate`.
     """
 
     def __init__(self, switcher: TensorDictModuleBase, label_key=keys.SWITCH_LABEL) -> None:

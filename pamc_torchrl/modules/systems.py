@@ -22,6 +22,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.consensus import ConsensusGate
 from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE, StillViewGate
+from pamc_torchrl.modules.onset import OnsetGate
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -133,7 +134,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        still_view_share: float | None = None, num_cameras: int | None = None,
                        still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
                        memory_start_at_aim: bool | None = None,
-                       memory_after_horizon: str | None = None) -> SwitchGatedPolicy:
+                       memory_after_horizon: str | None = None,
+                       onset_steps: int | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -146,13 +148,19 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``max_changed_share`` (a seeing camera whose view is the same as one of its last few is relabelled blind);
     it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``;
     ``still_view_lags``: the gate's ``lags`` (the steps back a view is compared with).
-    Both gates: the still-view gate first.
+    ``onset_steps``: wrap the switcher in :class:`~pamc_torchrl.modules.onset.OnsetGate` (a camera is seeing
+    only from this many consecutive "seeing" labels on; needs ``num_cameras``).
+    The gates in this order: still view, onset, consensus.
     """
     if still_view_share is not None:
         if num_cameras is None:
             raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")
         switcher = StillViewGate(switcher, num_cameras, vision.config.image_size, max_changed_share=still_view_share,
                                  lags=still_view_lags)
+    if onset_steps is not None:
+        if num_cameras is None:
+            raise ValueError(f"onset_steps={onset_steps} needs num_cameras (the env's cameras per world)")
+        switcher = OnsetGate(switcher, num_cameras, steps=onset_steps)
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,

@@ -394,6 +394,8 @@ class EvaluateConfig:
             the vision policies only); ``None``: ``pose``.
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the one stored in its file (``None``: the file's).
+        onset_steps: ``policy=ours``: a camera is seeing only from this many consecutive "seeing" labels on
+            (:class:`~pamc_torchrl.modules.onset.OnsetGate`, after the still-view gate); ``None``: off.
     """
 
     policy: str = "pose"
@@ -422,6 +424,7 @@ class EvaluateConfig:
     memory_start_at_aim: bool | None = None
     memory_after_horizon: str | None = None
     switcher_threshold: float | None = None
+    onset_steps: int | None = None
 
     def __post_init__(self) -> None:
         check_choice("env", self.env, ENV_KINDS)
@@ -447,7 +450,10 @@ class EvaluateConfig:
                                         f"policy=ours or gt_gate only, got policy={self.policy}")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
-        for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True)):
+        if self.onset_steps is not None:
+            check_int("onset_steps", self.onset_steps, minimum=1, hint="consecutive seeing labels a camera needs")
+        for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True),
+                         ("onset_steps", self.onset_steps is not None)):
             if on and self.policy != "ours":
                 raise InvalidValueError(f"{name}={getattr(self, name)} relabels the learned switcher's answers: "
                                         f"policy=ours only, got policy={self.policy}")

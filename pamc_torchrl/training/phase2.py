@@ -131,6 +131,7 @@ def evaluate_vision_system(
     still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
     memory_start_at_aim: bool | None = None,
     memory_after_horizon: str | None = None,
+    onset_steps: int | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -158,6 +159,8 @@ def evaluate_vision_system(
         memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
         memory_after_horizon: with ``pose_memory``, who drives once nobody has seen the person for longer than the
             memory's horizon (:data:`~pamc_torchrl.modules.memory.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
+        onset_steps: ``ours``: a camera is seeing only from this many consecutive "seeing" labels on
+            (:class:`~pamc_torchrl.modules.onset.OnsetGate`, after the still-view gate); ``None``: off.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -175,7 +178,8 @@ def evaluate_vision_system(
                          f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
-    for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share)):
+    for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share),
+                        ("onset_steps", onset_steps)):
         if value is not None and policy_name != "ours":
             raise ValueError(f"{name}={value} relabels the learned switcher's answers: policy='ours' "
                              f"only, got policy={policy_name!r}")
@@ -184,7 +188,7 @@ def evaluate_vision_system(
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
                                     num_cameras=num_cameras, still_view_lags=still_view_lags,
                                     memory_start_at_aim=memory_start_at_aim,
-                                    memory_after_horizon=memory_after_horizon)
+                                    memory_after_horizon=memory_after_horizon, onset_steps=onset_steps)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
@@ -216,6 +220,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                    still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
                                    memory_start_at_aim: bool | None = None,
                                    memory_after_horizon: str | None = None,
+                                   onset_steps: int | None = None,
                                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
 
@@ -256,4 +261,4 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
                                   pose_memory=pose_memory, consensus_deg=consensus_deg,
                                   still_view_share=still_view_share, still_view_lags=still_view_lags,
                                   memory_start_at_aim=memory_start_at_aim,
-                                  memory_after_horizon=memory_after_horizon)
+                                  memory_after_horizon=memory_after_horizon, onset_steps=onset_steps)

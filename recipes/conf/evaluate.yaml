@@ -24,6 +24,7 @@ still_view: null        # policy=ours: a camera called seeing whose view is the 
 still_view_share: 0.0   # the view counts as the same when at most this share of its pixels changed
 still_view_lags: [1, 2, 3, 4, 5, 6, 7, 8]  # the steps back the view is compared with
 memory_start_at_aim: null # with pose_memory: start each episode from the point the cameras aim at (false: from nothing); null: LastSeenMemory's default (true)
+onset_steps: null        # policy=ours: a camera is seeing only from this many consecutive seeing labels on (OnsetGate, after the still-view gate); null: off
 memory_after_horizon: null # with pose_memory: who drives once nobody has seen the person for longer than the memory's horizon: pose (the pose controller) | vision (ours / gt_gate); null: pose
 switcher_threshold: null # env=sapien: the learned switcher says visible above this probability; null: the one in its file
 
