@@ -7,6 +7,7 @@ from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, Pose
 from pamc_torchrl.modules.switcher import RandomSwitcher
 from pamc_torchrl.modules.consensus import ConsensusGate, consensus_disagreement_deg
 from pamc_torchrl.modules.motion import StillViewGate, changed_share
+from pamc_torchrl.modules.onset import OnsetGate
 from pamc_torchrl.modules.switcher import FalseSeeingSwitcher, GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, VisionNet, make_vision_actor
 
@@ -17,7 +18,7 @@ __all__ = [
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher",
     "LearnedSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "ConsensusGate", "consensus_disagreement_deg",
-    "StillViewGate", "changed_share",
+    "StillViewGate", "changed_share", "OnsetGate",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
 

@@ -53,6 +53,15 @@ def test_evaluate_consensus_gate_is_for_ours_only():
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "consensus_deg=-1"]))
 
 
+def test_evaluate_onset_gate_is_for_ours_only():
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien"])).onset_steps is None
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "onset_steps=2"])).onset_steps == 2
+    with pytest.raises(ValueError, match="onset_steps=2 relabels .* policy=ours only, got policy=sv"):
+        evaluate_config(_compose("evaluate", ["policy=sv", "env=sapien", "onset_steps=2"]))
+    with pytest.raises(ValueError, match="onset_steps"):
+        evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "onset_steps=0"]))
+
+
 def test_evaluate_still_view_gate_is_on_for_ours_only():
     cfg = evaluate_config(_compose("evaluate", []))
     assert cfg.still_view is None and cfg.still_view_share == 0.0 and not cfg.uses_still_view()  # policy=pose

@@ -119,3 +119,22 @@ def test_the_still_view_gate_drives_the_cameras_and_keeps_its_images_out_of_the_
     assert gated["gate_specificity"] >= gated["switcher_specificity"]
     with pytest.raises(ValueError, match="policy='ours' only"):
         evaluate_vision_system("sv", vision, switcher, pose, "garden", still_view_share=0.0, **kwargs)
+
+
+def test_the_onset_gate_drives_the_cameras_after_the_still_view_gate():
+    vision, switcher, pose = _models()
+    with torch.no_grad():  # every camera called seeing: the first step of each is held back, the rest pass
+        [m for m in switcher.modules() if isinstance(m, torch.nn.Linear)][-1].bias.fill_(20.0)
+    kwargs = dict(episodes=2, seed=0, max_steps=5, num_cameras=4, env_kwargs={"resolution": (32, 32)},
+                  return_rollout=True)
+    gated, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", onset_steps=2, **kwargs)
+    label = rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    assert torch.equal(rollout[keys.CONTROLLER] == VISION_SIDE, label)  # the gate's labels drove the cameras
+    assert not label[:, 0].any() and label[:, 1].all()
+    assert rollout[keys.SEEING_RUN].shape == (2, 5, 4, 1)
+    both, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", onset_steps=2,
+                                           still_view_share=0.0, **kwargs)
+    still = rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    assert not still[:, 0].any() and not (still & ~label).any()  # the still-view gate can only take more away
+    with pytest.raises(ValueError, match="policy='ours' only"):
+        evaluate_vision_system("gt_gate", vision, switcher, pose, "garden", onset_steps=2, **kwargs)
