@@ -2,7 +2,7 @@
 
 The switcher's "seeing" mistakes on hidden camera-steps are mostly short: on the square validation worlds
 72 % of the hidden camera-steps labelled seeing sit in runs of one step, and a sliver of a far person flickers
-across the label's line from frame to frame (docs/runs/families/aux_fraction/README.md). A person who comes
+across the label's line from frame to frame (docs/runs/families/onset/README.md). A person who comes
 into view stays there. :class:`OnsetGate` wraps a switcher and keeps a camera blind until its label has said
 "seeing" on ``steps`` consecutive steps; a "blind" label is passed on at once. The cost is a delay of
 ``steps - 1`` steps each time a camera finds the person, during which the pose side keeps driving it.

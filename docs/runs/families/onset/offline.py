@@ -6,7 +6,7 @@ seeing only from the K-th consecutive step its label says so. Prints recall / sp
 hidden, slivers called seeing) of the labels that drove and of K = 2, 3, 4, and how long the runs of "seeing"
 labels on hidden camera-steps last.
 
-    python docs/runs/families/aux_fraction/onset.py N MAP [MAP ...] > onset.txt
+    python docs/runs/families/onset/offline.py N MAP [MAP ...] > offline.txt
 """
 import json
 import sys
