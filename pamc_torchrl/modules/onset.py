@@ -6,6 +6,8 @@ across the label's line from frame to frame (docs/runs/families/onset/README.md)
 into view stays there. :class:`OnsetGate` wraps a switcher and keeps a camera blind until its label has said
 "seeing" on ``steps`` consecutive steps; a "blind" label is passed on at once. The cost is a delay of
 ``steps - 1`` steps each time a camera finds the person, during which the pose side keeps driving it.
+On the validation protocol ``steps=2`` lifted courtyard's gate specificity over 0.90 but lost corridor (3.08 ->
+4.98 deg), so the shipped system runs without it (``recipes/evaluate.py onset_steps=2`` turns it on).
 
 The run length of every camera is kept in the TensorDict (``run_key``, float ``(*batch, N, 1)``), carried
 from step to step by :meth:`OnsetGate.make_tensordict_primer` and cleared at episode starts by
