@@ -23,11 +23,9 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switcher import SwitcherGate
+from pamc_torchrl.modules.switcher import _ROOT_RESET_KEY, SwitcherGate
 
 __all__ = ["OnsetGate"]
-
-_RESET_KEY = "_reset"
 
 
 class OnsetGate(SwitcherGate):
@@ -85,7 +83,7 @@ class OnsetGate(SwitcherGate):
         """The primer that registers the run counts in the env's specs and carries them across steps."""
         leaves = {self.run_key[-1]: Unbounded(shape=(self.num_cameras, 1))}
         return TensorDictPrimer({self.run_key[0]: Composite(leaves, shape=(self.num_cameras,))}, expand_specs=True,
-                                reset_key=_RESET_KEY)
+                                reset_key=_ROOT_RESET_KEY)
 
     def extra_repr(self) -> str:
         return f"num_cameras={self.num_cameras}, steps={self.steps}"

@@ -246,12 +246,12 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                 crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
             if fraction_weight > 0:
                 logit, estimate = (h[..., 0] for h in switcher.heads(crop, _psi(switcher, train["psi"][idx])))
-                loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
+            else:
+                logit, estimate = _logits(switcher, crop, train["psi"][idx]), None
+            loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
+            if estimate is not None:
                 error = (estimate - fraction_target(train["fraction"][idx])).square()
                 loss = loss + fraction_weight * (weights[idx] * error).mean()
-            else:
-                logit = _logits(switcher, crop, train["psi"][idx])
-                loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
