@@ -143,7 +143,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     env_settings = dict(vision_data.get("config", {}).get("env", {}))
     render = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
               "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
-              "early_termination": False}
+              "target_mask": c.views, "early_termination": False}
 
     joined = [m for path in cfg.combine_with for m in crop_members(path, cfg.vision_checkpoint, c.crop_zoom)]
 
@@ -172,7 +172,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
 
         paths = collect_switcher_data(data_root / name, make_env=make_env, make_policy=drive, worlds=worlds,
                                       num_envs=num_envs, seed=seed, max_steps=c.max_steps, every=c.every,
-                                      progress=progress)
+                                      views=c.views, progress=progress)
         bar.close()
         return paths
 

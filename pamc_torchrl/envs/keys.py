@@ -46,6 +46,8 @@ GT_EXPECTED_ZOOM = (GROUP, "gt_expected_zoom")
 """float ``(*batch, N, 1)``: the zoom scale the reward asks for."""
 GT_VISIBLE_FRACTION = (GROUP, "gt_visible_fraction")
 """float ``(*batch, N, 1)``: fraction of the image covered by the visible target."""
+GT_MASK = (GROUP, "gt_mask")
+"""bool ``(*batch, N, H, W)``: the target's visible pixels in each camera's image (SAPIEN with ``target_mask``)."""
 GT_TARGET_POSITION = "gt_target_position"
 """float ``(*batch, 3)``: the target's feet position in metres."""
 GT_TARGET_VELOCITY = "gt_target_velocity"

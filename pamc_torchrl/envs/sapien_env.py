@@ -7,7 +7,7 @@ import importlib.util
 
 import numpy as np
 import torch
-from torchrl.data import Bounded
+from torchrl.data import Bounded, Categorical
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.envs.base import TrackingEnvBase
@@ -24,6 +24,7 @@ __all__ = ["SapienTrackingEnv"]
 _PIXELS = keys.PIXELS[-1]
 _CROP = keys.CROP[-1]
 _VISIBLE_FRACTION = keys.GT_VISIBLE_FRACTION[-1]
+_MASK = keys.GT_MASK[-1]
 
 
 class SapienTrackingEnv(TrackingEnvBase):
@@ -62,6 +63,9 @@ class SapienTrackingEnv(TrackingEnvBase):
         crop_zoom: also observe ``("agents", "crop")``, each camera's centre at ``crop_zoom`` times
             the pixels (a co-mounted camera with ``crop_zoom`` times the focal length, same
             ``resolution``; about one more render per camera). ``None``: no crop.
+        target_mask: also observe ``("agents", "gt_mask")``, the person's visible pixels in each
+            camera's image (bool ``(N, H, W)``; privileged ground truth, e.g. to supervise
+            :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`). Costs no extra render.
         render_config: further rendering settings; ``shader`` and ``shadows`` above win over
             its fields of the same name.
         max_steps, device, early_termination, config: see
@@ -91,6 +95,7 @@ class SapienTrackingEnv(TrackingEnvBase):
         shadows: bool = False,
         num_envs: int = 1,
         crop_zoom: float | None = None,
+        target_mask: bool = False,
         render_config: SapienRenderConfig | None = None,
         max_steps: int = 500,
         device: torch.device | str = "cpu",
@@ -106,6 +111,7 @@ class SapienTrackingEnv(TrackingEnvBase):
         if crop_zoom is not None and not (isinstance(crop_zoom, (int, float)) and 1.0 <= crop_zoom < float("inf")):
             raise ValueError(f"crop_zoom={crop_zoom!r} must be a number >= 1 (or None: no crop observation)")
         self.crop_zoom = None if crop_zoom is None else float(crop_zoom)
+        self.target_mask = bool(target_mask)
         self.render_config = dataclasses.replace(render_config or SapienRenderConfig(), shader=shader,
                                                  shadows=bool(shadows))
         super().__init__(scenario=scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=max_steps,
@@ -122,6 +128,9 @@ class SapienTrackingEnv(TrackingEnvBase):
         specs = {_PIXELS: Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)}
         if self.crop_zoom is not None:
             specs[_CROP] = Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)
+        if self.target_mask:
+            specs[_MASK] = Categorical(2, shape=(*self.batch_size, self.num_cameras, *self.resolution),
+                                       dtype=torch.bool, device=self.device)
         return specs
 
     # ------------------------------------------------------------------ sensing
@@ -159,14 +168,18 @@ class SapienTrackingEnv(TrackingEnvBase):
         worlds, self._rendering = self._rendering, None
         rgb = np.empty((len(worlds), self.num_cameras, 3, *self.resolution), dtype=np.uint8)
         crop = None if self.crop_zoom is None else np.empty_like(rgb)
+        mask = np.empty((len(worlds), self.num_cameras, *self.resolution), dtype=bool) if self.target_mask else None
         fraction = np.empty((len(worlds), self.num_cameras))
         for row, b in enumerate(worlds):
-            fraction[row] = self.scenes[b].read(rgb[row], None if crop is None else crop[row])
+            fraction[row] = self.scenes[b].read(rgb[row], None if crop is None else crop[row],
+                                                None if mask is None else mask[row])
         fraction_t = torch.from_numpy(fraction).to(device=self.device, dtype=torch.float32)
         visible = fraction_t > self.config.min_visible_fraction
         extra = {_PIXELS: torch.from_numpy(rgb).to(self.device), _VISIBLE_FRACTION: fraction_t[..., None]}
         if crop is not None:
             extra[_CROP] = torch.from_numpy(crop).to(self.device)
+        if mask is not None:
+            extra[_MASK] = torch.from_numpy(mask).to(self.device)
         return visible, extra
 
     def _initialize(self, world_index: int) -> None:

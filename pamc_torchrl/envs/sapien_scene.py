@@ -823,12 +823,14 @@ class TrackingScene:
         for camera in (*self.cameras, *self.crop_cameras):
             camera.take_picture()
 
-    def read(self, rgb_out: np.ndarray, crop_out: np.ndarray | None = None) -> np.ndarray:
+    def read(self, rgb_out: np.ndarray, crop_out: np.ndarray | None = None, mask_out: np.ndarray | None = None
+             ) -> np.ndarray:
         """Copies the RGB pictures into ``rgb_out`` and measures the person's mask.
 
         Args:
             rgb_out: ``(N, 3, H, W)`` uint8 array written in place.
             crop_out: ``(N, 3, H, W)`` uint8 array for the crop cameras' pictures (needs ``crop_zoom``).
+            mask_out: ``(N, H, W)`` bool array for the person's mask in each camera's picture.
 
         Returns:
             ``(N,)`` fraction of each image covered by the person.
@@ -840,10 +842,12 @@ class TrackingScene:
             rgb_out[i] = camera.get_picture(self._color_picture)[..., :3].transpose(2, 0, 1)
             seg = camera.get_picture(self._seg_picture)[..., self._seg_channel]
             if id_range is not None:
-                hits = np.count_nonzero((seg >= id_range[0]) & (seg <= id_range[1]))
+                person = (seg >= id_range[0]) & (seg <= id_range[1])
             else:
-                hits = np.count_nonzero(np.isin(seg, self.target_ids))
-            fraction[i] = hits / pixels
+                person = np.isin(seg, self.target_ids)
+            if mask_out is not None:
+                mask_out[i] = person
+            fraction[i] = np.count_nonzero(person) / pixels
         if crop_out is not None:
             if not self.crop_cameras:
                 raise ValueError("crop_out given, but this scene has no crop cameras (crop_zoom=None)")

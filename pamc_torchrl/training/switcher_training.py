@@ -39,7 +39,7 @@ from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, fraction_target
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
-__all__ = ["DAGGER_DRIVERS", "SWITCHER_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
+__all__ = ["DAGGER_DRIVERS", "SWITCHER_DATA_FIELDS", "VIEW_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
            "score_switcher", "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
            "train_switcher_config"]
 
@@ -51,30 +51,44 @@ SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "
 ``visible`` bool ``(M,)`` (``gt_visible``), ``fraction`` float16 ``(M,)`` (the visible mask's share of the image),
 ``own_label`` bool ``(M,)`` (the driving system's own switcher label)."""
 
+VIEW_DATA_FIELDS: tuple[str, ...] = ("pixels", "mask")
+"""What a chunk collected with ``views=True`` holds besides: the camera's full view ``pixels`` uint8
+``(M, 3, H, W)`` and the person's visible pixels in it, ``mask`` bool ``(M, H, W)`` (what
+:class:`~pamc_torchrl.modules.switcher.MaskSwitcher` learns from)."""
+
 
 @torch.no_grad()
 def _rollout_chunk(make_env: Callable[[int, int], Any], make_policy: Callable[[Any], TensorDictModuleBase],
-                   seed: int, num_envs: int, max_steps: int, every: int) -> dict[str, torch.Tensor]:
+                   seed: int, num_envs: int, max_steps: int, every: int, views: bool = False
+                   ) -> dict[str, torch.Tensor]:
     """One batch of worlds, one deterministic episode each; the kept camera-steps, flat."""
     from pamc_torchrl.training.rollouts import deterministic_rollout
 
     base = make_env(seed, num_envs)
-    # the root crop is the data; the controller's images and the next step's copy are not kept
-    rollout = deterministic_rollout(base, make_policy(base), max_steps,
-                                    exclude=(keys.PIXELS, ("next", *keys.PIXELS), ("next", *keys.CROP)))
+    # the root crop (and with views, the root view and mask) is the data; the next step's copies are not kept
+    exclude = [("next", *keys.PIXELS), ("next", *keys.CROP), ("next", *keys.GT_MASK)]
+    if not views:
+        exclude.append(keys.PIXELS)
+    rollout = deterministic_rollout(base, make_policy(base), max_steps, exclude=tuple(exclude))
     keep = valid_step_mask(rollout.get(("next", "done")))  # (B, T)
     keep[:, torch.arange(keep.shape[1]) % every != 0] = False
-    return {"crop": rollout.get(keys.CROP)[keep].flatten(0, 1),
+    data = {"crop": rollout.get(keys.CROP)[keep].flatten(0, 1),
             "psi": rollout.get(keys.VISION_FEATURES)[keep].flatten(0, 1).half(),
             "visible": rollout.get(keys.GT_VISIBLE)[keep].flatten(0, 1)[..., 0],
             "fraction": rollout.get(keys.GT_VISIBLE_FRACTION)[keep].flatten(0, 1)[..., 0].half(),
             "own_label": rollout.get(keys.SWITCH_LABEL)[keep].flatten(0, 1)[..., 0] > 0.5}
+    if views:
+        if keys.GT_MASK not in rollout.keys(True):
+            raise ValueError("views=True needs the env's person mask: SapienTrackingEnv(target_mask=True)")
+        data["pixels"] = rollout.get(keys.PIXELS)[keep].flatten(0, 1)
+        data["mask"] = rollout.get(keys.GT_MASK)[keep].flatten(0, 1)
+    return data
 
 
 def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int, int], Any],
                           make_policy: Callable[[Any], TensorDictModuleBase], worlds: int, num_envs: int, seed: int,
-                          max_steps: int, every: int = 2, progress: Callable[[int, int], None] | None = None
-                          ) -> list[Path]:
+                          max_steps: int, every: int = 2, views: bool = False,
+                          progress: Callable[[int, int], None] | None = None) -> list[Path]:
     """Collects (or completes) ``ceil(worlds / num_envs)`` chunk files in ``folder``; returns their paths.
 
     Args:
@@ -87,6 +101,8 @@ def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int,
         seed: chunk ``k``'s env seed is ``seed + k * num_envs``.
         max_steps: episode length.
         every: keep every ``every``-th step (neighbouring frames are nearly the same).
+        views: also keep the full views and the person's masks (:data:`VIEW_DATA_FIELDS`; ``make_env``
+            must build ``SapienTrackingEnv(target_mask=True)``); a kept chunk without them is refused.
         progress: called with ``(chunks done, chunks)`` after each chunk.
     """
     if worlds < 1 or num_envs < 1 or every < 1:
@@ -99,8 +115,10 @@ def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int,
         path = folder / f"chunk_{k:04d}.pt"
         n = min(num_envs, worlds - k * num_envs)
         asked = {"seed": seed + k * num_envs, "worlds": n, "max_steps": max_steps, "every": every}
+        if views:  # only then: chunks collected before the field existed hold no views
+            asked["views"] = True
         if not path.exists():
-            data = _rollout_chunk(make_env, make_policy, asked["seed"], n, max_steps, every)
+            data = _rollout_chunk(make_env, make_policy, asked["seed"], n, max_steps, every, views)
             atomic_torch_save({**asked, **data}, path)
         else:  # kept: it must hold the worlds this run asks for (mmap: the header only is read)
             kept = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
@@ -115,12 +133,18 @@ def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int,
     return paths
 
 
-def load_switcher_data(paths: Sequence[str | os.PathLike]) -> dict[str, torch.Tensor]:
-    """The chunks' camera-steps concatenated (fields: :data:`SWITCHER_DATA_FIELDS`)."""
+def load_switcher_data(paths: Sequence[str | os.PathLike], *, views: bool = False) -> dict[str, torch.Tensor]:
+    """The chunks' camera-steps concatenated (fields: :data:`SWITCHER_DATA_FIELDS`, and with ``views``
+    :data:`VIEW_DATA_FIELDS`, which every chunk must then hold)."""
     if not paths:
         raise ValueError("no data chunks to load")
     parts = [torch.load(p, map_location="cpu", weights_only=True) for p in paths]
-    return {f: torch.cat([p[f] for p in parts]) for f in SWITCHER_DATA_FIELDS}
+    fields = SWITCHER_DATA_FIELDS + (VIEW_DATA_FIELDS if views else ())
+    for path, part in zip(paths, parts):
+        missing = [f for f in fields if f not in part]
+        if missing:
+            raise ValueError(f"{path} holds no {', '.join(missing)} (collected without collect.views=true)")
+    return {f: torch.cat([p[f] for p in parts]) for f in fields}
 
 
 def _psi(switcher: torch.nn.Module, psi: torch.Tensor) -> torch.Tensor | None:
@@ -298,6 +322,8 @@ class SwitcherCollectSettings:
         validation_worlds: worlds per validation map (seed :data:`VALIDATION_SEED`).
         num_cameras, max_steps: the worlds' rig and episode length.
         crop_zoom: the env's ``crop_zoom`` (the crop's magnification).
+        views: also keep every kept camera-step's full view and the person's mask in it
+            (:data:`VIEW_DATA_FIELDS`; about 3.5x the disk), the data of ``recipes/train_mask_switcher.py``.
     """
 
     scenario: str = "families"
@@ -312,6 +338,7 @@ class SwitcherCollectSettings:
     num_cameras: int = 4
     max_steps: int = 500
     crop_zoom: float = 2.0
+    views: bool = False
 
     def __post_init__(self) -> None:
         for name in ("worlds", "rounds", "num_envs", "every", "validation_worlds", "max_steps"):

@@ -29,6 +29,7 @@ collect:
   num_cameras: 4
   max_steps: 500
   crop_zoom: 2.0        # the crop: the centre half of the view at twice the pixels
+  views: false          # true: also keep the full view and the person's mask per camera-step (a mask switcher's data; ~3.5x the disk)
 
 fit:
   epochs: 6
