@@ -47,7 +47,7 @@ from tqdm import tqdm
 from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
 from pamc_torchrl.modules import VisionController
-from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
+from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.modules.systems import freeze, make_shipped_policy
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import (
@@ -88,8 +88,10 @@ def plot_history(history: list[dict], png: Path) -> Path:
     return save_figure(fig, "crop switcher", png)
 
 
-def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> CropSwitcher:
-    """A fresh crop switcher of the configured architecture, or ``cfg.init_checkpoint``'s (trainable)."""
+def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> CropSwitcher | MaskSwitcher:
+    """A fresh switcher of the configured model and architecture, or ``cfg.init_checkpoint``'s (trainable)."""
+    if cfg.model == "mask":
+        return MaskSwitcher(image_size=tuple(vision.config.image_size), channels=tuple(cfg.mask_channels))
     if cfg.init_checkpoint is None:
         return CropSwitcher(feature_size=vision.config.hidden_size if cfg.use_psi else 0,
                             crop_zoom=cfg.collect.crop_zoom, image_size=tuple(vision.config.image_size),
@@ -180,7 +182,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     start = time.perf_counter()
     val_paths = {s: collect(f"val_{s}", s, c.validation_worlds, VALIDATION_SEED, c.validation_worlds,
                             driver(own_switcher)) for s in c.validation_scenarios}
-    validation = {s: load_switcher_data(p) for s, p in val_paths.items()}
+    validation = {s: load_switcher_data(p, views=c.views) for s, p in val_paths.items()}
     timings["collect_s"] += time.perf_counter() - start
 
     switcher = initial_switcher(cfg, vision)
@@ -191,11 +193,11 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         drives = own_switcher if r == 0 else freeze(switcher if c.dagger_driver == "fitted" else exported(switcher))
         train_paths += collect(f"train_round{r}" if r else "train", c.scenario, c.worlds, cfg.seed + r * c.worlds,
                                c.num_envs, driver(drives))
-        train = load_switcher_data(train_paths)
+        train = load_switcher_data(train_paths, views=c.views)
         timings["collect_s"] += time.perf_counter() - start
         for p in switcher.parameters():
             p.requires_grad_(True)
-        batches = math.ceil(len(train["visible"]) / cfg.fit.batch_size)
+        batches = math.ceil(math.ceil(cfg.fit.subsample * len(train["visible"])) / cfg.fit.batch_size)
         bar = tqdm(total=batches * cfg.fit.epochs, desc=f"fit round {r}", unit="batch", disable=not cfg.progress)
 
         def on_batch(b: int, loss: float) -> None:
@@ -208,7 +210,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
                               checkpoint=out / "epoch_checkpoint.pt", flip=cfg.fit.flip,
                               sliver_weight=cfg.fit.sliver_weight,
                               false_seeing_weight=cfg.fit.false_seeing_weight,
-                              fraction_weight=cfg.fit.fraction_weight, on_batch=on_batch)
+                              fraction_weight=cfg.fit.fraction_weight, mask_weight=cfg.fit.mask_weight,
+                              subsample=cfg.fit.subsample, on_batch=on_batch)
         bar.close()
         timings["fit_s"] += time.perf_counter() - start
         (out / "history.json").write_text(json.dumps(result["history"], indent=1))
@@ -227,10 +230,10 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         "validation_camera_steps": {s: _rounded(m) for s, m in best["validation"].items()},
         "own_switcher_validation": {s: _own_scores(d) for s, d in validation.items()},
     }
-    final, what = exported(switcher), "crop switcher"
+    final, what = exported(switcher), f"{cfg.model} switcher"
     if cfg.combine_with_own is not None:
         joins = f", the {len(joined)} crop switcher(s) of {', '.join(cfg.combine_with)}" if joined else ""
-        what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the crop switcher)"
+        what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the {cfg.model} switcher)"
         if joined:
             summary["combined_with"] = [{"file": p, "sha256": file_sha256(p)} for p in cfg.combine_with]
     if cfg.export_threshold is not None:  # the export's alone: the epoch was chosen at the default

@@ -22,6 +22,7 @@ with the pose controller, and feeds every label to the pose controller.
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import torch
@@ -35,7 +36,7 @@ from pamc_torchrl.validation import check_seed
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS
 from pamc_torchrl.world.simulation import WorldConfig
 
-__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "EnsembleSwitcher",
+__all__ = ["RandomSwitcher", "SWITCH_MODES", "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "EnsembleSwitcher",
            "ENSEMBLE_REDUCTIONS", "SwitcherGate", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_PROB_THRESHOLD", "switcher_from_config"]
 
 #: ``"episode"``: labels drawn at each reset and kept for the episode (authors' code);
@@ -457,6 +458,128 @@ def fraction_target(fraction: torch.Tensor, line: float = FRACTION_LINE) -> torc
     return torch.log1p(fraction.float().clamp_min(0.0) / line)
 
 
+class MaskSwitcher(TensorDictModuleBase):
+    """A learned switcher that finds the person's pixels in the full view and counts them.
+
+    The label it predicts, ``gt_visible``, is a pixel count: the person's visible mask covers more than
+    :data:`FRACTION_LINE` of the image (6.4 pixels of an 80 x 80 view). Instead of learning that one bit
+    per image, this switcher learns the mask itself (a small encoder-decoder on the camera's own image,
+    ``("agents", "pixels")``, supervised per cell by the env's ``gt_mask``, see
+    :meth:`~pamc_torchrl.envs.SapienTrackingEnv` with ``target_mask``) and says "visible" when the
+    expected number of the person's pixels it finds is above the line:
+
+    ``logit = scale * (log(1 + count) - log(1 + line_pixels)) + bias``, ``count = cell_area * sum(sigmoid(cell logits))``.
+
+    The cells are ``2 x 2`` pixel blocks (the decoder stops at half resolution); each cell's target is the
+    share of its pixels that show the person. It keeps no state and reads no psi. The outputs are those of
+    :class:`LearnedSwitcher`.
+
+    Args:
+        image_size: ``(height, width)`` of the view (both even).
+        channels: widths of the full-, half- and quarter-resolution stages.
+        threshold: probability above which the label is 1.
+        in_keys: ``[pixels]``.
+        out_keys: ``[logit, prob, label]``.
+
+    Examples:
+        >>> from tensordict import TensorDict
+        >>> switcher = MaskSwitcher(image_size=(32, 32))
+        >>> td = TensorDict({keys.PIXELS: torch.zeros(2, 4, 3, 32, 32, dtype=torch.uint8)}, batch_size=[2])
+        >>> switcher(td)[keys.SWITCH_LABEL].shape, switcher.cell_logits(td[keys.PIXELS]).shape
+        (torch.Size([2, 4, 1]), torch.Size([2, 4, 16, 16]))
+    """
+
+    cell: int = 2
+    """Side of a cell in pixels."""
+
+    def __init__(self, image_size: tuple[int, int] = (80, 80), channels: tuple[int, int, int] = (8, 16, 32),
+                 threshold: float = SWITCH_PROB_THRESHOLD, in_keys=(keys.PIXELS,),
+                 out_keys=(keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL)) -> None:
+        super().__init__()
+        nn = torch.nn
+        self.image_size = tuple(int(s) for s in image_size)
+        self.channels = tuple(int(c) for c in channels)
+        if len(self.image_size) != 2 or any(s < 4 or s % 4 for s in self.image_size):
+            raise ValueError(f"image_size={image_size!r} must be (height, width), both multiples of 4")
+        if len(self.channels) != 3 or any(c < 1 for c in self.channels):
+            raise ValueError(f"channels={channels!r} must be three widths >= 1")
+        if not 0.0 < threshold < 1.0:
+            raise ValueError(f"threshold={threshold} must be in (0, 1)")
+        self.threshold = float(threshold)
+        self.in_keys, self.out_keys = list(in_keys), list(out_keys)
+        if len(self.in_keys) != 1 or len(self.out_keys) != 3:
+            raise ValueError(f"MaskSwitcher needs one in_key (pixels) and 3 out_keys (logit, prob, label), got "
+                             f"in_keys={self.in_keys}, out_keys={self.out_keys}")
+        c1, c2, c3 = self.channels
+        self.stage_full = nn.Sequential(nn.Conv2d(3, c1, 3, padding=1), nn.ReLU())
+        self.stage_half = nn.Sequential(nn.Conv2d(c1, c2, 3, stride=2, padding=1), nn.ReLU(),
+                                  nn.Conv2d(c2, c2, 3, padding=1), nn.ReLU())
+        # the quarter-resolution context (dilated: a person against a person-sized distractor)
+        self.stage_quarter = nn.Sequential(nn.Conv2d(c2, c3, 3, stride=2, padding=1), nn.ReLU(),
+                                     nn.Conv2d(c3, c3, 3, padding=2, dilation=2), nn.ReLU(),
+                                     nn.Conv2d(c3, c3, 3, padding=4, dilation=4), nn.ReLU())
+        self.decode = nn.Sequential(nn.Conv2d(c2 + c3, c2, 3, padding=1), nn.ReLU(), nn.Conv2d(c2, 1, 1))
+        line_pixels = FRACTION_LINE * self.image_size[0] * self.image_size[1]
+        self.register_buffer("log_line", torch.tensor(math.log1p(line_pixels)))
+        self.scale = nn.Parameter(torch.tensor(4.0))
+        self.bias = nn.Parameter(torch.tensor(0.0))
+        self.to(memory_format=torch.channels_last)  # about 1.5x faster convolutions on a CPU
+
+    @property
+    def crop_zoom(self) -> None:
+        """It reads no crop."""
+        return None
+
+    @property
+    def feature_size(self) -> int:
+        """It reads no psi."""
+        return 0
+
+    @property
+    def config(self) -> dict:
+        """The architecture, as stored in checkpoints (:func:`switcher_from_config`)."""
+        return {"kind": "mask", "image_size": list(self.image_size), "channels": list(self.channels),
+                "threshold": self.threshold}
+
+    def cell_logits(self, pixels: torch.Tensor) -> torch.Tensor:
+        """``(*lead, 3, H, W)`` uint8 views -> ``(*lead, H / 2, W / 2)`` logits of each cell's person share."""
+        from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
+
+        if tuple(pixels.shape[-2:]) != self.image_size or pixels.shape[-3] != 3:
+            raise ValueError(f"views are {tuple(pixels.shape[-3:])}, this switcher was built for "
+                             f"(3, {self.image_size[0]}, {self.image_size[1]})")
+        lead = pixels.shape[:-3]
+        x = pixels.reshape(-1, *pixels.shape[-3:]).to(self.scale.dtype) * PIXEL_SCALE - PIXEL_CENTRE
+        x = x.contiguous(memory_format=torch.channels_last)
+        half = self.stage_half(self.stage_full(x))
+        quarter = torch.nn.functional.interpolate(self.stage_quarter(half), size=half.shape[-2:], mode="nearest")
+        out = self.decode(torch.cat([half, quarter], dim=1))[:, 0]
+        return out.reshape(*lead, *out.shape[-2:])
+
+    def count_logit(self, cell_logits: torch.Tensor) -> torch.Tensor:
+        """``(*lead, h, w)`` cell logits -> ``(*lead, 1)`` logit of "visible" from the expected pixel count."""
+        count = torch.sigmoid(cell_logits).sum((-1, -2)) * self.cell ** 2
+        return (self.scale * (torch.log1p(count) - self.log_line) + self.bias)[..., None]
+
+    def logit(self, pixels: torch.Tensor) -> torch.Tensor:
+        """``(*lead, N, 3, H, W)`` views -> ``(*lead, N, 1)`` logit of "visible"."""
+        return self.count_logit(self.cell_logits(pixels))
+
+    @staticmethod
+    def cell_targets(mask: torch.Tensor) -> torch.Tensor:
+        """``(*lead, H, W)`` bool person masks -> ``(*lead, H / 2, W / 2)`` share of each cell's pixels."""
+        lead = mask.shape[:-2]
+        m = mask.reshape(-1, 1, *mask.shape[-2:]).float()
+        out = torch.nn.functional.avg_pool2d(m, MaskSwitcher.cell)[:, 0]
+        return out.reshape(*lead, *out.shape[-2:])
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return _write_outputs(tensordict, self.logit(tensordict.get(self.in_keys[0])), self.out_keys, self.threshold)
+
+    def extra_repr(self) -> str:
+        return f"image_size={self.image_size}, channels={self.channels}, threshold={self.threshold}"
+
+
 ENSEMBLE_REDUCTIONS: tuple[str, ...] = ("mean", "min", "max")
 """How :class:`EnsembleSwitcher` combines its members' probabilities."""
 
@@ -465,13 +588,14 @@ class EnsembleSwitcher(TensorDictModuleBase):
     """Learned switchers voting: their probabilities of "target visible", combined.
 
     Each member reads what it reads (psi for :class:`LearnedSwitcher`, the crop and psi for
-    :class:`CropSwitcher`); ``reduce`` combines their probabilities (``"mean"``; ``"min"``: visible
+    :class:`CropSwitcher`, the full view for :class:`MaskSwitcher`); ``reduce`` combines their probabilities (``"mean"``; ``"min"``: visible
     only when every member says so; ``"max"``: when any does), and the outputs are those of
     :class:`LearnedSwitcher` (the logit is that of the combined probability). Members trained on
     different inputs make different mistakes, which is what averaging removes.
 
     Args:
-        members: the switchers (at least two; :class:`LearnedSwitcher` or :class:`CropSwitcher`).
+        members: the switchers (at least two; :class:`LearnedSwitcher`, :class:`CropSwitcher` or
+            :class:`MaskSwitcher`).
         reduce: one of :data:`ENSEMBLE_REDUCTIONS`.
         threshold: combined probability above which the label is 1.
         out_keys: ``[logit, prob, label]``.
@@ -489,9 +613,9 @@ class EnsembleSwitcher(TensorDictModuleBase):
                  out_keys=(keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL)) -> None:
         super().__init__()
         members = list(members)
-        if len(members) < 2 or not all(isinstance(m, (LearnedSwitcher, CropSwitcher)) for m in members):
+        if len(members) < 2 or not all(isinstance(m, (LearnedSwitcher, CropSwitcher, MaskSwitcher)) for m in members):
             raise ValueError(f"members={[type(m).__name__ for m in members]}: an ensemble needs two or more "
-                             "LearnedSwitcher / CropSwitcher modules")
+                             "LearnedSwitcher / CropSwitcher / MaskSwitcher modules")
         if reduce not in ENSEMBLE_REDUCTIONS:
             raise ValueError(f"reduce={reduce!r}; valid: {ENSEMBLE_REDUCTIONS}")
         if not 0.0 < threshold < 1.0:
@@ -504,6 +628,7 @@ class EnsembleSwitcher(TensorDictModuleBase):
         self.threshold = float(threshold)
         self.crop_zoom: float | None = zooms.pop() if zooms else None
         self.feature_size = max(m.feature_size for m in members)
+        self.reads_pixels = any(isinstance(m, MaskSwitcher) for m in members)
         self.in_keys = sorted({k for m in members for k in m.in_keys}, key=str)
         self.out_keys = list(out_keys)
 
@@ -513,39 +638,46 @@ class EnsembleSwitcher(TensorDictModuleBase):
         return {"kind": "ensemble", "members": [m.config for m in self.members], "reduce": self.reduce,
                 "threshold": self.threshold}
 
-    def prob(self, crop: torch.Tensor | None, features: torch.Tensor | None) -> torch.Tensor:
-        """The combined ``(*lead, N, 1)`` probability from the crops and psi (either may be ``None``
-        when no member reads it)."""
+    def prob(self, crop: torch.Tensor | None, features: torch.Tensor | None,
+             pixels: torch.Tensor | None = None) -> torch.Tensor:
+        """The combined ``(*lead, N, 1)`` probability from the crops, psi and the full views (each may be
+        ``None`` when no member reads it)."""
         probs = []
         for m in self.members:
             if isinstance(m, CropSwitcher):
                 logit = m.logit(crop, features if m.feature_size else None)
+            elif isinstance(m, MaskSwitcher):
+                if pixels is None:
+                    raise ValueError("this ensemble has a MaskSwitcher member: pass the views (pixels)")
+                logit = m.logit(pixels)
             else:
                 logit = m.logit(features)
             probs.append(torch.sigmoid(logit))
         stacked = torch.stack(probs)
         return {"mean": stacked.mean(0), "min": stacked.amin(0), "max": stacked.amax(0)}[self.reduce]
 
-    def logit(self, crop: torch.Tensor | None, features: torch.Tensor | None = None) -> torch.Tensor:
-        """The combined probability's logit (``CropSwitcher.logit``'s signature)."""
+    def logit(self, crop: torch.Tensor | None, features: torch.Tensor | None = None,
+              pixels: torch.Tensor | None = None) -> torch.Tensor:
+        """The combined probability's logit (``CropSwitcher.logit``'s signature, and the views)."""
         eps = torch.finfo(torch.float32).eps
-        return torch.logit(self.prob(crop, features).clamp(eps, 1 - eps))
+        return torch.logit(self.prob(crop, features, pixels).clamp(eps, 1 - eps))
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         crop = tensordict.get(keys.CROP) if self.crop_zoom is not None else None
         features = tensordict.get(keys.VISION_FEATURES) if self.feature_size else None
-        return _write_outputs(tensordict, self.logit(crop, features), self.out_keys, self.threshold)
+        pixels = tensordict.get(keys.PIXELS) if self.reads_pixels else None
+        return _write_outputs(tensordict, self.logit(crop, features, pixels), self.out_keys, self.threshold)
 
     def extra_repr(self) -> str:
         return f"reduce={self.reduce!r}, threshold={self.threshold}"
 
 
-def switcher_from_config(config: dict) -> "LearnedSwitcher | CropSwitcher | EnsembleSwitcher":
-    """The learned switcher a checkpoint's ``switcher_config`` describes (``kind``: ``"crop"``,
+def switcher_from_config(config: dict) -> "LearnedSwitcher | CropSwitcher | MaskSwitcher | EnsembleSwitcher":
+    """The learned switcher a checkpoint's ``switcher_config`` describes (``kind``: ``"crop"``, ``"mask"``,
     ``"ensemble"``; none: psi only)."""
     config = dict(config)
     kind = config.pop("kind", "features")
-    classes = {"features": LearnedSwitcher, "crop": CropSwitcher, "ensemble": EnsembleSwitcher}
+    classes = {"features": LearnedSwitcher, "crop": CropSwitcher, "mask": MaskSwitcher, "ensemble": EnsembleSwitcher}
     if kind not in classes:
         raise ValueError(f"switcher_config kind={kind!r} is not known; valid: {sorted(classes)}")
     if kind == "ensemble":

@@ -35,13 +35,20 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, fraction_target
+from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, MaskSwitcher, fraction_target
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
-__all__ = ["DAGGER_DRIVERS", "SWITCHER_DATA_FIELDS", "VIEW_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
+__all__ = ["DAGGER_DRIVERS", "SWITCHER_MODELS", "MASK_POS_WEIGHT", "SWITCHER_DATA_FIELDS", "VIEW_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
            "score_switcher", "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
            "train_switcher_config"]
+
+MASK_POS_WEIGHT: float = 20.0
+"""How much more a cell that shows the person weighs in a MaskSwitcher's per-cell BCE (the person covers
+about 0.5 % of a view)."""
+
+SWITCHER_MODELS: tuple[str, ...] = ("crop", "mask")
+"""``model``'s choices in ``recipes/train_switcher.py``: the switcher the recipe fits."""
 
 DAGGER_DRIVERS: tuple[str, ...] = ("fitted", "exported")
 """``collect.dagger_driver``'s choices: the switcher that drives the collection rounds after the first."""
@@ -151,8 +158,14 @@ def _psi(switcher: torch.nn.Module, psi: torch.Tensor) -> torch.Tensor | None:
     return psi.float() if getattr(switcher, "feature_size", 0) else None
 
 
-def _logits(switcher: torch.nn.Module, crop: torch.Tensor, psi: torch.Tensor) -> torch.Tensor:
-    return switcher.logit(crop, _psi(switcher, psi))[..., 0]
+def _logits(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], idx) -> torch.Tensor:
+    """``switcher``'s ``(M,)`` logits of the camera-steps ``data[...][idx]``, from what it reads."""
+    if isinstance(switcher, MaskSwitcher):
+        return switcher.logit(data["pixels"][idx])[..., 0]
+    psi = _psi(switcher, data["psi"][idx])
+    if getattr(switcher, "reads_pixels", False):  # an ensemble with a MaskSwitcher member
+        return switcher.logit(data["crop"][idx], psi, data["pixels"][idx])[..., 0]
+    return switcher.logit(data["crop"][idx], psi)[..., 0]
 
 
 @torch.no_grad()
@@ -163,7 +176,7 @@ def score_switcher(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], 
     ``fraction`` ``specificity_fully_hidden``, ``sliver_seeing`` and ``sliver_share`` (the same function's)."""
     was_training = switcher.training
     switcher.eval()
-    probs = torch.cat([torch.sigmoid(_logits(switcher, data["crop"][i:i + batch_size], data["psi"][i:i + batch_size]))
+    probs = torch.cat([torch.sigmoid(_logits(switcher, data, slice(i, i + batch_size)))
                        for i in range(0, len(data["visible"]), batch_size)])
     switcher.train(was_training)
     scores = {k.removeprefix("switcher_"): float(v)
@@ -207,8 +220,8 @@ def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
-                 false_seeing_weight: float = 1.0, fraction_weight: float = 0.0,
-                 on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
+                 false_seeing_weight: float = 1.0, fraction_weight: float = 0.0, mask_weight: float = 1.0,
+                 subsample: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
     Args:
@@ -228,6 +241,11 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             :func:`~pamc_torchrl.modules.switcher.fraction_target` of ``train["fraction"]`` (with the same
             per-camera-step weights as the BCE); needs a switcher with a fraction head
             (:meth:`~pamc_torchrl.modules.switcher.CropSwitcher.heads`). The epoch is still chosen on the label.
+        mask_weight: for a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` (which reads ``train["pixels"]``):
+            the weight of its per-cell BCE against the person's mask (``train["mask"]``,
+            :meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.cell_targets`; the person's cells weigh
+            :data:`MASK_POS_WEIGHT` times the others) beside the label's BCE.
+        subsample: the share of the training camera-steps each epoch draws (anew each epoch; 1: all).
         on_batch: called with ``(batch index within the epoch, loss)``.
 
     Returns:
@@ -239,6 +257,11 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
     if fraction_weight < 0:
         raise ValueError(f"fraction_weight={fraction_weight} must be >= 0 (0: no fraction target)")
+    if not 0.0 < subsample <= 1.0 or mask_weight < 0:
+        raise ValueError(f"subsample={subsample} must be in (0, 1] and mask_weight={mask_weight} >= 0")
+    masked = isinstance(switcher, MaskSwitcher)
+    if masked and not all(f in train for f in VIEW_DATA_FIELDS):
+        raise ValueError("a MaskSwitcher learns from the views and masks: collect with collect.views=true")
     if fraction_weight > 0 and not getattr(switcher, "fraction_head", False):
         raise ValueError(f"fraction_weight={fraction_weight} needs a switcher with a fraction head "
                          f"(CropSwitcher(fraction_head=True)); got {type(switcher).__name__} without one")
@@ -260,19 +283,32 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
     for epoch in range(len(history), epochs):
         start = time.perf_counter()
         switcher.train()
-        order = torch.randperm(n, generator=generator)
+        order = torch.randperm(n, generator=generator)[:math.ceil(subsample * n)]
         total, batches = 0.0, 0
-        for b, i in enumerate(range(0, n, batch_size)):
+        for b, i in enumerate(range(0, len(order), batch_size)):
             idx = order[i:i + batch_size]
-            crop = train["crop"][idx]
-            if flip:
-                mirror = torch.rand(len(idx), generator=generator) < 0.5
-                crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
-            if fraction_weight > 0:
-                logit, estimate = (h[..., 0] for h in switcher.heads(crop, _psi(switcher, train["psi"][idx])))
+            mirror = torch.rand(len(idx), generator=generator) < 0.5 if flip else None
+            estimate = cells = None
+            if masked:
+                pixels, mask = train["pixels"][idx], train["mask"][idx]
+                if mirror is not None:
+                    pixels = torch.where(mirror[:, None, None, None], pixels.flip(-1), pixels)
+                    mask = torch.where(mirror[:, None, None], mask.flip(-1), mask)
+                cells = switcher.cell_logits(pixels)
+                logit = switcher.count_logit(cells)[..., 0]
             else:
-                logit, estimate = _logits(switcher, crop, train["psi"][idx]), None
+                crop = train["crop"][idx]
+                if mirror is not None:
+                    crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
+                psi = _psi(switcher, train["psi"][idx])
+                if fraction_weight > 0:
+                    logit, estimate = (h[..., 0] for h in switcher.heads(crop, psi))
+                else:
+                    logit = switcher.logit(crop, psi)[..., 0]
             loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
+            if cells is not None and mask_weight > 0:
+                loss = loss + mask_weight * F.binary_cross_entropy_with_logits(
+                    cells, MaskSwitcher.cell_targets(mask), pos_weight=torch.tensor(MASK_POS_WEIGHT))
             if estimate is not None:
                 error = (estimate - fraction_target(train["fraction"][idx])).square()
                 loss = loss + fraction_weight * (weights[idx] * error).mean()
@@ -357,7 +393,9 @@ class SwitcherFitSettings:
     ``sliver_weight`` and ``false_seeing_weight`` (:func:`balanced_weights`: the weight of a hidden
     camera-step with some of the person's pixels in view, and of a fully hidden one the driving switcher
     called seeing, against 1 for any other hidden one), ``fraction_weight`` (> 0: the switcher has a fraction
-    head, and its squared error against the visible mask fraction joins the loss with this weight)."""
+    head, and its squared error against the visible mask fraction joins the loss with this weight),
+    ``mask_weight`` (``model=mask``: the weight of the per-cell mask BCE), ``subsample`` (the share of the
+    training camera-steps each epoch draws); see :func:`fit_switcher`."""
 
     epochs: int = 6
     batch_size: int = 256
@@ -366,6 +404,8 @@ class SwitcherFitSettings:
     sliver_weight: float = 1.0
     false_seeing_weight: float = 1.0
     fraction_weight: float = 0.0
+    mask_weight: float = 1.0
+    subsample: float = 1.0
 
     def __post_init__(self) -> None:
         check_int("fit.epochs", self.epochs, minimum=1)
@@ -374,6 +414,10 @@ class SwitcherFitSettings:
         check_positive("fit.sliver_weight", self.sliver_weight)
         check_positive("fit.false_seeing_weight", self.false_seeing_weight)
         check_float("fit.fraction_weight", self.fraction_weight, minimum=0.0)
+        check_float("fit.mask_weight", self.mask_weight, minimum=0.0)
+        check_float("fit.subsample", self.subsample, minimum=0.0)
+        if not 0.0 < self.subsample <= 1.0:
+            raise ValueError(f"fit.subsample={self.subsample}: the share of the camera-steps per epoch, in (0, 1]")
 
 
 @dataclass
@@ -392,7 +436,11 @@ class TrainSwitcherConfig:
             ``None``: a fresh switcher.
         export_path: the shipped switcher file (with a ``.yaml`` beside it: command, commit, figures).
         seed: training worlds (``seed + k * num_envs``) and shuffling.
+        model: which switcher is fitted: ``crop`` (:class:`~pamc_torchrl.modules.switcher.CropSwitcher`) or
+            ``mask`` (:class:`~pamc_torchrl.modules.switcher.MaskSwitcher`: it learns the person's mask in
+            the full view and counts its pixels; needs ``collect.views``).
         crop_feature_size, hidden_sizes, use_psi: the :class:`~pamc_torchrl.modules.switcher.CropSwitcher`.
+        mask_channels: the :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`'s three widths.
         combine_with_own: ``None``: export the crop switcher; ``"mean"`` / ``"min"`` / ``"max"``: export an
             :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the vision file's own switcher and
             the crop switcher, their probabilities combined so.
@@ -418,9 +466,11 @@ class TrainSwitcherConfig:
     init_checkpoint: str | None = None
     export_path: str = "checkpoints/crop_switcher.pt"
     seed: int = 20_000
+    model: str = "crop"
     crop_feature_size: int = 256
     hidden_sizes: list[int] = field(default_factory=lambda: [256, 256])
     use_psi: bool = True
+    mask_channels: list[int] = field(default_factory=lambda: [8, 16, 32])
     combine_with_own: str | None = None
     combine_with: list[str] = field(default_factory=list)
     export_threshold: float | None = None
@@ -436,6 +486,11 @@ class TrainSwitcherConfig:
                              f"reaches the validation seed "
                              f"{VALIDATION_SEED}: training worlds must not be validation worlds")
         check_int("num_threads", self.num_threads, minimum=1)
+        check_choice("model", self.model, SWITCHER_MODELS)
+        if self.model == "mask" and not self.collect.views:
+            raise ValueError("model=mask learns from the full views and the person's masks: set collect.views=true")
+        if self.model == "mask" and self.init_checkpoint is not None:
+            raise ValueError(f"init_checkpoint={self.init_checkpoint!r}: only model=crop starts from a file")
         if self.export_threshold is not None and not 0.0 < self.export_threshold < 1.0:
             raise ValueError(f"export_threshold={self.export_threshold}: a probability in (0, 1) "
                              "(null: 0.5, the threshold the epoch is chosen at)")

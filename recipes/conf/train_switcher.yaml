@@ -7,9 +7,11 @@ data_dir: null          # the data chunks' folder (null: output_dir/data); anoth
 init_checkpoint: null   # a crop-switcher file to start the fit from (null: a fresh switcher)
 export_path: checkpoints/crop_switcher.pt
 seed: 20000             # training worlds seed + k * num_envs: none of phase 2's, far from the validation seed
+model: crop             # crop: a CropSwitcher (the crop and psi) | mask: a MaskSwitcher (finds and counts the person's pixels in the view; needs collect.views=true)
 crop_feature_size: 256
 hidden_sizes: [256, 256]
 use_psi: true           # the MLP reads psi (detached) beside the crop's features; false: the crop only
+mask_channels: [8, 16, 32]   # model=mask: the widths of its full-, half- and quarter-resolution stages
 combine_with_own: null  # mean | min | max: export an ensemble of the vision file's own switcher and the crop switcher
 combine_with: []        # switcher files whose crop switchers join that ensemble (between the own and this run's)
 export_threshold: null  # the exported file's threshold (null: 0.5, at which the epoch is chosen); chosen closed loop on the validation protocol
@@ -39,6 +41,8 @@ fit:
   sliver_weight: 1.0    # weight of a hidden camera-step with some of the person's pixels in view (fully hidden: 1)
   false_seeing_weight: 1.0   # weight of a fully hidden camera-step the driving switcher called seeing
   fraction_weight: 0.0  # > 0: a fraction head regresses log(1 + mask fraction / label's line) beside the BCE, with this weight
+  mask_weight: 1.0      # model=mask: weight of the per-cell BCE against the person's mask, beside the label's BCE
+  subsample: 1.0        # the share of the training camera-steps each epoch draws (anew each epoch)
 
 hydra:
   run:

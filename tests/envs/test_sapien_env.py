@@ -328,3 +328,27 @@ def test_crop_is_the_view_of_a_camera_zoomed_crop_zoom_times():
 def test_invalid_crop_zoom_is_rejected(crop_zoom):
     with pytest.raises(ValueError, match="crop_zoom"):
         SapienTrackingEnv("garden", resolution=SMALL, crop_zoom=crop_zoom)
+
+
+# ----------------------------------------------------------------------------- the person's mask (target_mask)
+
+
+def test_target_mask_is_the_persons_pixels_behind_the_visible_fraction():
+    OCCLUDER["on"] = True
+    env = SapienTrackingEnv(STAGE, num_cameras=4, resolution=MEDIUM, seed=0, config=NO_NOISE, target_mask=True)
+    td = env.reset()
+    mask = td[keys.GT_MASK]
+    assert mask.shape == (1, 4, *MEDIUM) and mask.dtype == torch.bool
+    torch.testing.assert_close(mask.float().mean((-1, -2)), td[keys.GT_VISIBLE_FRACTION][..., 0])
+    assert not mask[0, 0].any() and mask[0, 1:].flatten(1).any(-1).all()  # camera 0 is behind the box
+    # the person stands at the centre of the aimed cameras' views
+    rows, cols = torch.nonzero(mask[0, 1], as_tuple=True)
+    assert abs(float(cols.float().mean()) - MEDIUM[1] / 2) < 6
+    # nothing else changes: the pixels and the labels are those of an env without the mask
+    plain = _staged_env(occluder=True)
+    p = plain.reset()
+    assert keys.GT_MASK not in p.keys(True)
+    assert torch.equal(p[keys.PIXELS], td[keys.PIXELS]) and torch.equal(p[keys.GT_VISIBLE], td[keys.GT_VISIBLE])
+    check_env_specs(env)
+    for e in (env, plain):
+        e.close()

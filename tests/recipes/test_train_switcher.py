@@ -14,7 +14,7 @@ from tensordict import TensorDict
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.baselines import KEEP_STILL
-from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher
+from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.training import export_pose_controller
 from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher, load_vision_system
 from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
@@ -258,6 +258,11 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"combine_with_own": "mean", "combine_with": ["/nowhere/switcher.pt"]}, r"combine_with\[0\]='/nowhere"),
     ({"collect": {"dagger_driver": "crop"}}, "collect.dagger_driver='crop'"),
     ({"export_threshold": 1.0}, r"export_threshold=1.0: a probability in \(0, 1\)"),
+    ({"model": "mask"}, "set collect.views=true"),
+    ({"model": "pixels"}, "model='pixels'"),
+    ({"model": "mask", "collect": {"views": True}, "init_checkpoint": "x.pt"}, "only model=crop"),
+    ({"fit": {"subsample": 1.5}}, "fit.subsample=1.5"),
+    ({"fit": {"mask_weight": -1.0}}, "fit.mask_weight"),
 ])
 def test_bad_settings_name_the_field(override, match):
     with pytest.raises((ValueError, InvalidValueError), match=match):
@@ -359,3 +364,39 @@ def test_fraction_weight_trains_the_fraction_head_and_needs_one(tmp_path):
     assert error(switcher) < 0.25 * before
     with pytest.raises((ValueError, InvalidValueError), match="fit.fraction_weight"):
         train_switcher_config({"fit": {"fraction_weight": -1.0}})
+
+
+def test_mask_model_learns_from_kept_views_and_joins_the_exported_ensemble(tmp_path):
+    """model=mask: the chunks keep each camera-step's view and the person's mask, a MaskSwitcher is fitted on
+    them, and the exported ensemble (own switcher + mask switcher) reads the views in an evaluation."""
+    recipe = load_recipe("train_switcher")
+    vision, pose = _system(tmp_path)
+    cfg = _config(tmp_path, vision, pose)
+    cfg.model, cfg.collect.views, cfg.mask_channels, cfg.combine_with_own = "mask", True, [2, 4, 4], "mean"
+    cfg.export_path = str(tmp_path / "export" / "mask_ensemble.pt")
+    recipe.run(cfg)
+    chunks = sorted((tmp_path / "run" / "data" / "train").glob("chunk_*.pt"))
+    data = load_switcher_data(chunks, views=True)
+    assert data["pixels"].shape == (18, 3, 32, 32) and data["pixels"].dtype == torch.uint8
+    assert data["mask"].shape == (18, 32, 32) and data["mask"].dtype == torch.bool
+    torch.testing.assert_close(data["mask"].float().mean((-1, -2)), data["fraction"].float(), atol=1e-3, rtol=0)
+    ensemble, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
+    assert isinstance(ensemble, EnsembleSwitcher) and isinstance(ensemble.members[1], MaskSwitcher)
+    manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
+    assert "and the mask switcher" in manifest["what"]
+
+    _, own, _ = load_vision_system(vision)
+    _, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
+                                                num_cameras=2, return_rollout=True, switcher_checkpoint=cfg.export_path)
+    pixels, psi = rollout[keys.PIXELS][0, :1], rollout[keys.VISION_FEATURES][0, :1]
+    expected = (torch.sigmoid(own.logit(psi)) + torch.sigmoid(ensemble.members[1].logit(pixels))) / 2
+    torch.testing.assert_close(rollout[keys.SWITCH_PROB][0, :1], expected)
+
+    # chunks collected without views are refused for a mask switcher, with the setting named
+    plain = _config(tmp_path / "plain", vision, pose)
+    recipe.run(plain)
+    with pytest.raises(ValueError, match="collected without collect.views=true"):
+        load_switcher_data(sorted((tmp_path / "plain" / "run" / "data" / "train").glob("chunk_*.pt")), views=True)
+    plain.collect.views = True  # and kept chunks without views are not taken for chunks with them
+    with pytest.raises(ValueError, match="this run asks for views=True"):
+        recipe.run(plain)

@@ -1,0 +1,138 @@
+"""MaskSwitcher: the learned switcher that finds the person's pixels in the full view and counts them."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.switcher import (
+    FRACTION_LINE,
+    EnsembleSwitcher,
+    LearnedSwitcher,
+    MaskSwitcher,
+    switcher_from_config,
+)
+from pamc_torchrl.training.switcher_training import fit_switcher, score_switcher
+
+
+def _views(batch: int = 2, cameras: int = 3, size: int = 16) -> torch.Tensor:
+    g = torch.Generator().manual_seed(0)
+    return torch.randint(0, 256, (batch, cameras, 3, size, size), generator=g, dtype=torch.uint8)
+
+
+def test_writes_the_learned_switchers_outputs_and_cells_per_camera():
+    switcher = MaskSwitcher(image_size=(16, 16))
+    td = switcher(TensorDict({keys.PIXELS: _views()}, batch_size=[2]))
+    for key in (keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL):
+        assert td[key].shape == (2, 3, 1)
+    assert torch.equal(td[keys.SWITCH_LABEL], (td[keys.SWITCH_PROB] > 0.5).float())
+    assert switcher.cell_logits(td[keys.PIXELS]).shape == (2, 3, 8, 8)
+    # each camera is judged from its own view
+    views = td[keys.PIXELS].clone()
+    views[:, 1] = 0
+    changed = switcher.logit(views)
+    assert torch.equal(changed[:, [0, 2]], td[keys.SWITCH_LOGIT][:, [0, 2]])
+    assert not torch.equal(changed[:, 1], td[keys.SWITCH_LOGIT][:, 1])
+
+
+def test_the_count_logit_crosses_zero_at_the_labels_line():
+    switcher = MaskSwitcher(image_size=(80, 80))
+    line_pixels = FRACTION_LINE * 80 * 80  # 6.4
+    cells = torch.full((3, 40, 40), -30.0)  # no person anywhere
+    # expected pixel count: cell_area * sum(sigmoid): put the line's count, less and more, into one cell each
+    for row, pixels in enumerate((line_pixels, line_pixels - 1, line_pixels + 1)):
+        share = pixels / MaskSwitcher.cell ** 2
+        cells[row, 0, :math.ceil(share)] = 30.0
+        cells[row, 0, math.ceil(share) - 1] = math.log(share % 1 / (1 - share % 1)) if share % 1 else 30.0
+    logits = switcher.count_logit(cells)[..., 0].detach()
+    assert abs(float(logits[0])) < 1e-4 and logits[1] < 0 < logits[2]
+    assert switcher.count_logit(torch.full((1, 40, 40), -30.0))[0, 0] < -5  # nothing: clearly hidden
+
+
+def test_cell_targets_are_each_cells_share_of_person_pixels():
+    mask = torch.zeros(1, 4, 4, dtype=torch.bool)
+    mask[0, 0, 0] = mask[0, 0, 1] = mask[0, 1, 0] = True  # 3 of the top-left cell's 4 pixels
+    mask[0, 3, 3] = True
+    torch.testing.assert_close(MaskSwitcher.cell_targets(mask), torch.tensor([[[0.75, 0.0], [0.0, 0.25]]]))
+
+
+def test_config_round_trip_and_ensemble_membership():
+    switcher = MaskSwitcher(image_size=(16, 16), channels=(2, 4, 4), threshold=0.6)
+    rebuilt = switcher_from_config(switcher.config)
+    assert isinstance(rebuilt, MaskSwitcher) and rebuilt.config == switcher.config
+    rebuilt.load_state_dict(switcher.state_dict())
+    views, psi = _views(), torch.randn(2, 3, 6)
+    torch.testing.assert_close(rebuilt.logit(views), switcher.logit(views))
+
+    own = LearnedSwitcher(feature_size=6)
+    ensemble = EnsembleSwitcher([own, switcher])
+    assert ensemble.reads_pixels and ensemble.crop_zoom is None and set(ensemble.in_keys) == {keys.PIXELS,
+                                                                                               keys.VISION_FEATURES}
+    td = ensemble(TensorDict({keys.PIXELS: views, keys.VISION_FEATURES: psi}, batch_size=[2]))
+    expected = (torch.sigmoid(own.logit(psi)) + torch.sigmoid(switcher.logit(views))) / 2
+    torch.testing.assert_close(td[keys.SWITCH_PROB], expected)
+    again = switcher_from_config(ensemble.config)
+    assert isinstance(again.members[1], MaskSwitcher)
+    with pytest.raises(ValueError, match="pass the views"):
+        ensemble.prob(None, psi)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(image_size=(18, 16)), "multiples of 4"),
+    (dict(channels=(4, 4)), "three widths"),
+    (dict(threshold=1.0), "threshold"),
+])
+def test_bad_arguments_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        MaskSwitcher(**kwargs)
+
+
+def test_views_of_another_size_are_refused():
+    with pytest.raises(ValueError, match=r"built for \(3, 16, 16\)"):
+        MaskSwitcher(image_size=(16, 16)).logit(_views(size=20))
+
+
+def _squares(n: int, seed: int) -> dict[str, torch.Tensor]:
+    """Grey noise views with a red blob of 0-16 pixels (the "person") and a red-free distractor of 12."""
+    g = torch.Generator().manual_seed(seed)
+    pixels = torch.randint(60, 120, (n, 3, 16, 16), generator=g, dtype=torch.uint8)
+    mask = torch.zeros(n, 16, 16, dtype=torch.bool)
+    size = torch.randint(0, 17, (n,), generator=g)
+    for i in range(n):
+        r, c = (int(v) for v in torch.randint(0, 12, (2,), generator=g))
+        flat = torch.zeros(16, dtype=torch.bool)
+        flat[:int(size[i])] = True
+        mask[i, r:r + 4, c:c + 4] = flat.reshape(4, 4)
+        d = int(torch.randint(0, 13, (1,), generator=g))
+        pixels[i, 2, d:d + 3, 12:16] = 250  # a blue distractor, never the person
+    pixels[:, 0][mask] = 250
+    pixels[:, 1][mask] = 20
+    fraction = mask.float().mean((-1, -2))
+    return {"pixels": pixels, "mask": mask, "visible": fraction > FRACTION_LINE, "fraction": fraction.half(),
+            "crop": pixels, "psi": torch.zeros(n, 1)}
+
+
+def test_fit_learns_to_count_the_persons_pixels(tmp_path):
+    """On 16x16 views the label's line is 0.256 pixels: any visible red pixel. Blobs of 1 pixel and none must be
+    told apart, past a distractor; the untrained switcher cannot."""
+    train, held_out = _squares(512, 0), _squares(256, 1)
+    torch.manual_seed(0)
+    switcher = MaskSwitcher(image_size=(16, 16), channels=(4, 8, 8))
+    before = score_switcher(switcher, held_out)
+    fit_switcher(switcher, train, {"held_out": held_out}, epochs=6, batch_size=32, lr=1e-2, seed=0,
+                 checkpoint=tmp_path / "fit.pt")
+    after = score_switcher(switcher, held_out)
+    assert min(before["recall"], before["specificity"]) < 0.5
+    assert after["recall"] > 0.95 and after["specificity"] > 0.95, after
+
+
+def test_fit_refuses_data_without_views(tmp_path):
+    data = _squares(16, 0)
+    del data["mask"]
+    with pytest.raises(ValueError, match="collect.views=true"):
+        fit_switcher(MaskSwitcher(image_size=(16, 16)), data, {"v": data}, epochs=1, batch_size=8, lr=1e-3, seed=0,
+                     checkpoint=tmp_path / "fit.pt")
