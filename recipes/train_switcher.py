@@ -30,6 +30,13 @@ switcher called seeing weigh more) or ``fit.fraction_weight`` (the switcher also
 person shows, an auxiliary target). ``collect.rounds=R`` adds DAgger rounds: round ``r > 0`` is driven by
 the crop switcher fitted so far, or with ``collect.dagger_driver=exported`` by what the run exports (with
 ``combine_with_own``, the ensemble), so that the switcher learns on the states the deployed one leads to.
+
+``model=mask collect.views=true`` fits a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` instead: the
+chunks also keep each camera-step's full view and the person's mask, and the switcher learns the mask and
+counts the person's pixels against the label's line; it joins an exported ensemble like a crop switcher:
+
+    .venv/bin/python recipes/train_switcher.py model=mask collect.views=true fit.subsample=0.5 \
+        combine_with_own=mean combine_with=[checkpoints/switcher_ensemble.pt] output_dir=runs/mask
 """
 
 from __future__ import annotations

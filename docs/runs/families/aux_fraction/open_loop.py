@@ -26,7 +26,7 @@ MAPS = ("random_room", "hall", "square", "street", "courtyard")
 
 def probs(switcher, data, batch: int = 1024) -> torch.Tensor:
     with torch.no_grad():
-        return torch.cat([torch.sigmoid(_logits(switcher, data["crop"][i:i + batch], data["psi"][i:i + batch]))
+        return torch.cat([torch.sigmoid(_logits(switcher, data, slice(i, i + batch)))
                           for i in range(0, len(data["visible"]), batch)])
 
 
@@ -41,7 +41,9 @@ def auc(p: torch.Tensor, visible: torch.Tensor) -> float:
 
 def main(data_dir: str, named: list[str]) -> dict:
     torch.set_num_threads(2)
-    data = {m: load_switcher_data(sorted(glob.glob(f"{data_dir}/val_{m}/*.pt"))) for m in MAPS}
+    chunks = {m: sorted(glob.glob(f"{data_dir}/val_{m}/*.pt")) for m in MAPS}
+    views = all("pixels" in torch.load(c[0], mmap=True, weights_only=True) for c in chunks.values())
+    data = {m: load_switcher_data(c, views=views) for m, c in chunks.items()}  # views: a MaskSwitcher can be scored
     out, reference_recall = {}, None
     for item in named:
         name, path = item.split("=", 1)
