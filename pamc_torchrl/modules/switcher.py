@@ -471,8 +471,9 @@ class MaskSwitcher(TensorDictModuleBase):
     ``logit = scale * (log(1 + count) - log(1 + line_pixels)) + bias``, ``count = cell_area * sum(sigmoid(cell logits))``.
 
     The cells are ``2 x 2`` pixel blocks (the decoder stops at half resolution); each cell's target is the
-    share of its pixels that show the person. It keeps no state and reads no psi. The outputs are those of
-    :class:`LearnedSwitcher`.
+    share of its pixels that show the person. Its convolutions are batch-normalised, so run it in eval mode
+    outside training (``load_switcher`` returns it so). It keeps no state and reads no psi. The outputs are
+    those of :class:`LearnedSwitcher`.
 
     Args:
         image_size: ``(height, width)`` of the view (both even).
@@ -511,14 +512,18 @@ class MaskSwitcher(TensorDictModuleBase):
             raise ValueError(f"MaskSwitcher needs one in_key (pixels) and 3 out_keys (logit, prob, label), got "
                              f"in_keys={self.in_keys}, out_keys={self.out_keys}")
         c1, c2, c3 = self.channels
-        self.stage_full = nn.Sequential(nn.Conv2d(3, c1, 3, padding=1), nn.ReLU())
-        self.stage_half = nn.Sequential(nn.Conv2d(c1, c2, 3, stride=2, padding=1), nn.ReLU(),
-                                  nn.Conv2d(c2, c2, 3, padding=1), nn.ReLU())
+
+        def conv(c_in: int, c_out: int, stride: int = 1, dilation: int = 1) -> list[nn.Module]:
+            return [nn.Conv2d(c_in, c_out, 3, stride=stride, padding=dilation, dilation=dilation, bias=False),
+                    nn.BatchNorm2d(c_out), nn.ReLU()]
+
+        self.stage_full = nn.Sequential(*conv(3, c1))
+        self.stage_half = nn.Sequential(*conv(c1, c2, stride=2), *conv(c2, c2))
         # the quarter-resolution context (dilated: a person against a person-sized distractor)
-        self.stage_quarter = nn.Sequential(nn.Conv2d(c2, c3, 3, stride=2, padding=1), nn.ReLU(),
-                                     nn.Conv2d(c3, c3, 3, padding=2, dilation=2), nn.ReLU(),
-                                     nn.Conv2d(c3, c3, 3, padding=4, dilation=4), nn.ReLU())
-        self.decode = nn.Sequential(nn.Conv2d(c2 + c3, c2, 3, padding=1), nn.ReLU(), nn.Conv2d(c2, 1, 1))
+        self.stage_quarter = nn.Sequential(*conv(c2, c3, stride=2), *conv(c3, c3, dilation=2), *conv(c3, c3, dilation=4))
+        self.decode = nn.Sequential(*conv(c2 + c3, c2), nn.Conv2d(c2, 1, 1))
+        with torch.no_grad():  # start from "no person anywhere": an untrained count is ~2 pixels, not half the view
+            self.decode[-1].bias.fill_(-8.0)
         line_pixels = FRACTION_LINE * self.image_size[0] * self.image_size[1]
         self.register_buffer("log_line", torch.tensor(math.log1p(line_pixels)))
         self.scale = nn.Parameter(torch.tensor(4.0))

@@ -39,13 +39,9 @@ from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, MaskSwitcher, fra
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
-__all__ = ["DAGGER_DRIVERS", "SWITCHER_MODELS", "MASK_POS_WEIGHT", "SWITCHER_DATA_FIELDS", "VIEW_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
+__all__ = ["DAGGER_DRIVERS", "SWITCHER_MODELS", "SWITCHER_DATA_FIELDS", "VIEW_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
            "score_switcher", "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
            "train_switcher_config"]
-
-MASK_POS_WEIGHT: float = 20.0
-"""How much more a cell that shows the person weighs in a MaskSwitcher's per-cell BCE (the person covers
-about 0.5 % of a view)."""
 
 SWITCHER_MODELS: tuple[str, ...] = ("crop", "mask")
 """``model``'s choices in ``recipes/train_switcher.py``: the switcher the recipe fits."""
@@ -220,7 +216,7 @@ def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
-                 false_seeing_weight: float = 1.0, fraction_weight: float = 0.0, mask_weight: float = 1.0,
+                 false_seeing_weight: float = 1.0, fraction_weight: float = 0.0, mask_weight: float = 0.1,
                  subsample: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
@@ -243,8 +239,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             (:meth:`~pamc_torchrl.modules.switcher.CropSwitcher.heads`). The epoch is still chosen on the label.
         mask_weight: for a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` (which reads ``train["pixels"]``):
             the weight of its per-cell BCE against the person's mask (``train["mask"]``,
-            :meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.cell_targets`; the person's cells weigh
-            :data:`MASK_POS_WEIGHT` times the others) beside the label's BCE.
+            :meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.cell_targets`), summed over a view's cells and
+            averaged over the views, beside the label's BCE.
         subsample: the share of the training camera-steps each epoch draws (anew each epoch; 1: all).
         on_batch: called with ``(batch index within the epoch, loss)``.
 
@@ -307,8 +303,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                     logit = switcher.logit(crop, psi)[..., 0]
             loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
             if cells is not None and mask_weight > 0:
-                loss = loss + mask_weight * F.binary_cross_entropy_with_logits(
-                    cells, MaskSwitcher.cell_targets(mask), pos_weight=torch.tensor(MASK_POS_WEIGHT))
+                cell_bce = F.binary_cross_entropy_with_logits(cells, MaskSwitcher.cell_targets(mask), reduction="sum")
+                loss = loss + mask_weight * cell_bce / len(idx)
             if estimate is not None:
                 error = (estimate - fraction_target(train["fraction"][idx])).square()
                 loss = loss + fraction_weight * (weights[idx] * error).mean()
@@ -404,7 +400,7 @@ class SwitcherFitSettings:
     sliver_weight: float = 1.0
     false_seeing_weight: float = 1.0
     fraction_weight: float = 0.0
-    mask_weight: float = 1.0
+    mask_weight: float = 0.1
     subsample: float = 1.0
 
     def __post_init__(self) -> None:

@@ -41,7 +41,7 @@ fit:
   sliver_weight: 1.0    # weight of a hidden camera-step with some of the person's pixels in view (fully hidden: 1)
   false_seeing_weight: 1.0   # weight of a fully hidden camera-step the driving switcher called seeing
   fraction_weight: 0.0  # > 0: a fraction head regresses log(1 + mask fraction / label's line) beside the BCE, with this weight
-  mask_weight: 1.0      # model=mask: weight of the per-cell BCE against the person's mask, beside the label's BCE
+  mask_weight: 0.1      # model=mask: weight of the per-cell BCE against the person's mask (summed over a view's cells), beside the label's BCE
   subsample: 1.0        # the share of the training camera-steps each epoch draws (anew each epoch)
 
 hydra:

@@ -25,7 +25,7 @@ def _views(batch: int = 2, cameras: int = 3, size: int = 16) -> torch.Tensor:
 
 
 def test_writes_the_learned_switchers_outputs_and_cells_per_camera():
-    switcher = MaskSwitcher(image_size=(16, 16))
+    switcher = MaskSwitcher(image_size=(16, 16)).eval()  # eval: batch norm by its running statistics
     td = switcher(TensorDict({keys.PIXELS: _views()}, batch_size=[2]))
     for key in (keys.SWITCH_LOGIT, keys.SWITCH_PROB, keys.SWITCH_LABEL):
         assert td[key].shape == (2, 3, 1)
@@ -61,15 +61,15 @@ def test_cell_targets_are_each_cells_share_of_person_pixels():
 
 
 def test_config_round_trip_and_ensemble_membership():
-    switcher = MaskSwitcher(image_size=(16, 16), channels=(2, 4, 4), threshold=0.6)
-    rebuilt = switcher_from_config(switcher.config)
+    switcher = MaskSwitcher(image_size=(16, 16), channels=(2, 4, 4), threshold=0.6).eval()
+    rebuilt = switcher_from_config(switcher.config).eval()
     assert isinstance(rebuilt, MaskSwitcher) and rebuilt.config == switcher.config
     rebuilt.load_state_dict(switcher.state_dict())
     views, psi = _views(), torch.randn(2, 3, 6)
     torch.testing.assert_close(rebuilt.logit(views), switcher.logit(views))
 
     own = LearnedSwitcher(feature_size=6)
-    ensemble = EnsembleSwitcher([own, switcher])
+    ensemble = EnsembleSwitcher([own, switcher]).eval()
     assert ensemble.reads_pixels and ensemble.crop_zoom is None and set(ensemble.in_keys) == {keys.PIXELS,
                                                                                                keys.VISION_FEATURES}
     td = ensemble(TensorDict({keys.PIXELS: views, keys.VISION_FEATURES: psi}, batch_size=[2]))
