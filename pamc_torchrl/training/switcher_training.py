@@ -35,7 +35,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, MaskSwitcher, fraction_target
+from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, LearnedSwitcher, MaskSwitcher, fraction_target
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
@@ -158,6 +158,8 @@ def _logits(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], idx) ->
     """``switcher``'s ``(M,)`` logits of the camera-steps ``data[...][idx]``, from what it reads."""
     if isinstance(switcher, MaskSwitcher):
         return switcher.logit(data["pixels"][idx])[..., 0]
+    if isinstance(switcher, LearnedSwitcher):  # psi only (a vision file's own switcher)
+        return switcher.logit(data["psi"][idx].float())[..., 0]
     psi = _psi(switcher, data["psi"][idx])
     if getattr(switcher, "reads_pixels", False):  # an ensemble with a MaskSwitcher member
         return switcher.logit(data["crop"][idx], psi, data["pixels"][idx])[..., 0]

@@ -136,3 +136,18 @@ def test_fit_refuses_data_without_views(tmp_path):
     with pytest.raises(ValueError, match="collect.views=true"):
         fit_switcher(MaskSwitcher(image_size=(16, 16)), data, {"v": data}, epochs=1, batch_size=8, lr=1e-3, seed=0,
                      checkpoint=tmp_path / "fit.pt")
+
+
+def test_score_switcher_reads_what_each_switcher_reads():
+    """A MaskSwitcher is scored on the views, a LearnedSwitcher on psi, an ensemble of both on both."""
+    data = _squares(64, 2)
+    data["psi"] = torch.randn(64, 6)
+    mask_member, own = MaskSwitcher(image_size=(16, 16)).eval(), LearnedSwitcher(feature_size=6).eval()
+    ensemble = EnsembleSwitcher([own, mask_member]).eval()
+    with torch.no_grad():
+        seeing = {"mask": mask_member.logit(data["pixels"])[:, 0] > 0, "own": own.logit(data["psi"])[:, 0] > 0,
+                  "ensemble": (torch.sigmoid(own.logit(data["psi"])) + torch.sigmoid(mask_member.logit(data["pixels"])))[:, 0] > 1}
+    for name, switcher in (("mask", mask_member), ("own", own), ("ensemble", ensemble)):
+        visible = data["visible"]
+        expected = float((seeing[name] & visible).sum() / visible.sum())
+        assert score_switcher(switcher, data)["recall"] == pytest.approx(expected), name
