@@ -30,6 +30,15 @@ def probs(switcher, data, batch: int = 1024) -> torch.Tensor:
                           for i in range(0, len(data["visible"]), batch)])
 
 
+def named_switcher(path: str):
+    """``(switcher, threshold)`` of a switcher file, or of member ``k`` of an ensemble file for ``FILE[k]`` (at
+    the file's threshold)."""
+    member = re.fullmatch(r"(.*)\[(\d+)\]", path)
+    switcher, _ = load_switcher(member.group(1) if member else path)
+    threshold = switcher.threshold
+    return (switcher.members[int(member.group(2))] if member else switcher), threshold
+
+
 def auc(p: torch.Tensor, visible: torch.Tensor) -> float:
     """The ROC's area: the chance that a visible camera-step scores above a hidden one (ties half)."""
     ranks = torch.empty(len(p))
@@ -47,11 +56,7 @@ def main(data_dir: str, named: list[str]) -> dict:
     out, reference_recall = {}, None
     for item in named:
         name, path = item.split("=", 1)
-        member = re.fullmatch(r"(.*)\[(\d+)\]", path)
-        switcher, _ = load_switcher(member.group(1) if member else path)
-        threshold = switcher.threshold
-        if member:
-            switcher = switcher.members[int(member.group(2))]
+        switcher, threshold = named_switcher(path)
         p = {m: probs(switcher, data[m]) for m in MAPS}
         visible = torch.cat([data[m]["visible"] for m in MAPS])
         pooled = torch.cat([p[m] for m in MAPS])

@@ -12,13 +12,15 @@ from __future__ import annotations
 
 import glob
 import json
-import re
 import sys
+from pathlib import Path
 
 import torch
 
-from pamc_torchrl.training.checkpoint import load_switcher
-from pamc_torchrl.training.switcher_training import _logits, load_switcher_data
+from pamc_torchrl.training.switcher_training import load_switcher_data
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "aux_fraction"))
+from open_loop import named_switcher, probs  # noqa: E402  (the open-loop study's readers)
 
 MAPS = ("random_room", "hall", "square", "street", "courtyard")
 BINS = ((0.0, 0.0, "0 (fully hidden)"), (0.0, 0.001, "(0, 0.1 %] slivers"), (0.001, 0.003, "(0.1, 0.3 %]"),
@@ -31,18 +33,11 @@ def main(data_dir: str, named: list[str]) -> dict:
     out = {}
     for item in named:
         name, path = item.split("=", 1)
-        member = re.fullmatch(r"(.*)\[(\d+)\]", path)
-        switcher, _ = load_switcher(member.group(1) if member else path)
-        threshold = switcher.threshold
-        if member:
-            switcher = switcher.members[int(member.group(2))]
+        switcher, threshold = named_switcher(path)
         rows = {}
         for m in MAPS:
             d = data[m]
-            with torch.no_grad():
-                p = torch.cat([torch.sigmoid(_logits(switcher, d, slice(i, i + 1024)))
-                               for i in range(0, len(d["visible"]), 1024)])
-            f = d["fraction"].float()
+            p, f = probs(switcher, d), d["fraction"].float()
             rows[m] = {}
             for lo, hi, label in BINS:
                 inside = (f == 0) if hi == 0 else (f > lo) & (f <= hi)
