@@ -357,7 +357,7 @@ class SwitcherCollectSettings:
         num_cameras, max_steps: the worlds' rig and episode length.
         crop_zoom: the env's ``crop_zoom`` (the crop's magnification).
         views: also keep every kept camera-step's full view and the person's mask in it
-            (:data:`VIEW_DATA_FIELDS`; about 3.5x the disk), the data of ``recipes/train_mask_switcher.py``.
+            (:data:`VIEW_DATA_FIELDS`; about 3.5x the disk), the data a ``model=mask`` switcher learns from.
     """
 
     scenario: str = "families"
@@ -413,9 +413,8 @@ class SwitcherFitSettings:
         check_positive("fit.false_seeing_weight", self.false_seeing_weight)
         check_float("fit.fraction_weight", self.fraction_weight, minimum=0.0)
         check_float("fit.mask_weight", self.mask_weight, minimum=0.0)
-        check_float("fit.subsample", self.subsample, minimum=0.0)
-        if not 0.0 < self.subsample <= 1.0:
-            raise ValueError(f"fit.subsample={self.subsample}: the share of the camera-steps per epoch, in (0, 1]")
+        check_float("fit.subsample", self.subsample, maximum=1.0)
+        check_positive("fit.subsample", self.subsample)
 
 
 @dataclass
