@@ -10,6 +10,7 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
 3. export ``export_path`` with a ``.yaml`` beside it (command, commit, budget, figures); with
    ``combine_with_own=mean`` the file is an ensemble of the vision file's own switcher and the crop switcher,
    and ``combine_with=[files]`` adds those files' crop switchers to it (between the two);
+   ``own_member=false`` leaves the own switcher out (``combine_with``'s switchers and this run's alone);
    ``export_threshold=`` sets the exported file's threshold (the epoch is chosen at 0.5).
 
     .venv/bin/python recipes/train_switcher.py                          # defaults: recipes/conf/train_switcher.yaml
@@ -161,7 +162,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         (and ``combine_with``'s crop switchers)."""
         if cfg.combine_with_own is None:
             return switcher
-        return EnsembleSwitcher([own_switcher, *joined, switcher], reduce=cfg.combine_with_own).eval()
+        own = [own_switcher] if cfg.own_member else []
+        return EnsembleSwitcher([*own, *joined, switcher], reduce=cfg.combine_with_own).eval()
 
     def driver(switcher):
         def drive(env):
@@ -240,7 +242,10 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     final, what = exported(switcher), f"{cfg.model} switcher"
     if cfg.combine_with_own is not None:
         joins = f", the {len(joined)} crop switcher(s) of {', '.join(cfg.combine_with)}" if joined else ""
-        what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the {cfg.model} switcher)"
+        if cfg.own_member:
+            what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the {cfg.model} switcher)"
+        else:
+            what = f"ensemble ({cfg.combine_with_own} of{joins.removeprefix(',')} and the {cfg.model} switcher)"
         if joined:
             summary["combined_with"] = [{"file": p, "sha256": file_sha256(p)} for p in cfg.combine_with]
     if cfg.export_threshold is not None:  # the export's alone: the epoch was chosen at the default

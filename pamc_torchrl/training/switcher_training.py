@@ -445,6 +445,9 @@ class TrainSwitcherConfig:
             between the own switcher and this run's crop switcher (an ensemble file gives its
             :class:`~pamc_torchrl.modules.switcher.CropSwitcher` members; each must read this
             ``vision_checkpoint``'s psi); needs ``combine_with_own``. ``[]``: none.
+        own_member: whether the vision file's own switcher is one of that ensemble's members (``False``: only
+            ``combine_with``'s switchers and this run's, e.g. a crop switcher and a mask switcher; needs
+            ``combine_with_own`` and ``combine_with``).
         export_threshold: the exported switcher's threshold, the probability above which it says "seeing"
             (``None``: :data:`~pamc_torchrl.modules.switcher.SWITCH_PROB_THRESHOLD`, 0.5). Only the export
             carries it: the epoch is chosen, and DAgger rounds are driven, at 0.5. A deployed system's
@@ -470,6 +473,7 @@ class TrainSwitcherConfig:
     mask_channels: list[int] = field(default_factory=lambda: [8, 16, 32])
     combine_with_own: str | None = None
     combine_with: list[str] = field(default_factory=list)
+    own_member: bool = True
     export_threshold: float | None = None
     collect: SwitcherCollectSettings = field(default_factory=SwitcherCollectSettings)
     fit: SwitcherFitSettings = field(default_factory=SwitcherFitSettings)
@@ -496,6 +500,11 @@ class TrainSwitcherConfig:
         if self.combine_with and self.combine_with_own is None:
             raise ValueError(f"combine_with={self.combine_with}: joining other switchers needs combine_with_own "
                              f"(one of {ENSEMBLE_REDUCTIONS}), the ensemble's reduction")
+        if not self.own_member and (self.combine_with_own is None or not self.combine_with):
+            raise ValueError(f"own_member=false leaves the vision file's own switcher out of the exported ensemble, "
+                             f"which needs combine_with_own (one of {ENSEMBLE_REDUCTIONS}) and combine_with "
+                             f"(other members); got combine_with_own={self.combine_with_own!r}, "
+                             f"combine_with={self.combine_with}")
         for i, path in enumerate(self.combine_with):
             if not os.path.isfile(path):
                 raise ValueError(f"combine_with[{i}]={path!r}: no such file (a switcher file, e.g. "

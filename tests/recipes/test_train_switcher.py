@@ -173,6 +173,17 @@ def test_combine_with_joins_other_files_crop_switchers(tmp_path):
     manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
     assert "crop switcher(s) of" in manifest["what"] and manifest["settings"]["combine_with"] == cfg.combine_with
 
+    # own_member=false: the same run exported again without the own switcher (nothing collected or fitted again)
+    cfg.own_member, cfg.export_path = False, str(tmp_path / "export" / "without_own.pt")
+    recipe.run(cfg)
+    without, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
+    assert [type(m).__name__ for m in without.members] == ["CropSwitcher"] * 3
+    for a, b in zip(without.members, ensemble.members[1:]):
+        assert same_weights(a, b)
+    manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
+    assert "own switcher" not in manifest["what"] and manifest["settings"]["own_member"] is False
+    cfg.own_member = True
+
     # a file with no crop switcher is refused, naming it
     own_only = save_switcher(tmp_path / "own.pt", own, vision_sha256=sha)
     cfg.combine_with = [str(own_only)]
@@ -256,6 +267,8 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"combine_with_own": "median"}, "combine_with_own='median'"),
     ({"combine_with": ["checkpoints/switcher_ensemble.pt"]}, "needs combine_with_own"),
     ({"combine_with_own": "mean", "combine_with": ["/nowhere/switcher.pt"]}, r"combine_with\[0\]='/nowhere"),
+    ({"own_member": False, "combine_with_own": "mean"}, "own_member=false .* combine_with=\\[\\]"),
+    ({"own_member": False}, "own_member=false .* combine_with_own=None"),
     ({"collect": {"dagger_driver": "crop"}}, "collect.dagger_driver='crop'"),
     ({"export_threshold": 1.0}, r"export_threshold=1.0: a probability in \(0, 1\)"),
     ({"model": "mask"}, "set collect.views=true"),

@@ -1,5 +1,6 @@
-"""The shipped switcher holds what its committed command names: the vision file's own switcher, the crop switchers
-of the committed ``combine_with`` files (their weights, in order), and the run's crop switcher last."""
+"""The shipped switcher holds what its committed command names: the vision file's own switcher (unless
+``own_member=false``), the crop switchers of the committed ``combine_with`` files (their weights, in order), and
+the run's switcher last."""
 
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ def test_the_shipped_switcher_is_its_commands_ensemble_of_committed_members():
 
     _, own, _ = load_vision_system(REPO / "checkpoints/vision_controller.pt", head="own")
     crop_members = load_recipe("train_switcher").crop_members
-    expected = [own] + [m for f in settings["combine_with"]
+    expected = [own] * settings.get("own_member", True) + [m for f in settings["combine_with"]
                         for m in crop_members(str(REPO / f), str(REPO / "checkpoints/vision_controller.pt"))]
     assert len(switcher.members) == len(expected) + 1  # the run's own crop switcher last
     for i, (member, source) in enumerate(zip(switcher.members, expected)):
