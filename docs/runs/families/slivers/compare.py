@@ -11,7 +11,7 @@ from pamc_torchrl.evaluation import paired_comparison
 
 a, b = sys.argv[1], sys.argv[2]
 maps = ["random_room", "hall", "square", "street", "courtyard", "corridor", "market"]
-means = []
+means, pooled_a, pooled_b = [], [], []
 for m in maps:
     pa, pb = Path(a.format(map=m)), Path(b.format(map=m))
     if not (pa.exists() and pb.exists()):
@@ -27,4 +27,9 @@ for m in maps:
           + (f"   gate specificity {x['gate']['gate_specificity']:.3f} -> {y['gate']['gate_specificity']:.3f}"
              if "gate" in x and "gate" in y else "") + f"   A - B per world: {pc}")
     means.append((x["mean_error_deg"], y["mean_error_deg"]))
+    pooled_a += x["per_world"]["mean_error_deg"]
+    pooled_b += y["per_world"]["mean_error_deg"]
 print(f"mean over {len(means)} maps: A {sum(p[0] for p in means) / len(means):.2f}, B {sum(p[1] for p in means) / len(means):.2f}")
+# every world of every map at once (the maps have equal worlds, so its mean difference is that of the map means)
+pooled = {k: round(v, 3) for k, v in paired_comparison(pooled_a, pooled_b).items()}
+print(f"A - B over all {len(pooled_a)} worlds: {pooled}")
