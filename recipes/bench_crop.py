@@ -1,6 +1,6 @@
 """What the crop switcher costs: the full system's steps with and without the crop, in the same run.
 
-Four loops, interleaved in each repeat so that they share the machine's state, each a deterministic
+Six loops, interleaved in each repeat so that they share the machine's state, each a deterministic
 ``env.rollout`` of the full system (vision controller, switcher, pose controller with LastSeenMemory):
 
 * ``baseline``: the shipped layout, an 80x80 view per camera and the psi switcher;
@@ -8,8 +8,11 @@ Four loops, interleaved in each repeat so that they share the machine's state, e
   ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it;
 * ``crop_lean``: ``crop`` storing no images (:func:`~pamc_torchrl.training.rollouts.rollout_without`
   with ``IMAGE_KEYS``), as the evaluations and the switcher's data collection do;
-* ``crop_still``: ``crop_lean`` with :class:`~pamc_torchrl.modules.motion.StillViewGate` after the switcher,
-  as the shipped system runs (its kept images ride in the TensorDict and are not stored).
+* ``crop_still``: ``crop_lean`` with :class:`~pamc_torchrl.modules.motion.StillViewGate` after the switcher
+  (its kept images ride in the TensorDict and are not stored);
+* ``shipped``: ``crop_still`` with the shipped switcher's layout, an
+  :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the psi switcher and three crop switchers;
+* ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on the view as a fifth member.
 
 Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
 30-world, 500-step validation evaluation.
@@ -33,7 +36,7 @@ import torch
 from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
-from pamc_torchrl.modules.switcher import CropSwitcher
+from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.modules.systems import freeze, make_shipped_policy
 from pamc_torchrl.training.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
 
@@ -64,12 +67,18 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
     resolution = (int(resolution[0]), int(resolution[1]))
     vision = freeze(VisionController(VisionControllerConfig(image_size=resolution)))
     pose = freeze(PoseController())
-    switchers = {"baseline": freeze(LearnedSwitcher(feature_size=vision.config.hidden_size)),
-                 "crop": freeze(CropSwitcher(feature_size=vision.config.hidden_size, crop_zoom=crop_zoom,
-                                             image_size=resolution))}
+    def crop_switcher() -> CropSwitcher:
+        return CropSwitcher(feature_size=vision.config.hidden_size, crop_zoom=crop_zoom, image_size=resolution)
+
+    own = LearnedSwitcher(feature_size=vision.config.hidden_size)
+    four = [own, crop_switcher(), crop_switcher(), crop_switcher()]
+    switchers = {"baseline": freeze(own), "crop": freeze(crop_switcher()),
+                 "shipped": freeze(EnsembleSwitcher(four).eval()),
+                 "five": freeze(EnsembleSwitcher([*four, MaskSwitcher(image_size=resolution)]).eval())}
     # (switcher, keys left out of the stored rollout, StillViewGate after the switcher)
     variants = {"baseline": ("baseline", (), False), "crop": ("crop", (), False),
-                "crop_lean": ("crop", IMAGE_KEYS, False), "crop_still": ("crop", IMAGE_KEYS, True)}
+                "crop_lean": ("crop", IMAGE_KEYS, False), "crop_still": ("crop", IMAGE_KEYS, True),
+                "shipped": ("shipped", IMAGE_KEYS, True), "five": ("five", IMAGE_KEYS, True)}
     loops = {}
     stored = {}
     envs = []
@@ -77,7 +86,7 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
         switcher = switchers[switcher_name]
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
-                             crop_zoom=crop_zoom if switcher_name == "crop" else None)
+                             crop_zoom=crop_zoom if switcher_name != "baseline" else None)
         policy = make_shipped_policy(vision, switcher, pose, base, still_view=still_view)
         env = make_tracking_env(base, policy)
         envs.append(env)
@@ -106,7 +115,7 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
              "rollout_gib_30x500": stored[name] / (num_envs * steps) * 30 * 500 / 2**30} for name in loops]
     if print_rows:
         for r in rows:
-            print(f"crop {r['variant']:9s} {r['world_steps_per_s']:6.1f} world-steps/s  "
+            print(f"crop {r['variant']:10s} {r['world_steps_per_s']:6.1f} world-steps/s  "
                   f"x{r['over_baseline']:.2f} of the baseline's speed  stored rollout "
                   f"{r['rollout_gib_30x500']:5.2f} GiB for 30 worlds x 500 steps", flush=True)
     return rows
