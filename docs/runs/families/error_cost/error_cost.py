@@ -53,6 +53,8 @@ def systems() -> dict[str, dict[str, dict]]:
         if st.get("seed") != 1_000_000 or st.get("episodes") != 30 or st.get("scenario") not in MAPS:
             continue
         folder = str(Path(path).parent.relative_to(ROOT))
+        if folder.startswith("error_cost"):  # this study's corrected runs read the truth: not a system
+            continue
         if folder.startswith("table/") and "/ours_" in "/" + folder:  # one release: table/<set>/ours_<map>
             folder = folder.rsplit("/", 1)[0]
         found[folder][st["scenario"]] = d
