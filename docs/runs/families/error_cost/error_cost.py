@@ -55,8 +55,8 @@ def systems() -> dict[str, dict[str, dict]]:
         folder = str(Path(path).parent.relative_to(ROOT))
         if folder.startswith("error_cost"):  # this study's corrected runs read the truth: not a system
             continue
-        if folder.startswith("table/") and "/ours_" in "/" + folder:  # one release: table/<set>/ours_<map>
-            folder = folder.rsplit("/", 1)[0]
+        if folder.startswith("table/") and Path(folder).name.startswith("ours_"):  # one release: table/<set>/ours_<map>
+            folder = str(Path(folder).parent)
         found[folder][st["scenario"]] = d
     return {k: v for k, v in sorted(found.items()) if len(v) == len(MAPS)}
 

@@ -44,30 +44,27 @@ def main(data_dir: str, path: str) -> dict:
         visible[m] = data["visible"].bool()
         fully_hidden[m] = ~visible[m] & (data["fraction"] == 0)
         member_probs[m] = torch.stack([probs(member, data) for member in ensemble.members])
-    k = len(ensemble.members)
     pooled_visible = torch.cat([visible[m] for m in MAPS])
     whole = torch.cat([member_probs[m].mean(0) for m in MAPS])
     reference_recall = float((whole[pooled_visible] > 0.5).float().mean())
     out = []
-    for size in range(1, k + 1):
-        for subset in itertools.combinations(range(k), size):
+    for size in range(1, len(ensemble.members) + 1):
+        for subset in itertools.combinations(range(len(ensemble.members)), size):
             for reduce in ("mean", "min") if size > 1 else ("mean",):
+                p = {m: reduced(member_probs[m][list(subset)], reduce) for m in MAPS}
+                pooled = torch.cat([p[m] for m in MAPS])
+                matched = float(torch.quantile(pooled[pooled_visible].double(), 1.0 - reference_recall))
                 row = {"members": list(subset), "reduce": reduce, "maps": {}}
                 for m in MAPS:
-                    p = reduced(member_probs[m][list(subset)], reduce)
-                    v, seeing = visible[m], p > 0.5
+                    v, seeing = visible[m], p[m] > 0.5
                     share = {"missed": v & ~seeing, "hidden": fully_hidden[m] & seeing,
                              "sliver": ~v & ~fully_hidden[m] & seeing}
-                    cost = sum(w * 100 * float(share[k].float().mean()) for k, w in COST.items())
-                    row["maps"][m] = {"cost": round(cost, 4), "recall": round(float((p[v] > 0.5).float().mean()), 4),
-                                      "specificity": round(float((p[~v] <= 0.5).float().mean()), 4),
-                                      "auc": round(auc(p, v), 4)}
-                pooled = torch.cat([reduced(member_probs[m][list(subset)], reduce) for m in MAPS])
-                matched = float(torch.quantile(pooled[pooled_visible].double(), 1.0 - reference_recall))
-                for m in MAPS:
-                    p = reduced(member_probs[m][list(subset)], reduce)
-                    row["maps"][m]["specificity_at_matched_recall"] = round(
-                        float((p[~visible[m]] <= matched).float().mean()), 4)
+                    cost = sum(w * 100 * float(share[kind].float().mean()) for kind, w in COST.items())
+                    row["maps"][m] = {"cost": round(cost, 4), "recall": round(float(seeing[v].float().mean()), 4),
+                                      "specificity": round(float((~seeing[~v]).float().mean()), 4),
+                                      "auc": round(auc(p[m], v), 4),
+                                      "specificity_at_matched_recall": round(
+                                          float((p[m][~v] <= matched).float().mean()), 4)}
                 for key in ("recall", "specificity", "auc", "specificity_at_matched_recall", "cost"):
                     row[key] = round(sum(r[key] for r in row["maps"].values()) / len(MAPS), 4)
                 row["min_specificity"] = min(r["specificity"] for r in row["maps"].values())
