@@ -51,7 +51,7 @@ release:
     protocol: make table at commit caebf9b (recipes/make_table.py; 10 x 500-step episodes per test map, seed 0, 4
       cameras, 80x80); evaluated once for this release, after every choice; docs/results.md
     superseded: the previous release's Ours, with the vision file's own switcher; this release's Ours reads
-      checkpoints/switcher_ensemble.pt (its yaml's release block has the figures)
+      checkpoints/switcher.pt (its yaml's release block has the figures)
     row: Ours (with pose_controller.pt and LastSeenMemory)
     mean_error_deg:
       garden: 5.97

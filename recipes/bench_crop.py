@@ -1,6 +1,6 @@
 """What the crop switcher costs: the full system's steps with and without the crop, in the same run.
 
-Six loops, interleaved in each repeat so that they share the machine's state, each a deterministic
+Seven loops, interleaved in each repeat so that they share the machine's state, each a deterministic
 ``env.rollout`` of the full system (vision controller, switcher, pose controller with LastSeenMemory):
 
 * ``baseline``: the shipped layout, an 80x80 view per camera and the psi switcher;
@@ -12,7 +12,9 @@ Six loops, interleaved in each repeat so that they share the machine's state, ea
   (its kept images ride in the TensorDict and are not stored);
 * ``shipped``: ``crop_still`` with the shipped switcher's layout, an
   :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the psi switcher and three crop switchers;
-* ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on the view as a fifth member.
+* ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on the view as a fifth member;
+* ``mask``: the :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` alone with StillViewGate, no crop rendered
+  (session 24's layout).
 
 Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
 30-world, 500-step validation evaluation.
@@ -74,11 +76,13 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
     four = [own, crop_switcher(), crop_switcher(), crop_switcher()]
     switchers = {"baseline": freeze(own), "crop": freeze(crop_switcher()),
                  "shipped": freeze(EnsembleSwitcher(four).eval()),
-                 "five": freeze(EnsembleSwitcher([*four, MaskSwitcher(image_size=resolution)]).eval())}
+                 "five": freeze(EnsembleSwitcher([*four, MaskSwitcher(image_size=resolution)]).eval()),
+                 "mask": freeze(MaskSwitcher(image_size=resolution).eval())}
     # (switcher, keys left out of the stored rollout, StillViewGate after the switcher)
     variants = {"baseline": ("baseline", (), False), "crop": ("crop", (), False),
                 "crop_lean": ("crop", IMAGE_KEYS, False), "crop_still": ("crop", IMAGE_KEYS, True),
-                "shipped": ("shipped", IMAGE_KEYS, True), "five": ("five", IMAGE_KEYS, True)}
+                "shipped": ("shipped", IMAGE_KEYS, True), "five": ("five", IMAGE_KEYS, True),
+                "mask": ("mask", IMAGE_KEYS, True)}
     loops = {}
     stored = {}
     envs = []
@@ -86,7 +90,7 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
         switcher = switchers[switcher_name]
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
-                             crop_zoom=crop_zoom if switcher_name != "baseline" else None)
+                             crop_zoom=crop_zoom if switcher_name not in ("baseline", "mask") else None)
         policy = make_shipped_policy(vision, switcher, pose, base, still_view=still_view)
         env = make_tracking_env(base, policy)
         envs.append(env)

@@ -34,10 +34,11 @@ the crop switcher fitted so far, or with ``collect.dagger_driver=exported`` by w
 
 ``model=mask collect.views=true`` fits a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` instead: the
 chunks also keep each camera-step's full view and the person's mask, and the switcher learns the mask and
-counts the person's pixels against the label's line; it joins an exported ensemble like a crop switcher:
+counts the person's pixels against the label's line. Exported alone it is the shipped switcher
+(``checkpoints/switcher.yaml`` has its command); it also joins an exported ensemble like a crop switcher:
 
     .venv/bin/python recipes/train_switcher.py model=mask collect.views=true fit.subsample=0.5 \
-        combine_with_own=mean combine_with=[checkpoints/switcher_ensemble.pt] output_dir=runs/mask
+        combine_with_own=mean combine_with=[docs/runs/families/four_members/switcher_ensemble.pt] output_dir=runs/mask
 """
 
 from __future__ import annotations

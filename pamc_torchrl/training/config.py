@@ -484,9 +484,9 @@ class EvaluateConfig:
         return self.policy == "ours" if self.still_view is None else bool(self.still_view)
 
 
-SHIPPED_SWITCHER = "checkpoints/switcher_ensemble.pt"
-"""The shipped system's switcher file: the mean of the vision file's own switcher and three crop
-switchers (checkpoints/switcher_ensemble.yaml)."""
+SHIPPED_SWITCHER = "checkpoints/switcher.pt"
+"""The shipped system's switcher file: a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on each
+camera's own view (checkpoints/switcher.yaml: its command, budget and choice)."""
 
 SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
 """The phase-2 systems with a pose side: it uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default

@@ -8,7 +8,7 @@ max_steps: 500          # one full episode
 seed: 0
 shader: minimal         # minimal (fast on a CPU) | default
 vision_checkpoint: checkpoints/vision_controller.pt
-switcher_checkpoint: checkpoints/switcher_ensemble.pt   # the shipped switcher, used when trained on vision_checkpoint's features; null: its own
+switcher_checkpoint: checkpoints/switcher.pt   # the shipped switcher, used when trained on vision_checkpoint's features; null: its own
 pose_checkpoint: checkpoints/pose_controller.pt
 output_dir: outputs/demo/${now:%Y-%m-%d_%H-%M-%S}
 record: true            # demo_<map>.rrd (rerun)

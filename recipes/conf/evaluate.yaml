@@ -10,7 +10,7 @@ num_cameras: 4
 max_steps: 500
 checkpoint: checkpoints/pose_controller.pt
 vision_checkpoint: checkpoints/vision_controller.pt   # policy=ours / sv (vision controller + learned switcher)
-switcher_checkpoint: null   # a switcher file (recipes/train_switcher.py); null: the shipped checkpoints/switcher_ensemble.pt for policy=ours with the shipped vision_checkpoint, else its own; own: vision_checkpoint's own
+switcher_checkpoint: null   # a switcher file (recipes/train_switcher.py); null: the shipped checkpoints/switcher.pt for policy=ours with the shipped vision_checkpoint, else its own; own: vision_checkpoint's own
 output_dir: runs/evaluate/${policy}_${env}_${map_label:${scenario}}_n${num_cameras}_s${seed}   # map_label: a map file's stem
 device: cpu
 num_threads: 1

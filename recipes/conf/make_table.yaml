@@ -25,9 +25,9 @@ validation:             # where choices are made: seeds training never draws, th
 
 rows:
   - {name: ours, label: Ours, env: sapien,
-     requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher_ensemble.pt],
-     args: {switcher_checkpoint: checkpoints/switcher_ensemble.pt, still_view: true},
-     note: "the full system: vision controller + switcher + pose controller (with LastSeenMemory: evaluate.py pose_memory=null); the switcher is the mean of the vision file's own and three crop switchers (checkpoints/switcher_ensemble.yaml), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind: evaluate.py still_view=null)"}
+     requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher.pt],
+     args: {switcher_checkpoint: checkpoints/switcher.pt, still_view: true},
+     note: "the full system: vision controller + switcher + pose controller (with LastSeenMemory: evaluate.py pose_memory=null); the switcher is a mask switcher that counts the person's pixels in the camera's own view (checkpoints/switcher.yaml), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind: evaluate.py still_view=null)"}
   - {name: sv, label: SV, env: sapien, requires: [checkpoints/vision_controller.pt],
      note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}
   - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],

@@ -61,7 +61,7 @@ def test_demo_default_system(tmp_path, capsys):
     assert "system: " in printed and "Mean Error (deg)" in printed and f"rerun {out / 'demo_garden.rrd'}" in printed
     assert result["system"] == demo.resolve_system(demo.DemoConfig())
     if result["system"] == "full" and Path(demo.DemoConfig().switcher_checkpoint).is_file():
-        assert "switcher (checkpoints/switcher_ensemble.pt)" in result["system_description"]  # the shipped one
+        assert "switcher (checkpoints/switcher.pt)" in result["system_description"]  # the shipped one
 
 
 def test_demo_phase1_system(tmp_path):

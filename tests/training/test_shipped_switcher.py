@@ -1,4 +1,5 @@
-"""The shipped switcher holds what its committed command names: the vision file's own switcher (unless
+"""The shipped switcher is what its committed command writes, and the previous release's ensemble (sessions 19-23,
+kept in docs/runs/families/four_members/) holds what its command names: the vision file's own switcher (unless
 ``own_member=false``), the crop switchers of the committed ``combine_with`` files (their weights, in order), and
 the run's switcher last."""
 
@@ -11,24 +12,49 @@ from pathlib import Path
 
 import yaml
 
-from pamc_torchrl.modules.switcher import EnsembleSwitcher
+from pamc_torchrl.modules.switcher import EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, load_vision_system
 from recipe_loading import load_recipe
 from weights import same_weights
 
 REPO = Path(__file__).resolve().parents[2]
-SHIPPED = REPO / "checkpoints/switcher_ensemble.pt"
+SHIPPED = REPO / "checkpoints/switcher.pt"
+ENSEMBLE = REPO / "docs/runs/families/four_members/switcher_ensemble.pt"  # the release of sessions 19-23
 
 
-def test_the_shipped_switcher_is_its_commands_ensemble_of_committed_members():
-    manifest = yaml.safe_load((REPO / "checkpoints/switcher_ensemble.yaml").read_text())
+def _overrides(command: str) -> dict[str, str]:
+    words = shlex.split(command)
+    assert words[:2] == ["python", "recipes/train_switcher.py"]
+    return dict(arg.split("=", 1) for arg in words[2:])
+
+
+def test_the_shipped_switcher_is_its_commands_mask_switcher():
+    manifest = yaml.safe_load((REPO / "checkpoints/switcher.yaml").read_text())
     switcher, data = load_switcher(SHIPPED, vision_checkpoint=REPO / "checkpoints/vision_controller.pt")
+    settings = data["config"]
+    assert isinstance(switcher, MaskSwitcher) and not switcher.training
+    assert data["vision_sha256"] == file_sha256(REPO / "checkpoints/vision_controller.pt")
+    # the yaml's command is the one that wrote the file (its overrides are the file's settings), and its
+    # from-scratch rebuild names the same model, seed and fit
+    overrides = _overrides(manifest["command"])
+    assert overrides["model"] == settings["model"] == "mask" and settings["combine_with_own"] is None
+    assert int(overrides["seed"]) == settings["seed"] == manifest["seed"]
+    for field in ("epochs", "batch_size", "lr", "subsample"):
+        assert float(overrides[f"fit.{field}"]) == float(settings["fit"][field]), field
+    rebuild = manifest["release"]["rebuild"]
+    for arg in ("model=mask", "collect.views=true", "collect.still_view=true", f"seed={settings['seed']}",
+                f"fit.epochs={settings['fit']['epochs']}", f"fit.subsample={settings['fit']['subsample']}"):
+        assert arg in rebuild, arg
+    assert manifest["summary"]["best_epoch"] == data["summary"]["best_epoch"]
+
+
+def test_the_session19_release_is_its_commands_ensemble_of_committed_members():
+    manifest = yaml.safe_load((REPO / "docs/runs/families/four_members/session19_release.yaml").read_text())
+    switcher, data = load_switcher(ENSEMBLE, vision_checkpoint=REPO / "checkpoints/vision_controller.pt")
     settings = data["config"]
     assert isinstance(switcher, EnsembleSwitcher) and switcher.reduce == settings["combine_with_own"] == "mean"
     # the yaml's command is the one that wrote the file (its overrides are the file's settings)
-    command = shlex.split(manifest["command"])
-    assert command[:2] == ["python", "recipes/train_switcher.py"]
-    overrides = dict(arg.split("=", 1) for arg in command[2:])
+    overrides = _overrides(manifest["command"])
     assert overrides["combine_with"] == "[" + ",".join(settings["combine_with"]) + "]"
     assert int(overrides["seed"]) == settings["seed"] == manifest["seed"]
 
@@ -46,12 +72,12 @@ def test_the_shipped_switcher_is_its_commands_ensemble_of_committed_members():
 
 def test_the_session18_release_is_the_first_three_members(tmp_path):
     # docs/runs/families/room/three_members.py rebuilds session 18's release (the mean of three) from committed
-    # files: the same members as the shipped file's first three
+    # files: the same members as session 19's four-member file's first three
     out = tmp_path / "three.pt"
     subprocess.run([sys.executable, "docs/runs/families/room/three_members.py", str(out)], cwd=REPO, check=True,
                    capture_output=True)
     three, _ = load_switcher(out)
-    shipped, _ = load_switcher(SHIPPED)
+    four, _ = load_switcher(ENSEMBLE)
     assert len(three.members) == 3
-    for i, (a, b) in enumerate(zip(three.members, shipped.members)):
+    for i, (a, b) in enumerate(zip(three.members, four.members)):
         assert same_weights(a, b), f"member {i}"

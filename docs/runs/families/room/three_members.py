@@ -1,6 +1,6 @@
 """Session 18's release: the mean of three switchers (the vision file's own, session 12's crop switcher and the
 room round's crop member). Since session 19 the shipped switcher is built by recipes/train_switcher.py's
-``combine_with`` (checkpoints/switcher_ensemble.yaml); its first three members are these (tested).
+``combine_with`` (docs/runs/families/four_members/session19_release.yaml); its first three members are these (tested).
 
     python docs/runs/families/room/three_members.py runs/s18/three/switcher_ensemble.pt
 
