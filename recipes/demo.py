@@ -161,9 +161,8 @@ def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
             try:
                 models["switcher"], _ = load_switcher(cfg.switcher_checkpoint, vision_checkpoint=cfg.vision_checkpoint)
                 models["switcher_file"] = cfg.switcher_checkpoint
-            except SwitcherMismatchError:
-                print(f"note: {cfg.switcher_checkpoint} was trained on another vision controller's features; "
-                      f"using {cfg.vision_checkpoint}'s own switcher")
+            except SwitcherMismatchError as err:
+                print(f"note: {err}; using {cfg.vision_checkpoint}'s own switcher")
     return models
 
 

@@ -392,13 +392,14 @@ def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "c
                   vision_checkpoint: str | os.PathLike | None = None) -> tuple["LearnedSwitcher | CropSwitcher", dict]:
     """The switcher of a :func:`save_switcher` file (eval mode) and the file's data.
 
-    ``vision_checkpoint``: the vision-system file whose psi the switcher will read; refused when it
-    is not the one the switcher was trained on (its SHA-256 differs).
+    ``vision_checkpoint``: the vision-system file the switcher will run beside; refused when the
+    switcher reads its psi and it is not the one the switcher was trained on (its SHA-256 differs), or
+    when the switcher reads the views (a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`) at
+    another size than that vision controller's images.
 
     Raises:
         CheckpointError: unreadable file, another kind, an invalid architecture or weights that do
-            not fit; :class:`SwitcherMismatchError` for another vision controller than the one it was
-            trained with.
+            not fit; :class:`SwitcherMismatchError` for a vision controller it cannot run beside.
     """
     from pamc_torchrl.modules.switcher import switcher_from_config
 
@@ -415,7 +416,25 @@ def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "c
                 f"switcher {str(path)!r} was trained on the features of a vision controller with SHA-256 "
                 f"{data['vision_sha256'][:12]}..., but {str(vision_checkpoint)!r} has {actual[:12]}...: "
                 "retrain it (recipes/train_switcher.py) or point to the vision controller it was trained with")
+    view_size = _view_size(switcher)
+    if vision_checkpoint is not None and view_size is not None:
+        vision_size = tuple(load_checkpoint(vision_checkpoint, map_location="cpu")["model_config"]["image_size"])
+        if view_size != vision_size:
+            raise SwitcherMismatchError(
+                f"switcher {str(path)!r} reads {view_size[0]}x{view_size[1]} views, but the vision controller "
+                f"{str(vision_checkpoint)!r} sees {vision_size[0]}x{vision_size[1]} images: use a switcher "
+                "trained at that size (recipes/train_switcher.py) or that vision controller's own")
     return switcher.eval(), data
+
+
+def _view_size(switcher: torch.nn.Module) -> tuple[int, int] | None:
+    """The ``(H, W)`` of the full views a switcher (or one of its ensemble's members) reads, or ``None``."""
+    from pamc_torchrl.modules.switcher import MaskSwitcher
+
+    for module in switcher.modules():
+        if isinstance(module, MaskSwitcher):
+            return tuple(module.image_size)
+    return None
 
 
 def file_sha256(path: str | os.PathLike) -> str:

@@ -151,3 +151,26 @@ def test_score_switcher_reads_what_each_switcher_reads():
         visible = data["visible"]
         expected = float((seeing[name] & visible).sum() / visible.sum())
         assert score_switcher(switcher, data)["recall"] == pytest.approx(expected), name
+
+
+def test_a_switcher_file_reading_views_of_another_size_than_the_vision_controllers_is_refused(tmp_path):
+    # a MaskSwitcher reads no psi, so any vision controller's file may stand beside it, but only at its view size
+    from pamc_torchrl.modules.vision import VisionController
+    from pamc_torchrl.training.checkpoint import SwitcherMismatchError, file_sha256, load_switcher, save_switcher
+    from pamc_torchrl.training.phase2 import export_vision_system
+
+    vision_files = {}
+    for size in (16, 32):
+        vision_files[size] = tmp_path / f"vision{size}.pt"
+        export_vision_system(vision_files[size], VisionController(image_size=(size, size), feature_size=8, hidden_size=8),
+                             LearnedSwitcher(feature_size=8, hidden_sizes=(8,)), config={}, summary={})
+    for name, switcher in {"mask": MaskSwitcher(image_size=(16, 16), channels=(2, 4, 4)),
+                           "ensemble": EnsembleSwitcher([LearnedSwitcher(feature_size=8),
+                                                         MaskSwitcher(image_size=(16, 16), channels=(2, 4, 4))])}.items():
+        # the ensemble's psi member was trained beside the 32x32 vision file: only the view size is wrong
+        path = save_switcher(tmp_path / f"{name}.pt", switcher, vision_sha256=file_sha256(vision_files[32]))
+        if name == "mask":  # reads no psi: another vision file of its size is fine
+            loaded, _ = load_switcher(path, vision_checkpoint=vision_files[16])
+            assert isinstance(loaded, MaskSwitcher)
+        with pytest.raises(SwitcherMismatchError, match=r"reads 16x16 views, but the vision controller .* sees 32x32"):
+            load_switcher(path, vision_checkpoint=vision_files[32])

@@ -1,7 +1,8 @@
 """Which switcher errors cost tracking error: a within-map regression over every closed-loop run on the protocol.
 
-Every folder of ``docs/runs/families`` holding 30-world, seed-1,000,000 ``metrics.json`` files with the gate's
-figures (``"gate"``: the labels that drove the cameras) is one system on the seven validation maps. Per map and
+Every folder of ``docs/runs/families`` named in :data:`SYSTEMS` (those of session 23) holding 30-world,
+seed-1,000,000 ``metrics.json`` files with the gate's figures (``"gate"``: the labels that drove the cameras) is one
+system on the seven validation maps. Per map and
 system, the labels' errors as shares of all camera-steps:
 
 * ``missed``: visible, called hidden (``visible_fraction x (1 - gate_recall)``);
@@ -27,6 +28,12 @@ ROOT = Path(__file__).resolve().parents[1]
 MAPS = ("random_room", "hall", "square", "street", "courtyard", "corridor", "market")
 KINDS = ("missed", "hidden_seeing", "sliver_seeing")
 GATE_KEYS = {"gate_recall", "gate_specificity_fully_hidden", "gate_sliver_seeing"}
+# The 15 systems of session 23's fit, frozen so that later runs committed here do not change it (session 24 moved
+# the session-19 release's table/validation runs to table/session19_validation and shipped the next release).
+SYSTEMS = ("five_nopsi", "four_members/without_room", "long_occlusion/lags8", "long_occlusion/session15",
+           "long_occlusion/start_at_aim", "mask_switcher/closed_loop", "mask_switcher/pair/closed_loop", "onset", "room",
+           "switcher_round", "table/session16_validation", "table/session18_validation", "table/session19_validation",
+           "temporal/threshold40", "threshold_closed_loop")
 
 
 def shares(d: dict) -> dict[str, float]:
@@ -58,7 +65,7 @@ def systems() -> dict[str, dict[str, dict]]:
         if folder.startswith("table/") and Path(folder).name.startswith("ours_"):  # one release: table/<set>/ours_<map>
             folder = str(Path(folder).parent)
         found[folder][st["scenario"]] = d
-    return {k: v for k, v in sorted(found.items()) if len(v) == len(MAPS)}
+    return {k: v for k, v in sorted(found.items()) if len(v) == len(MAPS) and k in SYSTEMS}
 
 
 def main() -> dict:
