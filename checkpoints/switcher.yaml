@@ -112,6 +112,41 @@ release:
   test_maps:
     protocol: make table (recipes/make_table.py resume=true; 10 x 500-step episodes per test map, seed 0, 4 cameras,
       80x80); evaluated once for this release, after every choice; docs/results.md
+    row: Ours (vision_controller.pt + this switcher with StillViewGate + pose_controller.pt with LastSeenMemory)
+    mean_error_deg:
+      garden: 2.33
+      urban_city: 2.06
+      parking_deck: 2.79
+      atrium: 3.71
+      mean: 2.72
+    success_rate:
+      garden: 0.989
+      urban_city: 0.999
+      parking_deck: 0.965
+      atrium: 0.956
+      mean: 0.977
+    gate_specificity:
+      garden: 0.977
+      urban_city: 0.992
+      parking_deck: 0.978
+      atrium: 0.819
+    session19_mean_error_deg:
+      garden: 2.4
+      urban_city: 3.3
+      parking_deck: 2.46
+      atrium: 2.31
+      mean: 2.62
+    session19_success_rate:
+      garden: 0.986
+      urban_city: 0.93
+      parking_deck: 0.983
+      atrium: 0.988
+      mean: 0.972
+    session19_gate_specificity:
+      garden: 0.868
+      urban_city: 0.996
+      parking_deck: 0.901
+      atrium: 0.671
 what: mask switcher (recipes/train_switcher.py) for the vision system with SHA-256 e334ef61908c2e6d4b47cc645f0247715da83a1d4ace9a819122104cf1e1f413
 command: python recipes/train_switcher.py output_dir=runs/s24/mask10 data_dir=runs/s22/maskdata/data collect.views=true
   collect.still_view=true seed=60000 model=mask fit.epochs=10 fit.batch_size=64 fit.lr=0.002 fit.subsample=0.5 export_path=runs/s24/mask10/mask_switcher.pt
