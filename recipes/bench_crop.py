@@ -90,7 +90,7 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
         switcher = switchers[switcher_name]
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
-                             crop_zoom=crop_zoom if switcher_name not in ("baseline", "mask") else None)
+                             crop_zoom=getattr(switcher, "crop_zoom", None))  # rendered for a switcher that reads it
         policy = make_shipped_policy(vision, switcher, pose, base, still_view=still_view)
         env = make_tracking_env(base, policy)
         envs.append(env)

@@ -50,6 +50,11 @@ def systems() -> dict[str, dict[str, dict]]:
     """``{folder: {map: metrics}}`` for every folder with all seven maps at 30 worlds, seed 1,000,000."""
     found: dict[str, dict[str, dict]] = defaultdict(dict)
     for path in glob.glob(str(ROOT / "**" / "*.json"), recursive=True):
+        folder = str(Path(path).parent.relative_to(ROOT))
+        if folder.startswith("table/") and Path(folder).name.startswith("ours_"):  # one release: table/<set>/ours_<map>
+            folder = str(Path(folder).parent)
+        if folder not in SYSTEMS:  # (this study's own corrected runs read the truth: not a system)
+            continue
         try:
             d = json.loads(Path(path).read_text())
         except (json.JSONDecodeError, UnicodeDecodeError):
@@ -59,13 +64,8 @@ def systems() -> dict[str, dict[str, dict]]:
         st = d["settings"]
         if st.get("seed") != 1_000_000 or st.get("episodes") != 30 or st.get("scenario") not in MAPS:
             continue
-        folder = str(Path(path).parent.relative_to(ROOT))
-        if folder.startswith("error_cost"):  # this study's corrected runs read the truth: not a system
-            continue
-        if folder.startswith("table/") and Path(folder).name.startswith("ours_"):  # one release: table/<set>/ours_<map>
-            folder = str(Path(folder).parent)
         found[folder][st["scenario"]] = d
-    return {k: v for k, v in sorted(found.items()) if len(v) == len(MAPS) and k in SYSTEMS}
+    return {k: v for k, v in sorted(found.items()) if len(v) == len(MAPS)}
 
 
 def main() -> dict:
