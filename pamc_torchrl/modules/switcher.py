@@ -561,10 +561,13 @@ class MaskSwitcher(TensorDictModuleBase):
         out = self.decode(torch.cat([half, quarter], dim=1))[:, 0]
         return out.reshape(*lead, *out.shape[-2:])
 
+    def count(self, cell_logits: torch.Tensor) -> torch.Tensor:
+        """``(*lead, h, w)`` cell logits -> ``(*lead,)`` expected number of the person's pixels in the view."""
+        return torch.sigmoid(cell_logits).sum((-1, -2)) * self.cell ** 2
+
     def count_logit(self, cell_logits: torch.Tensor) -> torch.Tensor:
         """``(*lead, h, w)`` cell logits -> ``(*lead, 1)`` logit of "visible" from the expected pixel count."""
-        count = torch.sigmoid(cell_logits).sum((-1, -2)) * self.cell ** 2
-        return (self.scale * (torch.log1p(count) - self.log_line) + self.bias)[..., None]
+        return (self.scale * (torch.log1p(self.count(cell_logits)) - self.log_line) + self.bias)[..., None]
 
     def logit(self, pixels: torch.Tensor) -> torch.Tensor:
         """``(*lead, N, 3, H, W)`` views -> ``(*lead, N, 1)`` logit of "visible"."""

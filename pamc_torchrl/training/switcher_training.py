@@ -219,7 +219,7 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
                  false_seeing_weight: float = 1.0, fraction_weight: float = 0.0, mask_weight: float = 0.1,
-                 subsample: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
+                 count_weight: float = 0.0, subsample: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
     Args:
@@ -243,6 +243,10 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             the weight of its per-cell BCE against the person's mask (``train["mask"]``,
             :meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.cell_targets`), summed over a view's cells and
             averaged over the views, beside the label's BCE.
+        count_weight: for a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`: > 0 adds this times the
+            absolute error of its log expected pixel count, ``|log(1 + count) - log(1 + true count)|``
+            (:meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.count`; with the BCE's per-camera-step weights),
+            the quantity its label is read from; the per-cell BCE leaves the count's sum of small errors free.
         subsample: the share of the training camera-steps each epoch draws (anew each epoch; 1: all).
         on_batch: called with ``(batch index within the epoch, loss)``.
 
@@ -255,9 +259,12 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
     if fraction_weight < 0:
         raise ValueError(f"fraction_weight={fraction_weight} must be >= 0 (0: no fraction target)")
-    if not 0.0 < subsample <= 1.0 or mask_weight < 0:
-        raise ValueError(f"subsample={subsample} must be in (0, 1] and mask_weight={mask_weight} >= 0")
+    if not 0.0 < subsample <= 1.0 or mask_weight < 0 or count_weight < 0:
+        raise ValueError(f"subsample={subsample} must be in (0, 1], mask_weight={mask_weight} and "
+                         f"count_weight={count_weight} >= 0")
     masked = isinstance(switcher, MaskSwitcher)
+    if count_weight > 0 and not masked:
+        raise ValueError(f"count_weight={count_weight} needs a MaskSwitcher (model=mask); got {type(switcher).__name__}")
     if masked and not all(f in train for f in VIEW_DATA_FIELDS):
         raise ValueError("a MaskSwitcher learns from the views and masks: collect with collect.views=true")
     if fraction_weight > 0 and not getattr(switcher, "fraction_head", False):
@@ -307,6 +314,10 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             if cells is not None and mask_weight > 0:
                 cell_bce = F.binary_cross_entropy_with_logits(cells, MaskSwitcher.cell_targets(mask), reduction="sum")
                 loss = loss + mask_weight * cell_bce / len(idx)
+            if cells is not None and count_weight > 0:
+                true_count = mask.flatten(1).sum(1).to(cells.dtype)
+                error = (torch.log1p(switcher.count(cells)) - torch.log1p(true_count)).abs()
+                loss = loss + count_weight * (weights[idx] * error).mean()
             if estimate is not None:
                 error = (estimate - fraction_target(train["fraction"][idx])).square()
                 loss = loss + fraction_weight * (weights[idx] * error).mean()
@@ -392,7 +403,8 @@ class SwitcherFitSettings:
     camera-step with some of the person's pixels in view, and of a fully hidden one the driving switcher
     called seeing, against 1 for any other hidden one), ``fraction_weight`` (> 0: the switcher has a fraction
     head, and its squared error against the visible mask fraction joins the loss with this weight),
-    ``mask_weight`` (``model=mask``: the weight of the per-cell mask BCE), ``subsample`` (the share of the
+    ``mask_weight`` (``model=mask``: the weight of the per-cell mask BCE), ``count_weight`` (``model=mask``:
+    the weight of the log pixel count's absolute error), ``subsample`` (the share of the
     training camera-steps each epoch draws); see :func:`fit_switcher`."""
 
     epochs: int = 6
@@ -403,6 +415,7 @@ class SwitcherFitSettings:
     false_seeing_weight: float = 1.0
     fraction_weight: float = 0.0
     mask_weight: float = 0.1
+    count_weight: float = 0.0
     subsample: float = 1.0
 
     def __post_init__(self) -> None:
@@ -413,6 +426,7 @@ class SwitcherFitSettings:
         check_positive("fit.false_seeing_weight", self.false_seeing_weight)
         check_float("fit.fraction_weight", self.fraction_weight, minimum=0.0)
         check_float("fit.mask_weight", self.mask_weight, minimum=0.0)
+        check_float("fit.count_weight", self.count_weight, minimum=0.0)
         check_float("fit.subsample", self.subsample, maximum=1.0)
         check_positive("fit.subsample", self.subsample)
 
@@ -488,6 +502,9 @@ class TrainSwitcherConfig:
                              f"{VALIDATION_SEED}: training worlds must not be validation worlds")
         check_int("num_threads", self.num_threads, minimum=1)
         check_choice("model", self.model, SWITCHER_MODELS)
+        if self.fit.count_weight > 0 and self.model != "mask":
+            raise ValueError(f"fit.count_weight={self.fit.count_weight} needs model=mask (it weighs a MaskSwitcher's "
+                             f"pixel count), got model={self.model!r}")
         if self.model == "mask" and not self.collect.views:
             raise ValueError("model=mask learns from the full views and the person's masks: set collect.views=true")
         if self.model == "mask" and self.init_checkpoint is not None:

@@ -43,6 +43,7 @@ fit:
   false_seeing_weight: 1.0   # weight of a fully hidden camera-step the driving switcher called seeing
   fraction_weight: 0.0  # > 0: a fraction head regresses log(1 + mask fraction / label's line) beside the BCE, with this weight
   mask_weight: 0.1      # model=mask: weight of the per-cell BCE against the person's mask (summed over a view's cells), beside the label's BCE
+  count_weight: 0.0     # model=mask: > 0 adds this times |log(1 + expected pixel count) - log(1 + true count)| (the count its label is read from)
   subsample: 1.0        # the share of the training camera-steps each epoch draws (anew each epoch)
 
 hydra:

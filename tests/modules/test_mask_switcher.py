@@ -130,6 +130,34 @@ def test_fit_learns_to_count_the_persons_pixels(tmp_path):
     assert after["recall"] > 0.95 and after["specificity"] > 0.95, after
 
 
+def _log_count_error(switcher: MaskSwitcher, data: dict[str, torch.Tensor]) -> float:
+    """Median over the views of ``|log(1 + expected count) - log(1 + true count)|``."""
+    with torch.no_grad():
+        count = switcher.count(switcher.cell_logits(data["pixels"]))
+    return float((torch.log1p(count) - torch.log1p(data["mask"].flatten(1).sum(1).float())).abs().median())
+
+
+def test_count_weight_teaches_the_pixel_count_itself(tmp_path):
+    """With no per-cell BCE the label alone only says on which side of the line the count lies; the count loss
+    makes the count itself right (blobs of 0-16 pixels)."""
+    train, held_out = _squares(512, 0), _squares(256, 1)
+    errors = {}
+    for count_weight in (0.0, 1.0):
+        torch.manual_seed(0)
+        switcher = MaskSwitcher(image_size=(16, 16), channels=(4, 8, 8))
+        fit_switcher(switcher, train, {"held_out": held_out}, epochs=6, batch_size=32, lr=1e-2, seed=0,
+                     checkpoint=tmp_path / f"fit_{count_weight}.pt", mask_weight=0.0, count_weight=count_weight)
+        errors[count_weight] = _log_count_error(switcher, held_out)
+    assert errors[1.0] < 0.25 and errors[1.0] < 0.5 * errors[0.0], errors
+
+
+def test_count_weight_needs_a_mask_switcher(tmp_path):
+    data = _squares(16, 0)
+    with pytest.raises(ValueError, match="count_weight=1.0 needs a MaskSwitcher"):
+        fit_switcher(LearnedSwitcher(feature_size=1), data, {"v": data}, epochs=1, batch_size=8, lr=1e-3, seed=0,
+                     checkpoint=tmp_path / "fit.pt", count_weight=1.0)
+
+
 def test_fit_refuses_data_without_views(tmp_path):
     data = _squares(16, 0)
     del data["mask"]

@@ -276,6 +276,8 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"model": "mask", "collect": {"views": True}, "init_checkpoint": "x.pt"}, "only model=crop"),
     ({"fit": {"subsample": 1.5}}, "fit.subsample=1.5"),
     ({"fit": {"mask_weight": -1.0}}, "fit.mask_weight"),
+    ({"fit": {"count_weight": -1.0}}, "fit.count_weight"),
+    ({"fit": {"count_weight": 1.0}}, "fit.count_weight=1.0 needs model=mask"),
 ])
 def test_bad_settings_name_the_field(override, match):
     with pytest.raises((ValueError, InvalidValueError), match=match):
