@@ -119,24 +119,28 @@ def initial_switcher(cfg: TrainSwitcherConfig, vision: VisionController) -> Crop
     return switcher.train()
 
 
-def crop_members(path: str, vision_checkpoint: str, crop_zoom: float | None = None) -> list[CropSwitcher]:
-    """The crop switchers of a switcher file (one, or an ensemble's crop members), frozen.
+def learned_members(path: str, vision_checkpoint: str, crop_zoom: float | None = None) -> list[CropSwitcher | MaskSwitcher]:
+    """The learned switchers of a switcher file that ``combine_with`` joins (the file itself, or an ensemble's
+    crop and mask members), frozen; a vision file's own switcher in it is left out (it joins through
+    ``combine_with_own``).
 
     Raises:
-        ValueError: the file holds no crop switcher, or one reads crops at another zoom than
-            ``crop_zoom`` (when given: the env renders one crop for every member).
-        CheckpointError: the file is not a switcher of ``vision_checkpoint``'s psi.
+        ValueError: the file holds no crop or mask switcher, or a crop member reads crops at another zoom
+            than ``crop_zoom`` (when given: the env renders one crop for every member).
+        CheckpointError: the file is not a switcher of ``vision_checkpoint``'s psi, or reads views of another
+            size than its images.
     """
     switcher, _ = load_switcher(path, vision_checkpoint=vision_checkpoint)
     members = list(switcher.members) if isinstance(switcher, EnsembleSwitcher) else [switcher]
-    crops = [m for m in members if isinstance(m, CropSwitcher)]
-    if not crops:
-        raise ValueError(f"combine_with: {path!r} holds a {type(switcher).__name__} with no CropSwitcher "
-                         "(the vision file's own switcher joins through combine_with_own)")
-    other = sorted({m.crop_zoom for m in crops if m.crop_zoom != crop_zoom}) if crop_zoom is not None else []
+    learned = [m for m in members if isinstance(m, (CropSwitcher, MaskSwitcher))]
+    if not learned:
+        raise ValueError(f"combine_with: {path!r} holds a {type(switcher).__name__} with no CropSwitcher or "
+                         "MaskSwitcher (the vision file's own switcher joins through combine_with_own)")
+    other = sorted({m.crop_zoom for m in learned if isinstance(m, CropSwitcher) and m.crop_zoom != crop_zoom}) \
+        if crop_zoom is not None else []
     if other:
         raise ValueError(f"combine_with: {path!r} reads crops at zoom {other}, collect.crop_zoom={crop_zoom}")
-    return [freeze(m) for m in crops]
+    return [freeze(m) for m in learned]
 
 
 def run(cfg: TrainSwitcherConfig) -> dict:
@@ -156,7 +160,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
               "shadows": bool(env_settings.get("shadows", False)), "crop_zoom": c.crop_zoom,
               "target_mask": c.views, "early_termination": False}
 
-    joined = [m for path in cfg.combine_with for m in crop_members(path, cfg.vision_checkpoint, c.crop_zoom)]
+    joined = [m for path in cfg.combine_with for m in learned_members(path, cfg.vision_checkpoint, c.crop_zoom)]
 
     def exported(switcher):
         """What the run exports: the crop switcher, or its ensemble with the vision file's own switcher

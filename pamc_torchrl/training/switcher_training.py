@@ -455,10 +455,11 @@ class TrainSwitcherConfig:
         combine_with_own: ``None``: export the crop switcher; ``"mean"`` / ``"min"`` / ``"max"``: export an
             :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the vision file's own switcher and
             the crop switcher, their probabilities combined so.
-        combine_with: further switcher files whose crop switchers join that ensemble, in this order
-            between the own switcher and this run's crop switcher (an ensemble file gives its
-            :class:`~pamc_torchrl.modules.switcher.CropSwitcher` members; each must read this
-            ``vision_checkpoint``'s psi); needs ``combine_with_own``. ``[]``: none.
+        combine_with: further switcher files whose crop and mask switchers join that ensemble, in this order
+            between the own switcher and this run's switcher (an ensemble file gives its
+            :class:`~pamc_torchrl.modules.switcher.CropSwitcher` and
+            :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` members; each must read this
+            ``vision_checkpoint``'s psi, or its images); needs ``combine_with_own``. ``[]``: none.
         own_member: whether the vision file's own switcher is one of that ensemble's members (``False``: only
             ``combine_with``'s switchers and this run's, e.g. a crop switcher and a mask switcher; needs
             ``combine_with_own`` and ``combine_with``).

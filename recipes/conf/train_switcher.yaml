@@ -13,7 +13,7 @@ hidden_sizes: [256, 256]
 use_psi: true           # the MLP reads psi (detached) beside the crop's features; false: the crop only
 mask_channels: [8, 16, 32]   # model=mask: the widths of its full-, half- and quarter-resolution stages
 combine_with_own: null  # mean | min | max: export an ensemble of the vision file's own switcher and the crop switcher
-combine_with: []        # switcher files whose crop switchers join that ensemble (between the own and this run's)
+combine_with: []        # switcher files whose crop / mask switchers join that ensemble (between the own and this run's)
 own_member: true        # false: leave the vision file's own switcher out of that ensemble (needs combine_with)
 export_threshold: null  # the exported file's threshold (null: 0.5, at which the epoch is chosen); chosen closed loop on the validation protocol
 num_threads: 2

@@ -187,7 +187,7 @@ def test_combine_with_joins_other_files_crop_switchers(tmp_path):
     # a file with no crop switcher is refused, naming it
     own_only = save_switcher(tmp_path / "own.pt", own, vision_sha256=sha)
     cfg.combine_with = [str(own_only)]
-    with pytest.raises(ValueError, match="own.pt' holds a LearnedSwitcher with no CropSwitcher"):
+    with pytest.raises(ValueError, match="own.pt' holds a LearnedSwitcher with no CropSwitcher or MaskSwitcher"):
         recipe.run(cfg)
     # so is one whose crops are of another zoom than the run renders, before anything is collected
     wide = save_switcher(tmp_path / "wide.pt", CropSwitcher(feature_size=16, image_size=(32, 32), crop_zoom=3.0,

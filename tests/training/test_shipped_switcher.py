@@ -59,9 +59,9 @@ def test_the_session19_release_is_its_commands_ensemble_of_committed_members():
     assert int(overrides["seed"]) == settings["seed"] == manifest["seed"]
 
     _, own, _ = load_vision_system(REPO / "checkpoints/vision_controller.pt", head="own")
-    crop_members = load_recipe("train_switcher").crop_members
+    learned_members = load_recipe("train_switcher").learned_members
     expected = [own] * settings.get("own_member", True) + [m for f in settings["combine_with"]
-                        for m in crop_members(str(REPO / f), str(REPO / "checkpoints/vision_controller.pt"))]
+                        for m in learned_members(str(REPO / f), str(REPO / "checkpoints/vision_controller.pt"))]
     assert len(switcher.members) == len(expected) + 1  # the run's own crop switcher last
     for i, (member, source) in enumerate(zip(switcher.members, expected)):
         assert same_weights(member, source), f"member {i} is not the committed file's"
