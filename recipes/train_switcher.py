@@ -246,7 +246,7 @@ def run(cfg: TrainSwitcherConfig) -> dict:
     }
     final, what = exported(switcher), f"{cfg.model} switcher"
     if cfg.combine_with_own is not None:
-        joins = f", the {len(joined)} crop switcher(s) of {', '.join(cfg.combine_with)}" if joined else ""
+        joins = f", the {len(joined)} learned switcher(s) of {', '.join(cfg.combine_with)}" if joined else ""
         if cfg.own_member:
             what = f"ensemble ({cfg.combine_with_own} of the vision file's own switcher{joins} and the {cfg.model} switcher)"
         else:

@@ -171,7 +171,7 @@ def test_combine_with_joins_other_files_crop_switchers(tmp_path):
         assert same_weights(member, source)
     assert [j["sha256"] for j in summary["combined_with"]] == [file_sha256(f) for f in files]
     manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
-    assert "crop switcher(s) of" in manifest["what"] and manifest["settings"]["combine_with"] == cfg.combine_with
+    assert "the 2 learned switcher(s) of" in manifest["what"] and manifest["settings"]["combine_with"] == cfg.combine_with
 
     # own_member=false: the same run exported again without the own switcher (nothing collected or fitted again)
     cfg.own_member, cfg.export_path = False, str(tmp_path / "export" / "without_own.pt")
@@ -399,6 +399,24 @@ def test_mask_model_learns_from_kept_views_and_joins_the_exported_ensemble(tmp_p
     assert isinstance(ensemble, EnsembleSwitcher) and isinstance(ensemble.members[1], MaskSwitcher)
     manifest = yaml.safe_load(Path(cfg.export_path).with_suffix(".yaml").read_text())
     assert "and the mask switcher" in manifest["what"]
+
+    # a mask switcher file joins through combine_with too: the run exported again as min(file's, run's), no own
+    from pamc_torchrl.training.checkpoint import file_sha256, save_switcher
+
+    torch.manual_seed(7)
+    other = save_switcher(tmp_path / "other_mask.pt", MaskSwitcher(image_size=(32, 32), channels=(2, 4, 4)),
+                          vision_sha256=file_sha256(vision))
+    joined_cfg = _config(tmp_path, vision, pose)
+    joined_cfg.model, joined_cfg.collect.views, joined_cfg.mask_channels = "mask", True, [2, 4, 4]
+    joined_cfg.combine_with_own, joined_cfg.combine_with, joined_cfg.own_member = "min", [str(other)], False
+    joined_cfg.export_path = str(tmp_path / "export" / "mask_min.pt")
+    recipe.run(joined_cfg)
+    both, _ = load_switcher(joined_cfg.export_path, vision_checkpoint=vision)
+    assert both.reduce == "min" and [type(m).__name__ for m in both.members] == ["MaskSwitcher"] * 2
+    assert same_weights(both.members[0], load_switcher(other)[0])
+    assert same_weights(both.members[1], ensemble.members[1])
+    manifest = yaml.safe_load(Path(joined_cfg.export_path).with_suffix(".yaml").read_text())
+    assert manifest["what"].startswith("ensemble (min of the 1 learned switcher(s) of ")
 
     _, own, _ = load_vision_system(vision)
     _, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
