@@ -3,8 +3,8 @@
 Which system runs (``system=auto`` picks the first whose files exist):
 
 1. ``full``: the paper's system, the trained vision controller (``checkpoints/vision_controller.pt``),
-   the shipped switcher (``checkpoints/switcher.pt``: a mask switcher that counts the person's pixels
-   in the camera's view) and the shipped pose controller (``checkpoints/pose_controller.pt``):
+   the shipped switcher (``checkpoints/switcher.pt``: two mask switchers that count the person's pixels
+   in the camera's view, "visible" when both say so) and the shipped pose controller (``checkpoints/pose_controller.pt``):
    each camera follows its vision controller while the switcher says it sees the target, the pose
    controller otherwise.
 2. ``phase1``: the phase-1 system: cameras that see the target (ground-truth visibility from

@@ -27,7 +27,7 @@ rows:
   - {name: ours, label: Ours, env: sapien,
      requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher.pt],
      args: {switcher_checkpoint: checkpoints/switcher.pt, still_view: true},
-     note: "the full system: vision controller + switcher + pose controller (with LastSeenMemory: evaluate.py pose_memory=null); the switcher is a mask switcher that counts the person's pixels in the camera's own view (checkpoints/switcher.yaml), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind: evaluate.py still_view=null)"}
+     note: "the full system: vision controller + switcher + pose controller (with LastSeenMemory: evaluate.py pose_memory=null); the switcher is the min of two mask switchers that count the person's pixels in the camera's own view (checkpoints/switcher.yaml), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind: evaluate.py still_view=null)"}
   - {name: sv, label: SV, env: sapien, requires: [checkpoints/vision_controller.pt],
      note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}
   - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],

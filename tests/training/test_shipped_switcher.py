@@ -1,7 +1,8 @@
-"""The shipped switcher is what its committed command writes, and the previous release's ensemble (sessions 19-23,
-kept in docs/runs/families/four_members/) holds what its command names: the vision file's own switcher (unless
-``own_member=false``), the crop switchers of the committed ``combine_with`` files (their weights, in order), and
-the run's switcher last."""
+"""The shipped switcher is what its committed command writes, and so are the previous releases kept in docs/runs:
+session 24's mask switcher (docs/runs/families/mask_alone/, the shipped ensemble's first member) and the ensemble of
+sessions 19-23 (docs/runs/families/four_members/). An ensemble holds what its command names: the vision file's own
+switcher (unless ``own_member=false``), the learned switchers of the committed ``combine_with`` files (their
+weights, in order), and the run's switcher last."""
 
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from weights import same_weights
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = REPO / "checkpoints/switcher.pt"
+MASK_ALONE = REPO / "docs/runs/families/mask_alone/mask_switcher.pt"  # the release of session 24
 ENSEMBLE = REPO / "docs/runs/families/four_members/switcher_ensemble.pt"  # the release of sessions 19-23
 
 
@@ -28,9 +30,32 @@ def _overrides(command: str) -> dict[str, str]:
     return dict(arg.split("=", 1) for arg in words[2:])
 
 
-def test_the_shipped_switcher_is_its_commands_mask_switcher():
+def test_the_shipped_switcher_is_its_commands_min_of_two_mask_switchers():
     manifest = yaml.safe_load((REPO / "checkpoints/switcher.yaml").read_text())
     switcher, data = load_switcher(SHIPPED, vision_checkpoint=REPO / "checkpoints/vision_controller.pt")
+    settings = data["config"]
+    assert isinstance(switcher, EnsembleSwitcher) and switcher.reduce == settings["combine_with_own"] == "min"
+    assert [type(m) for m in switcher.members] == [MaskSwitcher, MaskSwitcher] and not switcher.training
+    assert data["vision_sha256"] == file_sha256(REPO / "checkpoints/vision_controller.pt")
+    # the yaml's command is the one that wrote the file: the count-loss mask switcher's run, exported as the min
+    # of session 24's committed mask switcher and its own, without the vision file's own switcher
+    overrides = _overrides(manifest["command"])
+    assert overrides["model"] == settings["model"] == "mask" and overrides["own_member"] == "false"
+    assert not settings["own_member"] and overrides["combine_with"] == "[" + ",".join(settings["combine_with"]) + "]"
+    assert settings["combine_with"] == [str(MASK_ALONE.relative_to(REPO))]
+    assert float(overrides["fit.count_weight"]) == settings["fit"]["count_weight"] > 0
+    assert int(overrides["seed"]) == settings["seed"] == manifest["seed"]
+    first, = load_recipe("train_switcher").learned_members(str(MASK_ALONE), str(REPO / "checkpoints/vision_controller.pt"))
+    assert same_weights(switcher.members[0], first)
+    assert [j["sha256"] for j in data["summary"]["combined_with"]] == [file_sha256(MASK_ALONE)]
+    for arg in ("model=mask", "collect.views=true", f"seed={settings['seed']}", "fit.count_weight=",
+                "combine_with_own=min", "own_member=false"):
+        assert arg in manifest["release"]["rebuild"], arg
+
+
+def test_the_session24_release_is_its_commands_mask_switcher():
+    manifest = yaml.safe_load((REPO / "docs/runs/families/mask_alone/session24_release.yaml").read_text())
+    switcher, data = load_switcher(MASK_ALONE, vision_checkpoint=REPO / "checkpoints/vision_controller.pt")
     settings = data["config"]
     assert isinstance(switcher, MaskSwitcher) and not switcher.training
     assert data["vision_sha256"] == file_sha256(REPO / "checkpoints/vision_controller.pt")
