@@ -1,9 +1,9 @@
 """What the crop switcher costs: the full system's steps with and without the crop, in the same run.
 
-Seven loops, interleaved in each repeat so that they share the machine's state, each a deterministic
+Eight loops, interleaved in each repeat so that they share the machine's state, each a deterministic
 ``env.rollout`` of the full system (vision controller, switcher, pose controller with LastSeenMemory):
 
-* ``baseline``: the shipped layout, an 80x80 view per camera and the psi switcher;
+* ``baseline``: an 80x80 view per camera and the vision file's own psi switcher, no crop;
 * ``crop``: the env also renders each camera's centre at ``crop_zoom`` x (a co-mounted camera,
   ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it;
 * ``crop_lean``: ``crop`` storing no images (:func:`~pamc_torchrl.training.rollouts.rollout_without`
@@ -14,7 +14,9 @@ Seven loops, interleaved in each repeat so that they share the machine's state, 
   :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the psi switcher and three crop switchers;
 * ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on the view as a fifth member;
 * ``mask``: the :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` alone with StillViewGate, no crop rendered
-  (session 24's layout).
+  (session 24's layout);
+* ``mask_min``: two :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` modules combined by ``min`` with
+  StillViewGate, no crop rendered (the shipped layout since session 25).
 
 Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
 30-world, 500-step validation evaluation.
@@ -77,12 +79,14 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
     switchers = {"baseline": freeze(own), "crop": freeze(crop_switcher()),
                  "shipped": freeze(EnsembleSwitcher(four).eval()),
                  "five": freeze(EnsembleSwitcher([*four, MaskSwitcher(image_size=resolution)]).eval()),
-                 "mask": freeze(MaskSwitcher(image_size=resolution).eval())}
+                 "mask": freeze(MaskSwitcher(image_size=resolution).eval()),
+                 "mask_min": freeze(EnsembleSwitcher([MaskSwitcher(image_size=resolution),
+                                                      MaskSwitcher(image_size=resolution)], reduce="min").eval())}
     # (switcher, keys left out of the stored rollout, StillViewGate after the switcher)
     variants = {"baseline": ("baseline", (), False), "crop": ("crop", (), False),
                 "crop_lean": ("crop", IMAGE_KEYS, False), "crop_still": ("crop", IMAGE_KEYS, True),
                 "shipped": ("shipped", IMAGE_KEYS, True), "five": ("five", IMAGE_KEYS, True),
-                "mask": ("mask", IMAGE_KEYS, True)}
+                "mask": ("mask", IMAGE_KEYS, True), "mask_min": ("mask_min", IMAGE_KEYS, True)}
     loops = {}
     stored = {}
     envs = []

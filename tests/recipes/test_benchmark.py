@@ -58,7 +58,8 @@ def test_crop_suite_times_the_crop_switcher_against_the_shipped_layout():
     from bench_crop import benchmark_crop
 
     rows = benchmark_crop("random_room", num_envs=1, steps=3, repeats=1, resolution=(32, 32), print_rows=False)
-    assert [r["variant"] for r in rows] == ["baseline", "crop", "crop_lean", "crop_still", "shipped", "five", "mask"]
+    assert [r["variant"] for r in rows] == ["baseline", "crop", "crop_lean", "crop_still", "shipped", "five", "mask",
+                                             "mask_min"]
     assert rows[0]["over_baseline"] == 1.0
     image_bytes = 2 * 2 * 3 * 32 * 32  # crop + view, of the step and of its "next", per camera
     stored = [r["rollout_bytes_per_world_step"] for r in rows]
@@ -66,6 +67,6 @@ def test_crop_suite_times_the_crop_switcher_against_the_shipped_layout():
     assert stored[1] - stored[2] == image_bytes * 4
     assert stored[3] - stored[2] == 2 * 4 * 4  # StillViewGate keeps its images out: only its float frame count
     assert stored[4] == stored[5] == stored[3]  # ensembles store what one crop switcher does (the same keys)
-    assert stored[6] == stored[3]  # the mask switcher alone: no crop rendered, the same stored keys
+    assert stored[6] == stored[7] == stored[3]  # mask switchers (one, or two by min): no crop rendered, the same keys
     assert rows[1]["over_baseline"] == pytest.approx(rows[1]["world_steps_per_s"] / rows[0]["world_steps_per_s"])
     assert all(r["world_steps_per_s"] > 0 for r in rows)
