@@ -62,14 +62,14 @@ release:
       corridor: 0.894
       market: 0.963
     session24_mean_error_deg:
-      random_room: 2.37
-      hall: 1.98
-      square: 1.71
-      street: 1.87
-      courtyard: 2.73
-      corridor: 3.07
-      market: 2.2
-      mean: 2.27
+      random_room: 2.38
+      hall: 1.95
+      square: 1.48
+      street: 2.17
+      courtyard: 2.54
+      corridor: 2.84
+      market: 2.27
+      mean: 2.23
   confirmation_seed1000001:
     ours_mean_error_deg:
       random_room: 2.26
@@ -113,6 +113,44 @@ release:
       corridor: 3.95
       market: 1.96
       mean: 2.31
+  test_maps:
+    protocol: make table (recipes/make_table.py resume=true; 10 x 500-step episodes per test map, seed 0, 4 cameras, 80x80);
+      evaluated once for this release, after every choice; docs/results.md
+    row: Ours (vision_controller.pt + this switcher with StillViewGate + pose_controller.pt with LastSeenMemory)
+    mean_error_deg:
+      garden: 2.25
+      urban_city: 2.0
+      parking_deck: 2.66
+      atrium: 2.4
+      mean: 2.33
+    success_rate:
+      garden: 0.991
+      urban_city: 1.0
+      parking_deck: 0.966
+      atrium: 0.985
+      mean: 0.985
+    gate_specificity:
+      garden: 0.982
+      urban_city: 0.998
+      parking_deck: 0.989
+      atrium: 0.919
+    session24_mean_error_deg:
+      garden: 2.33
+      urban_city: 2.06
+      parking_deck: 2.79
+      atrium: 3.71
+      mean: 2.72
+    session24_success_rate:
+      garden: 0.989
+      urban_city: 0.999
+      parking_deck: 0.965
+      atrium: 0.956
+      mean: 0.977
+    session24_gate_specificity:
+      garden: 0.977
+      urban_city: 0.992
+      parking_deck: 0.978
+      atrium: 0.819
 what: ensemble (min of the 1 learned switcher(s) of docs/runs/families/mask_alone/mask_switcher.pt and the mask
   switcher) (recipes/train_switcher.py) for the vision system with SHA-256 e334ef61908c2e6d4b47cc645f0247715da83a1d4ace9a819122104cf1e1f413
 command: python recipes/train_switcher.py output_dir=runs/s25/count data_dir=runs/s22/maskdata/data collect.views=true
