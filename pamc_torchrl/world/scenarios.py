@@ -174,11 +174,30 @@ def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float, max_heigh
     radius = layout.cyl_radius_m.T + margin_m
     cyl_in = radius * radius - (px - ccx) ** 2 - (py - ccy) ** 2
     cyl_in = cyl_in - (layout.cyl_z_range_m[..., 0].T >= max_height_m).float() * _FAR_PUSH_M
-    inside = torch.maximum(box_in.amax(1), cyl_in.amax(1)) if cyl_in.shape[1] else box_in.amax(1)
+    inside = torch.maximum(_slot_amax(box_in, 1), _slot_amax(cyl_in, 1))
     return (inside <= 0).T
 
 
 _FAR_PUSH_M = 1e6
+
+
+def _slot_amax(values: torch.Tensor, dim: int) -> torch.Tensor:
+    """``values.amax(dim)`` over obstacle slots, ``-inf`` where there are none.
+
+    A map may have no boxes or no cylinders (or neither): its layout then has zero slots of
+    that shape, and no obstacle of it can contain or block anything.
+
+    Args:
+        values: a "positive inside" score per slot along ``dim``.
+        dim: the slot dimension.
+
+    Returns:
+        ``values`` reduced over ``dim``.
+    """
+    if values.shape[dim] == 0:
+        shape = values.shape[:dim] + values.shape[dim + 1:]
+        return values.new_full(shape, -math.inf)
+    return values.amax(dim)
 
 
 def perimeter_points(bounds: torch.Tensor, fractions: torch.Tensor, inset_m: float) -> torch.Tensor:
@@ -551,4 +570,4 @@ def sightlines_blocked_components(obstacles: ObstacleComponents, cx: torch.Tenso
     band_high = band_high - (t_lo - t_hi).clamp_min(0.0) * _EMPTY_PUSH  # empty footprint interval
     h = rz[:, :, None]  # (N, S, 1, B)
     inside = torch.minimum(h - band_low[:, None], band_high[:, None] - h)  # >= 0 inside the band
-    return inside.amax(2) >= 0
+    return _slot_amax(inside, 2) >= 0  # a layout without obstacles blocks nothing

@@ -30,6 +30,7 @@ from pamc_torchrl.world import (
 )
 from pamc_torchrl.world.fixed_maps import GARDEN
 from pamc_torchrl.world.looks import KIND, obstacle_kind
+from pamc_torchrl.world.scenarios import Scenario, segments_blocked, sightlines_blocked
 
 REPO = Path(__file__).resolve().parents[2]
 REFERENCE = Path(__file__).parent / "data" / "fixed_map_layouts_9b7895a.pt"
@@ -213,3 +214,47 @@ def test_a_map_written_to_a_file_reads_back_the_same(tmp_path):
         path = tmp_path / f"{original.name}.yaml"
         path.write_text(yaml.safe_dump(original.to_dict(), sort_keys=False))
         assert load_map(path) == original
+
+
+_OPEN_ROUTE = ((-6.0, -3.0), (6.0, -3.0), (6.0, 3.0), (-6.0, 3.0))
+
+
+@pytest.mark.parametrize("obstacles", ["cylinders", "boxes", "none"])
+def test_maps_without_boxes_or_cylinders_are_checked_and_run(obstacles):
+    """Zero box or cylinder slots (issue 41): the checks and the sight lines used to raise in ``amax``."""
+    pole = Cylinder(0.0, -3.0, 0.3, 2.0)  # on route segment 0
+    crate = Box(0.0, 3.0, (0.4, 0.4, 0.5))  # on route segment 2
+    kwargs = {"cylinders": {"cylinders": (pole,)}, "boxes": {"boxes": (crate,)}, "none": {}}[obstacles]
+    spec = MapSpec(name=f"no_slots_{obstacles}", bounds_m=(-8.0, 8.0, -5.0, 5.0), route=_OPEN_ROUTE, **kwargs)
+    expected = {
+        "cylinders": ["no_slots_cylinders: route segment 0 [-6.0, -3.0] -> [6.0, -3.0] passes 0.00 m from an "
+                      "obstacle (route_clearance_m=0.5)"],
+        "boxes": ["no_slots_boxes: route segment 2 [6.0, 3.0] -> [-6.0, 3.0] passes 0.00 m from an obstacle "
+                  "(route_clearance_m=0.5)"],
+        "none": [],
+    }[obstacles]
+    assert check_scenario(spec.scenario()) == expected
+    assert check_scenario(dataclasses.replace(spec, route=((-6.0, 0.0), (6.0, 0.0))).scenario()) == []
+    assert PoseTrackingEnv(spec.scenario(), num_envs=2).rollout(3).shape == (2, 3)
+    # A sight line across the map is blocked exactly where an obstacle stands between.
+    layout = spec.layout(1, 2)
+    cameras = torch.tensor([[[0.0, -4.5, 1.0], [0.0, 4.5, 1.0]]])
+    body = torch.tensor([[[0.0, 0.0, 0.3], [0.0, 0.0, 0.7]]])
+    blocked = sightlines_blocked(layout, cameras, body)
+    assert blocked.tolist() == [[[obstacles == "cylinders"] * 2, [obstacles == "boxes"] * 2]]
+    assert segments_blocked(layout, cameras, body.expand(1, 2, 3)).tolist() == [[obstacles == "cylinders",
+                                                                                obstacles == "boxes"]]
+
+
+def test_random_waypoints_on_a_map_without_obstacles():
+    """A scenario with random waypoints (``K = 0``) and no obstacle slots samples free points."""
+    spec = MapSpec(name="no_slots_waypoints", bounds_m=(-8.0, 8.0, -5.0, 5.0), route=_OPEN_ROUTE)
+
+    def sample(num_envs, num_cameras, gen, device):
+        layout = spec.layout(num_envs, num_cameras, device)
+        layout.route_xy_m = torch.zeros(num_envs, 0, 2, device=device)
+        return layout
+
+    scenario = Scenario("no_slots_waypoints", True, sample)
+    assert check_scenario(scenario) == []
+    assert PoseTrackingEnv(scenario, num_envs=2).rollout(4).shape == (2, 4)
