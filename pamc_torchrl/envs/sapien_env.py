@@ -7,6 +7,7 @@ import importlib.util
 
 import numpy as np
 import torch
+from tensordict import TensorDictBase
 from torchrl.data import Bounded, Categorical
 
 from pamc_torchrl.envs import keys
@@ -122,6 +123,9 @@ class SapienTrackingEnv(TrackingEnvBase):
         self.scenes = [TrackingScene(num_cameras, self.resolution, rig.fov_h_deg, rig.fov_v_deg,
                                      self.render_config, self.scenario.light_schedule, crop_zoom=self.crop_zoom)
                        for _ in range(num_envs)]
+        # TorchRL's EnvBase starts every env with is_closed=True; as its wrappers of external
+        # simulators do, this env holds resources (SAPIEN scenes) from here until close().
+        self.is_closed = False
 
     def _extra_observation_specs(self) -> dict:
         shape = (*self.batch_size, self.num_cameras, 3, *self.resolution)
@@ -191,7 +195,32 @@ class SapienTrackingEnv(TrackingEnvBase):
             scene.build(num_boxes=fields["box_valid"].shape[0], num_cylinders=fields["cyl_valid"].shape[0])
         scene.initialize(fields)
 
+    # ------------------------------------------------------------------ closing
+
+    def _check_open(self, call: str) -> None:
+        """Raises a clear error when the env was closed (its scenes are gone).
+
+        Raises:
+            RuntimeError: :meth:`close` was called on this env.
+        """
+        if self.is_closed:
+            raise RuntimeError(f"{type(self).__name__}.{call} was called after close(): a closed env has released "
+                               "its SAPIEN scenes and cannot be reset or stepped again; create a new "
+                               f"{type(self).__name__}")
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        self._check_open("reset")
+        return super()._reset(tensordict, **kwargs)
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        self._check_open("step")
+        return super()._step(tensordict)
+
     def close(self, *, raise_if_closed: bool = True) -> None:
+        """Releases the SAPIEN scenes; afterwards ``is_closed`` is ``True`` and reset and step raise.
+
+        Closing twice is harmless (``raise_if_closed`` is accepted for TorchRL's signature).
+        """
         for scene in getattr(self, "scenes", []):
             scene.close()
         self.scenes = []

@@ -352,3 +352,24 @@ def test_target_mask_is_the_persons_pixels_behind_the_visible_fraction():
     check_env_specs(env)
     for e in (env, plain):
         e.close()
+
+
+# ----------------------------------------------------------------------------- closing
+
+
+def test_a_closed_env_refuses_reset_and_step_with_a_clear_error():
+    """After close() (issue 41) a rollout used to fail with an IndexError on the emptied scenes."""
+    env = SapienTrackingEnv("garden", num_cameras=2, resolution=(16, 16), seed=0)
+    assert not env.is_closed
+    td = env.rollout(2)
+    assert td.shape == (1, 2)
+    env.close()
+    assert env.is_closed
+    with pytest.raises(RuntimeError, match=r"SapienTrackingEnv.reset was called after close\(\).*create a new"):
+        env.rollout(2)
+    with pytest.raises(RuntimeError, match=r"SapienTrackingEnv.reset was called after close\(\)"):
+        env.reset()
+    with pytest.raises(RuntimeError, match=r"SapienTrackingEnv.step was called after close\(\)"):
+        env.step(td[:, -1]["next"].update(env.full_action_spec.rand()))
+    env.close()  # closing twice is harmless
+    assert env.is_closed
