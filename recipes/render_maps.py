@@ -29,7 +29,7 @@ from pamc_torchrl.modules import VirtualTracker  # noqa: E402
 from pamc_torchrl.world import WorldConfig  # noqa: E402
 from pamc_torchrl.training.config import map_label  # noqa: E402
 from pamc_torchrl.world.maps import import_scenario_modules  # noqa: E402
-from pamc_torchrl.world.scenarios import OBSTACLE_KINDS  # noqa: E402
+from pamc_torchrl.world.scenarios import OBSTACLE_KINDS, OVERHEAD_BOTTOM_M  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 MAPS = ("random_room", "garden", "urban_city")
@@ -90,8 +90,9 @@ def top_down(env: SapienTrackingEnv, trail: np.ndarray, path: Path) -> None:
                            label="walls" if lay["wall_height_m"] > 0 else "walkable area"))
     for i in np.flatnonzero(lay["box_valid"]):
         corners = _box_corners(lay["box_center_m"][i], lay["box_half_size_m"][i], float(lay["box_yaw_rad"][i]))
+        overhead = lay["box_center_m"][i][2] - lay["box_half_size_m"][i][2] >= OVERHEAD_BOTTOM_M  # a ceiling
         ax.add_patch(Polygon(corners, closed=True, facecolor=np.clip(lay["box_color"][i], 0, 1), edgecolor="k",
-                             linewidth=0.6))
+                             linewidth=0.6, alpha=_CANOPY_ALPHA if overhead else 1.0, zorder=3 if overhead else 2))
     for i in np.flatnonzero(lay["cyl_valid"]):
         canopy = OBSTACLE_KINDS[int(lay["cyl_kind"][i])] == "canopy"
         ax.add_patch(Circle(lay["cyl_center_m"][i], float(lay["cyl_radius_m"][i]),

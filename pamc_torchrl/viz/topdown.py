@@ -19,7 +19,7 @@ from pamc_torchrl.viz.frames import StepFrame
 from pamc_torchrl.viz.style import VISIBILITY_RGB, controller_rgb, rgb_to_bgr, visibility_state
 from pamc_torchrl.world.geometry import tan_half_fov
 from pamc_torchrl.world.rig import RigConfig
-from pamc_torchrl.world.scenarios import OBSTACLE_KINDS, Layout
+from pamc_torchrl.world.scenarios import OBSTACLE_KINDS, OVERHEAD_BOTTOM_M, Layout
 
 __all__ = ["TopDownConfig", "TopDownRenderer"]
 
@@ -125,6 +125,7 @@ class TopDownRenderer:
         x0, x1, y0, y1 = bounds
         cv2.rectangle(img, tuple(self.to_pixels([x0, y1])), tuple(self.to_pixels([x1, y0])),
                       _bgr255(f["ground_color"]), thickness=-1)
+        overhead = []  # ceilings and canopy slabs: drawn see-through, over everything on the ground
         for valid, centre, half, yaw, color in zip(f["box_valid"], f["box_center_m"], f["box_half_size_m"],
                                                    f["box_yaw_rad"], f["box_color"]):
             if not valid:
@@ -132,8 +133,13 @@ class TopDownRenderer:
             c, s = math.cos(yaw), math.sin(yaw)
             corners = np.array([[sx * half[0], sy * half[1]] for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
             world = centre[:2] + corners @ np.array([[c, s], [-s, c]])
+            if centre[2] - half[2] >= OVERHEAD_BOTTOM_M:
+                overhead.append((world, color))
+                continue
             cv2.fillPoly(img, [self.to_pixels(world)], _bgr255(color), lineType=_LINE)
         canopies = img.copy()
+        for world, color in overhead:
+            cv2.fillPoly(canopies, [self.to_pixels(world)], _bgr255(color), lineType=_LINE)
         for valid, centre, radius, kind, color in zip(f["cyl_valid"], f["cyl_center_m"], f["cyl_radius_m"],
                                                       f["cyl_kind"], f["cyl_color"]):
             if not valid:
@@ -142,7 +148,7 @@ class TopDownRenderer:
             cv2.circle(target, tuple(self.to_pixels(centre)), max(1, int(radius * self._scale)), _bgr255(color),
                        thickness=-1, lineType=_LINE)
         # Canopies: everything drawn so far shows through them (they hang above the ground).
-        has_canopy = bool(((f["cyl_kind"] == _CANOPY_KIND) & f["cyl_valid"].astype(bool)).any())
+        has_canopy = bool(((f["cyl_kind"] == _CANOPY_KIND) & f["cyl_valid"].astype(bool)).any()) or bool(overhead)
         if has_canopy:
             img = _blend(img, canopies, self.config.canopy_alpha)
         if len(f["route_xy_m"]):

@@ -28,6 +28,7 @@ from pamc_torchrl.world.maps import (
 )
 from pamc_torchrl.world import fixed_maps  # noqa: F401  (registers garden and urban_city)
 from pamc_torchrl.world import families  # noqa: F401  (registers the families and the training mix)
+from pamc_torchrl.world import generators  # noqa: F401  (registers the wide generators and families_wide)
 from pamc_torchrl.world.simulation import POSE_FIELDS, Measurement, TrackingWorld, WorldConfig, WorldState
 from pamc_torchrl.world.target import TargetConfig, TargetState
 

@@ -54,6 +54,7 @@ from pamc_torchrl.world.scenarios import (
     Scenario,
     _log_rand,
     _rand,
+    footprint_clear,
     perimeter_points,
     register_scenario,
 )
@@ -83,6 +84,9 @@ class BoxGroup:
         lift_m: height of the box's bottom above the ground.
         at_edge: a backdrop just beyond the bounds, behind the camera mounts (the buildings
             around a square).
+        rows: repetitive structure: the boxes of a world are one size and one colour, stand on a
+            regular grid of rows across the area and share one orientation (racks, parked cars,
+            containers, desks), so a camera may look along a row of identical objects.
     """
 
     kind: str
@@ -93,11 +97,16 @@ class BoxGroup:
     axis_aligned: bool = False
     lift_m: float = 0.0
     at_edge: bool = False
+    rows: bool = False
 
 
 @dataclass(frozen=True)
 class CylinderGroup:
-    """A group of vertical cylinders of one kind (``bottom_m`` to ``top_m``)."""
+    """A group of vertical cylinders of one kind (``bottom_m`` to ``top_m``).
+
+    ``rows``: the cylinders of a world are one size and one colour on a regular grid (a row of
+    columns or pillars), as for :class:`BoxGroup`.
+    """
 
     kind: str
     count: tuple[int, int]
@@ -105,6 +114,7 @@ class CylinderGroup:
     top_m: Range
     palette: str = "wide"
     bottom_m: Range = (0.0, 0.0)
+    rows: bool = False
 
 
 @dataclass(frozen=True)
@@ -122,6 +132,19 @@ class FamilySpec:
         ground: ground kind name.
         light: ``(low, high)`` sun intensity; ambient is drawn in ``ambient``.
         clearance_m: obstacles keep this far inside the bounds (cameras stand on the bounds).
+        ceiling_probability: share of worlds with a ceiling or canopy (a ``ceiling`` slab above
+            the walkable area; the person walks under it, the cameras hang below it).
+        ceiling_height_m: height of its underside.
+        ceiling_cover: share of the area's width it spans (``(1, 1)``: a full ceiling; less: a
+            canopy strip along the long side, as over a platform).
+        interior_mount_probability: share of cameras mounted inside the area (on a pole, a pillar
+            or a column, clear of obstacles) rather than on the bounds; such a camera may look
+            along a row in both directions.
+        person_height_m: range of the person's height.
+        low_contrast_probability: share of worlds whose person wears the colours of the floor or
+            the walls (within ``0.08`` per channel).
+        sun_elevation_deg: range of the sun's elevation above the horizon (azimuth uniform);
+            ``None``: the direction of the built-in families (about 45-72 deg).
     """
 
     name: str
@@ -136,8 +159,33 @@ class FamilySpec:
     light: Range = (0.6, 3.0)
     ambient: Range = (0.1, 0.6)
     clearance_m: float = 1.5
+    ceiling_probability: float = 0.0
+    ceiling_height_m: Range = (2.4, 3.2)
+    ceiling_cover: Range = (1.0, 1.0)
+    interior_mount_probability: float = 0.0
+    person_height_m: Range = (1.55, 1.95)
+    low_contrast_probability: float = 0.0
+    sun_elevation_deg: Range | None = None
 
     def __post_init__(self) -> None:
+        for name in ("wall_probability", "ceiling_probability", "interior_mount_probability",
+                     "low_contrast_probability"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise InvalidValueError(f"family {self.name!r}: {name}={getattr(self, name)!r} must be in [0, 1]")
+        for name in ("size_m", "wall_height_m", "camera_height_m", "light", "ambient", "ceiling_height_m",
+                     "ceiling_cover", "person_height_m", "sun_elevation_deg"):
+            value = getattr(self, name)
+            ranges = value if name == "size_m" else (() if value is None else (value,))
+            for low, high in ranges:
+                if not low <= high:
+                    raise InvalidValueError(f"family {self.name!r}: {name}={value!r}: each range must be (low, high) "
+                                            "with low <= high")
+        if self.ceiling_probability > 0 and self.ceiling_height_m[0] < 2.2:
+            raise InvalidValueError(f"family {self.name!r}: ceiling_height_m={self.ceiling_height_m!r}: the person "
+                                    "walks under the ceiling, so it must be >= 2.2 m")
+        if not 0.0 < self.ceiling_cover[0] <= self.ceiling_cover[1] <= 1.0:
+            raise InvalidValueError(f"family {self.name!r}: ceiling_cover={self.ceiling_cover!r} must be (low, high) "
+                                    "with 0 < low <= high <= 1")
         for group in (*self.boxes, *self.cylinders):
             if group.kind not in KIND:
                 raise InvalidValueError(f"family {self.name!r}: kind={group.kind!r} is not a registered obstacle kind")
@@ -150,7 +198,7 @@ class FamilySpec:
 
     @property
     def max_boxes(self) -> int:
-        return sum(g.count[1] for g in self.boxes)
+        return sum(g.count[1] for g in self.boxes) + (self.ceiling_probability > 0)
 
     @property
     def max_cylinders(self) -> int:
@@ -198,7 +246,18 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
     cam_xy = perimeter_points(bounds, frac + _rand(gen, (B, 1), 0.0, 1.0, device), inset_m=0.3)
     low, high = spec.camera_height_m
     cam_top = torch.where(walled, wall_height - 0.5, torch.full_like(wall_height, high)).clamp(max=high)
+    ceiling = None
+    if spec.ceiling_probability > 0:  # drawn only by families with ceilings: the others' streams stay as they were
+        has_ceiling = torch.rand((B,), generator=gen, device=device) < spec.ceiling_probability
+        ceiling_h = _rand(gen, (B,), *spec.ceiling_height_m, device)
+        cover = _rand(gen, (B,), *spec.ceiling_cover, device)
+        offset = _rand(gen, (B,), -1.0, 1.0, device)
+        ceiling = (has_ceiling, ceiling_h, cover, offset)
+        wall_height = torch.where(walled & has_ceiling, ceiling_h + _CEILING_HALF_M, wall_height)
+        cam_top = torch.where(has_ceiling, (ceiling_h - _BELOW_CEILING_M).clamp(max=high), cam_top)
     cam_z = low + _rand(gen, (B, N, 1), 0.0, 1.0, device) * (cam_top[:, None, None] - low).clamp_min(0.0)
+    if ceiling is not None:  # below the ceiling, even where the mounts' range starts above it
+        cam_z = torch.where(has_ceiling[:, None, None], torch.minimum(cam_z, cam_top[:, None, None]), cam_z)
     cameras = torch.cat([cam_xy, cam_z], dim=-1)
 
     def colours(palette: str, shape) -> torch.Tensor:
@@ -208,12 +267,20 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
     for g in spec.boxes:
         m = g.count[1]
         valid = _counted(gen, g.count, m, B, device)
-        half = torch.stack([_log_rand(gen, (B, m), *g.half_xy_m[0], device),
-                            _log_rand(gen, (B, m), *g.half_xy_m[1], device),
-                            _log_rand(gen, (B, m), *g.half_z_m, device)], dim=-1)
-        yaw = (torch.randint(0, 2, (B, m), generator=gen, device=device) * (math.pi / 2) if g.axis_aligned
-               else _rand(gen, (B, m), 0.0, math.pi, device))
-        if g.at_edge:
+        each = (B, 1) if g.rows else (B, m)  # rows: one size, one colour, one orientation per world
+        half = torch.stack([_log_rand(gen, each, *g.half_xy_m[0], device),
+                            _log_rand(gen, each, *g.half_xy_m[1], device),
+                            _log_rand(gen, each, *g.half_z_m, device)], dim=-1).expand(B, m, 3)
+        yaw = (torch.randint(0, 2, each, generator=gen, device=device) * (math.pi / 2) if g.axis_aligned or g.rows
+               else _rand(gen, each, 0.0, math.pi, device)).expand(B, m)
+        if g.rows:
+            c, s_ = yaw.cos().abs(), yaw.sin().abs()
+            extent = torch.stack([c * half[..., 0] + s_ * half[..., 1], s_ * half[..., 0] + c * half[..., 1]], -1)
+            lo = bounds[:, None, [0, 2]] + spec.clearance_m + extent
+            hi = bounds[:, None, [1, 3]] - spec.clearance_m - extent
+            along_x = yaw[:, :1] < 0.25 * math.pi  # the box's long side (half_xy_m[0]) runs along x
+            xy = _grid_positions(lo[:, 0], hi[:, 0], valid.sum(-1), m, 2 * half[:, 0, 0] + _ROW_GAP_M, along_x)
+        elif g.at_edge:
             xy = _positions(gen, bounds, (B, m), 0.0, True, device)
         else:  # the whole footprint stays clearance_m inside the bounds (a long shelf too)
             c, s_ = yaw.cos().abs(), yaw.sin().abs()
@@ -235,19 +302,45 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
         box["yaw"].append(yaw)
         box["kind"].append(torch.full((B, m), KIND[g.kind], dtype=torch.long, device=device))
         box["valid"].append(valid)
-        box["color"].append(colours(g.palette, (B, m)))
+        box["color"].append(colours(g.palette, each).expand(B, m, 3))
     cyl = {k: [] for k in ("center", "radius", "z", "kind", "valid", "color")}
     for g in spec.cylinders:
         m = g.count[1]
         valid = _counted(gen, g.count, m, B, device)
-        bottom = _rand(gen, (B, m), *g.bottom_m, device)
-        top = torch.maximum(_rand(gen, (B, m), *g.top_m, device), bottom + 0.2)
-        cyl["center"].append(_positions(gen, bounds, (B, m), spec.clearance_m, False, device))
-        cyl["radius"].append(_log_rand(gen, (B, m), *g.radius_m, device))
+        each = (B, 1) if g.rows else (B, m)
+        bottom = _rand(gen, each, *g.bottom_m, device).expand(B, m)
+        top = torch.maximum(_rand(gen, each, *g.top_m, device), bottom[:, :1] + 0.2).expand(B, m)
+        if g.rows:
+            inset = bounds[:, [0, 2]] + spec.clearance_m, bounds[:, [1, 3]] - spec.clearance_m
+            along_x = (bounds[:, 1] - bounds[:, 0] >= bounds[:, 3] - bounds[:, 2])[:, None]
+            count = valid.sum(-1)
+            spacing = (inset[1] - inset[0]).max(-1).values / count.clamp_min(1).sqrt().ceil().clamp_min(1)
+            cyl["center"].append(_grid_positions(inset[0], inset[1], count, m, spacing, along_x))
+        else:
+            cyl["center"].append(_positions(gen, bounds, (B, m), spec.clearance_m, False, device))
+        cyl["radius"].append(_log_rand(gen, each, *g.radius_m, device).expand(B, m))
         cyl["z"].append(torch.stack([bottom, top], dim=-1))
         cyl["kind"].append(torch.full((B, m), KIND[g.kind], dtype=torch.long, device=device))
         cyl["valid"].append(valid)
-        cyl["color"].append(colours(g.palette, (B, m)))
+        cyl["color"].append(colours(g.palette, each).expand(B, m, 3))
+    if ceiling is not None:  # one slab over the area (or a canopy strip along its long side), the last box slot
+        has_ceiling, ceiling_h, cover, offset = ceiling
+        size = torch.stack([size_x, size_y], -1)
+        long_x = size_x >= size_y
+        long_side, short_side = size.max(-1).values, size.min(-1).values
+        across = cover * short_side / 2 + _CEILING_MARGIN_M * (cover >= 1.0)
+        shift = offset * (short_side / 2 - cover * short_side / 2)
+        half_long = long_side / 2 + _CEILING_MARGIN_M
+        half = torch.stack([torch.where(long_x, half_long, across), torch.where(long_x, across, half_long),
+                            torch.full_like(across, _CEILING_HALF_M)], -1)
+        centre = torch.stack([torch.where(long_x, 0.0, shift), torch.where(long_x, shift, 0.0),
+                              ceiling_h + _CEILING_HALF_M], -1)
+        box["center"].append(centre[:, None])
+        box["half"].append(half[:, None])
+        box["yaw"].append(torch.zeros(B, 1, device=device))
+        box["kind"].append(torch.full((B, 1), KIND["ceiling"], dtype=torch.long, device=device))
+        box["valid"].append(has_ceiling[:, None])
+        box["color"].append(colours("muted", (B, 1)))
 
     def stacked(parts: list[torch.Tensor], slots_: int, fill, tail: tuple[int, ...], dtype=torch.float32):
         out = torch.cat(parts, dim=1) if parts else torch.zeros((B, 0, *tail), dtype=dtype, device=device)
@@ -267,7 +360,7 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
     n_tex = len(TEXTURE_PATTERNS)
     sun = torch.stack([_rand(gen, (B,), -1.0, 1.0, device), _rand(gen, (B,), -1.0, 1.0, device),
                        _rand(gen, (B,), -3.0, -1.0, device)], dim=-1)
-    return Layout(
+    layout = Layout(
         bounds_xy_m=bounds, wall_height_m=wall_height, camera_position_m=cameras,
         camera_aim_deg=torch.zeros(B, N, 2, device=device),
         camera_aim_given=torch.zeros(B, N, dtype=torch.bool, device=device),
@@ -292,9 +385,96 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
         light_color=_rand(gen, (B, 1), *spec.light, device) * _rand(gen, (B, 3), 0.7, 1.0, device),
         ambient_light=_rand(gen, (B, 1), *spec.ambient, device).expand(B, 3).clone(),
         target_color=_rand(gen, (B, 2, 3), 0.0, 1.0, device),
-        target_height_m=_rand(gen, (B,), 1.55, 1.95, device),
+        target_height_m=_rand(gen, (B,), *spec.person_height_m, device),
         batch_size=[B], device=device,
     )
+    # The wide generators' extra draws come last, so the families without them keep their streams.
+    if spec.low_contrast_probability > 0:
+        layout.target_color = _low_contrast_clothes(layout, spec.low_contrast_probability, walled, gen)
+    if spec.sun_elevation_deg is not None:
+        elevation = torch.deg2rad(_rand(gen, (B,), *spec.sun_elevation_deg, device))
+        azimuth = _rand(gen, (B,), 0.0, 2 * math.pi, device)
+        layout.light_direction = torch.stack([elevation.cos() * azimuth.cos(), elevation.cos() * azimuth.sin(),
+                                              -elevation.sin()], -1)
+    if spec.interior_mount_probability > 0:
+        layout.camera_position_m = _interior_mounts(layout, spec.interior_mount_probability, ceiling is not None, gen)
+    return layout
+
+
+_ROW_GAP_M = 1.6
+"""Aisle between neighbouring boxes of a row, along the row."""
+_CEILING_HALF_M = 0.1
+"""Half thickness of a ceiling slab."""
+_BELOW_CEILING_M = 0.15
+"""Cameras hang at least this far below a ceiling."""
+_CEILING_MARGIN_M = 0.5
+"""A full ceiling reaches this far past the bounds (no gap above the camera mounts)."""
+_LOW_CONTRAST_JITTER = 0.08
+"""Low-contrast clothes are the floor's or the walls' colour within this much per channel."""
+_MOUNT_CANDIDATES = 12
+"""Interior mount points tried per camera (the first one clear of obstacles is taken)."""
+_MOUNT_CLEARANCE_M = 0.6
+"""An interior mount keeps this far from obstacle footprints."""
+
+
+def _grid_positions(lo: torch.Tensor, hi: torch.Tensor, count: torch.Tensor, slots: int, spacing: torch.Tensor,
+                    along_x: torch.Tensor) -> torch.Tensor:
+    """``(B, slots, 2)`` centres of ``count`` objects on a grid of rows filling ``[lo, hi]`` (``(B, 2)`` each).
+
+    Rows run along x where ``along_x`` (``(B, 1)``), else along y; a row holds as many objects as
+    ``spacing`` (``(B,)``, centre to centre along the row) allows, the rows share the other side evenly.
+    Slots past ``count`` get positions too (they are invalid and never shown).
+    """
+    lo_a, hi_a = torch.where(along_x, lo[:, :1], lo[:, 1:]), torch.where(along_x, hi[:, :1], hi[:, 1:])
+    lo_c, hi_c = torch.where(along_x, lo[:, 1:], lo[:, :1]), torch.where(along_x, hi[:, 1:], hi[:, :1])
+    length = (hi_a - lo_a).clamp_min(0.0)  # (B, 1)
+    per_row = (length[:, 0] / spacing.clamp_min(1e-3)).floor().clamp(1, slots)
+    per_row = torch.minimum(per_row, count.clamp_min(1).to(per_row.dtype))[:, None]  # (B, 1)
+    rows = (count.clamp_min(1)[:, None] / per_row).ceil()
+    j = torch.arange(slots, device=lo.device, dtype=per_row.dtype)[None]
+    col, row = j % per_row, (j // per_row).clamp(max=rows - 1)
+    a = lo_a + (col + 0.5) / per_row * length
+    c = lo_c + (row + 0.5) / rows * (hi_c - lo_c).clamp_min(0.0)
+    a = torch.where(hi_a > lo_a, a, (lo_a + hi_a) / 2)
+    c = torch.where(hi_c > lo_c, c, (lo_c + hi_c) / 2)
+    return torch.where(along_x[..., None], torch.stack([a, c], -1), torch.stack([c, a], -1))
+
+
+def _low_contrast_clothes(layout: Layout, probability: float, walled: torch.Tensor,
+                          gen: torch.Generator) -> torch.Tensor:
+    """``(B, 2, 3)`` clothes: in a ``probability`` share of worlds, shirt and trousers each the floor's or
+    (where there are walls) the walls' colour, within :data:`_LOW_CONTRAST_JITTER`."""
+    B, device = layout.batch_size[0], layout.target_color.device
+    chosen = torch.rand((B,), generator=gen, device=device) < probability
+    use_wall = (torch.rand((B, 2, 1), generator=gen, device=device) < 0.5) & walled[:, None, None]
+    reference = torch.where(use_wall, layout.wall_color[:, None], layout.ground_color[:, None])
+    jitter = _rand(gen, (B, 2, 3), -_LOW_CONTRAST_JITTER, _LOW_CONTRAST_JITTER, device)
+    return torch.where(chosen[:, None, None], (reference + jitter).clamp(0.0, 1.0), layout.target_color)
+
+
+def _interior_mounts(layout: Layout, probability: float, has_ceiling_slot: bool, gen: torch.Generator) -> torch.Tensor:
+    """``(B, N, 3)`` mounts: a ``probability`` share of cameras moved from the bounds to a point inside the
+    area (a pole or a column) clear of every obstacle's footprint, tall or lifted ones too (a ceiling
+    slab excepted), at the same height; a camera with no clear point among :data:`_MOUNT_CANDIDATES` stays."""
+    position = layout.camera_position_m
+    B, N, _ = position.shape
+    device = position.device
+    moved = torch.rand((B, N), generator=gen, device=device) < probability
+    bounds = layout.bounds_xy_m
+    u = torch.rand((B, N * _MOUNT_CANDIDATES, 2), generator=gen, device=device)
+    inset = 1.0
+    lo, hi = bounds[:, None, [0, 2]] + inset, bounds[:, None, [1, 3]] - inset
+    candidates = lo + u * (hi - lo).clamp_min(0.0)
+    probe = layout
+    if has_ceiling_slot:  # the slab covers everything above the mounts: it is not in the way of a pole
+        probe = layout.clone()
+        probe.box_center_m[:, -1] = _FAR_BELOW_M
+    clear = footprint_clear(probe, candidates, _MOUNT_CLEARANCE_M, max_height_m=math.inf)
+    clear = clear.view(B, N, _MOUNT_CANDIDATES)
+    first = clear.float().argmax(-1, keepdim=True)  # (B, N, 1)
+    xy = candidates.view(B, N, _MOUNT_CANDIDATES, 2).gather(2, first[..., None].expand(B, N, 1, 2))[:, :, 0]
+    use = (moved & clear.any(-1))[..., None]
+    return torch.cat([torch.where(use, xy, position[..., :2]), position[..., 2:]], -1)
 
 
 MANNEQUINS = CylinderGroup("mannequin", (0, 6), radius_m=(0.18, 0.3), top_m=(1.5, 1.9), palette="person")

@@ -187,6 +187,16 @@ for _kind in (
     ObstacleKind("statue", tile_m=(0.3, 0.6), description="a statue on its plinth"),
     ObstacleKind("bollard", pattern="plain", tile_m=None, description="a short post"),
     ObstacleKind("sign", tile_m=(0.3, 0.6), description="a sign board or a poster pillar"),
+    # Kinds of the wide generators (pamc_torchrl/world/generators.py); appended, so earlier ids stay.
+    ObstacleKind("ceiling", pattern="grid", tile_m=(0.6, 1.2),
+                 description="a ceiling or canopy slab over the walkable area; the person walks under it"),
+    ObstacleKind("partition", tile_m=(0.4, 1.0), description="an office partition or screen, 1.2-1.6 m"),
+    ObstacleKind("counter", tile_m=(0.4, 1.0), description="a shop counter or reception desk"),
+    ObstacleKind("desk", tile_m=(0.3, 0.6), description="a desk or table"),
+    ObstacleKind("container", pattern="stripes", tile_m=(0.3, 0.5), description="a shipping container stack"),
+    ObstacleKind("train", pattern="windows", tile_m=(2.0, 3.0), description="a stopped train along a platform"),
+    ObstacleKind("hedge", tile_m=(0.5, 0.8), description="a hedge, knee to chest height"),
+    ObstacleKind("column", tile_m=(0.4, 1.2), description="a column of a row (platform, car park, arcade)"),
 ):
     register_obstacle_kind(_kind)
 for _ground in (GroundKind("room", (1.0, 3.0)), GroundKind("grass", (1.5, 2.5)),
