@@ -147,7 +147,13 @@ def _rand(gen: torch.Generator, shape, low, high, device) -> torch.Tensor:
     return low + (high - low) * torch.rand(shape, generator=gen, device=device)
 
 
-def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float, max_height_m: float = 2.0) -> torch.Tensor:
+OVERHEAD_BOTTOM_M = 2.0
+"""An obstacle whose bottom is this high or higher hangs overhead (a tree's crown, a ceiling, a canopy):
+the person walks under it, and plans draw it see-through."""
+
+
+def footprint_clear(layout: Layout, xy: torch.Tensor, margin_m: float,
+                    max_height_m: float = OVERHEAD_BOTTOM_M) -> torch.Tensor:
     """Whether ground points are outside every obstacle footprint (inflated by ``margin_m``).
 
     Obstacles whose bottom is above ``max_height_m`` (tree canopies) do not block walking.
