@@ -31,8 +31,8 @@ from pamc_torchrl.modules.switcher import GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, make_vision_actor
 from pamc_torchrl.world.simulation import WorldConfig
 
-__all__ = ["POLICIES", "ABLATION_POLICIES", "DAggerPolicy", "freeze", "make_phase2_policy", "make_shipped_policy",
-           "make_pose_side", "make_sv_policy", "make_gt_gate_policy"]
+__all__ = ["POLICIES", "ABLATION_POLICIES", "FULL_SYSTEM_HEAD", "check_full_system_head", "DAggerPolicy", "freeze",
+           "make_phase2_policy", "make_shipped_policy", "make_pose_side", "make_sv_policy", "make_gt_gate_policy"]
 
 POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
 """``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone;
@@ -40,6 +40,27 @@ POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
 ``mv`` / ``sv_p``: the Table-1 ablations, a vision controller with that ``head`` on every camera."""
 ABLATION_POLICIES: tuple[str, ...] = ("mv", "sv_p")
 """Systems whose vision controller has an ablation head (``VisionControllerConfig.head``)."""
+FULL_SYSTEM_HEAD = "own"
+"""The ``VisionControllerConfig.head`` of the full system's vision controller (each camera's own heads)."""
+
+
+def check_full_system_head(vision: VisionController, builder: str) -> None:
+    """Refuses a vision controller that is not the full system's (an MV or SV+P ablation).
+
+    Args:
+        vision: the vision controller handed to ``builder``.
+        builder: the name of the function that checks it (for the message).
+
+    Raises:
+        ValueError: ``vision.config.head`` is not :data:`FULL_SYSTEM_HEAD`.
+    """
+    head = vision.config.head
+    if head != FULL_SYSTEM_HEAD:
+        hint = (f"; head={head!r} is the {head!r} ablation, which drives every camera: evaluate it with "
+                f"make_sv_policy or policy={head!r}") if head in ABLATION_POLICIES else ""
+        raise ValueError(f"{builder}: vision.config.head={head!r} is not allowed: the full system's vision "
+                         f"controller has head={FULL_SYSTEM_HEAD!r} (load it with "
+                         f"load_vision_system(path, head={FULL_SYSTEM_HEAD!r})){hint}")
 
 
 class DAggerPolicy(TensorDictModuleBase):
@@ -151,7 +172,12 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``onset_steps``: wrap the switcher in :class:`~pamc_torchrl.modules.onset.OnsetGate` (a camera is seeing
     only from this many consecutive "seeing" labels on; needs ``num_cameras``).
     The gates in this order: still view, onset, consensus.
+
+    Raises:
+        ValueError: ``vision`` is not the full system's vision controller (its ``config.head`` is an
+            ablation's, see :func:`check_full_system_head`), or a gate lacks ``num_cameras``.
     """
+    check_full_system_head(vision, "make_phase2_policy")
     if still_view_share is not None:
         if num_cameras is None:
             raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")
@@ -220,7 +246,11 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
     is reported for the same episodes; its label is then replaced by the ground truth.
+
+    Raises:
+        ValueError: ``vision`` is not the full system's vision controller (see :func:`check_full_system_head`).
     """
+    check_full_system_head(vision, "make_gt_gate_policy")
     from tensordict.nn import TensorDictSequential
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),

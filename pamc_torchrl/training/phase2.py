@@ -30,6 +30,7 @@ from pamc_torchrl.modules.systems import (
     ABLATION_POLICIES,
     POLICIES,
     DAggerPolicy,
+    check_full_system_head,
     freeze,
     make_gt_gate_policy,
     make_phase2_policy,
@@ -176,6 +177,8 @@ def evaluate_vision_system(
     if policy_name in ABLATION_POLICIES and vision.config.head != policy_name:
         raise ValueError(f"policy={policy_name!r} needs a vision controller with head={policy_name!r}; this one has "
                          f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
+    if policy_name in ("ours", "gt_gate"):  # and the full system the other way round, before the env is made
+        check_full_system_head(vision, f"policy={policy_name!r}")
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
     for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share),
