@@ -143,14 +143,18 @@ def make_phase1_policy(
             writing ``("agents", "pose_action")``, e.g. a baseline.
         switcher: labels; ``None``: a :class:`RandomSwitcher` with ``mode`` and ``seed``.
         mode: random switcher mode (``"episode"`` or ``"step"``).
-        seed: random switcher seed; ``None``: the switcher draws from the env's own generator,
-            so ``env.set_seed(s)`` makes the whole rollout repeat (labels included).
+        seed: which labels the random switcher draws. Either way it follows the env's generator
+            (``None``: it draws from it; a seed: each draw mixes the seed with one number of it,
+            see :class:`RandomSwitcher`), so ``env.set_seed(s)`` makes the whole rollout repeat
+            (labels included), as TorchRL users expect of ``set_seed``. A ``switcher`` passed in
+            keeps its own generator: ``RandomSwitcher(N, seed=s)`` alone goes on between rollouts
+            until its ``set_seed`` restarts it.
     """
     base = getattr(env, "base_env", env)
     vision = VirtualTracker.from_env(base, out_keys=[keys.VISION_ACTION])
     if switcher is None:
         switcher = RandomSwitcher(num_cameras=base.num_cameras, mode=mode, seed=seed,
-                                  generator=getattr(base, "generator", None) if seed is None else None)
+                                  generator=getattr(base, "generator", None))
     if isinstance(pose_side, PoseController):
         pose_side = make_pose_actor(pose_side)
     return SwitchGatedPolicy(vision, switcher, pose_side)

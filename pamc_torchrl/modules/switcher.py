@@ -53,6 +53,10 @@ _KEEP_STILL = ACTION_NAMES.index("keep_still")
 """The action a falsely seeing camera takes when it does not drift."""
 
 
+_MIX_MULTIPLIER = 0x9E3779B97F4A7C15
+"""Odd 64-bit constant (2**64 / golden ratio) that spreads a switcher's seed over its draws' seeds."""
+
+
 def _reseed(generator: torch.Generator, seed: int | None) -> None:
     """Seeds ``generator`` with ``seed`` (``None``: a random seed)."""
     seed = check_seed("seed", seed)
@@ -93,13 +97,23 @@ class RandomSwitcher(TensorDictModuleBase):
         min_blind: fewest blind cameras per episode (episode mode).
         max_blind: most blind cameras per episode (episode mode); ``None``: ``N - 1``.
         see_probability: probability that a camera sees at a step (step mode).
-        seed: seed of the switcher's own ``torch.Generator`` (``None``: random).
-        generator: draw from this generator instead of an own one (``seed`` must then be
-            ``None``), e.g. the env's :attr:`~pamc_torchrl.envs.base.TrackingEnvBase.generator`:
-            ``env.set_seed(s)`` then re-seeds the labels too, and a rollout after it repeats.
+        seed: seed of the switcher's own ``torch.Generator`` (``None``: random); with ``generator``,
+            which labels the switcher draws from it (see below).
+        generator: draw from this generator instead of an own one, e.g. the env's
+            :attr:`~pamc_torchrl.envs.base.TrackingEnvBase.generator`: ``env.set_seed(s)`` then
+            re-seeds the labels too, and a rollout after it repeats. With a ``seed`` as well (as
+            :func:`~pamc_torchrl.modules.policy.make_phase1_policy` builds it), every draw takes one
+            number from ``generator`` and mixes it with ``seed``: the labels still repeat after
+            ``env.set_seed(s)``, and two seeds give two label streams on the same env.
         label_key: output key.
         init_key: the root ``(*batch, 1)`` episode-start flag written by ``InitTracker``.
         visible_key: the env's ``(*batch, N, 1)`` bool visibility (occlusion mode).
+
+    Repeatability: TorchRL's ``env.set_seed`` seeds the env's generator only. A switcher with
+    a ``generator`` (the env's) follows it, so two rollouts after ``env.set_seed(s)`` get the same
+    labels. A switcher with only a ``seed`` keeps its own stream, independent of the env (as
+    :func:`~pamc_torchrl.training.rollouts.evaluate_gated_system` wants: the same blind cameras
+    whatever the pose side is): it goes on between rollouts, and only :meth:`set_seed` restarts it.
 
     Examples:
         >>> from torchrl.envs import TransformedEnv, InitTracker
@@ -145,26 +159,48 @@ class RandomSwitcher(TensorDictModuleBase):
         self.visible_key = visible_key
         self.in_keys = {"episode": [init_key, label_key], "step": [], "occlusion": [visible_key]}[mode]
         self.out_keys = [label_key]
+        self._follow: torch.Generator | None = None
+        """The generator a seeded switcher mixes into every draw (``generator`` and ``seed``)."""
+        self._mix_seed = 0
         if generator is not None and seed is not None:
-            raise ValueError(f"pass either seed={seed!r} or a generator, not both")
-        self._generator = generator if generator is not None else torch.Generator()
-        if generator is None:
+            self._follow = generator
+            self._generator = torch.Generator(device=generator.device)
             self.set_seed(seed)
+        else:
+            self._generator = generator if generator is not None else torch.Generator()
+            if generator is None:
+                self.set_seed(seed)
 
     def set_seed(self, seed: int | None) -> None:
-        """Re-seeds the switcher's generator (``None``: a random seed)."""
-        _reseed(self._generator, seed)
+        """Re-seeds the switcher's own generator (``None``: a random seed).
+
+        A switcher that follows a ``generator`` with a ``seed`` takes ``seed`` as its new mixing
+        seed instead: its labels still follow ``generator``.
+        """
+        if self._follow is None:
+            _reseed(self._generator, seed)
+            return
+        seed = check_seed("seed", seed)
+        self._mix_seed = torch.Generator().seed() if seed is None else int(seed)
+
+    def _next_generator(self) -> torch.Generator:
+        """The generator of the next draw: the own or shared one, or (following) one seeded from both."""
+        if self._follow is not None:
+            g = self._follow
+            drawn = int(torch.randint(0, 2**62, (), generator=g, device=g.device))
+            self._generator.manual_seed((self._mix_seed * _MIX_MULTIPLIER + drawn) % 2**64)
+        return self._generator
 
     # ------------------------------------------------------------------ drawing
 
     def _draw_episode(self, batch: int) -> torch.Tensor:
-        n, g = self.num_cameras, self._generator
+        n, g = self.num_cameras, self._next_generator()
         blind = torch.randint(self.min_blind, self.max_blind + 1, (batch, 1), generator=g, device=g.device)
         rank = torch.rand(batch, n, generator=g, device=g.device).argsort(dim=-1).argsort(dim=-1)
         return (rank >= blind).float()
 
     def _draw_step(self, batch: int) -> torch.Tensor:
-        n, g = self.num_cameras, self._generator
+        n, g = self.num_cameras, self._next_generator()
         sees = torch.rand(batch, n, generator=g, device=g.device) < self.see_probability
         forced = torch.nn.functional.one_hot(torch.randint(0, n, (batch,), generator=g, device=g.device), n).bool()
         sees = torch.where(sees.any(-1, keepdim=True), sees, forced)

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 import torch
 from tensordict.nn import InteractionType, set_interaction_type
 from torchrl.collectors import Collector
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import (
@@ -21,6 +24,7 @@ from pamc_torchrl.modules import (
 )
 from pamc_torchrl.training import make_tracking_env
 
+CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
 SMALL = PoseControllerConfig(embed_size=16, hidden_size=16, head_size=16)
 
 
@@ -102,6 +106,51 @@ def test_parts_must_write_the_keys_the_gate_reads():
     base = PoseTrackingEnv("garden", num_envs=2, num_cameras=3, seed=0)
     with pytest.raises(ValueError, match="vision_action"):
         SwitchGatedPolicy(VirtualTracker.from_env(base), RandomSwitcher(3), HoldStill())
+
+
+def _two_rollouts_after_set_seed(env, policy, steps: int, seed: int = 0) -> list:
+    rollouts = []
+    for _ in range(2):
+        env.set_seed(seed)
+        with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
+            rollouts.append(env.rollout(steps, policy, break_when_any_done=False))
+    return rollouts
+
+
+@pytest.mark.parametrize("pose", ["fresh", "shipped"])
+@pytest.mark.parametrize("mode", ["episode", "step"])
+def test_a_seeded_phase1_policy_repeats_after_env_set_seed(mode, pose):
+    """Issue 41: make_phase1_policy(env, ..., seed=s) drew its labels from a generator of its own that
+    env.set_seed did not re-seed, so a second rollout after env.set_seed(0) had other labels and actions."""
+    from pamc_torchrl.training.checkpoint import load_pose_controller
+
+    torch.manual_seed(0)
+    controller = (load_pose_controller(CHECKPOINTS / "pose_controller.pt")[0] if pose == "shipped"
+                  else PoseController(SMALL))
+    base = PoseTrackingEnv("random_room", num_envs=3, num_cameras=3, max_steps=8, seed=1)
+    policy = make_phase1_policy(base, controller, mode=mode, seed=7)
+    env = make_tracking_env(base, policy)
+    first, second = _two_rollouts_after_set_seed(env, policy, 20)
+    for key in (keys.SWITCH_LABEL, keys.ACTION, keys.CONTROLLER, ("next", keys.POSE), ("next", keys.GT_ERROR)):
+        assert torch.equal(first[key], second[key]), key
+    assert bool(first[keys.SWITCH_LABEL].std(1).gt(0).any()), "the labels change over the episodes"
+    # the seed still picks the labels: another seed, the same env seed, other labels
+    other = make_phase1_policy(base, controller, mode=mode, seed=8)
+    assert not torch.equal(_two_rollouts_after_set_seed(env, other, 20)[0][keys.SWITCH_LABEL],
+                           first[keys.SWITCH_LABEL])
+
+
+def test_a_switcher_with_a_seed_of_its_own_restarts_with_its_set_seed():
+    """A RandomSwitcher built alone keeps its own stream (documented): its set_seed restarts it."""
+    base = PoseTrackingEnv("garden", num_envs=2, num_cameras=3, max_steps=5, seed=0)
+    switcher = RandomSwitcher(3, mode="step", seed=5)
+    policy = make_phase1_policy(base, HoldStill(), switcher=switcher)
+    env = make_tracking_env(base, policy)
+    first, second = _two_rollouts_after_set_seed(env, policy, 6)
+    assert not torch.equal(first[keys.SWITCH_LABEL], second[keys.SWITCH_LABEL])
+    switcher.set_seed(5)
+    third = _two_rollouts_after_set_seed(env, policy, 6)[0]
+    assert torch.equal(first[keys.SWITCH_LABEL], third[keys.SWITCH_LABEL])
 
 
 def test_phase1_policy_without_a_seed_repeats_after_env_set_seed():
