@@ -14,9 +14,9 @@ Eight loops, interleaved in each repeat so that they share the machine's state, 
   :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the psi switcher and three crop switchers;
 * ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on the view as a fifth member;
 * ``mask``: the :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` alone with StillViewGate, no crop rendered
-  (session 24's layout);
+  (an earlier release's layout);
 * ``mask_min``: two :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` modules combined by ``min`` with
-  StillViewGate, no crop rendered (the shipped layout since session 25).
+  StillViewGate, no crop rendered (the release's layout).
 
 Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
 30-world, 500-step validation evaluation.

@@ -3,11 +3,12 @@
 Runs ``recipes/evaluate.py``'s evaluation in the SAPIEN env for ``ours`` (vision controller +
 learned switcher + pose controller), ``sv`` (the vision controller on every camera) and
 ``gt_gate`` (ours with the ground-truth visibility as the gate) on both held-out maps,
-``--workers`` evaluations at a time (one process each), and writes one JSON file (the shipped
-one is ``checkpoints/vision_controller_eval.json``) with each run's metrics and the switcher's
-accuracy against ``gt_visible``.
+``--workers`` evaluations at a time (one process each), and writes one JSON file (``--output``,
+default ``runs/eval_vision.json``; the previous release's is
+``docs/runs/previous_release/vision_controller_eval.json``) with each run's metrics and the
+switcher's accuracy against ``gt_visible``.
 
-    python recipes/eval_vision.py --output checkpoints/vision_controller_eval.json
+    python recipes/eval_vision.py --output runs/eval_vision.json
     python recipes/eval_vision.py --maps random_room --policies ours --seed 1000 --no-early-termination
                                                        # a validation set (episodes run on after a loss)
 """

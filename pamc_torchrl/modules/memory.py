@@ -90,7 +90,7 @@ class LastSeenMemory(TensorDictModuleBase):
         aim_height_m: height of the plane prior of the one-seeing-camera estimate.
         start_at_aim: at an episode start, the state starts from the point every camera's axis points at
             (the envs start the cameras aimed at the person); it is kept, without a velocity, until a camera
-            sees. ``False``: nothing is known until a camera sees (the memory before session 16). ``None``
+            sees. ``False``: nothing is known until a camera sees (the memory of earlier releases). ``None``
             (the default): ``True``, the shipped setting, so callers can pass an unset option straight through.
         after_horizon_key: where a world has been seen but no camera has seen it for more than ``horizon_steps``,
             the proposal at this key drives instead of the wrapped pose side's, e.g. ``keys.VISION_ACTION`` (the

@@ -360,7 +360,7 @@ class SwitcherCollectSettings:
             file's own switcher and the crop switcher, so that it learns on the states the deployed
             switcher leads to; without it the same as ``fitted``).
         still_view: the driving system has :class:`~pamc_torchrl.modules.motion.StillViewGate` after its
-            switcher, as the shipped system since session 15 (``False``: as the shipped switcher was collected).
+            switcher, as in the shipped system (``False``: as the shipped switcher was collected).
         num_envs: worlds rendered at a time.
         every: keep every ``every``-th step.
         validation_scenarios: maps the epoch is chosen on (never a test map).

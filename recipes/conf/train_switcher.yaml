@@ -24,7 +24,7 @@ collect:
   worlds: 128           # per round, one 500-step episode each
   rounds: 1             # > 1: round r is driven by the switcher fitted on rounds 0..r-1 (DAgger), then fit.epochs more
   dagger_driver: fitted # rounds > 0 driven by: fitted (the crop switcher so far) | exported (with combine_with_own: the ensemble)
-  still_view: false     # the driving system with StillViewGate after its switcher (the shipped system since session 15); false: as the shipped switcher was collected
+  still_view: false     # the driving system with StillViewGate after its switcher (as in the shipped system); false: as the shipped switcher was collected
   num_envs: 8
   every: 2              # keep every 2nd step
   validation_scenarios: [random_room, hall, square, street, courtyard]   # the epoch is chosen here (a subset of the protocol's validation set; the round-2 switcher was chosen on it)
