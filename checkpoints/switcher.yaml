@@ -1,18 +1,22 @@
 # Shipped weight: how it was made (the command + commit rebuild it) and how it was chosen.
 release:
-  what: 'the switcher of Ours since session 25: EnsembleSwitcher(reduce=''min'') of two MaskSwitchers (pamc_torchrl/modules/switcher.py;
+  what: 'the switcher of Ours since release 0.9: EnsembleSwitcher(reduce=''min'') of two MaskSwitchers (pamc_torchrl/modules/switcher.py;
     68k weights), each an encoder-decoder on the camera''s own 80x80 view that predicts the person''s pixels per 2x2 cell
-    and says "visible" from their expected count; it says "visible" only when both do. Member 0: session 24''s release
-    (docs/runs/families/mask_alone/mask_switcher.pt, byte for byte); member 1: the same fit with fit.count_weight=1.0
+    and says "visible" from their expected count; it says "visible" only when both do. Member 0: release 0.8''s switcher
+    (checkpoints/members/mask_switcher.pt, byte for byte); member 1: the same fit with fit.count_weight=1.0
     (the count''s own log error in the loss). It reads no psi and no crop'
-  rebuild: 'two commands at commit ec3b002 or later, from scratch: (1) session 24''s member, python recipes/train_switcher.py
+  moved_files:
+    # The export (command, settings and summary below) records where member 0's file lay when it was made; the file
+    # has since moved, the same bytes (summary.combined_with's sha256). To run the command again, name the new path.
+    docs/runs/families/mask_alone/mask_switcher.pt: checkpoints/members/mask_switcher.pt
+  rebuild: 'two commands at commit ec3b002 or later, from scratch: (1) release 0.8''s member, python recipes/train_switcher.py
     output_dir=runs/switcher collect.views=true collect.still_view=true seed=60000 model=mask fit.epochs=10 fit.batch_size=64
     fit.lr=0.002 fit.subsample=0.5 export_path=runs/switcher/mask_switcher.pt (docs/runs/families/mask_alone/session24_release.yaml;
     about 70 min); (2) python recipes/train_switcher.py output_dir=runs/switcher_count data_dir=runs/switcher/data collect.views=true
     collect.still_view=true seed=60000 model=mask fit.epochs=10 fit.batch_size=64 fit.lr=0.002 fit.subsample=0.5 fit.count_weight=1.0
     combine_with_own=min combine_with=[runs/switcher/mask_switcher.pt] own_member=false export_path=runs/switcher_count/switcher.pt
-    (the same camera-steps; 33 min of fit). The committed file: the command below, on session 22''s chunks (runs/s22/maskdata,
-    command (1)''s collection) and the committed member 0; member 1 was fitted in session 25 by that command without the
+    (the same camera-steps; 33 min of fit). The committed file: the command below, on the chunks of command (1)''s
+    collection (runs/s22/maskdata) and the committed member 0; member 1 was fitted by that command without the
     combine_with arguments (runs/s25/count), and the command below re-exported it (nothing fitted again). Not rebuilt
     from scratch byte for byte.'
   budget: 'switcher-only supervision, the vision and pose controllers frozen as shipped: 64k world-steps (128 families
@@ -23,10 +27,10 @@ release:
     under a rule committed before its fit (2c145eb) and failed it (square 0.867, mean +0.06). The min of the two was chosen
     open loop on the selection camera-steps (4 worlds per map of random_room, hall, square, street, courtyard), and its
     rule committed (6bfe25b) before its closed loop: on seeds 1000000 and 1000001 (7 maps x 30 x 500-step episodes, running
-    on after a loss), no validation bar fails and the 7-map mean Mean Error rises by no more than 0.05 deg over the session-24
-    release. No test map was evaluated before the choice'
+    on after a loss), no validation bar fails and the 7-map mean Mean Error rises by no more than 0.05 deg over release
+    0.8. No test map was evaluated before the choice'
   gate: Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/motion.py, 8 lags) and the pose side's
-    LastSeenMemory with start_at_aim=True, as in sessions 15-24; nothing else changed
+    LastSeenMemory with start_at_aim=True, as in releases 0.5-0.8; nothing else changed
   validation:
     ours_mean_error_deg:
       random_room: 2.38
@@ -61,15 +65,15 @@ release:
       courtyard: 0.97
       corridor: 0.894
       market: 0.963
-    session24_mean_error_deg:
-      random_room: 2.38
-      hall: 1.95
-      square: 1.48
-      street: 2.17
-      courtyard: 2.54
-      corridor: 2.84
-      market: 2.27
-      mean: 2.23
+    previous_release_mean_error_deg:
+      random_room: 2.37
+      hall: 1.98
+      square: 1.71
+      street: 1.87
+      courtyard: 2.73
+      corridor: 3.07
+      market: 2.2
+      mean: 2.27
   confirmation_seed1000001:
     ours_mean_error_deg:
       random_room: 2.26
@@ -104,7 +108,7 @@ release:
       courtyard: 0.973
       corridor: 0.917
       market: 0.965
-    session24_mean_error_deg:
+    previous_release_mean_error_deg:
       random_room: 2.32
       hall: 2.17
       square: 1.61
@@ -134,19 +138,19 @@ release:
       urban_city: 0.998
       parking_deck: 0.989
       atrium: 0.919
-    session24_mean_error_deg:
+    previous_release_mean_error_deg:
       garden: 2.33
       urban_city: 2.06
       parking_deck: 2.79
       atrium: 3.71
       mean: 2.72
-    session24_success_rate:
+    previous_release_success_rate:
       garden: 0.989
       urban_city: 0.999
       parking_deck: 0.965
       atrium: 0.956
       mean: 0.977
-    session24_gate_specificity:
+    previous_release_gate_specificity:
       garden: 0.977
       urban_city: 0.992
       parking_deck: 0.978
