@@ -265,7 +265,7 @@ def test_fit_refuses_one_class_data_and_missing_validation():
     ({"fit": {"sliver_weight": -1.0}}, "fit.sliver_weight"),
     ({"fit": {"false_seeing_weight": 0.0}}, "fit.false_seeing_weight"),
     ({"combine_with_own": "median"}, "combine_with_own='median'"),
-    ({"combine_with": ["docs/runs/families/four_members/switcher_ensemble.pt"]}, "needs combine_with_own"),
+    ({"combine_with": ["checkpoints/members/mask_switcher.pt"]}, "needs combine_with_own"),
     ({"combine_with_own": "mean", "combine_with": ["/nowhere/switcher.pt"]}, r"combine_with\[0\]='/nowhere"),
     ({"own_member": False, "combine_with_own": "mean"}, "own_member=false .* combine_with=\\[\\]"),
     ({"own_member": False}, "own_member=false .* combine_with_own=None"),

@@ -1,4 +1,4 @@
-# The shipped switcher of sessions 19-23 (moved here from checkpoints/switcher_ensemble.yaml in session 24; its file is ../four_members/switcher_ensemble.pt, the same bytes).
+# The shipped switcher of release 0.7 (moved here from checkpoints/switcher_ensemble.yaml by release 0.8; its file, switcher_ensemble.pt, is no longer kept: the command below rebuilds it, see README.md).
 # Shipped weight: how it was made (the command + commit rebuild it) and how it was chosen.
 release:
   what: 'the switcher of Ours since session 19, the mean of four switchers (EnsembleSwitcher(reduce=mean)): checkpoints/vision_controller.pt''s
