@@ -253,7 +253,7 @@ def sample_family(spec: FamilySpec, num_envs: int, num_cameras: int, gen: torch.
         cover = _rand(gen, (B,), *spec.ceiling_cover, device)
         offset = _rand(gen, (B,), -1.0, 1.0, device)
         ceiling = (has_ceiling, ceiling_h, cover, offset)
-        wall_height = torch.where(walled & has_ceiling, ceiling_h + _CEILING_HALF_M, wall_height)
+        wall_height = torch.where(walled & has_ceiling, ceiling_h + _WALL_ABOVE_CEILING_M, wall_height)
         cam_top = torch.where(has_ceiling, (ceiling_h - _BELOW_CEILING_M).clamp(max=high), cam_top)
     cam_z = low + _rand(gen, (B, N, 1), 0.0, 1.0, device) * (cam_top[:, None, None] - low).clamp_min(0.0)
     if ceiling is not None:  # below the ceiling, even where the mounts' range starts above it
@@ -407,6 +407,9 @@ _CEILING_HALF_M = 0.1
 """Half thickness of a ceiling slab."""
 _BELOW_CEILING_M = 0.15
 """Cameras hang at least this far below a ceiling."""
+_WALL_ABOVE_CEILING_M = 0.35
+"""Walls reach this far above a ceiling's underside, so a camera below the ceiling is 0.5 m below the wall top
+as everywhere else."""
 _CEILING_MARGIN_M = 0.5
 """A full ceiling reaches this far past the bounds (no gap above the camera mounts)."""
 _LOW_CONTRAST_JITTER = 0.08

@@ -61,7 +61,7 @@ _HEDGES = BoxGroup("hedge", (0, 6), half_xy_m=((0.8, 4.0), (0.3, 0.6)), half_z_m
 GENERATORS: dict[str, FamilySpec] = {spec.name: spec for spec in (
     # ------------------------------------------------------------------ training
     FamilySpec("low_room", "low-ceilinged rooms and offices: counters, partitions, desks hide the lower body",
-               size_m=((10.0, 30.0), (8.0, 22.0)), wall_probability=0.8, wall_height_m=(2.4, 3.6),
+               size_m=((10.0, 30.0), (8.0, 22.0)), wall_probability=0.8, wall_height_m=(2.7, 3.6),
                camera_height_m=(2.2, 3.4), clearance_m=1.0, ceiling_probability=0.8, ceiling_height_m=(2.4, 3.6),
                interior_mount_probability=0.25,
                boxes=(_PARTITION, _COUNTER,
