@@ -23,12 +23,16 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 from pamc_torchrl.validation import InvalidValueError
+from pamc_torchrl.world.generators import HELD_OUT
 
-__all__ = ["ACCEPTANCE", "TEST_MAPS", "VALIDATION_SCENARIOS", "VALIDATION_SEED", "acceptance_checks", "add_test_maps",
+__all__ = ["ACCEPTANCE", "TEST_MAPS", "TEST_GENERATORS", "VALIDATION_SCENARIOS", "VALIDATION_SEED", "acceptance_checks", "add_test_maps",
            "check_selection_maps"]
 
 TEST_MAPS: set[str] = {"garden", "urban_city", "parking_deck", "atrium"}
 """Held-out maps: reported by ``make table``, never used for a choice."""
+TEST_GENERATORS: frozenset[str] = frozenset(HELD_OUT)
+"""Held-out world generators (:data:`~pamc_torchrl.world.generators.HELD_OUT`): the fresh-draw test block and the
+failure finder draw them, no training mix does, and no choice may be made on them."""
 VALIDATION_SCENARIOS: tuple[str, ...] = ("random_room", "hall", "square", "street", "courtyard", "corridor", "market")
 """The validation set. The training recipes' periodic evaluation uses the first (one map keeps it cheap)."""
 VALIDATION_SEED: int = 1_000_000
@@ -44,16 +48,23 @@ def check_selection_maps(field: str, scenarios: Iterable[str]) -> None:
     """Refuses held-out test maps where a recipe would choose on them.
 
     Raises:
-        InvalidValueError: one of ``scenarios`` is in :data:`TEST_MAPS`.
+        InvalidValueError: one of ``scenarios`` is in :data:`TEST_MAPS` or :data:`TEST_GENERATORS`.
     """
-    held_out = [s for s in scenarios if s in TEST_MAPS]
+    held_out = [s for s in scenarios if s in TEST_MAPS or s in TEST_GENERATORS]
     if held_out:
         raise InvalidValueError(
             f"{field}={list(scenarios)} is not allowed: {', '.join(held_out)} "
-            f"{'is a held-out test map' if len(held_out) == 1 else 'are held-out test maps'}; the periodic "
+            f"{_held_out_words(held_out)}; the periodic "
             f"evaluation picks best.pt, so it runs on validation maps only (e.g. {list(VALIDATION_SCENARIOS)}, "
             f"seed {VALIDATION_SEED}). Report test maps with make table or "
             "recipes/evaluate.py")
+
+
+def _held_out_words(names: list[str]) -> str:
+    kinds = {n in TEST_MAPS for n in names}
+    one, many = (("test map", "test maps") if kinds == {True} else ("test generator", "test generators")
+                 if kinds == {False} else ("test map or generator", "test maps or generators"))
+    return f"is a held-out {one}" if len(names) == 1 else f"are held-out {many}"
 
 
 ACCEPTANCE: dict[str, float] = {
