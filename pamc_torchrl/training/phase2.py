@@ -237,6 +237,41 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
     env's rule (``None``: the map's default, off on the test maps; ``False`` on random_room makes
     a validation set whose episodes, like the test maps', run on after the target is lost).
     """
+    vision, switcher, pose, kwargs = load_vision_models(policy_name, vision_checkpoint, pose_checkpoint, device=device,
+                                                        switcher_checkpoint=switcher_checkpoint,
+                                                        switcher_threshold=switcher_threshold)
+    kwargs["early_termination"] = early_termination
+    return evaluate_vision_system(policy_name, vision, switcher, pose, scenario,
+                                  episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
+                                  env_kwargs=kwargs, device=device, return_rollout=return_rollout,
+                                  pose_memory=pose_memory, consensus_deg=consensus_deg,
+                                  still_view_share=still_view_share, still_view_lags=still_view_lags,
+                                  memory_start_at_aim=memory_start_at_aim,
+                                  memory_after_horizon=memory_after_horizon, onset_steps=onset_steps)
+
+
+def load_vision_models(policy_name: str, vision_checkpoint: str | os.PathLike, pose_checkpoint: str | os.PathLike, *,
+                       device: str | torch.device = "cpu", switcher_checkpoint: str | os.PathLike | None = None,
+                       switcher_threshold: float | None = None,
+                       ) -> tuple[VisionController, LearnedSwitcher, PoseController | None, dict[str, Any]]:
+    """The models of a phase-2 system's files, on ``device``, and the SAPIEN env settings they were trained under.
+
+    Args:
+        policy_name: one of :data:`POLICIES` (``ours`` / ``gt_gate`` also load the frozen pose controller;
+            ``mv`` / ``sv_p`` read the file's ablation head).
+        vision_checkpoint: the vision-system file (vision controller and its own switcher).
+        pose_checkpoint: the pose controller's file.
+        device: torch device.
+        switcher_checkpoint: a switcher file that replaces the vision file's own switcher (the env then
+            renders the crop it reads, if any).
+        switcher_threshold: the probability above which the switcher says "visible" (``None``: its file's).
+
+    Returns:
+        ``(vision, switcher, pose, env_kwargs)``: ``pose`` is ``None`` for ``sv``, ``mv`` and ``sv_p``;
+        ``env_kwargs`` are :class:`~pamc_torchrl.envs.SapienTrackingEnv` arguments (``resolution``: the vision
+        controller's ``image_size``; the training settings' ``shader`` and ``shadows``; ``crop_zoom`` where the
+        switcher reads a crop).
+    """
     head = policy_name if policy_name in ABLATION_POLICIES else "own"
     vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device, head=head)
     pose = None
@@ -247,7 +282,7 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
         freeze(pose.to(device))
     env_settings = dict(data.get("config", {}).get("env", {}))
     kwargs = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
-              "shadows": bool(env_settings.get("shadows", False)), "early_termination": early_termination}
+              "shadows": bool(env_settings.get("shadows", False))}
     if switcher_checkpoint is not None:
         from pamc_torchrl.training.checkpoint import load_switcher
 
@@ -258,10 +293,4 @@ def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os
         if not 0.0 < float(switcher_threshold) < 1.0:
             raise ValueError(f"switcher_threshold={switcher_threshold} must be in (0, 1)")
         switcher.threshold = float(switcher_threshold)
-    return evaluate_vision_system(policy_name, vision.to(device), switcher.to(device), pose, scenario,
-                                  episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
-                                  env_kwargs=kwargs, device=device, return_rollout=return_rollout,
-                                  pose_memory=pose_memory, consensus_deg=consensus_deg,
-                                  still_view_share=still_view_share, still_view_lags=still_view_lags,
-                                  memory_start_at_aim=memory_start_at_aim,
-                                  memory_after_horizon=memory_after_horizon, onset_steps=onset_steps)
+    return vision.to(device), switcher.to(device), pose, kwargs

@@ -23,7 +23,7 @@ from pamc_torchrl.evaluation.metrics import blind_metrics_by_seeing, tracking_me
 from pamc_torchrl.modules.policy import POSE_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.switcher import RandomSwitcher
 
-__all__ = ["ENV_KINDS", "GATE_IMAGE_KEYS", "IMAGE_KEYS", "make_base_env", "make_tracking_env", "rollout_without",
+__all__ = ["ENV_KINDS", "GATE_IMAGE_KEYS", "IMAGE_KEYS", "StepObserver", "make_base_env", "make_tracking_env", "rollout_without",
            "deterministic_rollout", "evaluate_gated_system", "batch_statistics"]
 
 #: ``env=`` choices: the analytic pose env, and the SAPIEN-rendered env (when installed).
@@ -70,8 +70,14 @@ stored rollout's memory (uint8 ``(B, T, N, 3, H, W)`` each; 30 worlds x 500 step
 1.15 GB per key)."""
 
 
+StepObserver = Callable[[int, TensorDictBase], None]
+"""Called as ``observe(t, tensordict)`` at every step ``t`` of a rollout, after the policy acted and before the env
+steps: it may read what the stored rollout leaves out (a few camera images for a picture), and must not write."""
+
+
 def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
-                    exclude: Sequence[NestedKey] = (), tensordict: TensorDictBase | None = None) -> TensorDictBase:
+                    exclude: Sequence[NestedKey] = (), tensordict: TensorDictBase | None = None,
+                    observe: StepObserver | None = None) -> TensorDictBase:
     """``env.rollout(steps, policy, break_when_any_done=False)`` with ``exclude`` left out of every stored step.
 
     The same steps as TorchRL's loop (done worlds are reset and run on; the last step is not
@@ -86,8 +92,9 @@ def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
             evaluation's memory to its figures: the stored images otherwise grow with
             worlds x steps x cameras, twice.
         tensordict: the first step's TensorDict, from ``env.reset()`` (``None``: reset here).
+        observe: a :data:`StepObserver` (``None``: none).
     """
-    if not exclude:
+    if not exclude and observe is None:
         return env.rollout(steps, policy, break_when_any_done=False, tensordict=tensordict,
                            auto_reset=tensordict is None)
     if tensordict is None:
@@ -95,6 +102,8 @@ def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
     kept = []
     for t in range(steps):
         tensordict.update(policy(tensordict))
+        if observe is not None:
+            observe(t, tensordict)
         if t == steps - 1:
             step = env.step(tensordict)
         else:
@@ -104,15 +113,15 @@ def rollout_without(env: EnvBase, policy: TensorDictModuleBase, steps: int,
 
 
 def deterministic_rollout(base: EnvBase, policy: TensorDictModuleBase, steps: int, *,
-                          exclude: Sequence[NestedKey] = ()) -> TensorDictBase:
+                          exclude: Sequence[NestedKey] = (), observe: StepObserver | None = None) -> TensorDictBase:
     """``steps`` deterministic steps of ``policy`` in ``base`` (with the transforms it needs), then closes the env.
 
-    ``exclude``: keys left out of the returned rollout (:func:`rollout_without`).
+    ``exclude``: keys left out of the returned rollout; ``observe``: called at every step (:func:`rollout_without`).
     """
     env = make_tracking_env(base, policy)
     try:
         with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
-            return rollout_without(env, policy, steps, exclude)
+            return rollout_without(env, policy, steps, exclude, observe=observe)
     finally:
         env.close()
 

@@ -1,0 +1,30 @@
+# Failure finder (recipes/find_failures.py): the shipped system on many worlds over wide factor ranges.
+# Schema: recipes/find_failures.py (FindFailuresConfig).
+generators: [office, car_park, platform, rack_hall, container_yard, wood,   # held out: nothing is trained or chosen on them
+             low_room, open_lot, tall_rows,                               # wide generators training may draw
+             hall, square, street, courtyard, corridor, market]           # the validation families
+worlds: 120             # in all, split evenly over the generators (at least one each)
+max_steps: 500
+seed: 4242              # batch i of a generator runs with seed + i
+num_cameras: 4
+batch_worlds: 10        # SAPIEN worlds in parallel (one process; each batch is cached in output_dir/runs/)
+output_dir: runs/find_failures
+scenario: null          # your map (a name or a .yaml/.json file): sweep perturb around it instead of generators
+perturb: {}             # factor: [values] (camera_height_scale, light_scale, sun_elevation_deg, clothing_contrast, person_height_m)
+pose_env: true          # also the pose env on the same worlds (occlusion labels, pose controller + LastSeenMemory)
+gt_gate: false          # also ours with the ground-truth gate (doubles the SAPIEN time)
+worst: 6                # worst worlds drawn in worst_worlds.png
+frame_every: 25         # steps between the kept camera images (the worst worlds' pictures are drawn from them)
+vision_checkpoint: checkpoints/vision_controller.pt
+pose_checkpoint: checkpoints/pose_controller.pt
+switcher_checkpoint: checkpoints/switcher.pt   # null: the vision file's own switcher
+num_threads: 2
+progress: true
+scenario_modules: []     # modules (or .py files) that register your maps
+
+hydra:
+  run:
+    dir: ${output_dir}
+  output_subdir: null
+  job:
+    chdir: false
