@@ -225,7 +225,8 @@ def run(cfg: TrainSwitcherConfig) -> dict:
                               sliver_weight=cfg.fit.sliver_weight,
                               false_seeing_weight=cfg.fit.false_seeing_weight,
                               fraction_weight=cfg.fit.fraction_weight, mask_weight=cfg.fit.mask_weight,
-                              count_weight=cfg.fit.count_weight, subsample=cfg.fit.subsample, on_batch=on_batch)
+                              count_weight=cfg.fit.count_weight, subsample=cfg.fit.subsample,
+                              photometric=cfg.fit.photometric, on_batch=on_batch)
         bar.close()
         timings["fit_s"] += time.perf_counter() - start
         (out / "history.json").write_text(json.dumps(result["history"], indent=1))

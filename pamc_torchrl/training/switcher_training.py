@@ -36,6 +36,7 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, LearnedSwitcher, MaskSwitcher, fraction_target
+from pamc_torchrl.training.augment import PhotometricAugment
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
@@ -219,7 +220,8 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  validation: Mapping[str, Mapping[str, torch.Tensor]], *, epochs: int, batch_size: int, lr: float,
                  seed: int, checkpoint: str | os.PathLike, flip: bool = True, sliver_weight: float = 1.0,
                  false_seeing_weight: float = 1.0, fraction_weight: float = 0.0, mask_weight: float = 0.1,
-                 count_weight: float = 0.0, subsample: float = 1.0, on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
+                 count_weight: float = 0.0, subsample: float = 1.0, photometric: float = 0.0,
+                 on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
     """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
 
     Args:
@@ -248,6 +250,9 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             (:meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.count`; with the BCE's per-camera-step weights),
             the quantity its label is read from; the per-cell BCE leaves the count's sum of small errors free.
         subsample: the share of the training camera-steps each epoch draws (anew each epoch; 1: all).
+        photometric: > 0: the images of each batch (the views of a MaskSwitcher, the crops of a CropSwitcher)
+            pass through :class:`~pamc_torchrl.training.augment.PhotometricAugment` of this strength
+            (brightness, contrast, colour, noise, blur); the labels and masks are unchanged.
         on_batch: called with ``(batch index within the epoch, loss)``.
 
     Returns:
@@ -259,6 +264,7 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError("fit_switcher needs validation camera-steps to choose the epoch")
     if fraction_weight < 0:
         raise ValueError(f"fraction_weight={fraction_weight} must be >= 0 (0: no fraction target)")
+    augment = PhotometricAugment(strength=photometric) if photometric > 0 else None
     if not 0.0 < subsample <= 1.0 or mask_weight < 0 or count_weight < 0:
         raise ValueError(f"subsample={subsample} must be in (0, 1], mask_weight={mask_weight} and "
                          f"count_weight={count_weight} >= 0")
@@ -299,12 +305,16 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                 if mirror is not None:
                     pixels = torch.where(mirror[:, None, None, None], pixels.flip(-1), pixels)
                     mask = torch.where(mirror[:, None, None], mask.flip(-1), mask)
+                if augment is not None:
+                    pixels = augment(pixels, generator)
                 cells = switcher.cell_logits(pixels)
                 logit = switcher.count_logit(cells)[..., 0]
             else:
                 crop = train["crop"][idx]
                 if mirror is not None:
                     crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
+                if augment is not None:
+                    crop = augment(crop, generator)
                 psi = _psi(switcher, train["psi"][idx])
                 if fraction_weight > 0:
                     logit, estimate = (h[..., 0] for h in switcher.heads(crop, psi))
@@ -405,7 +415,9 @@ class SwitcherFitSettings:
     head, and its squared error against the visible mask fraction joins the loss with this weight),
     ``mask_weight`` (``model=mask``: the weight of the per-cell mask BCE), ``count_weight`` (``model=mask``:
     the weight of the log pixel count's absolute error), ``subsample`` (the share of the
-    training camera-steps each epoch draws); see :func:`fit_switcher`."""
+    training camera-steps each epoch draws), ``photometric`` (> 0: the strength of the photometric
+    augmentation of the images, :class:`~pamc_torchrl.training.augment.PhotometricAugment`; 0: none);
+    see :func:`fit_switcher`."""
 
     epochs: int = 6
     batch_size: int = 256
@@ -417,9 +429,13 @@ class SwitcherFitSettings:
     mask_weight: float = 0.1
     count_weight: float = 0.0
     subsample: float = 1.0
+    photometric: float = 0.0
 
     def __post_init__(self) -> None:
         check_int("fit.epochs", self.epochs, minimum=1)
+        check_float("fit.photometric", self.photometric, minimum=0.0)
+        if self.photometric > 0:
+            PhotometricAugment(strength=self.photometric)  # its own range checks, naming the field
         check_int("fit.batch_size", self.batch_size, minimum=1)
         check_positive("fit.lr", self.lr)
         check_positive("fit.sliver_weight", self.sliver_weight)

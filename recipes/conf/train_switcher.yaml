@@ -45,6 +45,7 @@ fit:
   mask_weight: 0.1      # model=mask: weight of the per-cell BCE against the person's mask (summed over a view's cells), beside the label's BCE
   count_weight: 0.0     # model=mask: > 0 adds this times |log(1 + expected pixel count) - log(1 + true count)| (the count its label is read from)
   subsample: 1.0        # the share of the training camera-steps each epoch draws (anew each epoch)
+  photometric: 0.0      # > 0: brightness / contrast / colour / noise / blur augmentation of the images at this strength (1: PhotometricAugment's ranges)
 
 hydra:
   run:
