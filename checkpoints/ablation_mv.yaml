@@ -7,6 +7,7 @@ release:
     protocol: make table at commit caebf9b (recipes/make_table.py; 10 x 500-step episodes per test map, seed 0, 4
       cameras, 80x80); evaluated once for this release, after every choice; docs/results.md
     row: MV
+    record: docs/runs/families/table/mv_{map}/metrics.json
     mean_error_deg:
       garden: 9.75
       urban_city: 15.18

@@ -50,6 +50,7 @@ release:
     superseded: the previous release's Ours, with the vision file's own switcher; this release's Ours reads
       checkpoints/switcher.pt (its yaml's release block has the figures)
     row: Ours (with vision_controller.pt and LastSeenMemory)
+    record: docs/runs/families/table/own_switcher_test/ours_{map}/metrics.json
     mean_error_deg:
       garden: 5.97
       urban_city: 2.07
@@ -60,7 +61,7 @@ release:
       garden: 0.843
       urban_city: 1.000
       parking_deck: 0.918
-      atrium: 0.906
+      atrium: 0.907
 command: python recipes/train_pose.py env.scenario=families switcher.mode=occlusion collector.max_wall_time_s=null
   eval.scenarios=[random_room,hall,square,street,courtyard] output_dir=runs/pose_occlusion checkpoint.export_path=runs/pose_occlusion/pose_controller.pt
   progress=false

@@ -32,6 +32,10 @@ release:
   gate: Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/motion.py, 8 lags) and the pose side's
     LastSeenMemory with start_at_aim=True, as in releases 0.5-0.8; nothing else changed
   validation:
+    # each figure is its map's metrics.json (the mean: of the 7 maps' unrounded figures); tests/test_checkpoint_figures.py
+    # checks them. make table's docs/runs/families/table/validation/ours_{map}/metrics.json reproduce the record
+    record: docs/runs/families/count_loss/min_closed_loop/{map}.json
+    previous_release_record: docs/runs/families/table/session24_validation/ours_{map}/metrics.json
     ours_mean_error_deg:
       random_room: 2.38
       hall: 1.95
@@ -75,6 +79,8 @@ release:
       market: 2.2
       mean: 2.27
   confirmation_seed1000001:
+    record: docs/runs/families/count_loss/min_seed1000001/{map}.json
+    previous_release_record: docs/runs/families/mask_alone/seed1000001/mask_{map}.json
     ours_mean_error_deg:
       random_room: 2.26
       hall: 2.22
@@ -121,6 +127,8 @@ release:
     protocol: make table (recipes/make_table.py resume=true; 10 x 500-step episodes per test map, seed 0, 4 cameras, 80x80);
       evaluated once for this release, after every choice; docs/results.md
     row: Ours (vision_controller.pt + this switcher with StillViewGate + pose_controller.pt with LastSeenMemory)
+    record: docs/runs/families/table/ours_{map}/metrics.json
+    previous_release_record: docs/runs/families/mask_alone/test_maps/ours_{map}/metrics.json
     mean_error_deg:
       garden: 2.25
       urban_city: 2.0

@@ -53,6 +53,7 @@ release:
     superseded: the previous release's Ours, with the vision file's own switcher; this release's Ours reads
       checkpoints/switcher.pt (its yaml's release block has the figures)
     row: Ours (with pose_controller.pt and LastSeenMemory)
+    record: docs/runs/families/table/own_switcher_test/ours_{map}/metrics.json
     mean_error_deg:
       garden: 5.97
       urban_city: 2.07
@@ -63,7 +64,7 @@ release:
       garden: 0.843
       urban_city: 1.000
       parking_deck: 0.918
-      atrium: 0.906
+      atrium: 0.907
 command: python recipes/train_vision.py schedule=full env.scenario=families output_dir=runs/families progress=false
 commit: a50254505469d3a48b22011a6abeffc71ef20a36
 seed: 0
