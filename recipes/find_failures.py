@@ -6,7 +6,7 @@ worlds, runs the shipped system (``ours``: vision controller + switcher + pose c
 LastSeenMemory + StillViewGate) closed loop on SAPIEN, and, on the same worlds, the pose env with
 the ground-truth occlusion labels (``pose_env``: the VirtualTracker on the cameras that truly see, the
 pose controller + LastSeenMemory on the others) and optionally ours with the ground-truth gate
-(``gt_gate``). It writes, to ``output_dir``:
+(``gt_gate``) and the vision controller alone (``sv``). It writes, to ``output_dir``:
 
 * ``records.csv``: one row per world: Mean Error, Success, the gate's counts, its recall by how much
   of the body a camera sees, the vision side's error on partly hidden views, the pose env's and GT
@@ -34,7 +34,6 @@ import json
 import os
 import time
 from dataclasses import asdict, dataclass, field
-from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -46,10 +45,11 @@ from tqdm import tqdm
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.atlas import (FrameSampler, plot_factor_curves, plot_factor_histograms, plot_gap,
                                            summarize, world_records, write_records_csv, BIN_NAMES)
+from pamc_torchrl.evaluation.metrics import tracking_metrics
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS
-from pamc_torchrl.modules.systems import make_gt_gate_policy, make_pose_side, make_shipped_policy
+from pamc_torchrl.modules.systems import make_gt_gate_policy, make_pose_side, make_shipped_policy, make_sv_policy
 from pamc_torchrl.runtime import configure_cpu
-from pamc_torchrl.training.checkpoint import load_pose_controller
+from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import SHIPPED_SWITCHER, merge_settings
 from pamc_torchrl.training.phase2 import load_vision_models
@@ -60,7 +60,7 @@ from pamc_torchrl.viz.topdown import TopDownConfig, TopDownRenderer
 from pamc_torchrl.viz.video import VideoConfig, render_mosaic
 from pamc_torchrl.world.factors import PERTURBATIONS, perturb_layout
 from pamc_torchrl.world.generators import HELD_OUT, WIDE_TRAINING
-from pamc_torchrl.world.scenarios import SCENARIOS, Scenario, register_scenario, resolve_scenario
+from pamc_torchrl.world.scenarios import Scenario, register_scenario, resolve_scenario
 
 DEFAULT_GENERATORS: tuple[str, ...] = (*HELD_OUT, *WIDE_TRAINING,
                                        *(s for s in VALIDATION_SCENARIOS if s != "random_room"))
@@ -86,6 +86,7 @@ class FindFailuresConfig:
     perturb: dict[str, list[float]] = field(default_factory=dict)
     pose_env: bool = True
     gt_gate: bool = False
+    sv: bool = False
     worst: int = 6
     frame_every: int = 25
     vision_checkpoint: str = "checkpoints/vision_controller.pt"
@@ -162,11 +163,25 @@ def _worst_pictures(rollout, layout, frames: dict[int, torch.Tensor], records: l
     return pictures
 
 
+def batch_settings(cfg: FindFailuresConfig) -> dict[str, Any]:
+    """What a cached batch must have been made with to be reused: the settings that change its records and the
+    weight files' SHA-256."""
+    files = {name: file_sha256(path) if path and Path(path).is_file() else path
+             for name, path in (("vision", cfg.vision_checkpoint), ("pose", cfg.pose_checkpoint),
+                                ("switcher", cfg.switcher_checkpoint))}
+    keep = ("max_steps", "num_cameras", "pose_env", "gt_gate", "sv", "worst", "frame_every")
+    return {**{k: getattr(cfg, k) for k in keep}, "files": files}
+
+
 def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, cache: Path) -> list[dict[str, Any]]:
     """One batch of ``worlds`` worlds of ``generator``: ours on SAPIEN, and the references; cached in ``cache``."""
     record_file = cache / f"{generator}_s{seed}_w{worlds}.json"
+    settings = batch_settings(cfg)
     if record_file.is_file():
-        return json.loads(record_file.read_text())["records"]
+        kept = json.loads(record_file.read_text())
+        if kept.get("settings") == settings:
+            return kept["records"]
+        print(f"{record_file} was made with other settings or weights: running it again")
     vision, switcher, pose, env_kwargs = load_vision_models("ours", cfg.vision_checkpoint, cfg.pose_checkpoint,
                                                             switcher_checkpoint=cfg.switcher_checkpoint)
     common = dict(num_envs=worlds, num_cameras=cfg.num_cameras, max_steps=cfg.max_steps, seed=seed,
@@ -186,15 +201,15 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
                                   early_termination=False)
         for r, e, s in zip(records, m["per_world"]["mean_error_deg"], m["per_world"]["success_rate"]):
             r["pose_env_mean_error_deg"], r["pose_env_success_rate"] = e, s
-    if cfg.gt_gate:
-        gt_base = make_base_env("sapien", generator, **common, **env_kwargs)
-        policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=True, world=gt_base.config)
-        from pamc_torchrl.evaluation.metrics import tracking_metrics
-
-        per_world = tracking_metrics(deterministic_rollout(gt_base, policy, cfg.max_steps,
+    references = {"gt_gate": cfg.gt_gate, "sv": cfg.sv}
+    for name in (n for n, wanted in references.items() if wanted):  # the same worlds, rendered again
+        ref_base = make_base_env("sapien", generator, **common, **env_kwargs)
+        policy = (make_gt_gate_policy(vision, switcher, pose, pose_memory=True, world=ref_base.config)
+                  if name == "gt_gate" else make_sv_policy(vision, switcher))
+        per_world = tracking_metrics(deterministic_rollout(ref_base, policy, cfg.max_steps,
                                                            exclude=IMAGE_KEYS))["per_world"]
         for r, e, s in zip(records, per_world["mean_error_deg"], per_world["success_rate"]):
-            r["gt_gate_mean_error_deg"], r["gt_gate_success_rate"] = e, s
+            r[f"{name}_mean_error_deg"], r[f"{name}_success_rate"] = e, s
     for r in records:
         r["picture"] = None
     for b, picture in _worst_pictures(rollout, layout, frames.frames, records, rig, cfg.worst, generator).items():
@@ -202,7 +217,7 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
         cv2.imwrite(str(path), picture)
         records[b]["picture"] = path.name
     tmp = record_file.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"records": records}, indent=1))
+    tmp.write_text(json.dumps({"settings": settings, "records": records}, indent=1))
     os.replace(tmp, record_file)  # atomic: a crash leaves no half-written batch
     return records
 
@@ -230,6 +245,8 @@ def atlas_markdown(cfg: FindFailuresConfig, summary: dict[str, dict[str, Any]], 
         head += ["pose env", "rendered / pose env"]
     if has("gt_gate_mean_error_deg"):
         head += ["GT gate"]
+    if has("sv_mean_error_deg"):
+        head += ["SV"]
     lines = [f"# Failure atlas: {len(records)} worlds, {cfg.max_steps} steps, seed {cfg.seed}", "",
              f"`recipes/find_failures.py` {' '.join(f'{k}={v}' for k, v in _command(cfg).items())}; "
              f"{wall_s / 60:.0f} min.", "",
@@ -244,6 +261,8 @@ def atlas_markdown(cfg: FindFailuresConfig, summary: dict[str, dict[str, Any]], 
                     f"{s.get('rendered_over_pose_env', float('nan')):.2f}x"]
         if has("gt_gate_mean_error_deg"):
             row += [f"{s.get('gt_gate_mean_error_deg', float('nan')):.2f}"]
+        if has("sv_mean_error_deg"):
+            row += [f"{s.get('sv_mean_error_deg', float('nan')):.2f} / {s.get('sv_success_rate', float('nan')):.3f}"]
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", "Recall by visible share: the gate's recall on camera-steps where that share of the person's body "
               "is in view and not hidden (10 points up the body); vision err: the vision side's Mean Error on such "
@@ -260,7 +279,7 @@ def atlas_markdown(cfg: FindFailuresConfig, summary: dict[str, dict[str, Any]], 
 
 
 def _command(cfg: FindFailuresConfig) -> dict[str, Any]:
-    keep = ("worlds", "max_steps", "seed", "num_cameras", "scenario", "gt_gate", "pose_env")
+    keep = ("worlds", "max_steps", "seed", "num_cameras", "scenario", "gt_gate", "sv", "pose_env")
     return {k: v for k, v in asdict(cfg).items() if k in keep and v is not None}
 
 

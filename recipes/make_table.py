@@ -17,6 +17,13 @@ when its evaluation fails.
     .venv/bin/python recipes/make_table.py episodes=20 max_steps=500 workers=2
     .venv/bin/python recipes/make_table.py 'only=[tld,oracle]' output=runs/table_try
     .venv/bin/python recipes/make_table.py resume=true   # re-run only what failed or changed settings
+    .venv/bin/python recipes/make_table.py 'fresh_draw.generators=[]'   # without the fresh-draw block
+
+The **fresh-draw block** (``fresh_draw``, when the ``ours`` row runs) draws ``fresh_draw.worlds`` new worlds from
+the held-out generators with a seed derived from the release commit and evaluates ours, SV, the GT gate and the
+pose env's ``pose + memory`` on them through ``recipes/find_failures.py`` (its batches are cached in
+``<runs_dir>/fresh_draw``); ``<output>.md`` gets its section and bars
+(:data:`~pamc_torchrl.evaluation.protocol.FRESH_DRAW`) and ``<output>_fresh_draw/`` its pictures.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -34,7 +42,9 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
+from pamc_torchrl.evaluation.protocol import (TEST_GENERATORS, VALIDATION_SCENARIOS, VALIDATION_SEED,
+                                             check_selection_maps, fresh_draw_checks, fresh_draw_seed)
+from pamc_torchrl.evaluation.atlas import BIN_NAMES
 from pamc_torchrl.evaluation.tables import RESULTS_MD_ONLY, TableRow, write_results
 from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
@@ -113,6 +123,36 @@ class ValidationSettings:
         check_int("validation.episodes", self.episodes, minimum=1)
 
 
+@dataclass
+class FreshDrawSettings:
+    """The fresh-draw test block: worlds drawn anew for each release from held-out generators, evaluated once.
+
+    Attributes:
+        generators: held-out generators (:data:`~pamc_torchrl.evaluation.protocol.TEST_GENERATORS`); empty: no block.
+        worlds: worlds in all, split evenly over the generators.
+        seed: ``None``: derived from the release commit (:func:`~pamc_torchrl.evaluation.protocol.fresh_draw_seed`
+            of ``git rev-parse HEAD``), so each release meets new worlds; a number: those worlds (a rerun).
+        batch_worlds: SAPIEN worlds rendered at a time.
+    """
+
+    generators: list[str] = field(default_factory=lambda: sorted(TEST_GENERATORS))
+    worlds: int = 120
+    seed: int | None = None
+    batch_worlds: int = 10
+
+    def __post_init__(self) -> None:
+        outside = [g for g in self.generators if g not in TEST_GENERATORS]
+        if outside:
+            raise InvalidValueError(f"fresh_draw.generators={self.generators}: {', '.join(outside)} "
+                                    f"{'is' if len(outside) == 1 else 'are'} not held out (held out: "
+                                    f"{', '.join(sorted(TEST_GENERATORS))}); a generator something was chosen on "
+                                    "cannot test generalisation")
+        check_int("fresh_draw.worlds", self.worlds, minimum=1)
+        check_int("fresh_draw.batch_worlds", self.batch_worlds, minimum=1)
+        if self.seed is not None:
+            check_seed("fresh_draw.seed", self.seed, allow_none=False)
+
+
 @dataclass(frozen=True)
 class Job:
     """One evaluation: a row on one map of one split (``test`` or ``validation``)."""
@@ -145,6 +185,7 @@ class MakeTableConfig:
         scenario_modules: modules (or ``.py`` files) that register maps; imported here and passed to
             every evaluation, so ``maps=`` may name their maps (or map files).
         validation: the validation part (:class:`ValidationSettings`).
+        fresh_draw: the fresh-draw test block (:class:`FreshDrawSettings`).
     """
 
     maps: list[str] = field(default_factory=lambda: ["garden", "urban_city"])
@@ -163,6 +204,7 @@ class MakeTableConfig:
     skip: dict[str, str] = field(default_factory=dict)
     scenario_modules: list[str] = field(default_factory=list)
     validation: ValidationSettings = field(default_factory=ValidationSettings)
+    fresh_draw: FreshDrawSettings = field(default_factory=FreshDrawSettings)
 
     def __post_init__(self) -> None:
         for scenario in self.maps:
@@ -453,7 +495,80 @@ def make_table_config(raw: DictConfig | dict) -> MakeTableConfig:
     if unknown:
         raise InvalidValueError(f"validation.{unknown[0]} is not a setting of make_table (validation settings: "
                                 f"{', '.join(f.name for f in fields(ValidationSettings))})")
-    return MakeTableConfig(**cfg_dict, rows=rows_spec, validation=ValidationSettings(**validation))
+    fresh = cfg_dict.pop("fresh_draw", None) or {}
+    unknown = sorted(set(fresh) - {f.name for f in fields(FreshDrawSettings)})
+    if unknown:
+        raise InvalidValueError(f"fresh_draw.{unknown[0]} is not a setting of make_table (fresh_draw settings: "
+                                f"{', '.join(f.name for f in fields(FreshDrawSettings))})")
+    return MakeTableConfig(**cfg_dict, rows=rows_spec, validation=ValidationSettings(**validation),
+                           fresh_draw=FreshDrawSettings(**fresh))
+
+
+FIND_FAILURES = REPO / "recipes" / "find_failures.py"
+FRESH_DRAW_PICTURES = ("factor_histograms.png", "factor_curves.png", "gap.png", "worst_worlds.png")
+"""The atlas pictures of the fresh-draw block copied beside ``results.md``."""
+
+
+def release_commit() -> str:
+    """``git rev-parse HEAD`` of the repository (the release the fresh draws are seeded from)."""
+    return subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True,
+                          check=True).stdout.strip()
+
+
+def run_fresh_draw(cfg: MakeTableConfig) -> tuple[dict[str, Any] | str, int, str]:
+    """The fresh-draw block through ``recipes/find_failures.py`` (ours, SV, GT gate and the pose env on the same
+    worlds); returns its summary (or the error text), the seed and the commit it was derived from."""
+    f = cfg.fresh_draw
+    commit = release_commit()
+    seed = f.seed if f.seed is not None else fresh_draw_seed(commit)
+    out = Path(cfg.runs_dir) / "fresh_draw"
+    out.mkdir(parents=True, exist_ok=True)
+    command = [cfg.python, str(FIND_FAILURES), f"generators=[{','.join(f.generators)}]", f"worlds={f.worlds}",
+               f"seed={seed}", f"max_steps={cfg.max_steps}", f"num_cameras={cfg.num_cameras}",
+               f"batch_worlds={f.batch_worlds}", "gt_gate=true", "sv=true", "pose_env=true", "progress=false",
+               f"output_dir={out}"]
+    print(f"fresh draws: {f.worlds} worlds of {', '.join(f.generators)}, seed {seed} (commit {commit[:10]})",
+          flush=True)
+    with (out / "log.txt").open("w") as log:
+        done = subprocess.run(command, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, env={**os.environ})
+    if done.returncode != 0 or not (out / "summary.json").exists():
+        return f"fresh draws failed (exit {done.returncode}): {_last_line(out / 'log.txt')}", seed, commit
+    return json.loads((out / "summary.json").read_text())["summary"], seed, commit
+
+
+def fresh_draw_markdown(summary: dict[str, Any] | str, cfg: MakeTableConfig, seed: int, commit: str,
+                        image_dir: str = "fresh_draw/") -> str:
+    """The results page's fresh-draw section: figures per held-out generator and the block's bars."""
+    f = cfg.fresh_draw
+    head = [f"## Fresh draws: {f.worlds} worlds from {len(f.generators)} held-out generators", "",
+            f"Drawn for this release from {', '.join(f.generators)} (`pamc_torchrl/world/generators.py`; no training "
+            f"mix draws them and nothing is chosen on them) with seed {seed}, derived from commit `{commit[:10]}`, "
+            f"{cfg.max_steps} steps, running on after a loss; evaluated once, after every choice, by "
+            f"`recipes/find_failures.py` (ours, SV and the GT gate on SAPIEN, and the pose env's `pose + memory` on "
+            "the same worlds). Recall by visible share: the gate's recall where that share of the person's body is in "
+            "view and unhidden.", ""]
+    if isinstance(summary, str):
+        return "\n".join(head + [f"Not available: {summary}", ""])
+    checks = fresh_draw_checks(summary)
+    bins = BIN_NAMES
+    lines = head + [
+        "| Generator | Worlds | Ours | SV | GT gate | Pose env (pose + memory) | Gate recall / specificity | "
+        "Recall " + " / ".join(bins) + " | p90 world | Bars failed |",
+        "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, s in summary.items():
+        failed = [k for k, v in checks[name].items() if v is False]
+        fig = lambda k, r=None: f"{s[k]:.2f}" + (f" / {100 * s[r]:.1f} %" if r else "") if k in s else "-"  # noqa
+        lines.append(f"| {'**all**' if name == 'all' else name} | {s['worlds']} | "
+                     f"{fig('mean_error_deg', 'success_rate')} | {fig('sv_mean_error_deg', 'sv_success_rate')} | "
+                     f"{fig('gt_gate_mean_error_deg')} | {fig('pose_env_mean_error_deg')} | "
+                     f"{s['gate_recall']:.3f} / {s['gate_specificity']:.3f} | "
+                     + " / ".join(f"{s.get('gate_recall_' + b, float('nan')):.2f}" for b in bins)
+                     + f" | {s['p90_world_error_deg']:.2f} | {', '.join(failed) if failed else 'none'} |")
+    lines += ["", "Bars (`pamc_torchrl.evaluation.protocol.FRESH_DRAW`): all worlds <= 3 deg and a 90th-percentile "
+              "world <= 6 deg; each generator <= 4 deg, >= 95 % Success, better than SV on both, <= 1.5x the GT gate "
+              "and <= 2x the pose env, gate recall and specificity >= 0.90.", "",
+              *[f"![{p[:-4]}]({image_dir}{p})" for p in FRESH_DRAW_PICTURES], ""]
+    return "\n".join(lines)
 
 
 @hydra_recipe("make_table", schema=make_table_config)
@@ -463,6 +578,17 @@ def main(cfg: MakeTableConfig) -> None:
     paths = write_results(rows, REPO / cfg.output if not Path(cfg.output).is_absolute() else cfg.output, cfg.maps,
                           title="Results: the paper's Table 1 on the held-out maps", preamble=preamble(cfg, wall_s),
                           validation_rows=validation_rows, validation_maps=cfg.validation.scenarios)
+    if cfg.fresh_draw.generators and (not cfg.only or "ours" in cfg.only):  # the block tests the shipped system
+        fresh, seed, commit = run_fresh_draw(cfg)
+        md = Path(paths["md"])
+        pictures = md.parent / (md.stem + "_fresh_draw")
+        pictures.mkdir(exist_ok=True)
+        for name in FRESH_DRAW_PICTURES:
+            source = Path(cfg.runs_dir) / "fresh_draw" / name
+            if source.exists():
+                shutil.copyfile(source, pictures / name)
+        md.write_text(md.read_text().rstrip("\n") + "\n\n" + fresh_draw_markdown(fresh, cfg, seed, commit,
+                                                                                 f"{pictures.name}/") + "\n")
     if Path(paths["md"]).resolve().parent == (REPO / "docs").resolve() and update_readme(REPO / "README.md",
                                                                                          Path(paths["md"]).read_text()):
         print("make table: README.md results section updated", flush=True)

@@ -12,7 +12,8 @@ output_dir: runs/find_failures
 scenario: null          # your map (a name or a .yaml/.json file): sweep perturb around it instead of generators
 perturb: {}             # factor: [values] (camera_height_scale, light_scale, sun_elevation_deg, clothing_contrast, person_height_m)
 pose_env: true          # also the pose env on the same worlds (occlusion labels, pose controller + LastSeenMemory)
-gt_gate: false          # also ours with the ground-truth gate (doubles the SAPIEN time)
+gt_gate: false          # also ours with the ground-truth gate (one more SAPIEN run of the same worlds)
+sv: false               # also SV, the vision controller alone on every camera (one more SAPIEN run)
 worst: 6                # worst worlds drawn in worst_worlds.png
 frame_every: 25         # steps between the kept camera images (the worst worlds' pictures are drawn from them)
 vision_checkpoint: checkpoints/vision_controller.pt
