@@ -17,7 +17,7 @@ the vision controller and the pose controller are not changed. Steps (``pamc_tor
     .venv/bin/python recipes/train_switcher.py collect.worlds=16 fit.epochs=2 output_dir=runs/sw_small \
         export_path=runs/sw_small/crop_switcher.pt                       # a small run
     .venv/bin/python recipes/train_switcher.py ... combine_with_own=mean \
-        combine_with=[docs/runs/families/crop_switcher/round2/crop_switcher.pt]   # an ensemble of three
+        combine_with=[runs/round2/crop_switcher.pt]   # an ensemble of three (another run's crop switcher)
     .venv/bin/python recipes/evaluate.py policy=ours env=sapien scenario=square seed=1000000 \
         early_termination=false switcher_checkpoint=checkpoints/crop_switcher.pt   # evaluate it
 
@@ -38,7 +38,7 @@ counts the person's pixels against the label's line. Exported alone it is the sh
 (``checkpoints/switcher.yaml`` has its command); it also joins an exported ensemble like a crop switcher:
 
     .venv/bin/python recipes/train_switcher.py model=mask collect.views=true fit.subsample=0.5 \
-        combine_with_own=mean combine_with=[docs/runs/families/four_members/switcher_ensemble.pt] output_dir=runs/mask
+        combine_with_own=mean combine_with=[checkpoints/members/mask_switcher.pt] output_dir=runs/mask
 """
 
 from __future__ import annotations

@@ -542,7 +542,7 @@ class TrainSwitcherConfig:
         for i, path in enumerate(self.combine_with):
             if not os.path.isfile(path):
                 raise ValueError(f"combine_with[{i}]={path!r}: no such file (a switcher file, e.g. "
-                                 "docs/runs/families/crop_switcher/round2/crop_switcher.pt)")
+                                 "checkpoints/members/mask_switcher.pt)")
 
 
 def train_switcher_config(cfg: Any = None) -> TrainSwitcherConfig:
