@@ -1,7 +1,7 @@
 """Find where the shipped system fails: many worlds over wide factor ranges, ranked, with pictures.
 
-For every generator of ``generators`` (default: the wide generators, the held-out ones first, and
-the validation families; :mod:`pamc_torchrl.world.generators`) it draws ``worlds / len(generators)``
+For every generator of ``generators`` (default: the wide validation and training generators and the
+validation families, :mod:`pamc_torchrl.world.generators`; not the held-out ones, see ``DEFAULT_GENERATORS``) it draws ``worlds / len(generators)``
 worlds, runs the shipped system (``ours``: vision controller + switcher + pose controller with
 LastSeenMemory + StillViewGate) closed loop on SAPIEN, and, on the same worlds, the pose env with
 the ground-truth occlusion labels (``pose_env``: the VirtualTracker on the cameras that truly see, the
@@ -23,7 +23,7 @@ height; :func:`~pamc_torchrl.world.factors.perturb_layout`), each variant a gene
 Each batch of worlds is cached in ``output_dir/runs/`` as it finishes: run the same command again
 after a crash and it goes on where it stopped.
 
-    .venv/bin/python recipes/find_failures.py worlds=120 max_steps=500 output_dir=runs/atlas
+    .venv/bin/python recipes/find_failures.py worlds=110 max_steps=500 output_dir=runs/atlas
     .venv/bin/python recipes/find_failures.py 'generators=[office,car_park]' worlds=20 gt_gate=true
     .venv/bin/python recipes/find_failures.py scenario=examples/maps/warehouse.yaml worlds=8 output_dir=runs/mine
 """
@@ -59,12 +59,13 @@ from pamc_torchrl.viz.frames import step_frame
 from pamc_torchrl.viz.topdown import TopDownConfig, TopDownRenderer
 from pamc_torchrl.viz.video import VideoConfig, render_mosaic
 from pamc_torchrl.world.factors import PERTURBATIONS, perturb_layout
-from pamc_torchrl.world.generators import HELD_OUT, WIDE_TRAINING
+from pamc_torchrl.world.generators import VALIDATION_GENERATORS, WIDE_TRAINING
 from pamc_torchrl.world.scenarios import Scenario, register_scenario, resolve_scenario
 
-DEFAULT_GENERATORS: tuple[str, ...] = (*HELD_OUT, *WIDE_TRAINING,
+DEFAULT_GENERATORS: tuple[str, ...] = (*VALIDATION_GENERATORS, *WIDE_TRAINING,
                                        *(s for s in VALIDATION_SCENARIOS if s != "random_room"))
-"""The wide generators (held out, then training) and the validation families."""
+"""The validation and training wide generators and the validation families: not the held-out generators, which a
+look would turn into validation (``make table``'s fresh-draw block runs them, once a release)."""
 TILE_PX = 150
 """Camera tile height of the worst-world pictures."""
 SETTLE_STEPS = 20
@@ -76,7 +77,7 @@ class FindFailuresConfig:
     """Settings of ``recipes/find_failures.py`` (``conf/find_failures.yaml`` documents each field)."""
 
     generators: list[str] = field(default_factory=lambda: list(DEFAULT_GENERATORS))
-    worlds: int = 120
+    worlds: int = 110
     max_steps: int = 500
     seed: int = 4242
     num_cameras: int = 4

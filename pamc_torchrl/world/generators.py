@@ -9,17 +9,18 @@ hide the lower body from low mounts (vehicles, partitions, counters, hedges, ben
 and canopies; light from dim to bright and a low sun; clothes of the floor's or the walls'
 colour; rows of identical objects.
 
-Two groups, kept apart:
+Three groups, kept apart:
 
-================================  =========================================================================
-training (:data:`WIDE_TRAINING`)  ``low_room`` (ceilings 2.4-3.6 m, counters, partitions, desks, mounts
-                                  2.2-3.4 m), ``open_lot`` (parked vehicles in rows, hedges, pole mounts
-                                  2.2-12 m, low sun), ``tall_rows`` (rows of identical tall stacks and
-                                  columns, mounts 3-12 m); ``families_wide`` mixes them with ``families``
-held out (:data:`HELD_OUT`)       ``office``, ``car_park``, ``platform``, ``rack_hall``, ``container_yard``,
-                                  ``wood``: no training mix draws them; the fresh-draw test block of
-                                  ``recipes/make_table.py`` and ``recipes/find_failures.py`` do
-================================  =========================================================================
+====================================  =====================================================================
+training (:data:`WIDE_TRAINING`)      ``low_room`` (ceilings 2.4-3.6 m, counters, partitions, desks, mounts
+                                      2.2-3.4 m), ``open_lot`` (parked vehicles in rows, hedges, pole mounts
+                                      2.2-12 m, low sun), ``tall_rows`` (rows of identical tall stacks and
+                                      columns, mounts 3-12 m); ``families_wide`` mixes them with ``families``
+validation (:data:`VALIDATION_GEN...`) ``office``, ``car_park``: never trained on, chosen on
+held out (:data:`HELD_OUT`)           ``shop_floor``, ``hedge_park``, ``platform``, ``rack_hall``,
+                                      ``container_yard``, ``wood``: no training mix draws them and nothing is
+                                      chosen on them; ``make table``'s fresh-draw block draws them
+====================================  =====================================================================
 
 The held-out generators together cover every factor range above (see
 :func:`~pamc_torchrl.world.factors.world_factors` and the failure atlas's histograms); the
@@ -50,7 +51,7 @@ from pamc_torchrl.world.families import (
 )
 from pamc_torchrl.world.scenarios import Scenario, register_scenario
 
-__all__ = ["WIDE_TRAINING", "HELD_OUT", "WIDE_TRAINING_MIX", "GENERATORS"]
+__all__ = ["WIDE_TRAINING", "VALIDATION_GENERATORS", "HELD_OUT", "WIDE_TRAINING_MIX", "GENERATORS"]
 
 _PARTITION = BoxGroup("partition", (0, 8), half_xy_m=((0.6, 2.0), (0.03, 0.06)), half_z_m=(0.4, 0.8), palette="muted")
 _COUNTER = BoxGroup("counter", (0, 4), half_xy_m=((0.6, 2.0), (0.3, 0.5)), half_z_m=(0.45, 0.55), axis_aligned=True)
@@ -126,6 +127,28 @@ GENERATORS: dict[str, FamilySpec] = {spec.name: spec for spec in (
                cylinders=(CylinderGroup("column", (4, 12), radius_m=(0.15, 0.3), top_m=(5.6, 5.8), rows=True),
                           CylinderGroup("sign", (0, 4), radius_m=(0.3, 0.5), top_m=(1.8, 2.4), palette="bright")),
                ground="room", light=(0.3, 2.5), ambient=(0.1, 0.5), low_contrast_probability=0.2),
+    FamilySpec("shop_floor", "shop floor: 0.9-1.1 m counters, shelving in rows, a 2.6-3.4 m ceiling, mounts 2.2-3.2 m",
+               size_m=((14.0, 30.0), (10.0, 22.0)), wall_probability=1.0, wall_height_m=(2.9, 3.8),
+               camera_height_m=(2.2, 3.2), clearance_m=1.0, ceiling_probability=0.9, ceiling_height_m=(2.6, 3.4),
+               interior_mount_probability=0.2,
+               boxes=(BoxGroup("rack", (4, 10), half_xy_m=((1.0, 3.0), (0.3, 0.45)), half_z_m=(0.7, 1.0), rows=True),
+                      BoxGroup("counter", (1, 3), half_xy_m=((0.8, 2.0), (0.35, 0.5)), half_z_m=(0.45, 0.55),
+                               axis_aligned=True),
+                      BoxGroup("block", (0, 4), half_xy_m=((0.3, 0.6), (0.3, 0.6)), half_z_m=(0.3, 0.6))),
+               cylinders=(CylinderGroup("column", (0, 4), radius_m=(0.15, 0.35), top_m=(3.8, 3.9), rows=True),
+                          MANNEQUINS),
+               ground="room", light=(0.2, 1.8), ambient=(0.06, 0.5), low_contrast_probability=0.35),
+    FamilySpec("hedge_park", "park at dusk: 0.8-1.6 m hedges in rows, benches, lamps, trees, pole mounts 2.2-10 m",
+               size_m=((24.0, 45.0), (24.0, 45.0)), wall_probability=0.0, wall_height_m=(0.0, 0.0),
+               camera_height_m=(2.2, 10.0), interior_mount_probability=0.4,
+               boxes=(BoxGroup("hedge", (4, 12), half_xy_m=((1.5, 5.0), (0.3, 0.6)), half_z_m=(0.4, 0.8), rows=True,
+                               palette="dark"),
+                      BoxGroup("bench", (0, 6), half_xy_m=((0.7, 1.0), (0.25, 0.35)), half_z_m=(0.22, 0.3))),
+               cylinders=(CylinderGroup("lamp", (2, 6), radius_m=(0.06, 0.12), top_m=(3.5, 5.5), palette="dark"),
+                          CylinderGroup("trunk", (2, 10), radius_m=(0.12, 0.3), top_m=(3.0, 6.0)),
+                          CylinderGroup("canopy", (0, 4), radius_m=(1.5, 3.0), top_m=(5.0, 8.0), bottom_m=(2.6, 3.5))),
+               ground="grass", light=(0.15, 1.5), ambient=(0.04, 0.3), sun_elevation_deg=(2.0, 25.0),
+               low_contrast_probability=0.35),
     FamilySpec("rack_hall", "indoor hall: long tall racks in rows, high corner mounts 6-12 m",
                size_m=((24.0, 50.0), (18.0, 40.0)), wall_probability=1.0, wall_height_m=(8.0, 14.0),
                camera_height_m=(6.0, 12.0),
@@ -155,7 +178,10 @@ GENERATORS: dict[str, FamilySpec] = {spec.name: spec for spec in (
 
 WIDE_TRAINING: tuple[str, ...] = ("low_room", "open_lot", "tall_rows")
 """Wide generators that training may draw (the ``families_wide`` mix)."""
-HELD_OUT: tuple[str, ...] = ("office", "car_park", "platform", "rack_hall", "container_yard", "wood")
+VALIDATION_GENERATORS: tuple[str, ...] = ("office", "car_park")
+"""Wide generators no training mix draws, where choices may be made: the failure finder's first atlas read them
+(they showed the gate failing under ceilings, partitions and parked cars), so they can no longer test anything."""
+HELD_OUT: tuple[str, ...] = ("shop_floor", "hedge_park", "platform", "rack_hall", "container_yard", "wood")
 """Wide generators no training mix draws and nothing is chosen on: the fresh-draw test block."""
 WIDE_TRAINING_MIX: tuple[str, ...] = (*TRAINING_FAMILIES, *WIDE_TRAINING)
 """The ``families_wide`` mix: the training families and the wide training generators, uniformly."""

@@ -1,9 +1,11 @@
 # Failure finder (recipes/find_failures.py): the shipped system on many worlds over wide factor ranges.
 # Schema: recipes/find_failures.py (FindFailuresConfig).
-generators: [office, car_park, platform, rack_hall, container_yard, wood,   # held out: nothing is trained or chosen on them
-             low_room, open_lot, tall_rows,                               # wide generators training may draw
-             hall, square, street, courtyard, corridor, market]           # the validation families
-worlds: 120             # in all, split evenly over the generators (at least one each)
+generators: [office, car_park,                           # validation generators: never trained on, chosen on
+             low_room, open_lot, tall_rows,                 # wide generators training may draw
+             hall, square, street, courtyard, corridor, market]   # the validation families
+             # the held-out generators (shop_floor, hedge_park, platform, rack_hall, container_yard, wood) are left
+             # out: reading them would make them validation; make table's fresh-draw block runs them once a release
+worlds: 110             # in all, split evenly over the generators (at least one each)
 max_steps: 500
 seed: 4242              # batch i of a generator runs with seed + i
 num_cameras: 4

@@ -24,7 +24,7 @@ validation:             # where choices are made: seeds training never draws, th
   rows: [ours, sv, gt_gate]   # what the release bars read; add mv, sv_p for the ablations (25 more evaluations)
 
 fresh_draw:             # the test of generalisation: new worlds each release from held-out generators, evaluated once after the choice
-  generators: [car_park, container_yard, office, platform, rack_hall, wood]   # pamc_torchrl.world.generators.HELD_OUT; empty: no block
+  generators: [container_yard, hedge_park, platform, rack_hall, shop_floor, wood]   # pamc_torchrl.world.generators.HELD_OUT; empty: no block
   worlds: 120           # in all (20 per generator), 500 steps, running on after a loss
   seed: null            # null: derived from the release commit (protocol.fresh_draw_seed); a number: those worlds again
   batch_worlds: 10      # SAPIEN worlds at a time

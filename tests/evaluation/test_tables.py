@@ -250,20 +250,20 @@ def test_the_hidden_steps_table_reads_the_sliver_figures_and_stays_out_of_the_re
 def test_the_fresh_draw_block_takes_held_out_generators_only_and_reports_its_bars():
     mt = load_recipe("make_table")
     with pytest.raises(ValueError, match="hall is not held out"):
-        mt.make_table_config({"fresh_draw": {"generators": ["office", "hall"]}})
+        mt.make_table_config({"fresh_draw": {"generators": ["wood", "hall"]}})
     with pytest.raises(ValueError, match="fresh_draw.wrlds is not a setting"):
         mt.make_table_config({"fresh_draw": {"wrlds": 3}})
     cfg = mt.make_table_config({"rows": [{"name": "ours", "label": "Ours"}], "validation": {"rows": ["ours"]},
-                                "fresh_draw": {"generators": ["office", "wood"], "worlds": 4}})
+                                "fresh_draw": {"generators": ["shop_floor", "wood"], "worlds": 4}})
     figures = {"worlds": 2, "mean_error_deg": 2.0, "success_rate": 0.99, "p90_world_error_deg": 3.0,
                "gate_recall": 0.95, "gate_specificity": 0.97, "gate_recall_<20%": 0.4, "gate_recall_20-50%": 0.8,
                "gate_recall_>50%": 0.99, "sv_mean_error_deg": 9.0, "sv_success_rate": 0.6,
                "gt_gate_mean_error_deg": 1.8, "pose_env_mean_error_deg": 1.5}
-    summary = {"office": figures, "wood": {**figures, "mean_error_deg": 5.0, "gate_recall": 0.7},
+    summary = {"shop_floor": figures, "wood": {**figures, "mean_error_deg": 5.0, "gate_recall": 0.7},
                "all": {**figures, "worlds": 4, "mean_error_deg": 3.5}}
     md = mt.fresh_draw_markdown(summary, cfg, seed=3_000_123, commit="0123456789abcdef")
     assert "seed 3000123, derived from commit `0123456789`" in md
-    assert "| office | 2 | 2.00 / 99.0 % | 9.00 / 60.0 % | 1.80 | 1.50 | 0.950 / 0.970 | 0.40 / 0.80 / 0.99 | 3.00 | none |" in md
+    assert "| shop_floor | 2 | 2.00 / 99.0 % | 9.00 / 60.0 % | 1.80 | 1.50 | 0.950 / 0.970 | 0.40 / 0.80 / 0.99 | 3.00 | none |" in md
     wood = next(line for line in md.splitlines() if line.startswith("| wood |"))
     assert wood.endswith("| mean_error, vs_gt_gate, vs_pose_env, gate_recall |")
     assert "| **all** | 4 | 3.50 / 99.0 %" in md and "![factor_curves](fresh_draw/factor_curves.png)" in md

@@ -11,7 +11,7 @@ from pamc_torchrl.validation import InvalidValueError
 from pamc_torchrl.world import OBSTACLE_KINDS, check_scenario, get_scenario
 from pamc_torchrl.world.families import FAMILIES, TRAINING_FAMILIES, FamilySpec
 from pamc_torchrl.world.factors import world_factors
-from pamc_torchrl.world.generators import GENERATORS, HELD_OUT, WIDE_TRAINING, WIDE_TRAINING_MIX
+from pamc_torchrl.world.generators import GENERATORS, HELD_OUT, VALIDATION_GENERATORS, WIDE_TRAINING, WIDE_TRAINING_MIX
 
 CPU = torch.device("cpu")
 
@@ -42,9 +42,10 @@ def test_held_out_generators_are_drawn_by_no_training_mix_and_refused_for_choice
     assert set(HELD_OUT) == set(TEST_GENERATORS)
     assert not set(HELD_OUT) & set(WIDE_TRAINING_MIX)
     assert set(WIDE_TRAINING) <= set(WIDE_TRAINING_MIX) and set(TRAINING_FAMILIES) <= set(WIDE_TRAINING_MIX)
-    with pytest.raises(InvalidValueError, match="office is a held-out test generator"):
-        check_selection_maps("collect.validation_scenarios", ["hall", "office"])
-    check_selection_maps("collect.validation_scenarios", list(WIDE_TRAINING))
+    with pytest.raises(InvalidValueError, match="wood is a held-out test generator"):
+        check_selection_maps("collect.validation_scenarios", ["hall", "wood"])
+    check_selection_maps("collect.validation_scenarios", [*WIDE_TRAINING, *VALIDATION_GENERATORS])
+    assert not set(VALIDATION_GENERATORS) & (set(HELD_OUT) | set(WIDE_TRAINING_MIX))
 
 
 @pytest.mark.parametrize("name", sorted(GENERATORS))
@@ -66,17 +67,18 @@ def test_a_generator_draws_valid_worlds_in_its_ranges(name):
 
 def test_the_held_out_generators_cover_the_factor_ranges_together():
     layouts = {name: sample(name, num_envs=64) for name in HELD_OUT}
-    f = {k: torch.cat([world_factors(layouts[n])[k] for n in HELD_OUT]) for k in world_factors(layouts["office"])}
+    f = {k: torch.cat([world_factors(layouts[n])[k] for n in HELD_OUT]) for k in world_factors(layouts["wood"])}
     z = torch.cat([layouts[n].camera_position_m[..., 2].flatten() for n in HELD_OUT])
     assert z.min() < 2.4 and z.max() > 11.5  # mounts 2.2-12 m
     assert f["interior_mount_share"].max() > 0.4  # poles and columns inside the area
-    assert (f["mid_occluder_share"] > 0.5).float().mean() > 0.1  # 0.8-1.6 m occluders
+    assert (f["mid_occluder_share"] > 0.3).float().mean() > 0.15  # 0.8-1.6 m occluders
     assert f["occluder_top_m"].max() > 4.0  # tall ones too
-    assert (f["overhead_cover"] > 0.99).float().mean() > 0.2 and (f["overhead_cover"] == 0).any()
+    assert (f["overhead_cover"] > 0.99).float().mean() > 0.12 and (f["overhead_cover"] == 0).any()
+    assert f["ceiling_height_m"][f["overhead_cover"] > 0.99].min() < 3.0  # low ceilings
     assert f["sun"].min() < 0.3 and f["sun"].max() > 2.5 and f["ambient"].min() < 0.1
     assert f["sun_elevation_deg"].min() < 10  # a low sun
     assert (f["clothing_contrast"] < 0.06).float().mean() > 0.15  # clothes of the floor's or walls' colour
-    assert (f["repetition"] > 0.7).float().mean() > 0.3  # rows of identical objects
+    assert (f["repetition"] > 0.5).float().mean() > 0.3  # rows of identical objects
 
 
 def test_rows_are_regular_and_identical():
