@@ -5,6 +5,7 @@
 #   make demo        recipes/demo.py
 #   make benchmark   recipes/benchmark.py
 #   make table       recipes/make_table.py: docs/results.md/.csv/.png (the paper's Table 1)
+#   make train       recipes/train_all.py: every shipped weight from scratch, all stages in order (about 5.8 h here)
 #   make train-vision  recipes/train_vision.py schedule=full env.scenario=families: phase 2 from scratch, every stage
 #   make check-render  scripts/check_render.py (RGB + segmentation pictures, timings)
 #   make lock        rewrite requirements/constraints.txt from .venv
@@ -42,7 +43,7 @@ WITH_VK := if [ -f $(VK_DIR)/env.sh ]; then . ./$(VK_DIR)/env.sh; fi;
 
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: help setup test demo benchmark table train-vision check-render lock clean distclean
+.PHONY: help setup test demo benchmark table train train-vision check-render lock clean distclean
 
 help:
 	@sed -n '3,13s/^#  //p' Makefile
@@ -81,6 +82,11 @@ benchmark: setup
 
 table: setup
 	$(WITH_VK) $(PY) recipes/make_table.py $(TABLE_ARGS)
+
+# Every shipped weight from scratch, one manifest (resumable: run it again after a crash or Ctrl-C);
+# TRAIN_ARGS="export=true" copies the results into checkpoints/.
+train: setup
+	$(WITH_VK) $(PY) recipes/train_all.py $(TRAIN_ARGS)
 
 # The shipped phase-2 system from scratch (resumable: run it again after a crash or Ctrl-C).
 train-vision: setup
