@@ -130,8 +130,9 @@ class FreshDrawSettings:
     Attributes:
         generators: held-out generators (:data:`~pamc_torchrl.evaluation.protocol.TEST_GENERATORS`); empty: no block.
         worlds: worlds in all, split evenly over the generators.
-        seed: ``None``: derived from the release commit (:func:`~pamc_torchrl.evaluation.protocol.fresh_draw_seed`
-            of ``git rev-parse HEAD``), so each release meets new worlds; a number: those worlds (a rerun).
+        seed: ``None``: derived from the release commit (:func:`~pamc_torchrl.evaluation.protocol.fresh_draw_seed` of
+            the last commit that changed a shipped weight file), so each release meets new worlds; a number: those
+            worlds (a rerun).
         batch_worlds: SAPIEN worlds rendered at a time.
     """
 
@@ -510,9 +511,10 @@ FRESH_DRAW_PICTURES = ("factor_histograms.png", "factor_curves.png", "gap.png", 
 
 
 def release_commit() -> str:
-    """``git rev-parse HEAD`` of the repository (the release the fresh draws are seeded from)."""
-    return subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True,
-                          check=True).stdout.strip()
+    """The release the fresh draws are seeded from: the last commit that changed a shipped weight file
+    (``checkpoints/**.pt``), so a release keeps its worlds through later commits and the next one meets new ones."""
+    return subprocess.run(["git", "log", "-1", "--format=%H", "--", "checkpoints/*.pt", "checkpoints/**/*.pt"],
+                          cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
 
 
 def run_fresh_draw(cfg: MakeTableConfig) -> tuple[dict[str, Any] | str, int, str]:
