@@ -31,6 +31,7 @@ after a crash and it goes on where it stopped.
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
@@ -153,7 +154,8 @@ def _worst_pictures(rollout, layout, frames: dict[int, torch.Tensor], records: l
         settled = [s for s in steps if s >= SETTLE_STEPS] or steps  # not the start's aiming noise
         t = max(settled, key=lambda s: float(error[b, s]))
         video = VideoConfig(tile_height_px=TILE_PX, font_scale=0.33, border_px=3)
-        rows = 2 if rollout.get(keys.POSE).shape[-2] > 2 else 1
+        cameras = rollout.get(keys.POSE).shape[-2]
+        rows = math.ceil(cameras / math.ceil(math.sqrt(cameras)))  # render_mosaic's camera grid
         top = TopDownRenderer(layout, rig, world=b, config=TopDownConfig(height_px=rows * TILE_PX))
         for s in range(max(0, t - top.config.trail_steps), t):  # the person's trail up to that step
             top.draw(step_frame(rollout[:, s], world=b, step=s))
