@@ -9,17 +9,23 @@ from pamc_torchrl.training.checkpoint import load_switcher
 maps = ["random_room","hall","square","street","courtyard","low_room","open_lot","tall_rows"]
 data = {m: load_switcher_data(sorted(glob.glob(f"runs/switcher_wide/data/val_{m}/*.pt")), views=True) for m in maps}
 files = {"release": "checkpoints/switcher.pt", "wide": "runs/switcher_wide/mask_switcher.pt"}
-probs = {}
-for name, f in files.items():
-    sw, _ = load_switcher(f, vision_checkpoint="checkpoints/vision_controller.pt"); sw.eval()
-    probs[name] = {}
-    with torch.no_grad():
-        for m, d in data.items():
-            n = len(d["visible"]); ps = []
-            for i in range(0, n, 512):
-                idx = torch.arange(i, min(n, i+512))
-                ps.append(torch.sigmoid(_logits(sw, d, idx).squeeze(-1)))
-            probs[name][m] = torch.cat(ps)
+@torch.no_grad()
+def probabilities(switcher):
+    """map -> the switcher's probability of "seeing" on each selection camera-step."""
+    out = {}
+    for m, d in data.items():
+        n = len(d["visible"])
+        out[m] = torch.cat([torch.sigmoid(_logits(switcher, d, torch.arange(i, min(n, i + 512))).squeeze(-1))
+                            for i in range(0, n, 512)])
+    return out
+
+
+def load(path):
+    switcher, _ = load_switcher(path, vision_checkpoint="checkpoints/vision_controller.pt")
+    return switcher.eval()
+
+
+probs = {name: probabilities(load(f)) for name, f in files.items()}
 def show(label, p):
     cells = []
     rs, ss = [], []
@@ -34,18 +40,9 @@ show("min", {m: torch.minimum(probs["release"][m], probs["wide"][m]) for m in ma
 show("max", {m: torch.maximum(probs["release"][m], probs["wide"][m]) for m in maps})
 for t in (0.6, 0.7, 0.8):
     show(f"wide@{t}", {m: probs["wide"][m] + (0.5 - t) for m in maps})
-sw, _ = load_switcher("checkpoints/switcher.pt", vision_checkpoint="checkpoints/vision_controller.pt"); sw.eval()
+sw = load("checkpoints/switcher.pt")
 print(type(sw).__name__, [type(m).__name__ for m in sw.members], getattr(sw, "reduce", None))
-mp = {}
-with torch.no_grad():
-    for k, member in enumerate(sw.members):
-        mp[k] = {}
-        for m, d in data.items():
-            n = len(d["visible"]); ps = []
-            for i in range(0, n, 512):
-                idx = torch.arange(i, min(n, i+512))
-                ps.append(torch.sigmoid(_logits(member, d, idx).squeeze(-1)))
-            mp[k][m] = torch.cat(ps)
+mp = {k: probabilities(member) for k, member in enumerate(sw.members)}
 show("mean3", {m: (mp[0][m] + mp[1][m] + probs["wide"][m]) / 3 for m in maps})
 show("min(m0,m1) chk", {m: torch.minimum(mp[0][m], mp[1][m]) for m in maps})
 rel = {m: torch.minimum(mp[0][m], mp[1][m]) for m in maps}
