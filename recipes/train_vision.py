@@ -41,6 +41,7 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, VirtualTracker, VisionController, make_vision_actor
 from pamc_torchrl.objectives import SwitcherLoss
 from pamc_torchrl.training import CsvLogger, TrainingState, load_pose_controller
+from pamc_torchrl.training.augment import PhotometricAugment
 from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector, worlds_by_time
 from pamc_torchrl.training.config import to_dict
 from pamc_torchrl.training.phase2 import (
@@ -205,6 +206,9 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     replay = ReplayBuffer(storage=LazyTensorStorage(cfg.dagger.replay_batches, device=cfg.device),
                           sampler=RandomSampler(), batch_size=max(cfg.dagger.updates_per_iteration - 1, 1))
 
+    augment = PhotometricAugment(strength=cfg.dagger.photometric) if cfg.dagger.photometric > 0 else None
+    augment_generator = torch.Generator().manual_seed(cfg.seed + 3 + state.iteration)
+
     def checkpoint() -> None:
         save_phase2_checkpoint(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer, state=state,
                                config=settings, generators={"torch": torch.get_rng_state()}, scheduler=scheduler)
@@ -241,6 +245,10 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                     if cfg.dagger.updates_per_iteration > 1:
                         batches += list(replay.sample().unbind(0))
                     for batch in batches:
+                        if augment is not None:  # one draw per (world, camera) sequence
+                            pixels = batch.get(keys.PIXELS).transpose(1, 2)  # (worlds, cameras, time, 3, H, W)
+                            batch = batch.set(keys.PIXELS, augment(pixels, augment_generator, shared_dims=1)
+                                              .transpose(1, 2))
                         with set_recurrent_mode(True):  # (worlds, time) sequences, gradients through time
                             td = vision(batch.copy())
                         losses = imitation(td).update(switcher_loss(td))

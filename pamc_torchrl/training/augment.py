@@ -63,29 +63,47 @@ class PhotometricAugment:
             raise InvalidValueError(f"PhotometricAugment: strength x contrast ({self.strength * self.contrast:g}) and "
                                     f"strength x colour ({self.strength * self.colour:g}) must stay below 1")
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
-        """``images`` (uint8 ``(B, 3, H, W)``) changed at random; same shape and dtype."""
-        if images.dtype != torch.uint8 or images.dim() != 4 or images.shape[1] != 3:
-            raise InvalidValueError(f"PhotometricAugment reads uint8 (B, 3, H, W) images; got {images.dtype} "
+    def __call__(self, images: torch.Tensor, generator: torch.Generator, shared_dims: int = 0) -> torch.Tensor:
+        """``images`` (uint8 ``(*batch, 3, H, W)``) changed at random; same shape and dtype.
+
+        Args:
+            images: uint8 images, any number of leading batch dimensions (at least one).
+            generator: the source of every random draw.
+            shared_dims: the last this many batch dimensions share one draw of brightness, contrast,
+                colour, blur and noise level (e.g. ``1`` for ``(sequences, time, 3, H, W)``: one camera's
+                light stays the same through its sequence; the noise itself is drawn per image).
+        """
+        if images.dtype != torch.uint8 or images.dim() < 4 or images.shape[-3] != 3:
+            raise InvalidValueError(f"PhotometricAugment reads uint8 (..., 3, H, W) images; got {images.dtype} "
                                     f"{tuple(images.shape)}")
-        if self.strength == 0 or self.probability == 0 or len(images) == 0:
+        batch_dims = images.dim() - 3
+        if not (isinstance(shared_dims, int) and 0 <= shared_dims < batch_dims):
+            raise InvalidValueError(f"PhotometricAugment: shared_dims={shared_dims!r} must be an int in "
+                                    f"[0, {batch_dims - 1}] for images of shape {tuple(images.shape)}")
+        if self.strength == 0 or self.probability == 0 or images.numel() == 0:
             return images
-        B, device = len(images), images.device
+        device = images.device
+        drawn = tuple(images.shape[:batch_dims - shared_dims])
+        ones = (1,) * shared_dims
         s = self.strength
 
         def uniform(low: float, high: float, *shape: int) -> torch.Tensor:
-            return low + (high - low) * torch.rand((B, *shape), generator=generator).to(device)
+            draw = low + (high - low) * torch.rand((*drawn, *shape), generator=generator)
+            return draw.reshape(*drawn, *ones, *shape).to(device)
+
+        def chance(probability: float) -> torch.Tensor:
+            return (torch.rand(drawn, generator=generator) < probability).reshape(*drawn, *ones, 1, 1, 1).to(device)
 
         x = images.float()
-        mean = x.mean((1, 2, 3), keepdim=True)
+        mean = x.mean((-3, -2, -1), keepdim=True)
         contrast = uniform(1 - s * self.contrast, 1 + s * self.contrast, 1, 1, 1)
         x = mean + (x - mean) * contrast
         x = x * torch.exp(uniform(-s * self.darker_log, s * self.brighter_log, 1, 1, 1))
         x = x * uniform(1 - s * self.colour, 1 + s * self.colour, 3, 1, 1)
         noise = torch.randn(x.shape, generator=generator).to(device) * uniform(0.0, s * self.noise_std, 1, 1, 1)
         x = x + noise
-        blurred = F.avg_pool2d(F.pad(x, (1, 1, 1, 1), mode="replicate"), 3, stride=1)
-        blur = (torch.rand(B, generator=generator) < self.blur_probability).to(device)[:, None, None, None]
-        x = torch.where(blur, blurred, x)
-        changed = (torch.rand(B, generator=generator) < self.probability).to(device)[:, None, None, None]
+        flat = x.reshape(-1, *x.shape[-3:])
+        blurred = F.avg_pool2d(F.pad(flat, (1, 1, 1, 1), mode="replicate"), 3, stride=1).reshape(x.shape)
+        x = torch.where(chance(self.blur_probability), blurred, x)
+        changed = chance(self.probability)
         return torch.where(changed, x.round().clamp(0, 255).to(torch.uint8), images)

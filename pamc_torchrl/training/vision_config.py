@@ -14,6 +14,7 @@ import torch
 from omegaconf import DictConfig
 
 from pamc_torchrl.modules.vision import VisionControllerConfig
+from pamc_torchrl.training.augment import PhotometricAugment
 from pamc_torchrl.training.config import (
     CheckpointSettings,
     CollectorSettings,
@@ -141,6 +142,10 @@ class DAggerSettings:
         lr: Adam learning rate during the warm start (supervised, so larger than A2C's).
         class_weighting: imitation cross-entropy weighting, ``"none"`` or ``"balanced"`` (inverse
             label frequency; the oracle mostly says "keep still").
+        photometric: > 0: the views of every DAgger update pass through
+            :class:`~pamc_torchrl.training.augment.PhotometricAugment` of this strength, one draw per
+            camera sequence (dim, low-contrast, noisy views that rendered training worlds rarely show);
+            0: the rendered views as they are.
     """
 
     frames: int = 0
@@ -152,6 +157,7 @@ class DAggerSettings:
     coeff: float = 1.0
     lr: float = 3e-4
     class_weighting: str = "none"
+    photometric: float = 0.0
 
     def __post_init__(self) -> None:
         check_int("dagger.frames", self.frames, minimum=0)
@@ -162,6 +168,12 @@ class DAggerSettings:
         check_float("dagger.coeff", self.coeff, minimum=0.0)
         check_positive("dagger.lr", self.lr)
         check_choice("dagger.class_weighting", self.class_weighting, IMITATION_WEIGHTINGS)
+        check_float("dagger.photometric", self.photometric, minimum=0.0)
+        if self.photometric > 0:
+            try:
+                PhotometricAugment(strength=self.photometric)
+            except InvalidValueError as error:
+                raise InvalidValueError(f"dagger.photometric={self.photometric!r}: {error}") from None
 
 
 @dataclass

@@ -58,6 +58,7 @@ dagger:                 # imitation warm start from the VirtualTracker (not in t
   coeff: 1.0
   lr: 3.0e-4
   class_weighting: none # or balanced: inverse label frequency (the oracle mostly says "keep still")
+  photometric: 0.0      # > 0: brightness / contrast / colour / noise / blur augmentation of the views at this strength, one draw per camera sequence
 
 loss:
   gamma: 0.95           # authors
