@@ -21,7 +21,8 @@ import yaml
 from pamc_torchrl.training.checkpoint import file_sha256
 
 REPO = Path(__file__).resolve().parents[1]
-YAMLS = sorted((REPO / "checkpoints").glob("*.yaml"))
+YAMLS = sorted(p for p in (REPO / "checkpoints").glob("*.yaml") if p.name != "system.yaml")
+"""The weights' yamls (system.yaml names the parts of the shipped system: tests/training/test_system.py)."""
 VALIDATION30 = "docs/runs/families/validation30.json"
 VALIDATION30_SYSTEMS = {"ours": "C", "previous_release": "A", "with_pose_memory/ours": "C_memory"}
 """validation30.json's systems: C the shipped vision + pose controllers without the pose memory, A the release

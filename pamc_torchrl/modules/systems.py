@@ -156,7 +156,7 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
                        memory_start_at_aim: bool | None = None,
                        memory_after_horizon: str | None = None,
-                       onset_steps: int | None = None) -> SwitchGatedPolicy:
+                       onset_steps: int | None = None, still_view_delta: float = 8.0) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -168,7 +168,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
     ``max_changed_share`` (a seeing camera whose view is the same as one of its last few is relabelled blind);
     it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``;
-    ``still_view_lags``: the gate's ``lags`` (the steps back a view is compared with).
+    ``still_view_lags``: the gate's ``lags`` (the steps back a view is compared with); ``still_view_delta``: its
+    ``delta`` (a pixel changed when a channel moved by more than this, of 255).
     ``onset_steps``: wrap the switcher in :class:`~pamc_torchrl.modules.onset.OnsetGate` (a camera is seeing
     only from this many consecutive "seeing" labels on; needs ``num_cameras``).
     The gates in this order: still view, onset, consensus.
@@ -182,7 +183,7 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
         if num_cameras is None:
             raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")
         switcher = StillViewGate(switcher, num_cameras, vision.config.image_size, max_changed_share=still_view_share,
-                                 lags=still_view_lags)
+                                 lags=still_view_lags, delta=still_view_delta)
     if onset_steps is not None:
         if num_cameras is None:
             raise ValueError(f"onset_steps={onset_steps} needs num_cameras (the env's cameras per world)")
