@@ -64,14 +64,29 @@ installs; the package finds it by itself. The first picture compiles shaders (a 
 size = 64 if SMALL else 160
 sapien_env = SapienTrackingEnv("garden", num_cameras=4, resolution=(size, size), seed=0)
 td = sapien_env.rollout(5, VirtualTracker.from_env(sapien_env))
-pixels = td["next", keys.PIXELS][0, -1]  # (N, 3, H, W) uint8
+pixels = td["next", keys.PIXELS][0, -1]  # (N, H, W, 3) uint8: TorchRL's pixel layout
 visible = td["next", keys.GT_VISIBLE][0, -1, :, 0]
 fig, axes = plt.subplots(1, 4, figsize=(14, 3.8))
 for i, ax in enumerate(axes):
-    ax.imshow(pixels[i].permute(1, 2, 0).numpy()); ax.axis("off")
+    ax.imshow(pixels[i].numpy()); ax.axis("off")
     ax.set_title(f"camera_{i} ({'sees' if visible[i] else 'blind'})")
 print("poses identical to the pose env's world step:", td[keys.POSE].shape)'''),
     new_code_cell('''sapien_env.close()'''),
+    new_markdown_cell("""## TorchRL's image transforms apply unchanged
+
+`("agents", "pixels")` is uint8 `(..., N, H, W, 3)`, the layout of TorchRL's pixel envs, so `ToTensorImage`
+turns it into float `(..., N, 3, H, W)` in [0, 1], and `Resize` (it needs `torchvision`) works on that. The
+project's controllers read the uint8 pixels as the env emits them; transforms like these feed your own models."""),
+    new_code_cell('''from torchrl.envs import Compose, Resize, ToTensorImage, TransformedEnv
+
+pixels_key = ("agents", "pixels")
+small = TransformedEnv(SapienTrackingEnv("garden", num_cameras=4, resolution=(48, 64), seed=0),
+                       Compose(ToTensorImage(in_keys=[pixels_key]), Resize(32, 32, in_keys=[pixels_key])))
+check_env_specs(small)
+view = small.rollout(3)["next", pixels_key]
+print(view.shape, view.dtype, f"in [{view.min():.2f}, {view.max():.2f}]")  # (1, 3, 4, 3, 32, 32) float32
+assert view.shape[-3:] == (3, 32, 32) and view.dtype == torch.float32 and 0 <= view.min() <= view.max() <= 1
+small.close()'''),
 ]
 
 RECIPE = '''import json, subprocess, sys

@@ -49,7 +49,7 @@ def _status(td, i: int) -> str:
 
 def camera_mosaic(env: SapienTrackingEnv, td, path: Path) -> None:
     """Saves the current images of every camera, two per row."""
-    pixels = td[keys.PIXELS][0].permute(0, 2, 3, 1).numpy()
+    pixels = td[keys.PIXELS][0].numpy()  # (N, H, W, 3)
     n = pixels.shape[0]
     cols = 2
     rows = math.ceil(n / cols)

@@ -246,9 +246,10 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                         batches += list(replay.sample().unbind(0))
                     for batch in batches:
                         if augment is not None:  # one draw per (world, camera) sequence
-                            pixels = batch.get(keys.PIXELS).transpose(1, 2)  # (worlds, cameras, time, 3, H, W)
+                            # (worlds, time, cameras, H, W, 3) -> (worlds, cameras, time, 3, H, W), the augment's layout
+                            pixels = batch.get(keys.PIXELS).transpose(1, 2).movedim(-1, -3)
                             batch = batch.set(keys.PIXELS, augment(pixels, augment_generator, shared_dims=1)
-                                              .transpose(1, 2))
+                                              .movedim(-3, -1).transpose(1, 2))
                         with set_recurrent_mode(True):  # (worlds, time) sequences, gradients through time
                             td = vision(batch.copy())
                         losses = imitation(td).update(switcher_loss(td))

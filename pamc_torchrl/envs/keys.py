@@ -14,9 +14,11 @@ GROUP = "agents"
 
 # Observations
 PIXELS = (GROUP, "pixels")
-"""uint8 ``(*batch, N, 3, H, W)`` camera images (SAPIEN env only)."""
+"""uint8 ``(*batch, N, H, W, 3)`` camera images (SAPIEN env only): TorchRL's pixel convention, so
+``ToTensorImage(in_keys=[PIXELS])`` gives float ``(*batch, N, 3, H, W)`` in ``[0, 1]`` and TorchRL's other image
+transforms (``Resize``, ``GrayScale``, ...) apply after it. The models permute to channels-first inside."""
 CROP = (GROUP, "crop")
-"""uint8 ``(*batch, N, 3, H, W)``: the centre of each camera's view at ``crop_zoom`` times the pixels
+"""uint8 ``(*batch, N, H, W, 3)`` (as ``PIXELS``): the centre of each camera's view at ``crop_zoom`` times the pixels
 (SAPIEN env with ``crop_zoom`` only; :class:`~pamc_torchrl.modules.switcher.CropSwitcher` reads it)."""
 POSE = (GROUP, "pose")
 """float ``(*batch, N, 6)``: ``x_m, y_m, z_m, pitch_deg, yaw_deg, zoom`` (see ``POSE_FIELDS``)."""
@@ -87,7 +89,7 @@ FALSE_SEEING_STATE = (GROUP, "false_seeing_state")
 """float ``(*batch, N, 3)``: the per-camera state of ``modules/switcher.py``'s ``FalseSeeingSwitcher``
 (in a false "seeing" episode, saw the target at the last step, the episode's per-step end probability)."""
 VIEW_HISTORY = (GROUP, "view_history")
-"""uint8 ``(*batch, N, L, 3, H, W)``: the last ``L`` images of every camera, newest first, kept by
+"""uint8 ``(*batch, N, L, H, W, 3)``: the last ``L`` images of every camera, newest first, kept by
 ``modules/motion.py``'s ``StillViewGate``."""
 VIEW_HISTORY_STEPS = (GROUP, "view_history_steps")
 """float ``(*batch, N, 1)``: how many of ``VIEW_HISTORY``'s images are from this episode."""

@@ -83,7 +83,17 @@ class SapienTrackingEnv(TrackingEnvBase):
         >>> check_env_specs(env)
         >>> td = env.rollout(5)
         >>> td["next", "agents", "pixels"].shape
-        torch.Size([1, 5, 4, 3, 48, 48])
+        torch.Size([1, 5, 4, 48, 48, 3])
+
+    Images follow TorchRL's pixel convention, uint8 ``(*batch, N, H, W, 3)``, so its image transforms apply
+    unchanged (``torchvision`` is needed for ``Resize``)::
+
+        >>> from torchrl.envs import Compose, Resize, ToTensorImage, TransformedEnv
+        >>> env = TransformedEnv(SapienTrackingEnv("garden", resolution=(48, 64), seed=0),
+        ...                      Compose(ToTensorImage(in_keys=[("agents", "pixels")]),
+        ...                              Resize(32, 32, in_keys=[("agents", "pixels")])))
+        >>> env.rollout(5)["next", "agents", "pixels"].shape  # float in [0, 1]
+        torch.Size([1, 5, 4, 3, 32, 32])
     """
 
     def __init__(
@@ -128,7 +138,7 @@ class SapienTrackingEnv(TrackingEnvBase):
         self.is_closed = False
 
     def _extra_observation_specs(self) -> dict:
-        shape = (*self.batch_size, self.num_cameras, 3, *self.resolution)
+        shape = (*self.batch_size, self.num_cameras, *self.resolution, 3)  # TorchRL's (..., H, W, 3) pixels
         specs = {_PIXELS: Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)}
         if self.crop_zoom is not None:
             specs[_CROP] = Bounded(0, 255, shape=shape, dtype=torch.uint8, device=self.device)
@@ -170,7 +180,7 @@ class SapienTrackingEnv(TrackingEnvBase):
         if self._rendering is None:
             self._start_sensing(idx)
         worlds, self._rendering = self._rendering, None
-        rgb = np.empty((len(worlds), self.num_cameras, 3, *self.resolution), dtype=np.uint8)
+        rgb = np.empty((len(worlds), self.num_cameras, *self.resolution, 3), dtype=np.uint8)
         crop = None if self.crop_zoom is None else np.empty_like(rgb)
         mask = np.empty((len(worlds), self.num_cameras, *self.resolution), dtype=bool) if self.target_mask else None
         fraction = np.empty((len(worlds), self.num_cameras))

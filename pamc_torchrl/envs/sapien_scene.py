@@ -828,8 +828,8 @@ class TrackingScene:
         """Copies the RGB pictures into ``rgb_out`` and measures the person's mask.
 
         Args:
-            rgb_out: ``(N, 3, H, W)`` uint8 array written in place.
-            crop_out: ``(N, 3, H, W)`` uint8 array for the crop cameras' pictures (needs ``crop_zoom``).
+            rgb_out: ``(N, H, W, 3)`` uint8 array written in place (SAPIEN's own layout, TorchRL's pixel convention).
+            crop_out: ``(N, H, W, 3)`` uint8 array for the crop cameras' pictures (needs ``crop_zoom``).
             mask_out: ``(N, H, W)`` bool array for the person's mask in each camera's picture.
 
         Returns:
@@ -839,7 +839,7 @@ class TrackingScene:
         pixels = self.height * self.width
         id_range = self._target_id_range
         for i, camera in enumerate(self.cameras):
-            rgb_out[i] = camera.get_picture(self._color_picture)[..., :3].transpose(2, 0, 1)
+            rgb_out[i] = camera.get_picture(self._color_picture)[..., :3]
             seg = camera.get_picture(self._seg_picture)[..., self._seg_channel]
             if id_range is not None:
                 person = (seg >= id_range[0]) & (seg <= id_range[1])
@@ -852,7 +852,7 @@ class TrackingScene:
             if not self.crop_cameras:
                 raise ValueError("crop_out given, but this scene has no crop cameras (crop_zoom=None)")
             for i, camera in enumerate(self.crop_cameras):
-                crop_out[i] = camera.get_picture(self._color_picture)[..., :3].transpose(2, 0, 1)
+                crop_out[i] = camera.get_picture(self._color_picture)[..., :3]
         return fraction
 
     def segmentation(self, camera_index: int) -> np.ndarray:

@@ -48,7 +48,7 @@ class FrameSampler:
     image at every ``every``-th step, for pictures of the worst worlds (the stored rollout leaves images out).
 
     Attributes:
-        frames: step -> uint8 ``(B, N, 3, H, W)``.
+        frames: step -> uint8 ``(B, N, H, W, 3)`` (the env's pixel layout).
     """
 
     def __init__(self, every: int, key=keys.PIXELS) -> None:

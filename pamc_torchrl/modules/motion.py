@@ -21,7 +21,7 @@ placed where the switcher is. Its assumption is a moving target; a person who st
 a still camera is called hidden (the pose side then keeps the camera on the others' estimate).
 
 The last ``max(lags)`` images of every camera are kept in the TensorDict (``history_key``, uint8
-``(*batch, N, L, 3, H, W)``, with ``steps_key`` counting the frames kept since the episode start), carried
+``(*batch, N, L, H, W, 3)``, the env's pixel layout, with ``steps_key`` counting the frames kept since the episode start), carried
 from step to step by the primer of :meth:`StillViewGate.make_tensordict_primer` and cleared at episode
 starts by ``"is_init"``. Leave both out of stored rollouts (:data:`~pamc_torchrl.training.rollouts.IMAGE_KEYS`
 does): they are images.
@@ -40,16 +40,13 @@ from torchrl.envs.transforms import TensorDictPrimer
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.switcher import SwitcherGate
 
-__all__ = ["SHIPPED_STILL_VIEW_LAGS", "SHIPPED_STILL_VIEW_SHARE", "StillViewGate", "changed_share"]
+__all__ = ["STILL_VIEW_LAGS", "StillViewGate", "changed_share"]
 
-SHIPPED_STILL_VIEW_SHARE = 0.0
-"""The shipped system's ``max_changed_share``: a view counts as still when no pixel changed (chosen before any
-closed-loop run, from the offline study; validated on the validation worlds)."""
-
-SHIPPED_STILL_VIEW_LAGS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
-"""The shipped system's ``lags``: a view is compared with each of the last 8 (a still camera, one swinging between
-two poses, and the rig cycles of 4 and 6 steps that the first two lags leave; chosen from the offline count of
-``docs/runs/families/long_occlusion/lag_repeats.py``, then validated)."""
+STILL_VIEW_LAGS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
+""":class:`StillViewGate`'s default ``lags``: a view is compared with each of the last 8 (a still camera, one swinging
+between two poses, and the rig cycles of 4 and 6 steps that the first two lags leave; chosen from the offline count of
+``docs/runs/families/long_occlusion/lag_repeats.py``, then validated). What the shipped system runs is in
+``checkpoints/system.yaml`` (``gates.still_view``)."""
 
 _RESET_KEY = "_reset"
 
@@ -58,13 +55,13 @@ def changed_share(view: torch.Tensor, before: torch.Tensor, delta: float) -> tor
     """Share of the pixels of ``view`` that differ from ``before`` by more than ``delta`` in some channel.
 
     Args:
-        view, before: ``(*lead, 3, H, W)`` uint8 images.
+        view, before: ``(*lead, H, W, 3)`` uint8 images (the env's pixel layout).
         delta: the change (of 255) below which a pixel counts as unchanged.
 
     Returns:
         ``(*lead,)`` float in ``[0, 1]``.
     """
-    difference = (view.to(torch.int16) - before.to(torch.int16)).abs().amax(-3)
+    difference = (view.to(torch.int16) - before.to(torch.int16)).abs().amax(-1)
     return (difference > delta).float().mean((-2, -1))
 
 
@@ -80,8 +77,8 @@ class StillViewGate(SwitcherGate):
             (0: none; 0.001: fewer than the 0.1 % of the image that the visibility label counts as a person).
         delta: a pixel changed when one of its channels moved by more than this (of 255).
         lags: the steps back the view is compared with (``(1, 2)``: a still camera and one swinging
-            between two poses; the default, :data:`SHIPPED_STILL_VIEW_LAGS`: the last 8).
-        pixels_key, label_key, init_key: inputs (images ``(*batch, N, 3, H, W)``, labels ``(*batch, N, 1)``,
+            between two poses; the default, :data:`STILL_VIEW_LAGS`: the last 8).
+        pixels_key, label_key, init_key: inputs (images ``(*batch, N, H, W, 3)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``); the label is written.
         history_key, steps_key: where the last images and their count are kept.
 
@@ -92,12 +89,12 @@ class StillViewGate(SwitcherGate):
         >>> from tensordict import TensorDict
         >>> from pamc_torchrl.modules import GroundTruthSwitcher
         >>> gate = StillViewGate(GroundTruthSwitcher(), num_cameras=2, image_size=(4, 4))
-        >>> view = torch.zeros(1, 2, 3, 4, 4, dtype=torch.uint8)
+        >>> view = torch.zeros(1, 2, 4, 4, 3, dtype=torch.uint8)
         >>> td = TensorDict({keys.PIXELS: view, keys.GT_VISIBLE: torch.ones(1, 2, 1, dtype=torch.bool)}, [1])
         >>> gate(td)[keys.SWITCH_LABEL].flatten().tolist()  # first step: nothing to compare with
         [1.0, 1.0]
         >>> moved = view.clone()
-        >>> moved[0, 1, :, :2] = 200  # camera 1's view changed, camera 0's did not
+        >>> moved[0, 1, :2] = 200  # camera 1's view changed, camera 0's did not
         >>> kept = {key: td[key] for key in (keys.VIEW_HISTORY, keys.VIEW_HISTORY_STEPS)}  # as the primer carries them
         >>> td = TensorDict({keys.PIXELS: moved, keys.GT_VISIBLE: torch.ones(1, 2, 1, dtype=torch.bool), **kept}, [1])
         >>> gate(td)[keys.SWITCH_LABEL].flatten().tolist()
@@ -105,7 +102,7 @@ class StillViewGate(SwitcherGate):
     """
 
     def __init__(self, switcher: TensorDictModuleBase, num_cameras: int, image_size: Sequence[int], *,
-                 max_changed_share: float = 0.0, delta: float = 8.0, lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
+                 max_changed_share: float = 0.0, delta: float = 8.0, lags: Sequence[int] = STILL_VIEW_LAGS,
                  pixels_key=keys.PIXELS, label_key=keys.SWITCH_LABEL, init_key=keys.IS_INIT,
                  history_key=keys.VIEW_HISTORY, steps_key=keys.VIEW_HISTORY_STEPS) -> None:
         super().__init__(switcher, label_key)
@@ -131,7 +128,7 @@ class StillViewGate(SwitcherGate):
     def still(self, view: torch.Tensor, history: torch.Tensor, steps: torch.Tensor) -> torch.Tensor:
         """``(*batch, N)`` bool: the view is the same as ``lag`` steps ago for some lag with a kept frame.
 
-        ``view`` ``(*batch, N, 3, H, W)``, ``history`` ``(*batch, N, L, 3, H, W)`` (newest first),
+        ``view`` ``(*batch, N, H, W, 3)``, ``history`` ``(*batch, N, L, H, W, 3)`` (newest first),
         ``steps`` ``(*batch, N, 1)`` frames kept.
         """
         still = torch.zeros(view.shape[:-3], dtype=torch.bool, device=view.device)
@@ -165,7 +162,7 @@ class StillViewGate(SwitcherGate):
         """The primer that registers the kept images in the env's specs and carries them across steps."""
         n, (h, w) = self.num_cameras, self.image_size
         leaves: dict[str, TensorSpec] = {
-            self.history_key[-1]: Unbounded(shape=(n, self.lags[-1], 3, h, w), dtype=torch.uint8),
+            self.history_key[-1]: Unbounded(shape=(n, self.lags[-1], h, w, 3), dtype=torch.uint8),
             self.steps_key[-1]: Unbounded(shape=(n, 1)),
         }
         if self.history_key[:-1] != self.steps_key[:-1] or len(self.history_key) != 2:

@@ -346,7 +346,7 @@ class LearnedSwitcher(TensorDictModuleBase):
 class CropSwitcher(TensorDictModuleBase):
     """A learned switcher that reads psi and a centred crop of the view at higher resolution.
 
-    The crop ``("agents", "crop")`` ``(*lead, N, 3, H, W)`` uint8 comes from the env
+    The crop ``("agents", "crop")`` ``(*lead, N, H, W, 3)`` uint8 (TorchRL's pixel layout) comes from the env
     (:class:`~pamc_torchrl.envs.SapienTrackingEnv` with ``crop_zoom``): the centre ``1 / crop_zoom``
     of each camera's view at ``crop_zoom`` times the pixels, where a tracked person sits. Its own
     CNN (the vision controller's layout, :func:`~pamc_torchrl.modules.vision.conv_encoder`) turns
@@ -376,7 +376,7 @@ class CropSwitcher(TensorDictModuleBase):
         >>> from tensordict import TensorDict
         >>> switcher = CropSwitcher(feature_size=256, image_size=(32, 32))
         >>> td = TensorDict({keys.VISION_FEATURES: torch.zeros(2, 4, 256),
-        ...                  keys.CROP: torch.zeros(2, 4, 3, 32, 32, dtype=torch.uint8)}, batch_size=[2])
+        ...                  keys.CROP: torch.zeros(2, 4, 32, 32, 3, dtype=torch.uint8)}, batch_size=[2])
         >>> switcher(td)[keys.SWITCH_LABEL].shape
         torch.Size([2, 4, 1])
     """
@@ -436,7 +436,7 @@ class CropSwitcher(TensorDictModuleBase):
                 "hidden_sizes": list(self.hidden_sizes), "threshold": self.threshold, **extra}
 
     def logit(self, crop: torch.Tensor, features: torch.Tensor | None = None) -> torch.Tensor:
-        """``(*lead, N, 3, H, W)`` crops (and ``(*lead, N, F)`` psi) -> ``(*lead, N, 1)`` logit of "visible"."""
+        """``(*lead, N, H, W, 3)`` crops (and ``(*lead, N, F)`` psi) -> ``(*lead, N, 1)`` logit of "visible"."""
         return self.net(self._inputs(crop, features))
 
     def heads(self, crop: torch.Tensor, features: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -454,11 +454,13 @@ class CropSwitcher(TensorDictModuleBase):
         """The MLP's input: the crop CNN's features, after psi when the switcher reads it."""
         from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
 
-        if tuple(crop.shape[-2:]) != self.image_size or crop.shape[-3] != 3:
+        if tuple(crop.shape[-3:-1]) != self.image_size or crop.shape[-1] != 3:
             raise ValueError(f"crops are {tuple(crop.shape[-3:])}, this switcher was built for "
-                             f"(3, {self.image_size[0]}, {self.image_size[1]})")
+                             f"({self.image_size[0]}, {self.image_size[1]}, 3) (H, W, 3: the env's pixel layout)")
         lead = crop.shape[:-3]
-        x = crop.reshape(-1, *crop.shape[-3:]).to(self.project[0].weight.dtype) * PIXEL_SCALE - PIXEL_CENTRE
+        # the CNN is channels-first: a contiguous (M, 3, H, W) copy, made while still uint8
+        x = crop.reshape(-1, *crop.shape[-3:]).permute(0, 3, 1, 2).contiguous()
+        x = x.to(self.project[0].weight.dtype) * PIXEL_SCALE - PIXEL_CENTRE
         z = self.project(self.cnn(x)).reshape(*lead, self.crop_feature_size)
         if self.feature_size:
             if features is None:
@@ -521,7 +523,7 @@ class MaskSwitcher(TensorDictModuleBase):
     Examples:
         >>> from tensordict import TensorDict
         >>> switcher = MaskSwitcher(image_size=(32, 32))
-        >>> td = TensorDict({keys.PIXELS: torch.zeros(2, 4, 3, 32, 32, dtype=torch.uint8)}, batch_size=[2])
+        >>> td = TensorDict({keys.PIXELS: torch.zeros(2, 4, 32, 32, 3, dtype=torch.uint8)}, batch_size=[2])
         >>> switcher(td)[keys.SWITCH_LABEL].shape, switcher.cell_logits(td[keys.PIXELS]).shape
         (torch.Size([2, 4, 1]), torch.Size([2, 4, 16, 16]))
     """
@@ -583,14 +585,16 @@ class MaskSwitcher(TensorDictModuleBase):
                 "threshold": self.threshold}
 
     def cell_logits(self, pixels: torch.Tensor) -> torch.Tensor:
-        """``(*lead, 3, H, W)`` uint8 views -> ``(*lead, H / 2, W / 2)`` logits of each cell's person share."""
+        """``(*lead, H, W, 3)`` uint8 views (the env's pixel layout) -> ``(*lead, H / 2, W / 2)`` logits of each
+        cell's person share."""
         from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
 
-        if tuple(pixels.shape[-2:]) != self.image_size or pixels.shape[-3] != 3:
+        if tuple(pixels.shape[-3:-1]) != self.image_size or pixels.shape[-1] != 3:
             raise ValueError(f"views are {tuple(pixels.shape[-3:])}, this switcher was built for "
-                             f"(3, {self.image_size[0]}, {self.image_size[1]})")
+                             f"({self.image_size[0]}, {self.image_size[1]}, 3) (H, W, 3: the env's pixel layout)")
         lead = pixels.shape[:-3]
-        x = pixels.reshape(-1, *pixels.shape[-3:]).to(self.scale.dtype) * PIXEL_SCALE - PIXEL_CENTRE
+        # (M, H, W, 3) permuted to (M, 3, H, W) is already channels_last in memory, the layout its convolutions run in
+        x = pixels.reshape(-1, *pixels.shape[-3:]).permute(0, 3, 1, 2).to(self.scale.dtype) * PIXEL_SCALE - PIXEL_CENTRE
         x = x.contiguous(memory_format=torch.channels_last)
         half = self.stage_half(self.stage_full(x))
         quarter = torch.nn.functional.interpolate(self.stage_quarter(half), size=half.shape[-2:], mode="nearest")
@@ -606,7 +610,7 @@ class MaskSwitcher(TensorDictModuleBase):
         return (self.scale * (torch.log1p(self.count(cell_logits)) - self.log_line) + self.bias)[..., None]
 
     def logit(self, pixels: torch.Tensor) -> torch.Tensor:
-        """``(*lead, N, 3, H, W)`` views -> ``(*lead, N, 1)`` logit of "visible"."""
+        """``(*lead, N, H, W, 3)`` views -> ``(*lead, N, 1)`` logit of "visible"."""
         return self.count_logit(self.cell_logits(pixels))
 
     @staticmethod
@@ -648,7 +652,7 @@ class EnsembleSwitcher(TensorDictModuleBase):
         >>> from tensordict import TensorDict
         >>> switcher = EnsembleSwitcher([LearnedSwitcher(feature_size=8), CropSwitcher(feature_size=8, image_size=(32, 32))])
         >>> td = TensorDict({keys.VISION_FEATURES: torch.zeros(2, 4, 8),
-        ...                  keys.CROP: torch.zeros(2, 4, 3, 32, 32, dtype=torch.uint8)}, batch_size=[2])
+        ...                  keys.CROP: torch.zeros(2, 4, 32, 32, 3, dtype=torch.uint8)}, batch_size=[2])
         >>> switcher(td)[keys.SWITCH_LABEL].shape, switcher.crop_zoom
         (torch.Size([2, 4, 1]), 2.0)
     """

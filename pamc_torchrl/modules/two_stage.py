@@ -391,8 +391,8 @@ class TwoStageTracker(TensorDictModuleBase):
         """Drops every tracker; the next call initialises all worlds."""
         self._trackers: list[list[Any]] = []
 
-    def _frame(self, image_chw: np.ndarray) -> np.ndarray:
-        frame = np.ascontiguousarray(image_chw.transpose(1, 2, 0)[..., ::-1])  # RGB -> BGR, HWC
+    def _frame(self, image_hwc: np.ndarray) -> np.ndarray:
+        frame = np.ascontiguousarray(image_hwc[..., ::-1])  # the env's (H, W, 3) RGB -> OpenCV's BGR
         if self.upscale > 1:
             frame = cv2.resize(frame, None, fx=self.upscale, fy=self.upscale, interpolation=cv2.INTER_LINEAR)
         return frame
@@ -423,7 +423,7 @@ class TwoStageTracker(TensorDictModuleBase):
         pixels_key, pose_key, target_key, init_key = self.in_keys
         pixels = tensordict.get(pixels_key)
         B, N = pixels.shape[:2]
-        image_hw = tuple(pixels.shape[-2:])
+        image_hw = tuple(pixels.shape[-3:-1])  # (B, N, H, W, 3)
         is_init = tensordict.get(init_key, None)
         if is_init is None:
             fresh = np.full(B, len(self._trackers) != B)

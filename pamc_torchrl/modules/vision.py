@@ -24,7 +24,7 @@ Recurrent state follows TorchRL's ``LSTMModule`` conventions, with the agent dim
 
 Step or sequence mode follows TorchRL's ``set_recurrent_mode``, as ``LSTMModule`` does:
 
-* by default every element of ``(*lead, N, 3, H, W)`` is one step from the states stored with
+* by default every element of ``(*lead, N, H, W, 3)`` is one step from the states stored with
   it (collectors, ``env.rollout``; and a collected ``(B, T)`` batch, step by step from the
   states recorded at collection);
 * under ``torchrl.modules.set_recurrent_mode(True)`` the last leading dim is time:
@@ -60,7 +60,7 @@ PIXEL_CENTRE = 0.5
 _POLICY_INIT_GAIN = 0.01
 """Scale of the action head's initial weights: near-uniform initial policy."""
 _ROOT_RESET_KEY = "_reset"
-_IMAGE_DIMS = 3  # (3, H, W) per camera
+_IMAGE_DIMS = 3  # (H, W, 3) per camera
 HEADS: tuple[str, ...] = ("own", "mv", "sv_p")
 """``VisionControllerConfig.head`` choices."""
 
@@ -197,10 +197,17 @@ class VisionNet(nn.Module):
         return self
 
     def encode(self, pixels: torch.Tensor) -> torch.Tensor:
-        """``(M, 3, H, W)`` uint8 (or float in [0, 255]) -> ``(M, feature_size)`` appearance features."""
+        """``(M, 3, H, W)`` uint8 (or float in [0, 255]) -> ``(M, feature_size)`` appearance features.
+
+        The CNN is channels-first, as torch's convolutions are; :class:`VisionController` permutes the env's
+        ``(..., H, W, 3)`` pixels into this view (no copy: its memory is then ``channels_last``).
+        """
         if tuple(pixels.shape[-2:]) != self.config.image_size:
             raise ValueError(f"images are {tuple(pixels.shape[-2:])}, the CNN was built for "
                              f"image_size={self.config.image_size}")
+        # channels_last compute takes a permuted view as it is; the default compute runs on contiguous NCHW
+        # (copied here while still uint8), the layout the shipped weights' figures were computed in.
+        pixels = pixels.contiguous(memory_format=torch.channels_last if self._channels_last else torch.contiguous_format)
         x = pixels.to(self.project[0].weight.dtype) * PIXEL_SCALE - PIXEL_CENTRE
         if self._channels_last:
             x = x.contiguous(memory_format=torch.channels_last)
@@ -261,7 +268,8 @@ class VisionNet(nn.Module):
 class VisionController(TensorDictModule):
     """The vision controller as a recurrent ``TensorDictModule`` over a camera group.
 
-    Reads ``("agents", "pixels")`` ``(*lead, N, 3, H, W)``, the root ``"is_init"`` and the
+    Reads ``("agents", "pixels")`` ``(*lead, N, H, W, 3)`` uint8 (the env's, TorchRL's pixel layout; the CNN
+    runs channels-first on a permuted view), the root ``"is_init"`` and the
     LSTM states ``("agents", "vision_hidden" | "vision_cell")`` ``(*lead, N, H)`` (zeros when
     absent); writes the logits, the value, psi, and the next states under ``"next"``. See the
     module docstring for step and sequence mode. Sampling is left to :func:`make_vision_actor`.
@@ -317,13 +325,14 @@ class VisionController(TensorDictModule):
         base = getattr(env, "base_env", env)
         pixels = base.full_observation_spec[keys.PIXELS]
         num_actions = int(base.full_action_spec[keys.ACTION].space.n)
-        return cls(image_size=tuple(pixels.shape[-2:]), num_actions=num_actions, **kwargs)
+        return cls(image_size=tuple(pixels.shape[-3:-1]), num_actions=num_actions, **kwargs)
 
     def forward(self, tensordict: TensorDictBase, *args, **kwargs) -> TensorDictBase:
         pixels_key, init_key, hidden_key, cell_key = self.in_keys[:4]
         pixels = tensordict.get(pixels_key)
-        if pixels.ndim < 4:
-            raise ValueError(f"{pixels_key} must be (*lead, N, 3, H, W), got shape {tuple(pixels.shape)}")
+        if pixels.ndim < 4 or pixels.shape[-1] != 3:
+            raise ValueError(f"{pixels_key} must be (*lead, N, H, W, 3) (TorchRL's pixel layout, as SapienTrackingEnv "
+                             f"emits it), got shape {tuple(pixels.shape)}")
         lead = pixels.shape[:-4]
         num_cameras = pixels.shape[-4]
         size = self.config.hidden_size
@@ -344,8 +353,8 @@ class VisionController(TensorDictModule):
         net: VisionNet = self.module
         sequence = recurrent_mode() and len(lead) in (1, 2)
         if recurrent_mode() and len(lead) not in (1, 2):
-            raise ValueError(f"under set_recurrent_mode(True) {pixels_key} must be (B, T, N, 3, H, W) or "
-                             f"(T, N, 3, H, W), got shape {tuple(pixels.shape)}")
+            raise ValueError(f"under set_recurrent_mode(True) {pixels_key} must be (B, T, N, H, W, 3) or "
+                             f"(T, N, H, W, 3), got shape {tuple(pixels.shape)}")
         if sequence:
             outputs = self._sequence(net, pixels, is_init, hidden, cell, lead, num_cameras)
         else:
@@ -361,7 +370,7 @@ class VisionController(TensorDictModule):
     def _step(net: VisionNet, pixels, is_init, hidden, cell, lead, num_cameras):
         m = max(lead.numel(), 1) * num_cameras
         keep = (~is_init).reshape(m, 1).to(hidden.dtype)
-        out = net.step(pixels.reshape(m, *pixels.shape[-3:]), hidden.reshape(m, -1) * keep,
+        out = net.step(pixels.reshape(m, *pixels.shape[-3:]).permute(0, 3, 1, 2), hidden.reshape(m, -1) * keep,
                        cell.reshape(m, -1) * keep)
         return [o.reshape(*lead, num_cameras, -1) for o in out]
 
@@ -371,7 +380,7 @@ class VisionController(TensorDictModule):
             pixels, is_init, hidden, cell = pixels[None], is_init[None], hidden[None], cell[None]
         b, t = pixels.shape[:2]
         # (B, T, N, ...) -> (B * N, T, ...): every camera is one sequence.
-        flat_pixels = pixels.transpose(1, 2).reshape(b * num_cameras, t, *pixels.shape[-3:])
+        flat_pixels = pixels.transpose(1, 2).reshape(b * num_cameras, t, *pixels.shape[-3:]).permute(0, 1, 4, 2, 3)
         flat_init = is_init.transpose(1, 2).reshape(b * num_cameras, t)
         h0 = hidden[:, 0].reshape(b * num_cameras, -1)
         c0 = cell[:, 0].reshape(b * num_cameras, -1)

@@ -66,7 +66,7 @@ GATE_IMAGE_KEYS: tuple[NestedKey, ...] = (keys.VIEW_HISTORY, ("next", *keys.VIEW
 IMAGE_KEYS: tuple[NestedKey, ...] = (keys.PIXELS, keys.CROP, ("next", *keys.PIXELS), ("next", *keys.CROP),
                                      *GATE_IMAGE_KEYS)
 """The images of a step and of its ``"next"`` (and the ones ``StillViewGate`` keeps): what dominates a
-stored rollout's memory (uint8 ``(B, T, N, 3, H, W)`` each; 30 worlds x 500 steps x 4 cameras at 80x80 are
+stored rollout's memory (uint8 ``(B, T, N, H, W, 3)`` each; 30 worlds x 500 steps x 4 cameras at 80x80 are
 1.15 GB per key)."""
 
 

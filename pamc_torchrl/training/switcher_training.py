@@ -51,14 +51,35 @@ DAGGER_DRIVERS: tuple[str, ...] = ("fitted", "exported")
 """``collect.dagger_driver``'s choices: the switcher that drives the collection rounds after the first."""
 
 SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "own_label")
-"""What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, 3, H, W)``, ``psi`` float16 ``(M, F)``,
+"""What a data chunk holds per kept camera-step: ``crop`` uint8 ``(M, H, W, 3)`` (the env's pixel layout), ``psi`` float16 ``(M, F)``,
 ``visible`` bool ``(M,)`` (``gt_visible``), ``fraction`` float16 ``(M,)`` (the visible mask's share of the image),
 ``own_label`` bool ``(M,)`` (the driving system's own switcher label)."""
 
 VIEW_DATA_FIELDS: tuple[str, ...] = ("pixels", "mask")
 """What a chunk collected with ``views=True`` holds besides: the camera's full view ``pixels`` uint8
-``(M, 3, H, W)`` and the person's visible pixels in it, ``mask`` bool ``(M, H, W)`` (what
+``(M, H, W, 3)`` and the person's visible pixels in it, ``mask`` bool ``(M, H, W)`` (what
 :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` learns from)."""
+
+IMAGE_LAYOUT = "HWC"
+"""The images' layout a chunk records (``image_layout``). A chunk without it was collected when the env's images were
+channels-first ``(3, H, W)``; :func:`load_switcher_data` permutes its images to ``(H, W, 3)``."""
+_IMAGE_FIELDS: tuple[str, ...] = ("crop", "pixels")
+
+
+def _images_hwc(part: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """A loaded chunk's fields with its images in :data:`IMAGE_LAYOUT` (older, channels-first chunks permuted)."""
+    layout = part.get("image_layout")
+    if layout == IMAGE_LAYOUT:
+        return dict(part)
+    if layout is not None:
+        raise ValueError(f"a chunk's image_layout={layout!r} is not known (this version writes {IMAGE_LAYOUT!r})")
+    return {f: v.permute(0, 2, 3, 1).contiguous() if f in _IMAGE_FIELDS and v.dim() == 4 else v
+            for f, v in part.items()}
+
+
+def _augment_hwc(augment: PhotometricAugment, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+    """``augment`` (which reads channels-first images) on ``(M, H, W, 3)`` images, returned as ``(M, H, W, 3)``."""
+    return augment(images.permute(0, 3, 1, 2), generator).permute(0, 2, 3, 1)
 
 
 @torch.no_grad()
@@ -123,7 +144,7 @@ def collect_switcher_data(folder: str | os.PathLike, *, make_env: Callable[[int,
             asked["views"] = True
         if not path.exists():
             data = _rollout_chunk(make_env, make_policy, asked["seed"], n, max_steps, every, views)
-            atomic_torch_save({**asked, **data}, path)
+            atomic_torch_save({**asked, "image_layout": IMAGE_LAYOUT, **data}, path)
         else:  # kept: it must hold the worlds this run asks for (mmap: the header only is read)
             kept = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
             other = {f: (kept.get(f), v) for f, v in asked.items() if kept.get(f) != v}
@@ -142,7 +163,7 @@ def load_switcher_data(paths: Sequence[str | os.PathLike], *, views: bool = Fals
     :data:`VIEW_DATA_FIELDS`, which every chunk must then hold)."""
     if not paths:
         raise ValueError("no data chunks to load")
-    parts = [torch.load(p, map_location="cpu", weights_only=True) for p in paths]
+    parts = [_images_hwc(torch.load(p, map_location="cpu", weights_only=True)) for p in paths]
     fields = SWITCHER_DATA_FIELDS + (VIEW_DATA_FIELDS if views else ())
     for path, part in zip(paths, parts):
         missing = [f for f in fields if f not in part]
@@ -303,18 +324,18 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
             if masked:
                 pixels, mask = train["pixels"][idx], train["mask"][idx]
                 if mirror is not None:
-                    pixels = torch.where(mirror[:, None, None, None], pixels.flip(-1), pixels)
+                    pixels = torch.where(mirror[:, None, None, None], pixels.flip(-2), pixels)  # (M, H, W, 3)
                     mask = torch.where(mirror[:, None, None], mask.flip(-1), mask)
                 if augment is not None:
-                    pixels = augment(pixels, generator)
+                    pixels = _augment_hwc(augment, pixels, generator)
                 cells = switcher.cell_logits(pixels)
                 logit = switcher.count_logit(cells)[..., 0]
             else:
                 crop = train["crop"][idx]
                 if mirror is not None:
-                    crop = torch.where(mirror[:, None, None, None], crop.flip(-1), crop)
+                    crop = torch.where(mirror[:, None, None, None], crop.flip(-2), crop)  # (M, H, W, 3)
                 if augment is not None:
-                    crop = augment(crop, generator)
+                    crop = _augment_hwc(augment, crop, generator)
                 psi = _psi(switcher, train["psi"][idx])
                 if fraction_weight > 0:
                     logit, estimate = (h[..., 0] for h in switcher.heads(crop, psi))

@@ -74,7 +74,7 @@ def write_episode(
         path = Path(rrd_path)
         pixels = rollout.get(keys.PIXELS, None)
         recorder = RerunRecorder(path, num_cameras=num_cameras, world_config=world_config, layout=layout, world=world,
-                                 resolution_hw=None if pixels is None else tuple(pixels.shape[-2:]),
+                                 resolution_hw=None if pixels is None else tuple(pixels.shape[-3:-1]),
                                  description=description, config=recorder_config)
         with recorder:
             frames = recorder.record_rollout(rollout, world=world)

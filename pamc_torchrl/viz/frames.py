@@ -117,7 +117,7 @@ def step_frame(td: TensorDictBase, world: int | None = 0, step: int = 0) -> Step
         visible=_per_camera(td, keys.GT_VISIBLE, world, bool),
         in_view=_per_camera(td, keys.GT_IN_VIEW, world, bool),
         target_position_m=_array(td, keys.GT_TARGET_POSITION, world, np.float64),
-        pixels=None if pixels is None else np.ascontiguousarray(pixels.transpose(0, 2, 3, 1)),
+        pixels=None if pixels is None else np.ascontiguousarray(pixels),  # the env's (N, H, W, 3)
         reward=reward,
         controller=_array(td, keys.CONTROLLER, world, np.int64),
         switch_prob=_per_camera(td, keys.SWITCH_PROB, world, np.float32),

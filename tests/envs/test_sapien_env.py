@@ -111,13 +111,45 @@ def test_check_env_specs(scenario):
     env = SapienTrackingEnv(scenario, num_cameras=4, resolution=SMALL, seed=0)
     check_env_specs(env)
     td = env.rollout(3)
-    assert td["next", keys.PIXELS].shape == (1, 3, 4, 3, *SMALL)
+    assert td["next", keys.PIXELS].shape == (1, 3, 4, *SMALL, 3)  # TorchRL's (..., H, W, 3)
     assert td["next", keys.PIXELS].dtype == torch.uint8
     pose_env = PoseTrackingEnv(scenario, num_envs=1, num_cameras=4, seed=0)
     assert set(env.observation_spec.keys(True, True)) == set(pose_env.observation_spec.keys(True, True)) | {
         keys.PIXELS}
     assert env.action_spec == pose_env.action_spec and env.reward_spec == pose_env.reward_spec
     assert env.done_spec == pose_env.done_spec
+
+
+@pytest.mark.sapien
+def test_torchrl_image_transforms_apply_to_the_pixels_unchanged():
+    """("agents", "pixels") is TorchRL's uint8 (..., H, W, 3): ToTensorImage makes (..., 3, H, W) floats in [0, 1]
+    (the same pictures, channels moved and scaled), and Resize works on that, specs and data alike."""
+    from torchrl.envs import Compose, Resize, ToTensorImage, TransformedEnv
+
+    pytest.importorskip("torchvision")  # TorchRL's Resize needs it (the `transforms` extra)
+    base = SapienTrackingEnv("garden", num_cameras=2, resolution=(24, 40), seed=0)  # H != W: a transposed layout fails
+    env = TransformedEnv(base, ToTensorImage(in_keys=[keys.PIXELS]))
+    check_env_specs(env)
+    spec = env.full_observation_spec[keys.PIXELS]
+    assert spec.shape == (1, 2, 3, 24, 40) and spec.dtype == torch.float32
+    env.set_seed(0)
+    td = env.rollout(3, VirtualTracker.from_env(base), break_when_any_done=False)
+    view = td["next", keys.PIXELS]
+    assert view.shape == (1, 3, 2, 3, 24, 40) and view.dtype == torch.float32
+    assert 0.0 <= view.min() < view.max() <= 1.0
+    raw = SapienTrackingEnv("garden", num_cameras=2, resolution=(24, 40), seed=0)
+    raw.set_seed(0)
+    frames = raw.rollout(3, VirtualTracker.from_env(raw), break_when_any_done=False)["next", keys.PIXELS]
+    assert frames.shape == (1, 3, 2, 24, 40, 3)
+    torch.testing.assert_close(view, frames.permute(0, 1, 2, 5, 3, 4).float() / 255, rtol=0, atol=1e-6)
+    raw.close()
+
+    resized = TransformedEnv(base, Compose(ToTensorImage(in_keys=[keys.PIXELS]), Resize(16, 16, in_keys=[keys.PIXELS])))
+    check_env_specs(resized)
+    small = resized.rollout(2)["next", keys.PIXELS]
+    assert small.shape == (1, 2, 2, 3, 16, 16) and resized.full_observation_spec[keys.PIXELS].shape == (1, 2, 3, 16, 16)
+    assert 0.0 <= small.min() and small.max() <= 1.0
+    base.close()
 
 
 @pytest.mark.sapien
@@ -130,7 +162,7 @@ def test_two_worlds_and_partial_reset():
     before = td[keys.PIXELS].clone()
     td.set("_reset", torch.tensor([[True], [False]]))
     out = env.reset(td)
-    assert out[keys.PIXELS].shape == (2, 3, 3, *SMALL)
+    assert out[keys.PIXELS].shape == (2, 3, *SMALL, 3)
     assert torch.equal(out[keys.PIXELS][1], before[1])  # the world that was not reset keeps its frame
     assert not torch.equal(out[keys.PIXELS][0], before[0])  # a new room
     # the same through the group's mask, which TorchRL merges row by row (the env returns every row)
@@ -309,7 +341,7 @@ def test_crop_is_the_view_of_a_camera_zoomed_crop_zoom_times():
         a, b = _step(crop_env, a, [A["keep_still"]] * 4), _step(zoom_env, b, [A["zoom_in"]] * 4)
     assert a[keys.POSE][0, :, 5].tolist() == [1.0] * 4 and b[keys.POSE][0, :, 5].tolist() == [2.0] * 4
     crop, zoomed, whole = (t.float() for t in (a[keys.CROP], b[keys.PIXELS], a[keys.PIXELS]))
-    assert crop.shape == whole.shape == (1, 4, 3, *MEDIUM)
+    assert crop.shape == whole.shape == (1, 4, *MEDIUM, 3)
     assert (crop - zoomed).abs().mean() < 1.0  # the same picture, up to rasterisation
     assert (crop - whole).abs().mean() > 5.0  # and not the whole view
     # the pixels and the visibility of the main cameras are those of an env without the crop

@@ -70,7 +70,7 @@ def test_vision_controller_with_an_ablation_head(head):
     controller = VisionController(image_size=(16, 16), channels=(4,), kernel_sizes=(3,), strides=(2,), pools=(2,),
                                   feature_size=8, hidden_size=8, head=head)
     assert (keys.POSE in controller.in_keys) == (head == "sv_p")
-    pixels = torch.randint(0, 255, (2, 5, 3, 3, 16, 16), dtype=torch.uint8)  # (B, T, N, 3, H, W)
+    pixels = torch.randint(0, 255, (2, 5, 3, 16, 16, 3), dtype=torch.uint8)  # (B, T, N, H, W, 3)
     pose = torch.randn(2, 5, 3, 6)
     td = TensorDict({keys.PIXELS: pixels, keys.POSE: pose}, batch_size=[2, 5])
     out = controller(td.clone())

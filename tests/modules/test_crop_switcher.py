@@ -16,7 +16,7 @@ SMALL = dict(image_size=(16, 16), channels=(4, 4), kernel_sizes=(3, 3), strides=
 def _td(batch: int = 2, cameras: int = 3, psi: int = 6, size: int = 16) -> TensorDict:
     g = torch.Generator().manual_seed(0)
     return TensorDict({keys.VISION_FEATURES: torch.randn(batch, cameras, psi, generator=g, requires_grad=True),
-                       keys.CROP: torch.randint(0, 256, (batch, cameras, 3, size, size), generator=g,
+                       keys.CROP: torch.randint(0, 256, (batch, cameras, size, size, 3), generator=g,
                                                 dtype=torch.uint8)}, batch_size=[batch])
 
 

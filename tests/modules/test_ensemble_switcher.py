@@ -16,7 +16,7 @@ SMALL = dict(image_size=(16, 16), channels=(4, 4), kernel_sizes=(3, 3), strides=
 def _td() -> TensorDict:
     g = torch.Generator().manual_seed(0)
     return TensorDict({keys.VISION_FEATURES: torch.randn(2, 3, 6, generator=g),
-                       keys.CROP: torch.randint(0, 256, (2, 3, 3, 16, 16), generator=g, dtype=torch.uint8)},
+                       keys.CROP: torch.randint(0, 256, (2, 3, 16, 16, 3), generator=g, dtype=torch.uint8)},
                       batch_size=[2])
 
 

@@ -21,7 +21,7 @@ from pamc_torchrl.training.switcher_training import fit_switcher, score_switcher
 
 def _views(batch: int = 2, cameras: int = 3, size: int = 16) -> torch.Tensor:
     g = torch.Generator().manual_seed(0)
-    return torch.randint(0, 256, (batch, cameras, 3, size, size), generator=g, dtype=torch.uint8)
+    return torch.randint(0, 256, (batch, cameras, size, size, 3), generator=g, dtype=torch.uint8)
 
 
 def test_writes_the_learned_switchers_outputs_and_cells_per_camera():
@@ -92,7 +92,7 @@ def test_bad_arguments_are_named(kwargs, match):
 
 
 def test_views_of_another_size_are_refused():
-    with pytest.raises(ValueError, match=r"built for \(3, 16, 16\)"):
+    with pytest.raises(ValueError, match=r"built for \(16, 16, 3\)"):
         MaskSwitcher(image_size=(16, 16)).logit(_views(size=20))
 
 
@@ -112,6 +112,7 @@ def _squares(n: int, seed: int) -> dict[str, torch.Tensor]:
     pixels[:, 0][mask] = 250
     pixels[:, 1][mask] = 20
     fraction = mask.float().mean((-1, -2))
+    pixels = pixels.permute(0, 2, 3, 1).contiguous()  # drawn channels-first above; the env's (H, W, 3)
     return {"pixels": pixels, "mask": mask, "visible": fraction > FRACTION_LINE, "fraction": fraction.half(),
             "crop": pixels, "psi": torch.zeros(n, 1)}
 

@@ -12,13 +12,13 @@ from torchrl.modules.utils import get_env_transforms_from_module
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import GroundTruthSwitcher, HoldStill, RandomSwitcher, StillViewGate, SwitchGatedPolicy
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, changed_share
+from pamc_torchrl.modules.motion import STILL_VIEW_LAGS, changed_share
 
 _has_sapien = importlib.util.find_spec("sapien") is not None
 
 
 def _step(gate: StillViewGate, views: torch.Tensor, kept: TensorDict | None = None, init: bool = False) -> TensorDict:
-    """One call on (1, N, 3, H, W) views, every camera visible by the ground truth; the kept state as a primer would."""
+    """One call on (1, N, H, W, 3) views, every camera visible by the ground truth; the kept state as a primer would."""
     n = views.shape[1]
     td = TensorDict({keys.PIXELS: views, keys.GT_VISIBLE: torch.ones(1, n, 1, dtype=torch.bool),
                      keys.IS_INIT: torch.tensor([[init]])}, batch_size=[1])
@@ -29,8 +29,8 @@ def _step(gate: StillViewGate, views: torch.Tensor, kept: TensorDict | None = No
 
 
 def _views(*values: int) -> torch.Tensor:
-    """(1, N, 3, 4, 4) uint8 views, camera i filled with values[i]."""
-    return torch.tensor(values, dtype=torch.uint8).view(1, -1, 1, 1, 1).expand(1, len(values), 3, 4, 4).clone()
+    """(1, N, 4, 4, 3) uint8 views (the env's layout), camera i filled with values[i]."""
+    return torch.tensor(values, dtype=torch.uint8).view(1, -1, 1, 1, 1).expand(1, len(values), 4, 4, 3).clone()
 
 
 def _labels(td: TensorDict) -> list[float]:
@@ -38,10 +38,10 @@ def _labels(td: TensorDict) -> list[float]:
 
 
 def test_changed_share_counts_pixels_changed_in_any_channel_beyond_delta():
-    before = torch.zeros(3, 4, 4, dtype=torch.uint8)
+    before = torch.zeros(4, 4, 3, dtype=torch.uint8)
     view = before.clone()
-    view[2, 0, :2] = 9  # two pixels, one channel, by 9
-    view[0, 3, 3] = 8  # by exactly delta: unchanged
+    view[0, :2, 2] = 9  # two pixels, one channel, by 9
+    view[3, 3, 0] = 8  # by exactly delta: unchanged
     assert changed_share(view, before, delta=8.0).item() == pytest.approx(2 / 16)
     assert changed_share(view, before, delta=9.0).item() == 0.0
 
@@ -52,8 +52,8 @@ def test_a_still_view_is_relabelled_a_moving_one_kept_and_the_first_frame_never_
     assert _labels(td) == [1.0, 1.0, 1.0]  # nothing to compare with yet
     td = _step(gate, _views(0, 50, 0), td)
     assert _labels(td) == [0.0, 1.0, 0.0]
-    depth = max(SHIPPED_STILL_VIEW_LAGS)
-    assert td[keys.VIEW_HISTORY].shape == (1, 3, depth, 3, 4, 4)
+    depth = max(STILL_VIEW_LAGS)
+    assert td[keys.VIEW_HISTORY].shape == (1, 3, depth, 4, 4, 3)
     assert td[keys.VIEW_HISTORY_STEPS].flatten().tolist() == [2] * 3
 
 
@@ -70,7 +70,7 @@ def test_a_camera_swinging_between_two_views_is_caught_by_lag_two_only():
 def test_the_shipped_lags_catch_a_rig_cycle_of_four_views_that_lags_one_and_two_miss():
     # camera 0 goes round four poses (vision side two steps, pose side two back); camera 1 follows a walking person
     views = [_views(0, 10), _views(40, 20), _views(80, 30), _views(40, 40), _views(0, 50)]
-    for lags, expected in ((SHIPPED_STILL_VIEW_LAGS, [0.0, 1.0]), ((1, 2), [1.0, 1.0])):
+    for lags, expected in ((STILL_VIEW_LAGS, [0.0, 1.0]), ((1, 2), [1.0, 1.0])):
         gate = StillViewGate(GroundTruthSwitcher(), num_cameras=2, image_size=(4, 4), lags=lags)
         td = None
         for view in views:
@@ -90,9 +90,9 @@ def test_max_changed_share_tolerates_a_few_changed_pixels_and_the_probability_is
     gate = StillViewGate(GroundTruthSwitcher(), num_cameras=1, image_size=(4, 4), max_changed_share=2 / 16)
     td = _step(gate, _views(0))
     view = _views(0)
-    view[0, 0, :, 0, :2] = 200  # two of 16 pixels: still at 2/16
+    view[0, 0, 0, :2] = 200  # two of 16 pixels: still at 2/16
     assert _labels(_step(gate, view, td.clone())) == [0.0]
-    view[0, 0, :, 1, :2] = 200  # four: moving
+    view[0, 0, 1, :2] = 200  # four: moving
     assert _labels(_step(gate, view, td.clone())) == [1.0]
     assert gate.threshold == 0.5 and gate.crop_zoom is None
 

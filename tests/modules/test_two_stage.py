@@ -115,11 +115,11 @@ def test_module_on_synthetic_frames_follows_a_moving_square():
     H = W = 64
     frames = []
     for t in range(6):
-        img = np.full((3, H, W), 40, np.uint8)
+        img = np.full((H, W, 3), 40, np.uint8)  # the env's (H, W, 3) layout
         x0 = 40 + 2 * t
-        img[:, 26:38, x0:x0 + 10] = 220
+        img[26:38, x0:x0 + 10] = 220
         frames.append(img)
-    boxes = FirstFrameBoxes((H, W), 45.0, 30.0, segmentation=lambda w, c: frames[0][0] > 128)
+    boxes = FirstFrameBoxes((H, W), 45.0, 30.0, segmentation=lambda w, c: frames[0][..., 0] > 128)
     for name in TRACKER_NAMES:
         module = TwoStageTracker(name, boxes)
         actions = []

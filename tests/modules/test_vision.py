@@ -29,7 +29,7 @@ def tiny_controller(seed: int = 0) -> VisionController:
 def step_td(batch: int, cameras: int, seed: int = 0, is_init: bool = False) -> TensorDict:
     g = torch.Generator().manual_seed(seed)
     return TensorDict({
-        keys.PIXELS: torch.randint(0, 256, (batch, cameras, 3, *IMAGE), generator=g, dtype=torch.uint8),
+        keys.PIXELS: torch.randint(0, 256, (batch, cameras, *IMAGE, 3), generator=g, dtype=torch.uint8),
         keys.IS_INIT: torch.full((batch, 1), is_init),
         keys.VISION_HIDDEN: torch.randn(batch, cameras, HIDDEN, generator=g),
         keys.VISION_CELL: torch.randn(batch, cameras, HIDDEN, generator=g),
@@ -123,7 +123,7 @@ def test_weights_of_the_lstm_cell_releases_load_and_give_the_same_outputs():
     net.module.load_state_dict(old)
     td = step_td(2, 3)
     out = net(td.clone())
-    features = net.module.encode(td[keys.PIXELS].flatten(0, 1))
+    features = net.module.encode(td[keys.PIXELS].flatten(0, 1).permute(0, 3, 1, 2))  # the CNN is channels-first
     h, c = cell(features, (td[keys.VISION_HIDDEN].flatten(0, 1), td[keys.VISION_CELL].flatten(0, 1)))
     torch.testing.assert_close(out["next", *keys.VISION_HIDDEN].flatten(0, 1), h)
     torch.testing.assert_close(out["next", *keys.VISION_CELL].flatten(0, 1), c)
@@ -131,16 +131,64 @@ def test_weights_of_the_lstm_cell_releases_load_and_give_the_same_outputs():
 
 def test_wrong_image_size_is_refused():
     td = step_td(1, 2)
-    td[keys.PIXELS] = torch.zeros(1, 2, 3, 20, 20, dtype=torch.uint8)
+    td[keys.PIXELS] = torch.zeros(1, 2, 20, 20, 3, dtype=torch.uint8)
     with pytest.raises(ValueError, match="image_size"):
         tiny_controller()(td)
+
+
+def test_channels_first_pixels_are_refused_with_the_layout_named():
+    td = step_td(1, 2)
+    td[keys.PIXELS] = td[keys.PIXELS].permute(0, 1, 4, 2, 3).contiguous()  # (1, 2, 3, 16, 16)
+    with pytest.raises(ValueError, match=r"must be \(\*lead, N, H, W, 3\).*got shape \(1, 2, 3, 16, 16\)"):
+        tiny_controller()(td)
+
+
+@pytest.mark.sapien
+@pytest.mark.skipif(not _has_sapien, reason="needs sapien")
+@pytest.mark.parametrize("compute", ["default", "channels_last", "bfloat16"])
+def test_the_shipped_controller_gives_the_channels_first_logits_on_rendered_frames(compute):
+    """The env's (H, W, 3) frames through VisionController give exactly what the channels-first CNN gives on the
+    same frames as contiguous (3, H, W) images (the layout the shipped weights were trained and measured in), in
+    step and in sequence mode, for each compute path."""
+    from pathlib import Path
+
+    from pamc_torchrl.envs import SapienTrackingEnv
+    from pamc_torchrl.modules import VirtualTracker
+    from pamc_torchrl.training.checkpoint import load_vision_system
+
+    vision, _, _ = load_vision_system(Path(__file__).resolve().parents[2] / "checkpoints" / "vision_controller.pt")
+    vision.module.set_compute(channels_last=compute == "channels_last",
+                              autocast_dtype=torch.bfloat16 if compute == "bfloat16" else None)
+    env = SapienTrackingEnv("garden", num_cameras=2, resolution=vision.config.image_size, seed=0, max_steps=10)
+    frames = env.rollout(3, VirtualTracker.from_env(env))[keys.PIXELS]  # (1, 3, 2, H, W, 3)
+    env.close()
+    assert frames.shape == (1, 3, 2, *vision.config.image_size, 3) and frames.dtype == torch.uint8
+    g = torch.Generator().manual_seed(0)
+    state = torch.randn(1, 3, 2, vision.config.hidden_size, generator=g)
+    td = TensorDict({keys.PIXELS: frames, keys.IS_INIT: torch.zeros(1, 3, 1, dtype=torch.bool),
+                     keys.VISION_HIDDEN: state, keys.VISION_CELL: state.clone()}, batch_size=[1, 3])
+    channels_first = frames.permute(0, 1, 2, 5, 3, 4).contiguous()  # (1, 3, 2, 3, H, W)
+    with torch.no_grad():
+        out = vision(td.clone())
+        logits, value, psi, _, _ = vision.module.step(channels_first.flatten(0, 2), state.flatten(0, 2),
+                                                      state.flatten(0, 2))
+        assert torch.equal(out[keys.VISION_LOGITS].flatten(0, 2), logits)
+        assert torch.equal(out[keys.VISION_STATE_VALUE].flatten(0, 2), value)
+        assert torch.equal(out[keys.VISION_FEATURES].flatten(0, 2), psi)
+        with set_recurrent_mode(True):
+            sequence = vision(td.clone())
+        # (B, T, N, ...) -> (B * N, T, ...) sequences, as the controller runs them
+        seq_logits = vision.module.sequence(channels_first.transpose(1, 2).flatten(0, 1),
+                                            torch.zeros(2, 3, dtype=torch.bool), state[:, 0].flatten(0, 1),
+                                            state[:, 0].flatten(0, 1))[0]
+        assert torch.equal(sequence[keys.VISION_LOGITS].transpose(1, 2).flatten(0, 1), seq_logits)
 
 
 def synthetic_rollout(net: VisionController, controller: torch.Tensor, seed: int = 0) -> TensorDict:
     """A (B, T) batch shaped like a collector's, driven by ``controller`` ids (B, T, N)."""
     batch, steps, cameras = controller.shape
     g = torch.Generator().manual_seed(seed)
-    pixels = torch.randint(0, 256, (batch, steps + 1, cameras, 3, *IMAGE), generator=g, dtype=torch.uint8)
+    pixels = torch.randint(0, 256, (batch, steps + 1, cameras, *IMAGE, 3), generator=g, dtype=torch.uint8)
     is_init = torch.zeros(batch, steps + 1, 1, dtype=torch.bool)
     is_init[:, 0] = True
     td = TensorDict({keys.PIXELS: pixels, keys.IS_INIT: is_init,
@@ -318,13 +366,13 @@ def test_a_checkpoint_with_lstm_cell_names_loads_and_warm_starts_in_full(tmp_pat
     cell = torch.nn.LSTMCell(vision.config.feature_size, vision.config.hidden_size)
     cell.load_state_dict({k: raw[f"module.lstm.{k}"] for k in ("weight_ih", "weight_hh", "bias_ih", "bias_hh")})
     g = torch.Generator().manual_seed(0)
-    pixels = torch.randint(0, 256, (1, 2, 3, *vision.config.image_size), generator=g, dtype=torch.uint8)
+    pixels = torch.randint(0, 256, (1, 2, *vision.config.image_size, 3), generator=g, dtype=torch.uint8)
     state = torch.randn(1, 2, vision.config.hidden_size, generator=g)
     td = TensorDict({keys.PIXELS: pixels, keys.IS_INIT: torch.zeros(1, 1, dtype=torch.bool),
                      keys.VISION_HIDDEN: state, keys.VISION_CELL: state.clone()}, batch_size=[1])
     with torch.no_grad():
         out = vision(td)
-        h, c = cell(vision.module.encode(pixels[0]), (state[0], state[0]))
+        h, c = cell(vision.module.encode(pixels[0].permute(0, 3, 1, 2)), (state[0], state[0]))
     torch.testing.assert_close(out["next", *keys.VISION_HIDDEN][0], h)
     torch.testing.assert_close(out["next", *keys.VISION_CELL][0], c)
 

@@ -70,7 +70,7 @@ def test_collects_fits_exports_and_continues(tmp_path):
     assert [c.name for c in chunks] == ["chunk_0000.pt", "chunk_0001.pt"]  # 3 worlds, 2 at a time
     data = load_switcher_data(chunks)
     # 3 worlds x 2 cameras x steps 0, 2, 4 of 6
-    assert len(data["visible"]) == 3 * 2 * 3 and data["crop"].shape[1:] == (3, 32, 32)
+    assert len(data["visible"]) == 3 * 2 * 3 and data["crop"].shape[1:] == (32, 32, 3)
     assert data["crop"].dtype == torch.uint8 and data["psi"].shape[1] == 16
     assert summary["budget"]["training_world_steps"] == 18 and 1 <= summary["best_epoch"] <= 2
     for name in ("history.json", "curve.png", "epoch_checkpoint.pt"):
@@ -96,7 +96,7 @@ def test_collects_fits_exports_and_continues(tmp_path):
                                              num_cameras=2, return_rollout=True,
                                              switcher_checkpoint=tmp_path / "export" / "crop_switcher.pt")
     result, rollout = metrics
-    assert rollout[keys.CROP].shape[-3:] == (3, 32, 32)
+    assert rollout[keys.CROP].shape[-3:] == (32, 32, 3)
     expected = switcher.logit(rollout[keys.CROP][0, :1], rollout[keys.VISION_FEATURES][0, :1])
     torch.testing.assert_close(rollout[keys.SWITCH_LOGIT][0, :1], expected)
 
@@ -249,7 +249,7 @@ def test_an_evaluation_can_set_the_switchers_threshold(tmp_path):
 def test_fit_refuses_one_class_data_and_missing_validation():
     switcher = CropSwitcher(feature_size=0, image_size=(8, 8), channels=(2,), kernel_sizes=(3,), strides=(1,),
                             pools=(2,), crop_feature_size=4, hidden_sizes=(4,))
-    data = {"crop": torch.zeros(4, 3, 8, 8, dtype=torch.uint8), "psi": torch.zeros(4, 1),
+    data = {"crop": torch.zeros(4, 8, 8, 3, dtype=torch.uint8), "psi": torch.zeros(4, 1),
             "visible": torch.ones(4, dtype=torch.bool)}
     with pytest.raises(ValueError, match="all visible"):
         fit_switcher(switcher, data, {"v": data}, epochs=1, batch_size=2, lr=1e-3, seed=0, checkpoint="/nonexistent/x")
@@ -359,7 +359,7 @@ def test_fraction_weight_trains_the_fraction_head_and_needs_one(tmp_path):
     g = torch.Generator().manual_seed(0)
     n = 256
     fraction = torch.rand(n, generator=g) ** 3 * 0.01  # many slivers, some large
-    crop = (fraction * 25_500).clamp(max=255).to(torch.uint8)[:, None, None, None].expand(n, 3, 8, 8).contiguous()
+    crop = (fraction * 25_500).clamp(max=255).to(torch.uint8)[:, None, None, None].expand(n, 8, 8, 3).contiguous()
     data = {"crop": crop, "psi": torch.zeros(n, 1), "visible": fraction > 1e-3, "fraction": fraction.half()}
     small = dict(feature_size=0, image_size=(8, 8), channels=(2,), kernel_sizes=(3,), strides=(1,), pools=(2,),
                  crop_feature_size=8, hidden_sizes=(8,))
@@ -392,7 +392,7 @@ def test_mask_model_learns_from_kept_views_and_joins_the_exported_ensemble(tmp_p
     recipe.run(cfg)
     chunks = sorted((tmp_path / "run" / "data" / "train").glob("chunk_*.pt"))
     data = load_switcher_data(chunks, views=True)
-    assert data["pixels"].shape == (18, 3, 32, 32) and data["pixels"].dtype == torch.uint8
+    assert data["pixels"].shape == (18, 32, 32, 3) and data["pixels"].dtype == torch.uint8
     assert data["mask"].shape == (18, 32, 32) and data["mask"].dtype == torch.bool
     torch.testing.assert_close(data["mask"].float().mean((-1, -2)), data["fraction"].float(), atol=1e-3, rtol=0)
     ensemble, _ = load_switcher(cfg.export_path, vision_checkpoint=vision)
@@ -433,3 +433,25 @@ def test_mask_model_learns_from_kept_views_and_joins_the_exported_ensemble(tmp_p
     plain.collect.views = True  # and kept chunks without views are not taken for chunks with them
     with pytest.raises(ValueError, match="this run asks for views=True"):
         recipe.run(plain)
+
+
+def test_chunks_collected_with_channels_first_images_load_in_the_envs_layout(tmp_path):
+    """A chunk written before the env's images became (H, W, 3) has no ``image_layout``: its crops and views are
+    permuted on load, so old and new chunks of one run concatenate; an unknown layout is refused."""
+    from pamc_torchrl.training.switcher_training import IMAGE_LAYOUT
+
+    g = torch.Generator().manual_seed(0)
+    crop = torch.randint(0, 256, (4, 8, 6, 3), generator=g, dtype=torch.uint8)  # (M, H, W, 3)
+    pixels = torch.randint(0, 256, (4, 8, 6, 3), generator=g, dtype=torch.uint8)
+    fields = {"psi": torch.zeros(4, 2).half(), "visible": torch.ones(4, dtype=torch.bool),
+              "fraction": torch.zeros(4).half(), "own_label": torch.ones(4, dtype=torch.bool),
+              "mask": torch.zeros(4, 8, 6, dtype=torch.bool)}
+    old, new, other = tmp_path / "old.pt", tmp_path / "new.pt", tmp_path / "other.pt"
+    torch.save({"seed": 0, **fields, "crop": crop.permute(0, 3, 1, 2).contiguous(),
+                "pixels": pixels.permute(0, 3, 1, 2).contiguous()}, old)
+    torch.save({"seed": 2, "image_layout": IMAGE_LAYOUT, **fields, "crop": crop, "pixels": pixels}, new)
+    data = load_switcher_data([old, new], views=True)
+    assert torch.equal(data["crop"], torch.cat([crop, crop])) and torch.equal(data["pixels"], torch.cat([pixels, pixels]))
+    torch.save({"image_layout": "CHW", **fields, "crop": crop, "pixels": pixels}, other)
+    with pytest.raises(ValueError, match="image_layout='CHW' is not known"):
+        load_switcher_data([other])

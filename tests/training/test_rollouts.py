@@ -44,7 +44,7 @@ def test_an_evaluation_keeps_no_images_unless_the_rollout_is_returned():
     kwargs = dict(episodes=2, seed=0, max_steps=4, num_cameras=2, env_kwargs={"resolution": (32, 32)})
     figures, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", return_rollout=True,
                                               **kwargs)
-    assert rollout[keys.PIXELS].shape == (2, 4, 2, 3, 32, 32) and ("next", *keys.PIXELS) in rollout.keys(True)
+    assert rollout[keys.PIXELS].shape == (2, 4, 2, 32, 32, 3) and ("next", *keys.PIXELS) in rollout.keys(True)
     assert evaluate_vision_system("ours", vision, switcher, pose, "garden", **kwargs) == figures
     from pamc_torchrl.training.phase2 import make_phase2_policy
     from pamc_torchrl.training.rollouts import make_base_env

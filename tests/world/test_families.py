@@ -123,7 +123,7 @@ def test_sapien_renders_a_world_of_each_training_family():
     try:
         td = env.reset()
         pixels = td[keys.PIXELS]
-        assert pixels.shape == (3, 2, 3, 24, 24) and pixels.dtype == torch.uint8
+        assert pixels.shape == (3, 2, 24, 24, 3) and pixels.dtype == torch.uint8
         assert pixels.float().std() > 5  # not a blank image
     finally:
         env.close()
