@@ -210,3 +210,17 @@ def test_the_same_settings_and_seed_give_the_same_weights(tmp_path):
     assert weights[0].keys() == weights[1].keys()
     for key in weights[0]:
         assert torch.equal(weights[0][key], weights[1][key]), key
+
+
+def test_dagger_photometric_augments_the_envs_hwc_views_and_changes_what_is_learned(tmp_path):
+    """dagger.photometric permutes the collected (worlds, time, cameras, H, W, 3) views to the augment's
+    channels-first layout and back: one DAgger iteration runs, and its weights differ from those without it."""
+    recipe = load_recipe("train_vision")
+    weights = {}
+    for strength in (0.0, 0.5):
+        cfg = tiny_config(tmp_path, total_frames=FRAMES_PER_ITERATION)
+        cfg.output_dir, cfg.checkpoint.export_path = str(tmp_path / f"run_{strength}"), None
+        cfg.dagger.photometric = strength
+        assert recipe.train(cfg)["iteration"] == 1
+        weights[strength] = torch.load(tmp_path / f"run_{strength}" / "checkpoint.pt", weights_only=True)["model"]
+    assert not torch.equal(weights[0.0]["module.cnn.0.weight"], weights[0.5]["module.cnn.0.weight"])
