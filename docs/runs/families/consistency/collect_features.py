@@ -19,7 +19,7 @@ for chunk in range(0, worlds, 8):
     _, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen,
                                            episodes=min(8, worlds - chunk), seed=seed + chunk, max_steps=500, num_cameras=4,
                                            early_termination=False, pose_memory=True, return_rollout=True)
-    pix = ro[K.PIXELS]
+    pix = ro[K.PIXELS].movedim(-1, -3)  # the CNN's channels-first (B, T, N, 3, H, W)
     net = vision.module
     with torch.no_grad():
         cnn = torch.cat([net.encode(pix[:, t].flatten(0, 1)).reshape(*pix.shape[:1], pix.shape[2], -1)[:, None]

@@ -23,11 +23,11 @@ class Prep(TensorDictModuleBase):
     out_keys = [K.PIXELS, ("agents", "crop")]
 
     def forward(self, td):
-        px = td.get(K.PIXELS)
+        px = td.get(K.PIXELS).movedim(-1, -3)  # the env's (..., H, W, 3) -> channels-first for the pooling
         h = px.shape[-1]
-        td.set(("agents", "crop"), px[..., h // 4: h // 4 + h // 2, h // 4: h // 4 + h // 2].contiguous())
+        td.set(("agents", "crop"), px[..., h // 4: h // 4 + h // 2, h // 4: h // 4 + h // 2].movedim(-3, -1).contiguous())
         small = F.avg_pool2d(px.flatten(0, -4).float(), 2).round().to(torch.uint8)
-        return td.set(K.PIXELS, small.reshape(*px.shape[:-2], h // 2, h // 2))
+        return td.set(K.PIXELS, small.reshape(*px.shape[:-2], h // 2, h // 2).movedim(-3, -1).contiguous())
 
 
 def collect(scen, seed, worlds, out):
@@ -51,7 +51,9 @@ def collect(scen, seed, worlds, out):
         env.close()
         keep = slice(0, None, 2)
         valid = valid_step_mask(ro.get(("next", "done")))[:, keep]
-        parts.append({"down": ro[K.PIXELS][:, keep][valid], "crop": ro[("agents", "crop")][:, keep][valid],
+        # stored channels-first: the probe's classifier is the bare CNN
+        parts.append({"down": ro[K.PIXELS][:, keep][valid].movedim(-1, -3).contiguous(),
+                      "crop": ro[("agents", "crop")][:, keep][valid].movedim(-1, -3).contiguous(),
                       "gt": ro[K.GT_VISIBLE][:, keep][..., 0][valid], "prob": ro[K.SWITCH_PROB][:, keep][..., 0][valid]})
         print(scen, chunk, f"{time.time() - t:.0f} s", flush=True)
         del ro

@@ -19,7 +19,7 @@ lab = ro[K.SWITCH_LABEL][..., 0] > 0.5  # (B, T, N)
 gt = ro[K.GT_VISIBLE][..., 0]
 empty = ~gt & (ro[K.GT_VISIBLE_FRACTION][..., 0] == 0)
 valid = valid_step_mask(ro.get(("next", "done")))[..., None].expand_as(lab)
-crop = ro[K.CROP].float()  # (B, T, N, 3, H, W)
+crop = ro[K.CROP].movedim(-1, -3).float()  # (B, T, N, 3, H, W): the env's (H, W, 3) moved channels-first
 pose = ro[K.POSE][..., 3:5, None, None].float()  # (B, T, N, 2, 1, 1): the camera's pitch and yaw
 h, w = crop.shape[-2:]
 centre = crop[..., h // 4: 3 * h // 4, w // 4: 3 * w // 4]
@@ -60,7 +60,7 @@ for name, x in (("crop", crop), ("centre", centre), ("camera_angles", pose)):
             "caught_at_95pct_true": round(float((neg[~neg.isnan()] < thr).float().mean()), 3)}
 # the view did not change over one step or over two (a still camera, or one swinging back and forth): the crop
 # (centre half at 2x) and the whole view (the controller's image, where the label counts the person's pixels)
-pixels = ro[K.PIXELS].float()
+pixels = ro[K.PIXELS].movedim(-1, -3).float()
 still = torch.minimum(changed(crop, 1), changed(crop, 2))
 still_view = torch.minimum(changed(pixels, 1), changed(pixels, 2))
 for name, d in (("changed_k1", changed(crop, 1)), ("changed_k2", changed(crop, 2)), ("still_min_k12", still),

@@ -30,7 +30,7 @@ done = ro.get(("next", "done"))[..., 0]  # (B, T)
 same_episode = torch.zeros_like(done)
 same_episode[:, 1:] = ~done[:, :-1]  # step t continues step t-1's episode
 valid = (valid_step_mask(ro.get(("next", "done"))) & same_episode)[..., None].expand_as(lab)
-view = ro[K.PIXELS].float()  # (B, T, N, 3, H, W)
+view = ro[K.PIXELS].movedim(-1, -3).float()  # (B, T, N, 3, H, W): the env's (H, W, 3) moved channels-first
 pose = ro[K.POSE].double()  # (B, T, N, 6)
 H, W = view.shape[-2:]
 
