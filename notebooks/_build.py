@@ -153,8 +153,8 @@ frustums and images, which controller acted: vision red, pose blue) and an MP4 m
 first episode. Open the recording with `rerun PATH.rrd`."""),
     new_code_cell(SMALL + "\n" + RECIPE),
     new_code_cell('''checkpoints = REPO / "checkpoints"
-if (checkpoints / "vision_controller.pt").exists() and (checkpoints / "pose_controller.pt").exists():
-    policy = "ours"          # vision controller + learned switcher + pose controller
+if (checkpoints / "system.yaml").exists() and (checkpoints / "vision_controller.pt").exists():
+    policy = "ours"          # the system checkpoints/system.yaml names: vision + switcher + pose controller
 elif (checkpoints / "pose_controller.pt").exists():
     policy = "pose"          # phase-1 system: oracle on the seeing cameras, pose controller on the blind ones
 else:
@@ -166,6 +166,19 @@ recipe("evaluate", f"policy={policy}", "env=sapien", "scenario=garden", f"episod
 metrics = json.loads((out / "metrics.json").read_text())
 print(policy, "Mean Error", round(metrics["mean_error_deg"], 2), "deg, Success Rate", round(metrics["success_rate"], 3))
 print("per camera:", [round(e, 1) for e in metrics["per_camera"]["mean_error_deg"]])'''),
+    new_markdown_cell("""The same system in your own loop: `checkpoints/system.yaml` names its parts and settings, and
+`load_system` builds the policy for an env (`evaluate.py system=my.yaml` runs a file of yours)."""),
+    new_code_cell('''from pamc_torchrl import load_system, load_system_spec
+from pamc_torchrl.envs import SapienTrackingEnv
+from pamc_torchrl.training import make_tracking_env
+
+if policy == "ours":
+    print(load_system_spec(checkpoints / "system.yaml").describe())
+    env = SapienTrackingEnv("garden", num_envs=1, num_cameras=4, seed=0)  # the vision controller's 80x80 images
+    system = load_system(checkpoints / "system.yaml", env)
+    rollout = make_tracking_env(env, system).rollout(10 if SMALL else 100, system)
+    print("vision-driven share:", round(float((rollout["agents", "controller"] == 1).float().mean()), 2))
+    env.close()'''),
     new_code_cell('''import cv2
 import matplotlib.pyplot as plt
 from pamc_torchrl.viz import read_video_info, recording_contents, verify_recording

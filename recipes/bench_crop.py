@@ -34,6 +34,7 @@ import json
 import statistics
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -41,8 +42,9 @@ from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
-from pamc_torchrl.modules.systems import freeze, make_shipped_policy
+from pamc_torchrl.modules.systems import freeze
 from pamc_torchrl.training.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
+from pamc_torchrl.training.system import SYSTEM_FILE, SystemParts, compose_system, load_system_spec
 
 __all__ = ["benchmark_crop"]
 
@@ -87,6 +89,9 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
                 "crop_lean": ("crop", IMAGE_KEYS, False), "crop_still": ("crop", IMAGE_KEYS, True),
                 "shipped": ("shipped", IMAGE_KEYS, True), "five": ("five", IMAGE_KEYS, True),
                 "mask": ("mask", IMAGE_KEYS, True), "mask_min": ("mask_min", IMAGE_KEYS, True)}
+    # the shipped system's composition (its memory and gates), with these modules; StillViewGate on or off
+    shipped = load_system_spec(Path(__file__).resolve().parents[1] / SYSTEM_FILE)
+    compositions = {True: shipped, False: replace(shipped, gates=replace(shipped.gates, still_view=None))}
     loops = {}
     stored = {}
     envs = []
@@ -95,7 +100,7 @@ def benchmark_crop(scenario: str = "families", num_envs: int = 4, steps: int = 6
         base = make_base_env("sapien", scenario, num_envs=num_envs, num_cameras=num_cameras, max_steps=10 * steps,
                              seed=seed, resolution=resolution, early_termination=False,
                              crop_zoom=getattr(switcher, "crop_zoom", None))  # rendered for a switcher that reads it
-        policy = make_shipped_policy(vision, switcher, pose, base, still_view=still_view)
+        policy = compose_system(compositions[still_view], base, SystemParts(vision, switcher, pose, {}))
         env = make_tracking_env(base, policy)
         envs.append(env)
 

@@ -2,11 +2,11 @@
 
 Which system runs (``system=auto`` picks the first whose files exist):
 
-1. ``full``: the paper's system, the trained vision controller (``checkpoints/vision_controller.pt``),
-   the shipped switcher (``checkpoints/switcher.pt``: two mask switchers that count the person's pixels
-   in the camera's view, "visible" when both say so) and the shipped pose controller (``checkpoints/pose_controller.pt``):
-   each camera follows its vision controller while the switcher says it sees the target, the pose
-   controller otherwise.
+1. ``full``: the paper's system as its system file names it (``system_file``, default the shipped
+   ``checkpoints/system.yaml``, built by :func:`pamc_torchrl.load_system`'s parts): the trained vision controller,
+   the shipped switcher (two mask switchers that count the person's pixels in the camera's view, "visible" when
+   both say so, then StillViewGate) and the shipped pose controller with LastSeenMemory: each camera follows
+   its vision controller while the switcher says it sees the target, the pose controller otherwise.
 2. ``phase1``: the phase-1 system: cameras that see the target (ground-truth visibility from
    SAPIEN's segmentation, standing in for the learned switcher) follow the VirtualTracker
    (ground truth, standing in for the vision controller), the others the shipped pose controller.
@@ -27,7 +27,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -43,9 +43,11 @@ from pamc_torchrl.training import load_pose_controller, make_tracking_env
 from pamc_torchrl.training.rollouts import GATE_IMAGE_KEYS, rollout_without
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
-from pamc_torchrl.training.checkpoint import CheckpointError, SwitcherMismatchError, load_switcher
+from pamc_torchrl.training.checkpoint import CheckpointError, SwitcherMismatchError
 from pamc_torchrl.training.cli import hydra_recipe
-from pamc_torchrl.training.config import SHIPPED_SWITCHER, merge_settings
+from pamc_torchrl.training.config import merge_settings
+from pamc_torchrl.training.system import (OWN_SWITCHER, SYSTEM_FILE, SwitcherSpec, SystemSpec, compose_system,
+                                          load_system_parts, load_system_spec)
 from pamc_torchrl.training.vision_config import SHADERS
 from pamc_torchrl.validation import check_choice, check_int, check_positive, check_seed
 from pamc_torchrl.world.scenarios import get_scenario
@@ -66,10 +68,12 @@ class DemoConfig:
         max_steps: episode length (the paper: 500).
         seed: env seed (the target's start on the route, the cameras' initial errors).
         shader: SAPIEN shader (``minimal`` is fast on a CPU; ``default`` looks nicer).
-        vision_checkpoint: the vision controller + switcher (``full``).
-        switcher_checkpoint: the shipped switcher file (``full``), used when it was trained on
-            ``vision_checkpoint``'s features (else, or ``None``, the vision file's own switcher).
-        pose_checkpoint: the pose controller (``full``, ``phase1``).
+        system_file: the system file of ``full`` (its parts and settings; :mod:`pamc_torchrl.training.system`).
+        vision_checkpoint: a vision-system file in place of the system file's (``None``: the file's); its own
+            switcher then, unless the system file's switcher can run beside it.
+        switcher_checkpoint: a switcher file in place of the system file's (``own``: the vision file's own;
+            ``None``: the system file's).
+        pose_checkpoint: the pose controller (``full``, ``phase1``; ``None``: the system file's).
         output_dir: where the recording, the video and ``metrics.json`` go.
         record: write the rerun recording.
         video: write the MP4.
@@ -85,9 +89,10 @@ class DemoConfig:
     max_steps: int = 500
     seed: int = 0
     shader: str = "minimal"
-    vision_checkpoint: str = "checkpoints/vision_controller.pt"
-    switcher_checkpoint: str | None = SHIPPED_SWITCHER
-    pose_checkpoint: str = "checkpoints/pose_controller.pt"
+    system_file: str = SYSTEM_FILE
+    vision_checkpoint: str | None = None
+    switcher_checkpoint: str | None = None
+    pose_checkpoint: str | None = None
     output_dir: str = "outputs/demo"
     record: bool = True
     video: bool = True
@@ -124,6 +129,26 @@ class DemoSystem:
     sides: dict[str, str] | None
 
 
+def system_spec(cfg: DemoConfig) -> SystemSpec | None:
+    """The ``full`` system: the system file with ``vision_checkpoint`` / ``switcher_checkpoint`` / ``pose_checkpoint``
+    in place of its parts (``None``: no system file and no vision file given)."""
+    if Path(cfg.system_file).is_file():
+        spec = load_system_spec(cfg.system_file)
+    elif cfg.vision_checkpoint is not None:  # no system file: the vision file given, its own switcher, no gates
+        spec = SystemSpec(vision=cfg.vision_checkpoint, pose=cfg.pose_checkpoint or "checkpoints/pose_controller.pt")
+    else:
+        return None
+    switcher = spec.switcher
+    if cfg.switcher_checkpoint is not None:
+        switcher = SwitcherSpec(file=cfg.switcher_checkpoint)
+    return replace(spec, vision=cfg.vision_checkpoint or spec.vision, pose=cfg.pose_checkpoint or spec.pose,
+                   switcher=switcher)
+
+
+def _pose_file(cfg: DemoConfig, spec: SystemSpec | None) -> str:
+    return cfg.pose_checkpoint or (spec.pose if spec is not None else "checkpoints/pose_controller.pt")
+
+
 def resolve_system(cfg: DemoConfig) -> str:
     """The system to run: ``cfg.system``, or for ``auto`` the best one whose checkpoints exist.
 
@@ -132,15 +157,18 @@ def resolve_system(cfg: DemoConfig) -> str:
         CheckpointError: an explicitly asked system lacks a checkpoint.
     """
     check_choice("system", cfg.system, SYSTEMS)
-    has_vision, has_pose = Path(cfg.vision_checkpoint).is_file(), Path(cfg.pose_checkpoint).is_file()
+    spec = system_spec(cfg)
+    pose_file = _pose_file(cfg, spec)
+    has_vision, has_pose = spec is not None and Path(spec.vision).is_file(), Path(pose_file).is_file()
     if cfg.system == "auto":
         if has_vision and not has_pose:
             # A half-shipped state must not break `make demo`: say so and run the upper bound.
-            warnings.warn(f"{cfg.vision_checkpoint} exists but the full system also needs the pose controller "
-                          f"{cfg.pose_checkpoint}, which is missing: running the VirtualTracker instead")
+            warnings.warn(f"{spec.vision} exists but the full system also needs the pose controller "
+                          f"{pose_file}, which is missing: running the VirtualTracker instead")
             return "oracle"
         return "full" if has_vision and has_pose else "phase1" if has_pose else "oracle"
-    needed = {"full": [cfg.vision_checkpoint, cfg.pose_checkpoint], "phase1": [cfg.pose_checkpoint], "oracle": []}
+    vision_file = spec.vision if spec is not None else cfg.system_file
+    needed = {"full": [vision_file, pose_file], "phase1": [pose_file], "oracle": []}
     missing = [p for p in needed[cfg.system] if not Path(p).is_file()]
     if missing:
         raise CheckpointError(f"system={cfg.system} needs {missing}, which do not exist "
@@ -151,38 +179,33 @@ def resolve_system(cfg: DemoConfig) -> str:
 def load_models(kind: str, cfg: DemoConfig) -> dict[str, Any]:
     """The trained modules a system needs (loaded before the env: the image size depends on them)."""
     models: dict[str, Any] = {}
-    if kind in ("full", "phase1"):
-        models["pose"], _ = load_pose_controller(cfg.pose_checkpoint)
+    if kind == "phase1":
+        models["pose"], _ = load_pose_controller(_pose_file(cfg, system_spec(cfg)))
     if kind == "full":
-        from pamc_torchrl.training.phase2 import load_vision_system
-
-        models["vision"], models["switcher"], _ = load_vision_system(cfg.vision_checkpoint, head="own")
-        if cfg.switcher_checkpoint and Path(cfg.switcher_checkpoint).is_file():
-            try:
-                models["switcher"], _ = load_switcher(cfg.switcher_checkpoint, vision_checkpoint=cfg.vision_checkpoint)
-                models["switcher_file"] = cfg.switcher_checkpoint
-            except SwitcherMismatchError as err:
-                print(f"note: {err}; using {cfg.vision_checkpoint}'s own switcher")
+        spec = system_spec(cfg)
+        try:
+            parts = load_system_parts(spec)
+        except SwitcherMismatchError as err:  # the system's switcher belongs to another vision file
+            print(f"note: {err}; using {spec.vision}'s own switcher")
+            spec = replace(spec, switcher=SwitcherSpec(file=OWN_SWITCHER))
+            parts = load_system_parts(spec)
+        models.update(spec=spec, parts=parts, vision=parts.vision, switcher=parts.switcher, pose=parts.pose)
     return models
 
 
 def make_system(kind: str, env, models: dict[str, Any], cfg: DemoConfig) -> DemoSystem:
     """The policy of ``kind`` for ``env``."""
     if kind == "full":
-        from pamc_torchrl.modules.systems import make_shipped_policy
-
-        policy = make_shipped_policy(models["vision"], models["switcher"], models["pose"], env)
-        switcher = models.get("switcher_file", f"{cfg.vision_checkpoint}'s own")
-        return DemoSystem(kind, policy, f"full system: vision controller ({cfg.vision_checkpoint}) + switcher "
-                          f"({switcher}) with StillViewGate + pose controller ({cfg.pose_checkpoint}) with "
-                          "LastSeenMemory",
+        spec = models["spec"]
+        policy = compose_system(spec, env, models["parts"])
+        return DemoSystem(kind, policy, f"full system: {spec.describe()}",
                           {"vision": "vision controller", "pose": "pose controller"})
     if kind == "phase1":
         vision_side = VirtualTracker.from_env(env, out_keys=[keys.VISION_ACTION])
         policy = SwitchGatedPolicy(vision_side, GroundTruthSwitcher(), make_pose_actor(models["pose"]))
         return DemoSystem(kind, policy, "phase-1 system (no trained vision controller yet): VirtualTracker on the "
                           f"cameras that see the target (ground-truth visibility), pose controller "
-                          f"({cfg.pose_checkpoint}) on the others",
+                          f"({_pose_file(cfg, system_spec(cfg))}) on the others",
                           {"vision": "seeing: VirtualTracker", "pose": "blind: pose controller"})
     return DemoSystem(kind, VirtualTracker.from_env(env), "VirtualTracker on every camera (no trained controllers "
                       "found; ground-truth upper bound)", None)
@@ -219,7 +242,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     start = time.perf_counter()
     from pamc_torchrl.envs import SapienTrackingEnv
 
-    crop_zoom = getattr(models.get("switcher"), "crop_zoom", None)  # a switcher that reads the crop
+    crop_zoom = models["parts"].env_kwargs.get("crop_zoom") if "parts" in models else None  # a crop switcher's
     base = SapienTrackingEnv(cfg.scenario, num_cameras=cfg.num_cameras, resolution=resolution, seed=cfg.seed,
                              shader=cfg.shader, max_steps=cfg.max_steps, crop_zoom=crop_zoom)
     system = make_system(kind, base, models, cfg)

@@ -16,12 +16,14 @@ tracker per camera (started from the first frame's ground-truth box, never re-in
 heuristic controller drive every camera (``pamc_torchrl.modules.two_stage``; DaSiamRPN needs ONNX
 weights that cannot be downloaded here).
 
-``policy=ours|sv|gt_gate`` (``env=sapien``) are the phase-2 systems (``vision_checkpoint=``, default
-the shipped ``checkpoints/vision_controller.pt``): ``ours`` is the full system (the learned switcher
-picks, per camera, the vision controller or the pose controller of ``checkpoint=``), ``sv`` the
-vision controller alone on every camera, ``gt_gate`` ours with the ground-truth visibility as the
-gate; ``mv`` / ``sv_p`` the ablations (default ``vision_checkpoint``: ``checkpoints/ablation_mv.pt`` /
-``ablation_sv_p.pt``); all report the learned switcher's accuracy against ``gt_visible``.
+``policy=ours|sv|gt_gate`` (``env=sapien``) are the phase-2 systems of a system file (``system=``, default
+the shipped ``checkpoints/system.yaml``; ``pamc_torchrl.training.system``): ``ours`` is the system the file
+describes (its switcher picks, per camera, the vision controller or the pose controller, with its gates and
+memory), ``sv`` its vision controller alone on every camera, ``gt_gate`` ours with the ground-truth
+visibility as the gate; ``vision_checkpoint=``, ``switcher_checkpoint=``, ``checkpoint=``, ``still_view=false``,
+``pose_memory=false``... override a part of the file (``EvaluateConfig.system_spec``). ``mv`` / ``sv_p`` are
+the ablations (default ``vision_checkpoint``: ``checkpoints/ablation_mv.pt`` / ``ablation_sv_p.pt``); all
+report the learned switcher's accuracy against ``gt_visible``.
 
 The blind cameras' figures (``per_controller.pose``) are the headline. Episodes run in
 parallel worlds; the env and the switcher are seeded from ``seed``, so every policy sees the same
@@ -33,6 +35,7 @@ starts and the same blind cameras.
     .venv/bin/python recipes/evaluate.py policy=tld env=sapien scenario=urban_city episodes=4
     .venv/bin/python recipes/evaluate.py env=sapien episodes=2 record=runs/ep.rrd video=runs/ep.mp4
     .venv/bin/python recipes/evaluate.py -m policy=ours,sv env=sapien scenario=garden,urban_city episodes=20
+    .venv/bin/python recipes/evaluate.py policy=ours env=sapien system=my_system.yaml still_view=false
 
 Writes ``<output_dir>/metrics.json`` and prints a table; with ``record=PATH.rrd`` / ``video=PATH.mp4``
 also the first episode (world 0) as a rerun recording / camera-mosaic MP4 (``pamc_torchrl.viz``).
@@ -50,20 +53,18 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import (HoldStill, LastSeenMemory, PoseController, RandomActions, TriangulationController,
                                   VirtualTracker, make_pose_actor)
 from pamc_torchrl.training import evaluate_config, evaluate_gated_system, load_pose_controller
-from pamc_torchrl.training.config import SHIPPED_MEMORY_POLICIES, EvaluateConfig, to_dict
+from pamc_torchrl.training.config import MEMORY_SYSTEMS, EvaluateConfig, to_dict
 from pamc_torchrl.evaluation import tracking_metrics
 from pamc_torchrl.modules.two_stage import TRACKER_NAMES, TwoStageTracker
 from pamc_torchrl.training.rollouts import make_base_env
 from torchrl.envs import InitTracker, TransformedEnv
 from pamc_torchrl.viz import fixed_map_layout, write_episode
-from pamc_torchrl.training.phase2 import ABLATION_POLICIES, POLICIES as VISION_POLICIES, evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import POLICIES as VISION_POLICIES, evaluate_system
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.validation import InvalidValueError, check_choice
 
 POLICIES: tuple[str, ...] = ("pose", "oracle", "hold_still", "random", "triangulation")
-ABLATION_CHECKPOINT = "checkpoints/ablation_{}.pt"
-"""Default ``vision_checkpoint`` of ``policy=mv`` / ``sv_p``."""
 TWO_STAGE_POLICIES: tuple[str, ...] = TRACKER_NAMES
 """Two-stage baselines (``env=sapien`` only): an OpenCV tracker per camera + the heuristic controller
 of :mod:`pamc_torchrl.modules.two_stage` drive *every* camera (no gate, no pose controller)."""
@@ -76,7 +77,7 @@ RANDOM_POLICY_SEED_OFFSET = 2
 def pose_side_factory(cfg: EvaluateConfig):
     """What drives the blind cameras, as a function of the env (with ``pose_memory``, wrapped in LastSeenMemory)."""
     side = _pose_side_factory(cfg)
-    if not cfg.uses_pose_memory():
+    if not cfg.pose_memory:
         return side
 
     def with_memory(env):
@@ -89,7 +90,7 @@ def pose_side_factory(cfg: EvaluateConfig):
 
 def _pose_side_factory(cfg: EvaluateConfig):
     if cfg.policy == "pose":
-        controller, _ = load_pose_controller(cfg.checkpoint, map_location=cfg.device)
+        controller, _ = load_pose_controller(cfg.pose_checkpoint(), map_location=cfg.device)
         controller.to(cfg.device)
         return lambda env: controller
     if cfg.policy == "oracle":
@@ -203,9 +204,9 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
 def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     """Runs the evaluation, writes ``metrics.json``, prints the table; returns the result."""
     check_choice("policy", cfg.policy, ALL_POLICIES)
-    if cfg.pose_memory is True and cfg.policy not in (*POLICIES, *SHIPPED_MEMORY_POLICIES):
+    if cfg.pose_memory is True and cfg.policy not in (*POLICIES, *MEMORY_SYSTEMS):
         raise InvalidValueError(f"pose_memory=true wraps the pose side; policy={cfg.policy} has none (allowed with: "
-                                f"{', '.join((*POLICIES, *SHIPPED_MEMORY_POLICIES))})")
+                                f"{', '.join((*POLICIES, *MEMORY_SYSTEMS))})")
     if cfg.switcher_threshold is not None and cfg.policy not in VISION_POLICIES:
         raise InvalidValueError(f"switcher_threshold={cfg.switcher_threshold} sets the learned switcher's threshold; "
                                 f"policy={cfg.policy} has none (allowed with: {', '.join(VISION_POLICIES)})")
@@ -215,20 +216,12 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     recording = cfg.record is not None or cfg.video is not None
     if cfg.policy in VISION_POLICIES and cfg.env != "sapien":
         raise InvalidValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
-    switcher_checkpoint = cfg.resolved_switcher_checkpoint()
+    spec = None
     if cfg.policy in VISION_POLICIES:
-        vision_checkpoint = cfg.vision_checkpoint
-        if cfg.policy in ABLATION_POLICIES and vision_checkpoint == EvaluateConfig.vision_checkpoint:
-            vision_checkpoint = ABLATION_CHECKPOINT.format(cfg.policy)  # the shipped ablation, not ours
-        metrics = evaluate_shipped_vision_system(
-            cfg.policy, vision_checkpoint, cfg.checkpoint, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
-            max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device, return_rollout=recording,
-            early_termination=cfg.early_termination, pose_memory=cfg.uses_pose_memory(),
-            switcher_checkpoint=switcher_checkpoint, consensus_deg=cfg.consensus_deg,
-            still_view_share=cfg.still_view_share if cfg.uses_still_view() else None,
-            switcher_threshold=cfg.switcher_threshold, still_view_lags=tuple(cfg.still_view_lags),
-            memory_start_at_aim=cfg.memory_start_at_aim, memory_after_horizon=cfg.memory_after_horizon,
-            onset_steps=cfg.onset_steps)
+        spec = cfg.system_spec()
+        metrics = evaluate_system(cfg.policy, spec, cfg.scenario, episodes=cfg.episodes, seed=cfg.seed,
+                                  max_steps=cfg.max_steps, num_cameras=cfg.num_cameras, device=cfg.device,
+                                  return_rollout=recording, early_termination=cfg.early_termination)
     else:
         metrics = evaluate_gated_system(
             pose_side_factory(cfg), cfg.scenario, episodes=cfg.episodes, num_cameras=cfg.num_cameras, seed=cfg.seed,
@@ -254,7 +247,8 @@ def evaluate(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.policy in VISION_POLICIES:
         result["switcher"] = {k: v for k, v in metrics.items()  # switcher_scores' figures (slivers too on SAPIEN)
                               if k.startswith("switcher_") or k in ("visible_fraction", "sliver_share")}
-        result["switcher_file"] = switcher_checkpoint or f"{cfg.vision_checkpoint}'s own"
+        result["switcher_file"] = spec.switcher_description()
+        result["system"] = spec.to_dict()  # the parts and settings that ran (the system file with the overrides)
         if "gate_specificity" in metrics:  # ours: the labels that drove the cameras (after the gates)
             result["gate"] = {k: v for k, v in metrics.items() if k.startswith("gate_")}
     out = Path(cfg.output_dir)

@@ -48,12 +48,12 @@ from pamc_torchrl.evaluation.atlas import (FrameSampler, plot_factor_curves, plo
                                            summarize, world_records, write_records_csv, BIN_NAMES)
 from pamc_torchrl.evaluation.metrics import tracking_metrics
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS
-from pamc_torchrl.modules.systems import make_gt_gate_policy, make_pose_side, make_shipped_policy, make_sv_policy
+from pamc_torchrl.modules.systems import make_pose_side
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
-from pamc_torchrl.training.config import SHIPPED_SWITCHER, merge_settings
-from pamc_torchrl.training.phase2 import load_vision_models
+from pamc_torchrl.training.config import merge_settings
+from pamc_torchrl.training.system import SYSTEM_FILE, compose_system, load_system_parts, load_system_spec
 from pamc_torchrl.training.rollouts import IMAGE_KEYS, deterministic_rollout, evaluate_gated_system, make_base_env
 from pamc_torchrl.validation import InvalidValueError, check_int
 from pamc_torchrl.viz.frames import step_frame
@@ -91,9 +91,7 @@ class FindFailuresConfig:
     sv: bool = False
     worst: int = 6
     frame_every: int = 25
-    vision_checkpoint: str = "checkpoints/vision_controller.pt"
-    pose_checkpoint: str = "checkpoints/pose_controller.pt"
-    switcher_checkpoint: str | None = SHIPPED_SWITCHER
+    system: str = SYSTEM_FILE
     num_threads: int = 2
     progress: bool = True
     scenario_modules: list[str] = field(default_factory=list)
@@ -169,11 +167,14 @@ def _worst_pictures(rollout, layout, frames: dict[int, torch.Tensor], records: l
 def batch_settings(cfg: FindFailuresConfig) -> dict[str, Any]:
     """What a cached batch must have been made with to be reused: the settings that change its records and the
     weight files' SHA-256."""
+    spec = load_system_spec(cfg.system)
     files = {name: file_sha256(path) if path and Path(path).is_file() else path
-             for name, path in (("vision", cfg.vision_checkpoint), ("pose", cfg.pose_checkpoint),
-                                ("switcher", cfg.switcher_checkpoint))}
+             for name, path in (("vision", spec.vision), ("pose", spec.pose), ("switcher", spec.switcher.file),
+                                *((f"switcher_member_{i}", m) for i, m in enumerate(spec.switcher.members)))}
+    system = {k: v for k, v in spec.to_dict().items() if k in ("gates", "memory")}
+    system["switcher_threshold"] = spec.switcher.threshold
     keep = ("max_steps", "num_cameras", "pose_env", "gt_gate", "sv", "worst", "frame_every")
-    return {**{k: getattr(cfg, k) for k in keep}, "files": files}
+    return {**{k: getattr(cfg, k) for k in keep}, "files": files, "system": system}
 
 
 def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, cache: Path) -> list[dict[str, Any]]:
@@ -185,20 +186,25 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
         if kept.get("settings") == settings:
             return kept["records"]
         print(f"{record_file} was made with other settings or weights: running it again")
-    vision, switcher, pose, env_kwargs = load_vision_models("ours", cfg.vision_checkpoint, cfg.pose_checkpoint,
-                                                            switcher_checkpoint=cfg.switcher_checkpoint)
+    spec = load_system_spec(cfg.system)
+    parts = load_system_parts(spec)
+    env_kwargs = parts.env_kwargs
     common = dict(num_envs=worlds, num_cameras=cfg.num_cameras, max_steps=cfg.max_steps, seed=seed,
                   early_termination=False)
     base = make_base_env("sapien", generator, **common, **env_kwargs)
     frames = FrameSampler(cfg.frame_every)
-    rollout = deterministic_rollout(base, make_shipped_policy(vision, switcher, pose, base), cfg.max_steps,
+    rollout = deterministic_rollout(base, compose_system(spec, base, parts), cfg.max_steps,
                                     exclude=IMAGE_KEYS, observe=frames)
     layout = base.world.state.layout
     rig = base.config.rig
     records = world_records(rollout, layout, generator=generator, fov_h_deg=rig.fov_h_deg, fov_v_deg=rig.fov_v_deg,
                             seed=seed)
     if cfg.pose_env:
-        side = lambda env: make_pose_side(pose, pose_memory=True, world=env.config)  # noqa: E731
+        memory = spec.memory
+
+        def side(env):  # the system's pose side (its memory; after its horizon the pose controller drives)
+            return make_pose_side(parts.pose, memory is not None, env.config,
+                                  None if memory is None else memory.start_at_aim)
         m = evaluate_gated_system(side, generator, episodes=worlds, num_cameras=cfg.num_cameras, seed=seed,
                                   max_steps=cfg.max_steps, env_kind="pose", switcher_mode="occlusion",
                                   early_termination=False)
@@ -207,8 +213,7 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
     references = {"gt_gate": cfg.gt_gate, "sv": cfg.sv}
     for name in (n for n, wanted in references.items() if wanted):  # the same worlds, rendered again
         ref_base = make_base_env("sapien", generator, **common, **env_kwargs)
-        policy = (make_gt_gate_policy(vision, switcher, pose, pose_memory=True, world=ref_base.config)
-                  if name == "gt_gate" else make_sv_policy(vision, switcher))
+        policy = compose_system(spec, ref_base, parts, variant=name)
         per_world = tracking_metrics(deterministic_rollout(ref_base, policy, cfg.max_steps,
                                                            exclude=IMAGE_KEYS))["per_world"]
         for r, e, s in zip(records, per_world["mean_error_deg"], per_world["success_rate"]):

@@ -46,7 +46,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import torch
@@ -57,7 +57,7 @@ from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
 from pamc_torchrl.modules import VisionController
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
-from pamc_torchrl.modules.systems import freeze, make_shipped_policy
+from pamc_torchrl.modules.systems import freeze
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import (
     file_sha256,
@@ -70,6 +70,7 @@ from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.plots import save_figure
 from pamc_torchrl.training.rollouts import make_base_env
 from pamc_torchrl.training.schedule import provenance
+from pamc_torchrl.training.system import SYSTEM_FILE, StillViewGateSpec, SystemParts, compose_system, load_system_spec
 from pamc_torchrl.training.switcher_training import (
     TrainSwitcherConfig,
     collect_switcher_data,
@@ -170,9 +171,14 @@ def run(cfg: TrainSwitcherConfig) -> dict:
         own = [own_switcher] if cfg.own_member else []
         return EnsembleSwitcher([*own, *joined, switcher], reduce=cfg.combine_with_own).eval()
 
+    # the shipped system's memory and gates drive, with this run's switcher
+    shipped = load_system_spec(Path(__file__).resolve().parents[1] / SYSTEM_FILE)
+    driving = replace(shipped, gates=replace(shipped.gates, still_view=(shipped.gates.still_view or StillViewGateSpec())
+                                             if c.still_view else None))
+
     def driver(switcher):
         def drive(env):
-            return make_shipped_policy(vision, switcher, pose, env, still_view=c.still_view)
+            return compose_system(driving, env, SystemParts(vision, switcher, pose, render))
         return drive
 
     def collect(name: str, scenario: str, worlds: int, seed: int, num_envs: int, drive) -> list[Path]:

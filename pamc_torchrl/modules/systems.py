@@ -1,7 +1,9 @@
 """The phase-2 systems as policies: the full system, its references and DAgger's behaviour policy.
 
 * :func:`make_phase2_policy`: ``SwitchGatedPolicy(vision=VisionController actor,
-  switcher=LearnedSwitcher, pose=frozen PoseController actor)``, the full system ("ours").
+  switcher=LearnedSwitcher, pose=frozen PoseController actor)``, the full system ("ours"), with its gates and
+  memory as arguments (the shipped system's are data: ``checkpoints/system.yaml``, built by
+  :func:`pamc_torchrl.load_system`).
 * :func:`make_sv_policy` (vision on every camera: SV and the MV / SV+P ablations) and
   :func:`make_gt_gate_policy` (ours with the ground-truth visibility as the gate).
 * :class:`DAggerPolicy`: the imitation warm start (not in the paper). It runs the gated policy,
@@ -21,7 +23,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.consensus import ConsensusGate
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE, StillViewGate
+from pamc_torchrl.modules.motion import STILL_VIEW_LAGS, StillViewGate
 from pamc_torchrl.modules.onset import OnsetGate
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
@@ -32,7 +34,7 @@ from pamc_torchrl.modules.vision import VisionController, make_vision_actor
 from pamc_torchrl.world.simulation import WorldConfig
 
 __all__ = ["POLICIES", "ABLATION_POLICIES", "FULL_SYSTEM_HEAD", "check_full_system_head", "DAggerPolicy", "freeze",
-           "make_phase2_policy", "make_shipped_policy", "make_pose_side", "make_sv_policy", "make_gt_gate_policy"]
+           "make_phase2_policy", "make_pose_side", "make_sv_policy", "make_gt_gate_policy"]
 
 POLICIES: tuple[str, ...] = ("ours", "sv", "gt_gate", "mv", "sv_p")
 """``ours``: vision controller + learned switcher + frozen pose controller; ``sv``: vision controller alone;
@@ -153,7 +155,7 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        pose: PoseController, *, pose_memory: bool = False,
                        world: WorldConfig | None = None, consensus_deg: float | None = None,
                        still_view_share: float | None = None, num_cameras: int | None = None,
-                       still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
+                       still_view_lags: Sequence[int] = STILL_VIEW_LAGS,
                        memory_start_at_aim: bool | None = None,
                        memory_after_horizon: str | None = None,
                        onset_steps: int | None = None, still_view_delta: float = 8.0) -> SwitchGatedPolicy:
@@ -192,17 +194,6 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon))
-
-
-def make_shipped_policy(vision: VisionController, switcher: TensorDictModuleBase, pose: PoseController, env, *,
-                        still_view: bool = True) -> SwitchGatedPolicy:
-    """The full system as shipped, for ``env`` (a base env or one wrapped in transforms): the pose side with
-    :class:`~pamc_torchrl.modules.memory.LastSeenMemory` and, unless ``still_view=False``, the switcher followed by
-    :class:`~pamc_torchrl.modules.motion.StillViewGate` (``SHIPPED_STILL_VIEW_SHARE``, ``SHIPPED_STILL_VIEW_LAGS``)."""
-    base = getattr(env, "base_env", env)
-    return make_phase2_policy(vision, switcher, pose, pose_memory=True, world=base.config,
-                              still_view_share=SHIPPED_STILL_VIEW_SHARE if still_view else None,
-                              num_cameras=base.num_cameras)
 
 
 class _FilledLike(TensorDictModuleBase):

@@ -10,12 +10,11 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from omegaconf import DictConfig, OmegaConf
 
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS, SHIPPED_STILL_VIEW_SHARE
 from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
@@ -23,6 +22,9 @@ from pamc_torchrl.validation import (InvalidValueError, check_choice, check_devi
                                      check_positive, check_seed)
 from pamc_torchrl.world.maps import import_scenario_modules
 from pamc_torchrl.world.scenarios import MAP_FILE_SUFFIXES, get_scenario
+
+if TYPE_CHECKING:
+    from pamc_torchrl.training.system import SystemSpec
 
 ENV_KINDS: tuple[str, ...] = ("pose", "sapien")
 """``env=`` / ``env.kind=`` values: the analytic pose env or the SAPIEN-rendered one."""
@@ -356,13 +358,18 @@ class EvaluateConfig:
         seed: env and switcher seed.
         num_cameras: cameras per world.
         max_steps: episode length.
-        checkpoint: the pose controller (``policy=pose``, and the pose side of ``policy=ours``).
-        vision_checkpoint: the vision controller + learned switcher (``policy=ours`` / ``sv`` / ``gt_gate``, ``env=sapien``).
-        switcher_checkpoint: a switcher file (``recipes/train_switcher.py``) used instead of the
-            vision-system file's own switcher; a crop switcher makes the env render its crop.
-            ``None``: the shipped :data:`SHIPPED_SWITCHER` for ``policy=ours`` with the shipped vision
-            controller (when the file exists), the vision file's own otherwise; ``own``: the vision
-            file's own (:meth:`resolved_switcher_checkpoint`).
+        system: the system file of ``policy=ours`` / ``gt_gate`` / ``sv`` (its parts and settings:
+            :mod:`pamc_torchrl.training.system`; default the shipped ``checkpoints/system.yaml``). The settings
+            below that are ``None`` by default take the file's value; set, they override it (:meth:`system_spec`).
+        checkpoint: the pose controller (``policy=pose``, and the pose side of ``ours`` / ``gt_gate``);
+            ``None``: the system file's.
+        vision_checkpoint: the vision-system file (vision controller + its own switcher) of ``ours`` / ``sv`` /
+            ``gt_gate`` in place of the system file's (its own switcher then, unless ``switcher_checkpoint``
+            says otherwise), or an ablation's (``mv`` / ``sv_p``); ``None``: the system file's (the ablations:
+            ``checkpoints/ablation_{policy}.pt``).
+        switcher_checkpoint: a switcher file (``recipes/train_switcher.py``) in place of the system file's
+            switcher; a crop switcher makes the env render its crop; ``own``: the vision file's own;
+            ``None``: the system file's.
         output_dir: ``metrics.json`` goes here.
         switcher: the random blind-camera draw.
         device: torch device.
@@ -374,8 +381,7 @@ class EvaluateConfig:
         pose_memory: where no camera of a world has seen for a few steps, aim every camera at the last
             seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`);
             only for policies with a pose side (``pose``, the baselines, ``ours``, ``gt_gate``).
-            ``None``: on for the shipped system (``ours``, ``gt_gate``: chosen on the validation
-            worlds), off for the phase-1 policies (:meth:`uses_pose_memory`).
+            ``None``: the system file's memory for ``ours`` / ``gt_gate``, off for the phase-1 policies.
         scenario_modules: modules (or ``.py`` files) that register maps and kinds, imported first;
             ``scenario=`` may name their maps, or be a map file (``.yaml`` / ``.json``).
         consensus_deg: ``policy=ours``: a camera the switcher calls seeing whose axis is this many
@@ -383,17 +389,18 @@ class EvaluateConfig:
             (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
         still_view: ``policy=ours``: a camera the switcher calls seeing whose view is the same as one of its
             last ``still_view_lags`` views is relabelled blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
-            ``None``: on for ``ours`` (the shipped system: chosen on the validation worlds), ``false``: off.
+            ``None``: as the system file says, ``false``: off, ``true``: on.
         still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
-            share of its pixels changed (0: none).
-        still_view_lags: the steps back the gate compares a view with (``SHIPPED_STILL_VIEW_LAGS``: 1 to 8).
+            share of its pixels changed (0: none); ``None``: the system file's (or the gate's default, 0).
+        still_view_lags: the steps back the gate compares a view with; ``None``: the system file's (or the
+            gate's default, 1 to 8).
         memory_start_at_aim: with the memory (``pose_memory``), start each episode from the point the cameras
-            aim at (``LastSeenMemory.start_at_aim``); ``None``: its default.
+            aim at (``LastSeenMemory.start_at_aim``); ``None``: the system file's (phase-1 policies: its default).
         memory_after_horizon: with the memory, who drives once no camera has seen the person for longer than its
             horizon: ``pose`` (the pose controller, the paper's rule) or ``vision`` (the vision controller searches;
-            the vision policies only); ``None``: ``pose``.
+            the vision policies only); ``None``: the system file's (phase-1 policies: ``pose``).
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
-            in place of the one stored in its file (``None``: the file's).
+            in place of the system file's (``None``: the file's, else the one stored in the switcher's file).
         onset_steps: ``policy=ours``: a camera is seeing only from this many consecutive "seeing" labels on
             (:class:`~pamc_torchrl.modules.onset.OnsetGate`, after the still-view gate); ``None``: off.
     """
@@ -405,8 +412,9 @@ class EvaluateConfig:
     seed: int = 0
     num_cameras: int = 4
     max_steps: int = 500
-    checkpoint: str = "checkpoints/pose_controller.pt"
-    vision_checkpoint: str = "checkpoints/vision_controller.pt"
+    system: str = "checkpoints/system.yaml"
+    checkpoint: str | None = None
+    vision_checkpoint: str | None = None
     switcher_checkpoint: str | None = None
     output_dir: str = "runs/evaluate"
     switcher: SwitcherSettings = field(default_factory=SwitcherSettings)
@@ -419,8 +427,8 @@ class EvaluateConfig:
     pose_memory: bool | None = None
     consensus_deg: float | None = None
     still_view: bool | None = None
-    still_view_share: float = SHIPPED_STILL_VIEW_SHARE
-    still_view_lags: list[int] = field(default_factory=lambda: list(SHIPPED_STILL_VIEW_LAGS))
+    still_view_share: float | None = None
+    still_view_lags: list[int] | None = None
     memory_start_at_aim: bool | None = None
     memory_after_horizon: str | None = None
     switcher_threshold: float | None = None
@@ -430,18 +438,24 @@ class EvaluateConfig:
         check_choice("env", self.env, ENV_KINDS)
         if self.consensus_deg is not None:
             check_float("consensus_deg", self.consensus_deg, minimum=1e-6)
-        check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
-        if not self.still_view_lags:
-            raise InvalidValueError("still_view_lags=[] must name one or more step counts >= 1, e.g. [1, 2]")
-        for i, lag in enumerate(self.still_view_lags):
-            check_int(f"still_view_lags[{i}]", lag, minimum=1, hint="steps back the view is compared with")
-        if self.memory_start_at_aim is not None and not self.uses_pose_memory():
+        if self.still_view_share is not None:
+            check_float("still_view_share", self.still_view_share, minimum=0.0, maximum=0.999)
+        if self.still_view_lags is not None:
+            if not self.still_view_lags:
+                raise InvalidValueError("still_view_lags=[] must name one or more step counts >= 1, e.g. [1, 2]")
+            for i, lag in enumerate(self.still_view_lags):
+                check_int(f"still_view_lags[{i}]", lag, minimum=1, hint="steps back the view is compared with")
+        for name in ("still_view_share", "still_view_lags"):
+            if getattr(self, name) is not None and self.still_view is False:
+                raise InvalidValueError(f"{name}={getattr(self, name)} sets StillViewGate, which still_view=false "
+                                        "turns off")
+        if self.memory_start_at_aim is not None and not self._may_use_memory():
             raise InvalidValueError(f"memory_start_at_aim={self.memory_start_at_aim} sets LastSeenMemory's start; "
                                     f"policy={self.policy} runs without it here (pose_memory={self.pose_memory}; "
-                                    "on by default for ours / gt_gate, pose_memory=true for the phase-1 policies)")
+                                    "the system file's for ours / gt_gate, pose_memory=true for the phase-1 policies)")
         if self.memory_after_horizon is not None:
             check_choice("memory_after_horizon", self.memory_after_horizon, MEMORY_AFTER_HORIZON)
-            if not self.uses_pose_memory():
+            if not self._may_use_memory():
                 raise InvalidValueError(f"memory_after_horizon={self.memory_after_horizon} sets what LastSeenMemory "
                                         f"does after its horizon; policy={self.policy} runs without it here "
                                         f"(pose_memory={self.pose_memory})")
@@ -453,6 +467,8 @@ class EvaluateConfig:
         if self.onset_steps is not None:
             check_int("onset_steps", self.onset_steps, minimum=1, hint="consecutive seeing labels a camera needs")
         for name, on in (("consensus_deg", self.consensus_deg is not None), ("still_view", self.still_view is True),
+                         ("still_view_share", self.still_view_share is not None),
+                         ("still_view_lags", self.still_view_lags is not None),
                          ("onset_steps", self.onset_steps is not None)):
             if on and self.policy != "ours":
                 raise InvalidValueError(f"{name}={getattr(self, name)} relabels the learned switcher's answers: "
@@ -465,32 +481,83 @@ class EvaluateConfig:
         check_device("device", self.device)
         check_int("num_threads", self.num_threads, minimum=1)
 
-    def resolved_switcher_checkpoint(self) -> str | None:
-        """The switcher file the evaluation uses (``None``: the vision file's own switcher)."""
-        if self.switcher_checkpoint == "own":
-            return None
+    def _may_use_memory(self) -> bool:
+        """Whether the pose side may run with LastSeenMemory: ``ours`` / ``gt_gate`` unless ``pose_memory=false``
+        (their system file says whether it does), the phase-1 policies with ``pose_memory=true``."""
+        if self.policy in MEMORY_SYSTEMS:
+            return self.pose_memory is not False
+        return self.pose_memory is True
+
+    def system_spec(self) -> SystemSpec:
+        """The :class:`~pamc_torchrl.training.system.SystemSpec` that ``policy=ours`` / ``gt_gate`` / ``sv`` / ``mv`` /
+        ``sv_p`` evaluate: ``system``'s file with this config's overrides.
+
+        ``vision_checkpoint`` replaces the vision file (and, unless ``switcher_checkpoint`` is set, the switcher by
+        that file's own); ``switcher_checkpoint`` (a file or ``own``) and ``switcher_threshold`` the switcher;
+        ``checkpoint`` the pose controller; ``pose_memory=false`` turns the memory off, ``true`` or a ``memory_*``
+        setting on; ``still_view=false`` the still-view gate off, ``true`` or a ``still_view_*`` setting on;
+        ``onset_steps`` and ``consensus_deg`` turn those gates on. An ablation (``mv`` / ``sv_p``) is its own file
+        (``vision_checkpoint``, default ``checkpoints/ablation_{policy}.pt``) with that file's switcher.
+
+        Raises:
+            SystemFileError: the system file is missing or invalid.
+        """
+        from dataclasses import replace
+
+        from pamc_torchrl.training.system import (OWN_SWITCHER, ConsensusGateSpec, GatesSpec, MemorySpec,
+                                                  OnsetGateSpec, StillViewGateSpec, SwitcherSpec, load_system_spec)
+
+        spec = load_system_spec(self.system)
+        switcher = spec.switcher
+        vision = spec.vision
+        if self.policy in ("mv", "sv_p"):
+            vision = self.vision_checkpoint or f"checkpoints/ablation_{self.policy}.pt"
+            switcher = SwitcherSpec(file=OWN_SWITCHER)
+            spec = replace(spec, gates=GatesSpec(), memory=None)
+        elif self.vision_checkpoint is not None and Path(self.vision_checkpoint).resolve() != Path(vision).resolve():
+            vision, switcher = self.vision_checkpoint, SwitcherSpec(file=OWN_SWITCHER)  # another vision: its own
         if self.switcher_checkpoint is not None:
-            return self.switcher_checkpoint
-        shipped = (self.policy == "ours" and self.vision_checkpoint == EvaluateConfig.vision_checkpoint
-                   and Path(SHIPPED_SWITCHER).is_file())
-        return SHIPPED_SWITCHER if shipped else None
+            switcher = SwitcherSpec(file=self.switcher_checkpoint)
+        if self.switcher_threshold is not None:
+            switcher = replace(switcher, threshold=self.switcher_threshold)
+        memory = spec.memory
+        if self.pose_memory is False:
+            memory = None
+        elif self.pose_memory is True or self.memory_start_at_aim is not None or self.memory_after_horizon is not None:
+            memory = memory or MemorySpec()
+            if self.memory_start_at_aim is not None:
+                memory = replace(memory, start_at_aim=self.memory_start_at_aim)
+            if self.memory_after_horizon is not None:
+                memory = replace(memory, after_horizon=self.memory_after_horizon)
+        gates = spec.gates
+        still = gates.still_view
+        if self.still_view is False:
+            still = None
+        elif self.still_view is True or self.still_view_share is not None or self.still_view_lags is not None:
+            still = still or StillViewGateSpec()
+            if self.still_view_share is not None:
+                still = replace(still, max_changed_share=self.still_view_share)
+            if self.still_view_lags is not None:
+                still = replace(still, lags=tuple(self.still_view_lags))
+        gates = replace(gates, still_view=still,
+                        onset=gates.onset if self.onset_steps is None else OnsetGateSpec(self.onset_steps),
+                        consensus=gates.consensus if self.consensus_deg is None
+                        else ConsensusGateSpec(self.consensus_deg))
+        return replace(spec, vision=vision, pose=self.checkpoint or spec.pose, switcher=switcher, gates=gates,
+                       memory=memory)
 
-    def uses_pose_memory(self) -> bool:
-        """Whether the pose side is wrapped in LastSeenMemory (``pose_memory``; ``None``: ours / gt_gate only)."""
-        return self.policy in SHIPPED_MEMORY_POLICIES if self.pose_memory is None else bool(self.pose_memory)
+    def pose_checkpoint(self) -> str:
+        """The pose controller's file: ``checkpoint``, else the system file's."""
+        if self.checkpoint is not None:
+            return self.checkpoint
+        from pamc_torchrl.training.system import load_system_spec
 
-    def uses_still_view(self) -> bool:
-        """Whether the switcher is wrapped in StillViewGate (``still_view``; ``None``: ours only)."""
-        return self.policy == "ours" if self.still_view is None else bool(self.still_view)
+        return load_system_spec(self.system).pose
 
 
-SHIPPED_SWITCHER = "checkpoints/switcher.pt"
-"""The shipped system's switcher file: a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on each
-camera's own view (checkpoints/switcher.yaml: its command, budget and choice)."""
-
-SHIPPED_MEMORY_POLICIES: tuple[str, ...] = ("ours", "gt_gate")
-"""The phase-2 systems with a pose side: it uses :class:`~pamc_torchrl.modules.memory.LastSeenMemory` by default
-(the shipped system); with the phase-1 policies, these are the ones ``pose_memory=true`` applies to."""
+MEMORY_SYSTEMS: tuple[str, ...] = ("ours", "gt_gate")
+"""The phase-2 systems with a pose side: their system file says whether it runs with
+:class:`~pamc_torchrl.modules.memory.LastSeenMemory`; with the phase-1 policies, ``pose_memory=true`` applies it."""
 
 
 def map_label(scenario: str) -> str:

@@ -1,6 +1,6 @@
 """Phase 2 of the paper, evaluated: the vision controller and the learned switcher on SAPIEN maps.
 
-* :func:`evaluate_vision_system` / :func:`evaluate_shipped_vision_system`: ``ours`` (full
+* :func:`evaluate_vision_system` / :func:`evaluate_system` (a system file's parts): ``ours`` (full
   system), ``sv`` (vision controller alone), ``gt_gate``, ``mv`` / ``sv_p`` on a SAPIEN map, with the
   paper's metrics and the switcher's accuracy against ``gt_visible``;
   :func:`switcher_accuracy`, :func:`phase2_batch_statistics`: the figures of a rollout / batch.
@@ -13,7 +13,6 @@ curve in :mod:`pamc_torchrl.training.plots`.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -22,12 +21,12 @@ from tensordict import TensorDictBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS
 from pamc_torchrl.modules.policy import VISION_SIDE
 from pamc_torchrl.modules.pose import PoseController
 from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, LearnedSwitcher
 from pamc_torchrl.modules.systems import (
     ABLATION_POLICIES,
+    FULL_SYSTEM_HEAD,
     POLICIES,
     DAggerPolicy,
     check_full_system_head,
@@ -48,6 +47,7 @@ from pamc_torchrl.training.checkpoint import (
     warm_start_vision_system,
 )
 from pamc_torchrl.training.plots import dagger_to_a2c_frames, plot_vision_curve
+from pamc_torchrl.training.system import SystemSpec, load_system_parts, policy_settings
 from pamc_torchrl.training.rollouts import (GATE_IMAGE_KEYS, IMAGE_KEYS, deterministic_rollout, make_base_env,
                                             make_tracking_env)
 
@@ -55,7 +55,7 @@ __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ABLATION_POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss",
     "make_phase2_policy", "make_sv_policy", "make_gt_gate_policy", "warm_start_vision_system",
     "freeze", "save_phase2_checkpoint", "resume_phase2", "export_vision_system", "load_vision_system",
-    "evaluate_vision_system", "evaluate_shipped_vision_system", "switcher_accuracy", "phase2_batch_statistics",
+    "evaluate_vision_system", "evaluate_system", "switcher_accuracy", "phase2_batch_statistics",
     "plot_vision_curve", "dagger_to_a2c_frames",
 ]
 
@@ -129,10 +129,11 @@ def evaluate_vision_system(
     pose_memory: bool = False,
     consensus_deg: float | None = None,
     still_view_share: float | None = None,
-    still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
+    still_view_lags: Sequence[int] | None = None,
     memory_start_at_aim: bool | None = None,
     memory_after_horizon: str | None = None,
     onset_steps: int | None = None,
+    still_view_delta: float | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -156,7 +157,8 @@ def evaluate_vision_system(
         still_view_share: ``ours``: relabel a seeing camera whose view changed on at most this share of its
             pixels since one of its last few views as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
             ``None``: off.
-        still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with).
+        still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with; ``None``: its
+            default); ``still_view_delta``: its ``delta`` (``None``: its default).
         memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
         memory_after_horizon: with ``pose_memory``, who drives once nobody has seen the person for longer than the
             memory's horizon (:data:`~pamc_torchrl.modules.memory.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
@@ -187,11 +189,12 @@ def evaluate_vision_system(
             raise ValueError(f"{name}={value} relabels the learned switcher's answers: policy='ours' "
                              f"only, got policy={policy_name!r}")
     if policy_name == "ours":
+        gate = {k: v for k, v in (("still_view_lags", still_view_lags), ("still_view_delta", still_view_delta))
+                if v is not None}
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
-                                    num_cameras=num_cameras, still_view_lags=still_view_lags,
-                                    memory_start_at_aim=memory_start_at_aim,
-                                    memory_after_horizon=memory_after_horizon, onset_steps=onset_steps)
+                                    num_cameras=num_cameras, memory_start_at_aim=memory_start_at_aim,
+                                    memory_after_horizon=memory_after_horizon, onset_steps=onset_steps, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
@@ -213,84 +216,34 @@ def evaluate_vision_system(
     return (metrics, rollout) if return_rollout else metrics
 
 
-def evaluate_shipped_vision_system(policy_name: str, vision_checkpoint: str | os.PathLike,
-                                   pose_checkpoint: str | os.PathLike, scenario: str, *, episodes: int, seed: int,
-                                   max_steps: int, num_cameras: int, device: str | torch.device = "cpu",
-                                   return_rollout: bool = False, early_termination: bool | None = None,
-                                   pose_memory: bool = False, switcher_checkpoint: str | os.PathLike | None = None,
-                                   consensus_deg: float | None = None, still_view_share: float | None = None,
-                                   switcher_threshold: float | None = None,
-                                   still_view_lags: Sequence[int] = SHIPPED_STILL_VIEW_LAGS,
-                                   memory_start_at_aim: bool | None = None,
-                                   memory_after_horizon: str | None = None,
-                                   onset_steps: int | None = None,
-                                   ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
-    """:func:`evaluate_vision_system` with the models of checkpoint files (``recipes/evaluate.py``).
-
-    ``switcher_checkpoint``: a switcher file (:func:`~pamc_torchrl.training.checkpoint.save_switcher`,
-    e.g. ``recipes/train_switcher.py``'s crop switcher) that replaces the vision-system file's own
-    switcher; the env then renders the crop it reads. ``switcher_threshold``: the probability above which the
-    switcher says "visible", in place of the one stored in its file.
-
-    The images are rendered as the vision controller was trained: its ``image_size``, and the
-    shader and shadows of the training settings stored in the file. ``early_termination`` is the
-    env's rule (``None``: the map's default, off on the test maps; ``False`` on random_room makes
-    a validation set whose episodes, like the test maps', run on after the target is lost).
-    """
-    vision, switcher, pose, kwargs = load_vision_models(policy_name, vision_checkpoint, pose_checkpoint, device=device,
-                                                        switcher_checkpoint=switcher_checkpoint,
-                                                        switcher_threshold=switcher_threshold)
-    kwargs["early_termination"] = early_termination
-    return evaluate_vision_system(policy_name, vision, switcher, pose, scenario,
-                                  episodes=episodes, seed=seed, max_steps=max_steps, num_cameras=num_cameras,
-                                  env_kwargs=kwargs, device=device, return_rollout=return_rollout,
-                                  pose_memory=pose_memory, consensus_deg=consensus_deg,
-                                  still_view_share=still_view_share, still_view_lags=still_view_lags,
-                                  memory_start_at_aim=memory_start_at_aim,
-                                  memory_after_horizon=memory_after_horizon, onset_steps=onset_steps)
-
-
-def load_vision_models(policy_name: str, vision_checkpoint: str | os.PathLike, pose_checkpoint: str | os.PathLike, *,
-                       device: str | torch.device = "cpu", switcher_checkpoint: str | os.PathLike | None = None,
-                       switcher_threshold: float | None = None,
-                       ) -> tuple[VisionController, LearnedSwitcher, PoseController | None, dict[str, Any]]:
-    """The models of a phase-2 system's files, on ``device``, and the SAPIEN env settings they were trained under.
+def evaluate_system(policy_name: str, spec: SystemSpec, scenario: str, *, episodes: int, seed: int, max_steps: int,
+                    num_cameras: int, device: str | torch.device = "cpu", return_rollout: bool = False,
+                    early_termination: bool | None = None,
+                    ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
+    """:func:`evaluate_vision_system` of a system's files and settings (``recipes/evaluate.py``).
 
     Args:
-        policy_name: one of :data:`POLICIES` (``ours`` / ``gt_gate`` also load the frozen pose controller;
-            ``mv`` / ``sv_p`` read the file's ablation head).
-        vision_checkpoint: the vision-system file (vision controller and its own switcher).
-        pose_checkpoint: the pose controller's file.
-        device: torch device.
-        switcher_checkpoint: a switcher file that replaces the vision file's own switcher (the env then
-            renders the crop it reads, if any).
-        switcher_threshold: the probability above which the switcher says "visible" (``None``: its file's).
+        policy_name: ``ours`` (the system ``spec`` describes: its switcher, gates and memory), ``gt_gate`` (its
+            parts and memory, the ground-truth visibility as the gate), ``sv`` (its vision controller and
+            switcher), or ``mv`` / ``sv_p`` (``spec.vision`` is that ablation's file, evaluated as SV).
+        spec: the system (:func:`~pamc_torchrl.training.system.load_system_spec`, with any overrides).
+        scenario, episodes, seed, max_steps, num_cameras, device, return_rollout: see :func:`evaluate_vision_system`.
+        early_termination: the env's rule (``None``: the map's default, off on the test maps; ``False`` on
+            random_room makes a validation set whose episodes, like the test maps', run on after the target is lost).
 
-    Returns:
-        ``(vision, switcher, pose, env_kwargs)``: ``pose`` is ``None`` for ``sv``, ``mv`` and ``sv_p``;
-        ``env_kwargs`` are :class:`~pamc_torchrl.envs.SapienTrackingEnv` arguments (``resolution``: the vision
-        controller's ``image_size``; the training settings' ``shader`` and ``shadows``; ``crop_zoom`` where the
-        switcher reads a crop).
+    The images are rendered as the vision controller was trained: its ``image_size``, and the shader and shadows
+    of the training settings stored in its file; a switcher that reads a crop makes the env render it.
     """
-    head = policy_name if policy_name in ABLATION_POLICIES else "own"
-    vision, switcher, data = load_vision_system(vision_checkpoint, map_location=device, head=head)
-    pose = None
-    if policy_name in ("ours", "gt_gate"):
-        from pamc_torchrl.training.checkpoint import load_pose_controller
-
-        pose, _ = load_pose_controller(pose_checkpoint, map_location=device)
-        freeze(pose.to(device))
-    env_settings = dict(data.get("config", {}).get("env", {}))
-    kwargs = {"resolution": tuple(vision.config.image_size), "shader": env_settings.get("shader", "minimal"),
-              "shadows": bool(env_settings.get("shadows", False))}
-    if switcher_checkpoint is not None:
-        from pamc_torchrl.training.checkpoint import load_switcher
-
-        switcher, _ = load_switcher(switcher_checkpoint, map_location=device, vision_checkpoint=vision_checkpoint)
-        if getattr(switcher, "crop_zoom", None) is not None:  # a CropSwitcher, or an ensemble with one
-            kwargs["crop_zoom"] = switcher.crop_zoom
-    if switcher_threshold is not None:
-        if not 0.0 < float(switcher_threshold) < 1.0:
-            raise ValueError(f"switcher_threshold={switcher_threshold} must be in (0, 1)")
-        switcher.threshold = float(switcher_threshold)
-    return vision.to(device), switcher.to(device), pose, kwargs
+    if policy_name not in POLICIES:
+        raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
+    head = policy_name if policy_name in ABLATION_POLICIES else FULL_SYSTEM_HEAD
+    parts = load_system_parts(spec, device=device, head=head, with_pose=policy_name in ("ours", "gt_gate"))
+    settings = policy_settings(spec)
+    if policy_name == "gt_gate":  # the spec's memory; its gates relabel the switcher's answers, which gt_gate ignores
+        settings = {k: v for k, v in settings.items() if k.startswith(("pose_memory", "memory_"))}
+    elif policy_name != "ours":  # the vision controller on every camera: no pose side
+        settings = {}
+    env_kwargs = {**parts.env_kwargs, "early_termination": early_termination}
+    return evaluate_vision_system(policy_name, parts.vision, parts.switcher, parts.pose, scenario, episodes=episodes,
+                                  seed=seed, max_steps=max_steps, num_cameras=num_cameras, env_kwargs=env_kwargs,
+                                  device=device, return_rollout=return_rollout, **settings)

@@ -92,11 +92,15 @@ class SwitcherSpec:
     threshold: float | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.members, (str, bytes)) or not hasattr(self.members, "__iter__"):
+            raise SystemFileError(f"switcher.members={self.members!r} is not allowed: expected a list of file paths")
         object.__setattr__(self, "members", tuple(self.members))
         if self.file is not None:
             _check_path("switcher.file", self.file)
+            object.__setattr__(self, "file", os.fspath(self.file))
         for i, member in enumerate(self.members):
             _check_path(f"switcher.members[{i}]", member)
+        object.__setattr__(self, "members", tuple(os.fspath(m) for m in self.members))
         if (self.file is None) == (not self.members):
             raise SystemFileError(f"switcher.file={self.file!r} with switcher.members={list(self.members)!r} is not "
                                   "allowed: name either one switcher file (or 'own') or two or more members")
@@ -191,6 +195,13 @@ class GatesSpec:
     onset: OnsetGateSpec | None = None
     consensus: ConsensusGateSpec | None = None
 
+    def __post_init__(self) -> None:
+        for name, kind in (("still_view", StillViewGateSpec), ("onset", OnsetGateSpec),
+                           ("consensus", ConsensusGateSpec)):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, (kind, dict)):  # a dict: a file's section, read next
+                raise SystemFileError(f"gates.{name}={value!r} is not allowed: expected a {kind.__name__} or None")
+
 
 @dataclass(frozen=True)
 class MemorySpec:
@@ -238,6 +249,8 @@ class SystemSpec:
     def __post_init__(self) -> None:
         _check_path("vision", self.vision)
         _check_path("pose", self.pose)
+        object.__setattr__(self, "vision", os.fspath(self.vision))
+        object.__setattr__(self, "pose", os.fspath(self.pose))
         for name, kind in (("switcher", SwitcherSpec), ("gates", GatesSpec)):
             if not isinstance(getattr(self, name), kind):
                 raise SystemFileError(f"{name}={getattr(self, name)!r} is not allowed: expected a {kind.__name__}")
@@ -255,12 +268,17 @@ class SystemSpec:
             data["gates"]["still_view"]["lags"] = list(self.gates.still_view.lags)
         return data
 
+    def switcher_description(self) -> str:
+        """Which switcher runs: its file, its members' combination, or ``"<vision file>'s own"``."""
+        own = self.switcher.file == OWN_SWITCHER and not self.switcher.members
+        return f"{self.vision}'s own" if own else self.switcher.describe()
+
     def describe(self) -> str:
         """One line naming the parts (for tables and recordings)."""
         g = self.gates
         gates = [name for name, on in (("StillViewGate", g.still_view), ("OnsetGate", g.onset),
                                        ("ConsensusGate", g.consensus)) if on is not None]
-        return (f"vision controller ({self.vision}) + switcher ({self.switcher.describe()})"
+        return (f"vision controller ({self.vision}) + switcher ({self.switcher_description()})"
                 + (f" with {' + '.join(gates)}" if gates else "")
                 + f" + pose controller ({self.pose})" + (" with LastSeenMemory" if self.memory is not None else ""))
 
@@ -295,8 +313,8 @@ def _section(cls: type, data: Any, where: str, source: str) -> Any:
     unknown = [k for k in data if k not in allowed]
     if unknown:
         prefix = f"{where}." if where else ""
-        raise SystemFileError(f"{source}: {prefix}{unknown[0]} is not a field of a system file"
-                              f"{' ' + where + ' section' if where else ''}: allowed: {', '.join(allowed)}")
+        raise SystemFileError(f"{source}: {prefix}{unknown[0]} is not a field of {where or 'a system file'}: "
+                              f"allowed: {', '.join(allowed)}")
     try:
         return cls(**data)
     except SystemFileError as err:
@@ -328,6 +346,10 @@ def load_system_spec(path: str | os.PathLike) -> SystemSpec:
     if not isinstance(data, dict):
         raise SystemFileError(f"{source} holds {type(data).__name__}, not a mapping with the fields "
                               "vision, pose, switcher, gates, memory, description")
+    allowed = [f.name for f in fields(SystemSpec) if f.name != "source"]
+    unknown = [k for k in data if k not in allowed]
+    if unknown:
+        raise SystemFileError(f"{source}: {unknown[0]} is not a field of a system file: allowed: {', '.join(allowed)}")
     for name in ("vision", "pose"):
         if name not in data:
             raise SystemFileError(f"{source}: {name} is missing: name the {name} file (relative to {path.parent})")

@@ -7,9 +7,10 @@ resolution: 80          # images are resolution x resolution (authors: 80x80)
 max_steps: 500          # one full episode
 seed: 0
 shader: minimal         # minimal (fast on a CPU) | default
-vision_checkpoint: checkpoints/vision_controller.pt
-switcher_checkpoint: checkpoints/switcher.pt   # the shipped switcher, used when trained on vision_checkpoint's features; null: its own
-pose_checkpoint: checkpoints/pose_controller.pt
+system_file: checkpoints/system.yaml   # the full system's parts and settings (pamc_torchrl.load_system)
+vision_checkpoint: null  # a vision-system file in place of the system file's (its switcher kept when it can run beside it, else its own)
+switcher_checkpoint: null   # a switcher file in place of the system file's; own: the vision file's own
+pose_checkpoint: null    # the pose controller in place of the system file's (full, phase1)
 output_dir: outputs/demo/${now:%Y-%m-%d_%H-%M-%S}
 record: true            # demo_<map>.rrd (rerun)
 video: true             # demo_<map>.mp4

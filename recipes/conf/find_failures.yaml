@@ -18,9 +18,7 @@ gt_gate: false          # also ours with the ground-truth gate (one more SAPIEN 
 sv: false               # also SV, the vision controller alone on every camera (one more SAPIEN run)
 worst: 6                # worst worlds drawn in worst_worlds.png
 frame_every: 25         # steps between the kept camera images (the worst worlds' pictures are drawn from them)
-vision_checkpoint: checkpoints/vision_controller.pt
-pose_checkpoint: checkpoints/pose_controller.pt
-switcher_checkpoint: checkpoints/switcher.pt   # null: the vision file's own switcher
+system: checkpoints/system.yaml   # the system that runs (its parts and settings; pamc_torchrl.load_system)
 num_threads: 2
 progress: true
 scenario_modules: []     # modules (or .py files) that register your maps

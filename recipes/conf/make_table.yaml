@@ -31,10 +31,11 @@ fresh_draw:             # the test of generalisation: new worlds each release fr
 
 rows:
   - {name: ours, label: Ours, env: sapien,
-     requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher.pt],
-     args: {switcher_checkpoint: checkpoints/switcher.pt, still_view: true},
-     note: "the full system: vision controller + switcher + pose controller (with LastSeenMemory: evaluate.py pose_memory=null); the switcher is the min of two mask switchers that count the person's pixels in the camera's own view (checkpoints/switcher.yaml), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind: evaluate.py still_view=null)"}
-  - {name: sv, label: SV, env: sapien, requires: [checkpoints/vision_controller.pt],
+     requires: [checkpoints/system.yaml, checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher.pt],
+     args: {system: checkpoints/system.yaml},
+     note: "the full system as checkpoints/system.yaml names it: vision controller + switcher + pose controller with LastSeenMemory; the switcher is the min of two mask switchers that count the person's pixels in the camera's own view (checkpoints/switcher.yaml), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind)"}
+  - {name: sv, label: SV, env: sapien, requires: [checkpoints/system.yaml, checkpoints/vision_controller.pt, checkpoints/switcher.pt],
+     args: {system: checkpoints/system.yaml},
      note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}
   - {name: mv, label: MV, env: sapien, requires: [checkpoints/ablation_mv.pt],
      note: "multi view: all cameras' vision features fused by a one-layer Bi-GRU, no switcher; the full system's phase-2 schedule (train_vision.py schedule=full env.scenario=families model.head=mv, 296k world-steps, equal budget) but imitating on every camera-step"}
@@ -49,8 +50,9 @@ rows:
   - {name: dasiamrpn, label: DaSiam, env: sapien, evaluable: false,
      unavailable: "OpenCV's DaSiamRPN needs ONNX weight files that cannot be downloaded on these machines"}
   - {name: gt_gate, label: "Ours (GT gate)", env: sapien, reference: true,
-     requires: [checkpoints/vision_controller.pt, checkpoints/pose_controller.pt],
-     note: "ours with the ground-truth visibility as the switcher (with LastSeenMemory, as Ours)"}
+     requires: [checkpoints/system.yaml, checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher.pt],
+     args: {system: checkpoints/system.yaml},
+     note: "ours with the ground-truth visibility as the switcher (with LastSeenMemory, as Ours; the system's switcher runs for its accuracy)"}
   - {name: oracle, label: Oracle, env: pose, reference: true,
      note: "VirtualTracker (ground truth) on every camera: the upper bound"}
   - {name: triangulation, label: Triangulation, env: pose, reference: true,

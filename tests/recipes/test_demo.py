@@ -60,8 +60,9 @@ def test_demo_default_system(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "system: " in printed and "Mean Error (deg)" in printed and f"rerun {out / 'demo_garden.rrd'}" in printed
     assert result["system"] == demo.resolve_system(demo.DemoConfig())
-    if result["system"] == "full" and Path(demo.DemoConfig().switcher_checkpoint).is_file():
-        assert "switcher (checkpoints/switcher.pt)" in result["system_description"]  # the shipped one
+    if result["system"] == "full":  # checkpoints/system.yaml's parts
+        assert "switcher (checkpoints/switcher.pt) with StillViewGate" in result["system_description"]
+        assert "with LastSeenMemory" in result["system_description"]
 
 
 def test_demo_phase1_system(tmp_path):

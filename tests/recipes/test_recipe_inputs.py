@@ -79,19 +79,28 @@ def test_valid_overrides_pass_through():
     assert cfg.episodes == 3 and cfg.switcher.mode == "step"
 
 
-def test_ours_evaluates_with_the_shipped_switcher_unless_told_otherwise(tmp_path, monkeypatch):
-    from pamc_torchrl.training.config import SHIPPED_SWITCHER, EvaluateConfig
+def test_ours_evaluates_the_system_files_switcher_unless_told_otherwise(tmp_path):
+    from pamc_torchrl.training.config import EvaluateConfig
+    from pamc_torchrl.training.system import SystemFileError
 
-    monkeypatch.chdir(tmp_path)
-    assert EvaluateConfig(policy="ours").resolved_switcher_checkpoint() is None  # no shipped file here
-    (tmp_path / SHIPPED_SWITCHER).parent.mkdir(parents=True)
-    (tmp_path / SHIPPED_SWITCHER).write_bytes(b"")
-    assert EvaluateConfig(policy="ours").resolved_switcher_checkpoint() == SHIPPED_SWITCHER
-    assert EvaluateConfig(policy="ours", switcher_checkpoint="own").resolved_switcher_checkpoint() is None
-    assert EvaluateConfig(policy="ours", switcher_checkpoint="x.pt").resolved_switcher_checkpoint() == "x.pt"
-    # another vision controller, or another policy: the vision file's own switcher
-    assert EvaluateConfig(policy="ours", vision_checkpoint="mine.pt").resolved_switcher_checkpoint() is None
-    assert EvaluateConfig(policy="gt_gate").resolved_switcher_checkpoint() is None
+    spec = EvaluateConfig(policy="ours").system_spec()
+    assert spec.switcher.file == "checkpoints/switcher.pt" and spec.switcher_description() == spec.switcher.file
+    assert EvaluateConfig(policy="ours", switcher_checkpoint="own").system_spec().switcher.file == "own"
+    assert EvaluateConfig(policy="ours", switcher_checkpoint="x.pt").system_spec().switcher.file == "x.pt"
+    threshold = EvaluateConfig(policy="ours", switcher_threshold=0.7).system_spec().switcher
+    assert threshold.file == "checkpoints/switcher.pt" and threshold.threshold == 0.7
+    # another vision controller: its own switcher (unless one is named), the file's gates and memory
+    mine = EvaluateConfig(policy="ours", vision_checkpoint="mine.pt").system_spec()
+    assert (mine.vision, mine.switcher.file, mine.switcher_description()) == ("mine.pt", "own", "mine.pt's own")
+    assert mine.gates == spec.gates and mine.memory == spec.memory
+    assert EvaluateConfig(policy="ours", vision_checkpoint="checkpoints/vision_controller.pt").system_spec() == spec
+    assert EvaluateConfig(policy="ours", checkpoint="p.pt").system_spec().pose == "p.pt"
+    # the ablations: their own file, with its own switcher, no gates, no memory
+    mv = EvaluateConfig(policy="mv").system_spec()
+    assert (mv.vision, mv.switcher.file, mv.memory, mv.gates.still_view) == ("checkpoints/ablation_mv.pt", "own", None,
+                                                                              None)
+    with pytest.raises(SystemFileError, match="system file .*nowhere.yaml' does not exist"):
+        EvaluateConfig(policy="ours", system=str(tmp_path / "nowhere.yaml")).system_spec()
 
 
 def _run(recipe: str, *overrides: str) -> subprocess.CompletedProcess:

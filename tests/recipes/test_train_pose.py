@@ -62,21 +62,24 @@ def test_evaluate_onset_gate_is_for_ours_only():
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "onset_steps=0"]))
 
 
-def test_evaluate_still_view_gate_is_on_for_ours_only():
+def test_evaluate_still_view_gate_is_the_system_files_and_for_ours_only():
+    from pamc_torchrl.training.system import StillViewGateSpec
+
     cfg = evaluate_config(_compose("evaluate", []))
-    assert cfg.still_view is None and cfg.still_view_share == 0.0 and not cfg.uses_still_view()  # policy=pose
-    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien"])).uses_still_view()
-    assert not evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view=false"])).uses_still_view()
-    assert not evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien"])).uses_still_view()
+    assert cfg.still_view is None and cfg.still_view_share is None and cfg.still_view_lags is None  # the file's
+    shipped = StillViewGateSpec(max_changed_share=0.0, lags=(1, 2, 3, 4, 5, 6, 7, 8), delta=8.0)
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien"])).system_spec().gates.still_view == shipped
+    off = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view=false"])).system_spec()
+    assert off.gates.still_view is None and off.memory is not None  # only the gate is off
     with pytest.raises(ValueError, match="still_view=True relabels .* policy=ours only, got policy=gt_gate"):
         evaluate_config(_compose("evaluate", ["policy=gt_gate", "env=sapien", "still_view=true"]))
     with pytest.raises(ValueError, match="still_view_share"):
         evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_share=1.5"]))
-    from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_LAGS
-
-    assert tuple(cfg.still_view_lags) == SHIPPED_STILL_VIEW_LAGS
+    with pytest.raises(ValueError, match="still_view_share=0.1 sets StillViewGate, which still_view=false turns off"):
+        evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view=false", "still_view_share=0.1"]))
     lags = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "still_view_lags=[1,2,3]"]))
     assert lags.still_view_lags == [1, 2, 3]
+    assert lags.system_spec().gates.still_view == StillViewGateSpec(0.0, (1, 2, 3), 8.0)
     for bad, match in (("[0]", r"still_view_lags\[0\]=0"), ("[]", "still_view_lags=\\[\\]")):
         with pytest.raises(ValueError, match=match):
             evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", f"still_view_lags={bad}"]))
@@ -85,7 +88,7 @@ def test_evaluate_still_view_gate_is_on_for_ours_only():
 def test_evaluate_memory_start_at_aim_needs_the_memory():
     assert evaluate_config(_compose("evaluate", [])).memory_start_at_aim is None
     cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_start_at_aim=true"]))
-    assert cfg.memory_start_at_aim is True and cfg.uses_pose_memory()
+    assert cfg.memory_start_at_aim is True and cfg.system_spec().memory.start_at_aim is True
     assert evaluate_config(_compose("evaluate", ["policy=triangulation", "pose_memory=true",
                                                  "memory_start_at_aim=false"])).memory_start_at_aim is False
     with pytest.raises(ValueError, match="memory_start_at_aim=True .* policy=triangulation runs without it"):
@@ -231,12 +234,10 @@ def test_evaluate_pose_memory_acts_only_where_nobody_sees(tmp_path):
 
 
 @pytest.mark.parametrize(("policy", "setting", "expected"), [
-    ("ours", "null", True), ("gt_gate", "null", True), ("pose", "null", False), ("sv", "null", False),
-    ("ours", "false", False), ("pose", "true", True)])
-def test_the_shipped_system_uses_the_pose_memory_by_default(policy, setting, expected):
-    env = "sapien" if policy in ("ours", "gt_gate", "sv") else "pose"
-    cfg = evaluate_config(_compose("evaluate", [f"policy={policy}", f"env={env}", f"pose_memory={setting}"]))
-    assert cfg.uses_pose_memory() is expected
+    ("ours", "null", True), ("gt_gate", "null", True), ("ours", "false", False), ("gt_gate", "false", False)])
+def test_the_shipped_system_uses_the_pose_memory_of_its_file(policy, setting, expected):
+    cfg = evaluate_config(_compose("evaluate", [f"policy={policy}", "env=sapien", f"pose_memory={setting}"]))
+    assert (cfg.system_spec().memory is not None) is expected
 
 
 def test_evaluate_pose_memory_needs_a_pose_side():

@@ -17,11 +17,22 @@ from pamc_torchrl.modules.baselines import KEEP_STILL
 from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.training import export_pose_controller
 from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher, load_vision_system
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system
+from pamc_torchrl.training.system import SwitcherSpec, SystemFileError, SystemSpec
 from pamc_torchrl.training.switcher_training import fit_switcher, load_switcher_data, train_switcher_config
 from pamc_torchrl.validation import InvalidValueError
 from recipe_loading import load_recipe
 from weights import same_weights
+
+
+def _evaluate_files(policy: str, vision, pose, scenario: str, *, switcher_checkpoint=None,
+                                   switcher_threshold=None, **kwargs):
+    """``evaluate_system`` of a system of these files: the switcher's file (or the vision file's own), no gates,
+    no memory."""
+    switcher = SwitcherSpec(file=str(switcher_checkpoint) if switcher_checkpoint is not None else "own",
+                            threshold=switcher_threshold)
+    return evaluate_system(policy, SystemSpec(vision=str(vision), pose=str(pose), switcher=switcher), scenario,
+                           **kwargs)
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("sapien") is None, reason="needs sapien")
 
@@ -92,7 +103,7 @@ def test_collects_fits_exports_and_continues(tmp_path):
     assert summary["budget"]["training_world_steps"] == 36
 
     # the evaluation renders the crop and uses the file's switcher
-    metrics = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
+    metrics = _evaluate_files("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
                                              num_cameras=2, return_rollout=True,
                                              switcher_checkpoint=tmp_path / "export" / "crop_switcher.pt")
     result, rollout = metrics
@@ -111,7 +122,7 @@ def test_collects_fits_exports_and_continues(tmp_path):
     assert isinstance(ensemble, EnsembleSwitcher) and ensemble.reduce == "mean"
     assert same_weights(ensemble.members[1], switcher)  # the same fitted weights as the crop-only export
     _, own, _ = load_vision_system(vision)
-    _, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
+    _, rollout = _evaluate_files("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
                                                 num_cameras=2, return_rollout=True,
                                                 switcher_checkpoint=tmp_path / "export" / "ensemble.pt")
     crop, psi = rollout[keys.CROP][0, :1], rollout[keys.VISION_FEATURES][0, :1]
@@ -238,12 +249,12 @@ def test_an_evaluation_can_set_the_switchers_threshold(tmp_path):
     vision, pose = _system(tmp_path)  # an untrained own switcher: probabilities near 0.5
     kwargs = dict(episodes=1, seed=0, max_steps=3, num_cameras=2, return_rollout=True)
     for threshold, label in ((0.999, 0.0), (0.001, 1.0)):
-        metrics, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room",
+        metrics, rollout = _evaluate_files("ours", vision, pose, "random_room",
                                                           switcher_threshold=threshold, **kwargs)
         assert rollout[keys.SWITCH_LABEL].eq(label).all(), threshold
         assert metrics["switcher_recall"] == label  # the switcher's own figures use the same threshold
-    with pytest.raises(ValueError, match="switcher_threshold=1.0 must be in"):
-        evaluate_shipped_vision_system("ours", vision, pose, "random_room", switcher_threshold=1.0, **kwargs)
+    with pytest.raises(SystemFileError, match=r"switcher.threshold=1.0 is not allowed: expected a number in \(0, 1"):
+        _evaluate_files("ours", vision, pose, "random_room", switcher_threshold=1.0, **kwargs)
 
 
 def test_fit_refuses_one_class_data_and_missing_validation():
@@ -419,7 +430,7 @@ def test_mask_model_learns_from_kept_views_and_joins_the_exported_ensemble(tmp_p
     assert manifest["what"].startswith("ensemble (min of the 1 learned switcher(s) of ")
 
     _, own, _ = load_vision_system(vision)
-    _, rollout = evaluate_shipped_vision_system("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
+    _, rollout = _evaluate_files("ours", vision, pose, "random_room", episodes=1, seed=0, max_steps=4,
                                                 num_cameras=2, return_rollout=True, switcher_checkpoint=cfg.export_path)
     pixels, psi = rollout[keys.PIXELS][0, :1], rollout[keys.VISION_FEATURES][0, :1]
     expected = (torch.sigmoid(own.logit(psi)) + torch.sigmoid(ensemble.members[1].logit(pixels))) / 2

@@ -66,17 +66,108 @@ def test_load_system_is_the_composition_the_file_describes():
     assert (got.get(keys.SWITCH_LABEL) == 0).any() and (got.get(keys.SWITCH_LABEL) == 1).any()  # both sides drove
 
 
-@pytest.mark.sapien
-def test_load_system_is_make_shipped_policy():  # the old route, before it goes
-    from pamc_torchrl.modules.systems import make_shipped_policy
 
-    vision, _, _ = load_vision_system(CHECKPOINTS / "vision_controller.pt", head="own")
-    switcher, _ = load_switcher(CHECKPOINTS / "switcher.pt", vision_checkpoint=CHECKPOINTS / "vision_controller.pt")
-    pose, _ = load_pose_controller(CHECKPOINTS / "pose_controller.pt")
-    freeze(pose)
-    old_env = _env(seed=5)
-    expected = _rollout(old_env, make_shipped_policy(vision, switcher, pose, old_env))
-    env = _env(seed=5)
-    got = _rollout(env, load_system(SYSTEM, env))
-    for key in COMPARED:
-        assert torch.equal(got.get(key), expected.get(key)), key
+def _file(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "system.yaml"
+    path.write_text(text)
+    return path
+
+
+SHIPPED_TEXT = SYSTEM.read_text()
+VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_controller.pt"
+
+
+@pytest.mark.parametrize(("text", "match"), [
+    ("visoin: a.pt\n", r"visoin is not a field of a system file: allowed: vision, pose, switcher, gates"),
+    ("pose: p.pt\n", "vision is missing"),
+    ("vision: v.pt\npose: p.pt\ngates: {still_view: {lag: [1]}}\n",
+     r"gates.still_view.lag is not a field .* allowed: max_changed_share, lags, delta"),
+    ("vision: v.pt\npose: p.pt\ngates: {still_view: {max_changed_share: zero}}\n",
+     r"gates.still_view.max_changed_share='zero' is not allowed: expected a number in \[0, 1\)"),
+    ("vision: v.pt\npose: p.pt\ngates: {still_view: {lags: [1, 0]}}\n",
+     r"gates.still_view.lags\[1\]=0 is not allowed: expected an integer >= 1"),
+    ("vision: v.pt\npose: p.pt\ngates: {onset: {steps: 1.5}}\n", r"gates.onset.steps=1.5 is not allowed"),
+    ("vision: v.pt\npose: p.pt\ngates: {consensus: {threshold_deg: 0}}\n",
+     r"gates.consensus.threshold_deg=0 is not allowed: expected a number > 0"),
+    ("vision: v.pt\npose: p.pt\ngates: {motion: null}\n", r"gates.motion is not a field"),
+    ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search}\n",
+     r"memory.after_horizon='search' is not allowed: expected one of pose, vision"),
+    ("vision: v.pt\npose: p.pt\nmemory: {start_at_aim: 1}\n", r"memory.start_at_aim=1 is not allowed"),
+    ("vision: v.pt\npose: p.pt\nmemory: on\n", r"memory=True is not allowed: expected a mapping"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {file: s.pt, combine: min}\n",
+     r"switcher.combine='min' is not allowed with switcher.file"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {file: null, members: [a.pt]}\n", r"an ensemble needs two or more"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {file: null, members: [a.pt, b.pt], combine: median}\n",
+     r"switcher.combine='median' is not allowed: .* mean, min, max"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {threshold: 1.5}\n", r"switcher.threshold=1.5 is not allowed"),
+    ("vision: 3\npose: p.pt\n", r"vision=3 is not allowed: expected a file path"),
+    ("vision: v.pt\npose: p.pt\ndescription: [a]\n", r"description=\['a'\] is not allowed: expected text"),
+    ("[vision, pose]\n", "holds list, not a mapping"),
+    ("vision: [\n", "is not valid YAML"),
+])
+def test_a_bad_file_is_one_clear_error(tmp_path, text, match):
+    path = _file(tmp_path, text)
+    with pytest.raises(SystemFileError, match=match) as err:
+        load_system_spec(path)
+    assert str(path) in str(err.value)  # the message names the file
+
+
+def test_missing_files_are_named(tmp_path):
+    with pytest.raises(SystemFileError, match="system file .*nowhere.yaml' does not exist"):
+        load_system_spec(tmp_path / "nowhere.yaml")
+    spec = load_system_spec(_file(tmp_path, SHIPPED_TEXT))  # the shipped file elsewhere: its paths are read there
+    assert spec.vision == str(tmp_path / "vision_controller.pt")
+    with pytest.raises(SystemFileError, match=r"vision='.*vision_controller.pt' does not exist \(paths in .* are read "
+                                              r"from its folder\)"):
+        load_system_parts(spec)
+    with pytest.raises(SystemFileError, match=r"switcher.file='.*nope.pt' does not exist"):
+        load_system_parts(replace(load_system_spec(SYSTEM), switcher=SwitcherSpec(file=str(tmp_path / "nope.pt"))))
+    with pytest.raises(SystemFileError, match=r"pose='.*nope.pt' does not exist"):
+        load_system_parts(replace(load_system_spec(SYSTEM), pose=str(tmp_path / "nope.pt")))
+
+
+def test_an_ablation_is_not_the_systems_vision_controller(tmp_path):
+    path = _file(tmp_path, f"vision: {CHECKPOINTS / 'ablation_mv.pt'}\npose: {POSE}\n")
+    with pytest.raises(SystemFileError, match=r"vision=.*ablation_mv.pt.*head='mv' is not allowed: the full system's "
+                                              r"vision controller has head='own'"):
+        load_system_parts(load_system_spec(path))
+
+
+def test_members_are_combined_and_an_ensemble_is_not_a_member(tmp_path):
+    member = CHECKPOINTS / "members" / "mask_switcher.pt"
+    path = _file(tmp_path, f"vision: {VISION}\npose: {POSE}\n"
+                           f"switcher: {{file: null, members: [{member}, {member}], combine: max, threshold: 0.3}}\n")
+    parts = load_system_parts(load_system_spec(path), with_pose=False)
+    assert parts.switcher.reduce == "max" and parts.switcher.threshold == 0.3 and len(parts.switcher.members) == 2
+    assert parts.pose is None
+    shipped = CHECKPOINTS / "switcher.pt"
+    path = _file(tmp_path, f"vision: {VISION}\npose: {POSE}\n"
+                           f"switcher: {{file: null, members: [{shipped}, {member}], combine: min}}\n")
+    with pytest.raises(SystemFileError, match=r"switcher.members\[0\]=.*switcher.pt' holds a EnsembleSwitcher"):
+        load_system_parts(load_system_spec(path))
+
+
+def test_a_spec_in_python_and_its_dict():
+    spec = SystemSpec(vision=str(VISION), pose=str(POSE), memory=MemorySpec())
+    assert spec.switcher.file == "own" and spec.gates == GatesSpec() and spec.source is None
+    assert spec.describe() == (f"vision controller ({VISION}) + switcher ({VISION}'s own) + pose controller ({POSE}) "
+                               "with LastSeenMemory")
+    shipped = load_system_spec(SYSTEM)
+    assert shipped.to_dict()["gates"]["still_view"]["lags"] == [1, 2, 3, 4, 5, 6, 7, 8]
+    with pytest.raises(SystemFileError, match="switcher=.* is not allowed: expected a SwitcherSpec"):
+        SystemSpec(vision="v.pt", pose="p.pt", switcher={"file": "own"})
+
+
+@pytest.mark.sapien
+def test_the_env_must_render_what_the_parts_read():
+    from pamc_torchrl.envs import PoseTrackingEnv
+
+    with pytest.raises(SystemFileError, match="renders no images; the vision controller reads 80x80 images"):
+        load_system(SYSTEM, PoseTrackingEnv("random_room", num_envs=1))
+    small = make_base_env("sapien", "random_room", num_envs=1, num_cameras=2, max_steps=5, seed=0, resolution=(48, 48))
+    try:
+        with pytest.raises(SystemFileError, match=r"renders resolution=\(48, 48\), but the vision controller was "
+                                                  r"trained on \(80, 80\)"):
+            load_system(SYSTEM, small)
+    finally:
+        small.close()
