@@ -48,7 +48,7 @@ class _DroneSwarm(EnvBase):
         g = (batch, agents)
         self.observation_spec = Composite(
             drones=Composite(pose=Unbounded(shape=(*g, 6)), seen=Unbounded(shape=(*g, 1)),
-                             camera=Bounded(0, 255, shape=(*g, 3, image, image), dtype=torch.uint8), shape=g),
+                             camera=Bounded(0, 255, shape=(*g, image, image, 3), dtype=torch.uint8), shape=g),
             shape=(batch,))
         self.action_spec = Composite(drones=Composite(move=Categorical(11, shape=g), shape=g), shape=(batch,))
         self.reward_spec = Composite(drones=Composite(reward=Unbounded(shape=(*g, 1)), shape=g), shape=(batch,))
@@ -57,7 +57,7 @@ class _DroneSwarm(EnvBase):
     def _obs(self, pose):
         b = self.batch_size[0]
         seen = (pose[..., :1] > 0).float()
-        camera = torch.randint(0, 255, (b, self._agents, 3, self._image, self._image), dtype=torch.uint8)
+        camera = torch.randint(0, 255, (b, self._agents, self._image, self._image, 3), dtype=torch.uint8)
         return {"drones": {"pose": pose, "seen": seen, "camera": camera}}
 
     def _reset(self, td=None, **kwargs):
