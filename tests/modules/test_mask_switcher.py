@@ -203,3 +203,35 @@ def test_a_switcher_file_reading_views_of_another_size_than_the_vision_controlle
             assert isinstance(loaded, MaskSwitcher)
         with pytest.raises(SwitcherMismatchError, match=r"reads 16x16 views, but the vision controller .* sees 32x32"):
             load_switcher(path, vision_checkpoint=vision_files[32])
+
+
+@pytest.mark.sapien
+def test_the_shipped_mask_switchers_give_the_channels_first_outputs_on_rendered_frames():
+    """The shipped switcher's members on the env's (H, W, 3) frames compute what they computed on the same frames
+    as contiguous (3, H, W) images (the layout their weights were fitted and measured in), bit for bit."""
+    pytest.importorskip("sapien")
+    from pathlib import Path
+
+    from pamc_torchrl.envs import SapienTrackingEnv
+    from pamc_torchrl.modules import VirtualTracker
+    from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
+    from pamc_torchrl.training.checkpoint import load_switcher
+
+    checkpoints = Path(__file__).resolve().parents[2] / "checkpoints"
+    shipped, _ = load_switcher(checkpoints / "switcher.pt", vision_checkpoint=checkpoints / "vision_controller.pt")
+    members = [m for m in shipped.members if isinstance(m, MaskSwitcher)]
+    assert len(members) == 2
+    env = SapienTrackingEnv("garden", num_cameras=2, resolution=members[0].image_size, seed=0, max_steps=10)
+    frames = env.rollout(3, VirtualTracker.from_env(env))[keys.PIXELS][0]  # (3, 2, H, W, 3)
+    env.close()
+    chw = frames.permute(0, 1, 4, 2, 3).flatten(0, 1).contiguous()  # (6, 3, H, W)
+    with torch.no_grad():
+        for m in members:
+            x = (chw.to(m.scale.dtype) * PIXEL_SCALE - PIXEL_CENTRE).contiguous(memory_format=torch.channels_last)
+            half = m.stage_half(m.stage_full(x))
+            quarter = torch.nn.functional.interpolate(m.stage_quarter(half), size=half.shape[-2:], mode="nearest")
+            before = m.decode(torch.cat([half, quarter], dim=1))[:, 0].reshape(3, 2, *half.shape[-2:])
+            assert torch.equal(m.cell_logits(frames), before)
+        td = shipped(TensorDict({keys.PIXELS: frames}, batch_size=[3]))
+        prob = torch.minimum(*(torch.sigmoid(m.logit(frames)) for m in members))
+        assert torch.equal(td[keys.SWITCH_PROB], prob)
