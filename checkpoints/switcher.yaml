@@ -1,6 +1,6 @@
 # Shipped weight: how it was made (the command + commit rebuild it) and how it was chosen.
 release:
-  what: 'the switcher of Ours since release 0.9: EnsembleSwitcher(reduce=''min'') of two MaskSwitchers (pamc_torchrl/modules/switcher.py;
+  what: 'the switcher of Ours since release 0.9: EnsembleSwitcher(reduce=''min'') of two MaskSwitchers (pamc_torchrl/modules/switchers/;
     68k weights), each an encoder-decoder on the camera''s own 80x80 view that predicts the person''s pixels per 2x2 cell
     and says "visible" from their expected count; it says "visible" only when both do. Member 0: release 0.8''s switcher
     (checkpoints/members/mask_switcher.pt, byte for byte); member 1: the same fit with fit.count_weight=1.0
@@ -29,7 +29,7 @@ release:
     rule committed (6bfe25b) before its closed loop: on seeds 1000000 and 1000001 (7 maps x 30 x 500-step episodes, running
     on after a loss), no validation bar fails and the 7-map mean Mean Error rises by no more than 0.05 deg over release
     0.8. No test map was evaluated before the choice'
-  gate: Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/motion.py, 8 lags) and the pose side's
+  gate: Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/switchers/gates/still_view.py, 8 lags) and the pose side's
     LastSeenMemory with start_at_aim=True, as in releases 0.5-0.8; nothing else changed
   validation:
     # each figure is its map's metrics.json (the mean: of the 7 maps' unrounded figures); tests/test_checkpoint_figures.py

@@ -170,7 +170,7 @@ print("per camera:", [round(e, 1) for e in metrics["per_camera"]["mean_error_deg
 `load_system` builds the policy for an env (`evaluate.py system=my.yaml` runs a file of yours)."""),
     new_code_cell('''from pamc_torchrl import load_system, load_system_spec
 from pamc_torchrl.envs import SapienTrackingEnv
-from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.evaluation import make_tracking_env
 
 if policy == "ours":
     print(load_system_spec(checkpoints / "system.yaml").describe())
@@ -252,7 +252,7 @@ from pamc_torchrl.envs import SapienTrackingEnv, keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules import make_vision_actor
 from pamc_torchrl.objectives import SwitcherLoss
-from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.evaluation import make_tracking_env
 from pamc_torchrl.training.phase2 import VisionA2CLoss, freeze, make_phase2_policy
 
 torch.manual_seed(0)

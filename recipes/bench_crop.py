@@ -5,17 +5,17 @@ Eight loops, interleaved in each repeat so that they share the machine's state, 
 
 * ``baseline``: an 80x80 view per camera and the vision file's own psi switcher, no crop;
 * ``crop``: the env also renders each camera's centre at ``crop_zoom`` x (a co-mounted camera,
-  ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switcher.CropSwitcher` classifies it;
-* ``crop_lean``: ``crop`` storing no images (:func:`~pamc_torchrl.training.rollouts.rollout_without`
+  ``("agents", "crop")``) and :class:`~pamc_torchrl.modules.switchers.CropSwitcher` classifies it;
+* ``crop_lean``: ``crop`` storing no images (:func:`~pamc_torchrl.evaluation.rollouts.rollout_without`
   with ``IMAGE_KEYS``), as the evaluations and the switcher's data collection do;
-* ``crop_still``: ``crop_lean`` with :class:`~pamc_torchrl.modules.motion.StillViewGate` after the switcher
+* ``crop_still``: ``crop_lean`` with :class:`~pamc_torchrl.modules.switchers.StillViewGate` after the switcher
   (its kept images ride in the TensorDict and are not stored);
 * ``shipped``: ``crop_still`` with the shipped switcher's layout, an
-  :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the psi switcher and three crop switchers;
-* ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` on the view as a fifth member;
-* ``mask``: the :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` alone with StillViewGate, no crop rendered
+  :class:`~pamc_torchrl.modules.switchers.EnsembleSwitcher` of the psi switcher and three crop switchers;
+* ``five``: ``shipped`` with a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` on the view as a fifth member;
+* ``mask``: the :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` alone with StillViewGate, no crop rendered
   (an earlier release's layout);
-* ``mask_min``: two :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` modules combined by ``min`` with
+* ``mask_min``: two :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` modules combined by ``min`` with
   StillViewGate, no crop rendered (the release's layout).
 
 Memory is the stored rollout's tensor bytes per world-step (exact, not timed), also scaled to a
@@ -41,9 +41,9 @@ import torch
 from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
-from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
+from pamc_torchrl.modules.switchers import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.modules.systems import freeze
-from pamc_torchrl.training.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
+from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, make_base_env, make_tracking_env, rollout_without
 from pamc_torchrl.training.system import SYSTEM_FILE, SystemParts, compose_system, load_system_spec
 
 __all__ = ["benchmark_crop"]

@@ -39,8 +39,9 @@ from tensordict.nn import InteractionType, TensorDictModuleBase, set_interaction
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation import tracking_metrics
 from pamc_torchrl.modules import GroundTruthSwitcher, SwitchGatedPolicy, VirtualTracker, make_pose_actor
-from pamc_torchrl.training import load_pose_controller, make_tracking_env
-from pamc_torchrl.training.rollouts import GATE_IMAGE_KEYS, rollout_without
+from pamc_torchrl.evaluation import make_tracking_env
+from pamc_torchrl.training import load_pose_controller
+from pamc_torchrl.evaluation.rollouts import GATE_IMAGE_KEYS, rollout_without
 from pamc_torchrl.viz import VideoConfig, write_episode
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import CheckpointError, SwitcherMismatchError
@@ -50,7 +51,7 @@ from pamc_torchrl.training.system import (OWN_SWITCHER, SYSTEM_FILE, SwitcherSpe
                                           load_system_parts, load_system_spec)
 from pamc_torchrl.training.vision_config import SHADERS
 from pamc_torchrl.validation import check_choice, check_int, check_positive, check_seed
-from pamc_torchrl.world.scenarios import get_scenario
+from pamc_torchrl.world.maps import get_scenario
 
 SYSTEMS: tuple[str, ...] = ("auto", "full", "phase1", "oracle")
 
@@ -259,7 +260,7 @@ def run_demo(cfg: DemoConfig) -> dict[str, Any]:
     timings["episode_s"] = time.perf_counter() - start
     metrics = tracking_metrics(rollout)
     if kind == "full":
-        from pamc_torchrl.training.phase2 import switcher_accuracy
+        from pamc_torchrl.evaluation import switcher_accuracy
 
         metrics.update(switcher_accuracy(rollout, threshold=models["switcher"].threshold))
     print(format_table(metrics, system))

@@ -47,17 +47,14 @@ import json
 from pathlib import Path
 from typing import Any
 
-import torch
-
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import (HoldStill, LastSeenMemory, PoseController, RandomActions, TriangulationController,
                                   VirtualTracker, make_pose_actor)
-from pamc_torchrl.training import evaluate_config, evaluate_gated_system, load_pose_controller
+from pamc_torchrl.evaluation.runners import evaluate_gated_system
+from pamc_torchrl.evaluation.runners import evaluate_two_stage as evaluate_two_stage_runner
+from pamc_torchrl.modules.two_stage import TRACKER_NAMES
+from pamc_torchrl.training import evaluate_config, load_pose_controller
 from pamc_torchrl.training.config import MEMORY_SYSTEMS, EvaluateConfig, to_dict
-from pamc_torchrl.evaluation import tracking_metrics
-from pamc_torchrl.modules.two_stage import TRACKER_NAMES, TwoStageTracker
-from pamc_torchrl.training.rollouts import make_base_env
-from torchrl.envs import InitTracker, TransformedEnv
 from pamc_torchrl.viz import fixed_map_layout, write_episode
 from pamc_torchrl.training.phase2 import POLICIES as VISION_POLICIES, evaluate_system
 from pamc_torchrl.runtime import configure_cpu
@@ -171,13 +168,10 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
     if cfg.env != "sapien":
         raise InvalidValueError(f"policy={cfg.policy} reads camera images: run it with env=sapien (got env={cfg.env})")
     configure_cpu(cfg.num_threads)
-    base = make_base_env(cfg.env, cfg.scenario, num_envs=cfg.episodes, num_cameras=cfg.num_cameras,
-                         max_steps=cfg.max_steps, seed=cfg.seed, device=cfg.device,
-                         early_termination=cfg.early_termination)
-    policy = TwoStageTracker.from_env(base, cfg.policy)
-    with torch.no_grad():
-        rollout = TransformedEnv(base, InitTracker()).rollout(cfg.max_steps, policy, break_when_any_done=False)
-    metrics = tracking_metrics(rollout)
+    metrics, rollout = evaluate_two_stage_runner(cfg.policy, cfg.scenario, episodes=cfg.episodes,
+                                                 num_cameras=cfg.num_cameras, seed=cfg.seed, max_steps=cfg.max_steps,
+                                                 device=cfg.device, return_rollout=True,
+                                                 early_termination=cfg.early_termination)
     result = {
         "mean_error_deg": metrics["mean_error_deg"],
         "success_rate": metrics["success_rate"],
@@ -186,7 +180,7 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
         "per_controller": {},
         "camera_steps": metrics["camera_steps"],
         "per_world": metrics["per_world"],
-        "two_stage": dict(policy.stats),
+        "two_stage": metrics["two_stage"],
         "settings": to_dict(cfg),
     }
     out = Path(cfg.output_dir)
@@ -197,7 +191,6 @@ def evaluate_two_stage(cfg: EvaluateConfig) -> dict[str, Any]:
     print(format_table(result))
     print(f"tracker: {result['two_stage']}")
     print(f"wrote {out / 'metrics.json'}")
-    base.close()
     return result
 
 

@@ -54,14 +54,16 @@ from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import merge_settings
 from pamc_torchrl.training.system import SYSTEM_FILE, compose_system, load_system_parts, load_system_spec
-from pamc_torchrl.training.rollouts import IMAGE_KEYS, deterministic_rollout, evaluate_gated_system, make_base_env
+from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
+from pamc_torchrl.evaluation.runners import evaluate_gated_system
 from pamc_torchrl.validation import InvalidValueError, check_int
 from pamc_torchrl.viz.frames import step_frame
 from pamc_torchrl.viz.topdown import TopDownConfig, TopDownRenderer
 from pamc_torchrl.viz.video import VideoConfig, render_mosaic
 from pamc_torchrl.world.factors import PERTURBATIONS, perturb_layout
 from pamc_torchrl.world.generators import VALIDATION_GENERATORS, WIDE_TRAINING
-from pamc_torchrl.world.scenarios import Scenario, register_scenario, resolve_scenario
+from pamc_torchrl.world.maps import resolve_scenario
+from pamc_torchrl.world.scenarios import Scenario, register_scenario
 
 DEFAULT_GENERATORS: tuple[str, ...] = (*VALIDATION_GENERATORS, *WIDE_TRAINING,
                                        *(s for s in VALIDATION_SCENARIOS if s != "random_room"))

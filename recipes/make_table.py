@@ -51,7 +51,7 @@ from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import map_label
 from pamc_torchrl.validation import InvalidValueError, check_choice, check_int, check_positive, check_seed
 from pamc_torchrl.world.maps import import_scenario_modules
-from pamc_torchrl.world.scenarios import get_scenario
+from pamc_torchrl.world.maps import get_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 EVALUATE = REPO / "recipes" / "evaluate.py"

@@ -29,17 +29,16 @@ import yaml
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.evaluation import evaluate_gated_system, make_base_env
 from pamc_torchrl.modules import (FalseSeeingSwitcher, HoldStill, PoseController, RandomSwitcher, TriangulationController,
                                   VirtualTracker)
 from pamc_torchrl.modules.policy import make_phase1_policy
-from pamc_torchrl.objectives import ControllerGate, GatedA2CLoss, ImitationLoss, TargetEstimateLoss
+from pamc_torchrl.objectives import ControllerMask, GatedA2CLoss, ImitationLoss, TargetEstimateLoss
 from pamc_torchrl.training import (
     CsvLogger,
     TrainingState,
     batch_statistics,
-    evaluate_gated_system,
     export_pose_controller,
-    make_base_env,
     resume_training,
     save_training_checkpoint,
     train_pose_config,
@@ -115,7 +114,7 @@ def train(cfg: TrainPoseConfig) -> dict[str, Any]:
     loss_fn = GatedA2CLoss(policy.pose, controller, **asdict(cfg.loss))
     # DAgger (not in the paper): the VirtualTracker's proposal is the label on the pose-driven camera-steps
     imitation = ImitationLoss(controller, only_visible=False, coeff=cfg.imitation.coeff,
-                              gate=ControllerGate(loss_fn.trained_controller))
+                              mask=ControllerMask(loss_fn.trained_controller))
     imitation.set_keys(logits=keys.POSE_LOGITS, target=keys.VISION_ACTION)
     target_loss = TargetEstimateLoss(controller, cfg.auxiliary.target_coeff) if cfg.auxiliary.target_coeff else None
     optimizer = torch.optim.Adam(controller.parameters(), lr=cfg.optim.lr, eps=cfg.optim.eps)

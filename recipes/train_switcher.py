@@ -1,7 +1,7 @@
 """Train a crop switcher for the shipped vision system, by BCE on the camera-steps the full system visits.
 
 The switcher reads psi (the vision controller's features, as the paper's switcher) and a centred crop of
-each camera's view at ``collect.crop_zoom`` times the pixels (``pamc_torchrl.modules.switcher.CropSwitcher``);
+each camera's view at ``collect.crop_zoom`` times the pixels (``pamc_torchrl.modules.switchers.CropSwitcher``);
 the vision controller and the pose controller are not changed. Steps (``pamc_torchrl.training.switcher_training``):
 
 1. collect ``collect.worlds`` training episodes (``collect.scenario``, seeds from ``seed``) and
@@ -32,7 +32,7 @@ person shows, an auxiliary target). ``collect.rounds=R`` adds DAgger rounds: rou
 the crop switcher fitted so far, or with ``collect.dagger_driver=exported`` by what the run exports (with
 ``combine_with_own``, the ensemble), so that the switcher learns on the states the deployed one leads to.
 
-``model=mask collect.views=true`` fits a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` instead: the
+``model=mask collect.views=true`` fits a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` instead: the
 chunks also keep each camera-step's full view and the person's mask, and the switcher learns the mask and
 counts the person's pixels against the label's line. Exported alone it is the shipped switcher
 (``checkpoints/switcher.yaml`` has its command); it also joins an exported ensemble like a crop switcher:
@@ -56,7 +56,7 @@ from tqdm import tqdm
 from pamc_torchrl.evaluation.metrics import switcher_scores
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
 from pamc_torchrl.modules import VisionController
-from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
+from pamc_torchrl.modules.switchers import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.modules.systems import freeze
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import (
@@ -68,7 +68,7 @@ from pamc_torchrl.training.checkpoint import (
 )
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.plots import save_figure
-from pamc_torchrl.training.rollouts import make_base_env
+from pamc_torchrl.evaluation.rollouts import make_base_env
 from pamc_torchrl.training.schedule import provenance
 from pamc_torchrl.training.system import SYSTEM_FILE, StillViewGateSpec, SystemParts, compose_system, load_system_spec
 from pamc_torchrl.training.switcher_training import (

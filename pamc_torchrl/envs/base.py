@@ -18,7 +18,8 @@ from torchrl.envs import EnvBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.world.rig import NUM_ACTIONS, validate_actions
 from pamc_torchrl.validation import check_device, check_int, check_optional_bool, check_seed
-from pamc_torchrl.world.scenarios import Scenario, resolve_scenario
+from pamc_torchrl.world.maps import resolve_scenario
+from pamc_torchrl.world.scenarios import Scenario
 from pamc_torchrl.world.simulation import POSE_FIELDS, Measurement, TrackingWorld, WorldConfig
 
 __all__ = ["TrackingEnvBase"]

@@ -19,7 +19,7 @@ PIXELS = (GROUP, "pixels")
 transforms (``Resize``, ``GrayScale``, ...) apply after it. The models permute to channels-first inside."""
 CROP = (GROUP, "crop")
 """uint8 ``(*batch, N, H, W, 3)`` (as ``PIXELS``): the centre of each camera's view at ``crop_zoom`` times the pixels
-(SAPIEN env with ``crop_zoom`` only; :class:`~pamc_torchrl.modules.switcher.CropSwitcher` reads it)."""
+(SAPIEN env with ``crop_zoom`` only; :class:`~pamc_torchrl.modules.switchers.CropSwitcher` reads it)."""
 POSE = (GROUP, "pose")
 """float ``(*batch, N, 6)``: ``x_m, y_m, z_m, pitch_deg, yaw_deg, zoom`` (see ``POSE_FIELDS``)."""
 
@@ -86,16 +86,16 @@ VISION_ACTION = (GROUP, "vision_action")
 VISION_LOG_PROB = (GROUP, "vision_action_log_prob")
 """float ``(*batch, N)``: log-probability of ``VISION_ACTION`` (0 for a deterministic vision side)."""
 FALSE_SEEING_STATE = (GROUP, "false_seeing_state")
-"""float ``(*batch, N, 3)``: the per-camera state of ``modules/switcher.py``'s ``FalseSeeingSwitcher``
+"""float ``(*batch, N, 3)``: the per-camera state of ``modules/switchers/labels.py``'s ``FalseSeeingSwitcher``
 (in a false "seeing" episode, saw the target at the last step, the episode's per-step end probability)."""
 VIEW_HISTORY = (GROUP, "view_history")
 """uint8 ``(*batch, N, L, H, W, 3)``: the last ``L`` images of every camera, newest first, kept by
-``modules/motion.py``'s ``StillViewGate``."""
+``modules/switchers/gates/still_view.py``'s ``StillViewGate``."""
 VIEW_HISTORY_STEPS = (GROUP, "view_history_steps")
 """float ``(*batch, N, 1)``: how many of ``VIEW_HISTORY``'s images are from this episode."""
 SEEING_RUN = (GROUP, "seeing_run")
 """float ``(*batch, N, 1)``: consecutive steps each camera's switcher has said "seeing", kept by
-``modules/onset.py``'s ``OnsetGate``."""
+``modules/switchers/gates/onset.py``'s ``OnsetGate``."""
 TARGET_MEMORY = "target_memory"
 """float ``(*batch, 9)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
 estimate, its velocity, steps since seen, valid, start prior; ``memory.MEMORY_FIELDS``)."""
@@ -106,7 +106,7 @@ VALUE_TARGET = (GROUP, "value_target")
 LOSS_MASK = (GROUP, "loss_mask")
 """bool ``(*batch, N, 1)``: camera-steps that count in the gated loss (driven by the trained controller)."""
 
-# Written by the phase-2 modules (``modules/vision.py``, ``modules/switcher.py``) and losses
+# Written by the phase-2 modules (``modules/vision.py``, ``modules/switchers/``) and losses
 VISION_STATE_VALUE = (GROUP, "vision_state_value")
 """float ``(*batch, N, 1)``: the vision controller's value head."""
 VISION_HIDDEN = (GROUP, "vision_hidden")

@@ -66,7 +66,7 @@ class SapienTrackingEnv(TrackingEnvBase):
             ``resolution``; about one more render per camera). ``None``: no crop.
         target_mask: also observe ``("agents", "gt_mask")``, the person's visible pixels in each
             camera's image (bool ``(N, H, W)``; privileged ground truth, e.g. to supervise
-            :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`). Costs no extra render.
+            :class:`~pamc_torchrl.modules.switchers.MaskSwitcher`). Costs no extra render.
         render_config: further rendering settings; ``shader`` and ``shadows`` above win over
             its fields of the same name.
         max_steps, device, early_termination, config: see

@@ -494,7 +494,7 @@ class TrackingScene:
             ``None``: constant light).
         crop_zoom: also render, for every camera, a co-mounted camera of the same resolution with
             ``crop_zoom`` times its focal length: the centre of its view at ``crop_zoom`` times the
-            pixels (what :class:`~pamc_torchrl.modules.switcher.CropSwitcher` reads). ``None``: none.
+            pixels (what :class:`~pamc_torchrl.modules.switchers.CropSwitcher` reads). ``None``: none.
 
     Raises:
         VulkanDeviceError: when SAPIEN finds no Vulkan device (with the command that fixes it).

@@ -44,7 +44,7 @@ BIN_NAMES: tuple[str, ...] = tuple(name for name, _, _ in BODY_SHARE_BINS)
 
 
 class FrameSampler:
-    """A rollout observer (:data:`~pamc_torchrl.training.rollouts.StepObserver`) that keeps every camera's
+    """A rollout observer (:data:`~pamc_torchrl.evaluation.rollouts.StepObserver`) that keeps every camera's
     image at every ``every``-th step, for pictures of the worst worlds (the stored rollout leaves images out).
 
     Attributes:

@@ -1,14 +1,28 @@
-"""TensorDict modules of the camera network, reusable in any TorchRL project."""
+"""TensorDict modules of the camera network, reusable in any TorchRL project.
+
+The switchers and their gates (what each reads, writes and how it is trained): :mod:`pamc_torchrl.modules.switchers`.
+"""
 
 from pamc_torchrl.modules.oracle import VirtualTracker, greedy_actions
 from pamc_torchrl.modules.baselines import HoldStill, RandomActions, TriangulationController, triangulate_poses, triangulate_rays
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE, SwitchGatedPolicy, make_phase1_policy
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig, PoseNet, make_pose_actor, pose_features
-from pamc_torchrl.modules.switcher import RandomSwitcher
-from pamc_torchrl.modules.consensus import ConsensusGate, consensus_disagreement_deg
-from pamc_torchrl.modules.motion import StillViewGate, changed_share
-from pamc_torchrl.modules.onset import OnsetGate
-from pamc_torchrl.modules.switcher import FalseSeeingSwitcher, GroundTruthSwitcher, LearnedSwitcher
+from pamc_torchrl.modules.switchers import (
+    ConsensusGate,
+    CropSwitcher,
+    EnsembleSwitcher,
+    FalseSeeingSwitcher,
+    GroundTruthSwitcher,
+    LearnedSwitcher,
+    MaskSwitcher,
+    OnsetGate,
+    RandomSwitcher,
+    StillViewGate,
+    SwitcherGate,
+    changed_share,
+    consensus_disagreement_deg,
+    switcher_from_config,
+)
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, VisionNet, make_vision_actor
 
 __all__ = [
@@ -16,9 +30,9 @@ __all__ = [
     "HoldStill", "RandomActions", "TriangulationController", "triangulate_poses", "triangulate_rays",
     "POSE_SIDE", "VISION_SIDE", "SwitchGatedPolicy", "make_phase1_policy",
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
-    "RandomSwitcher",
-    "LearnedSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "ConsensusGate", "consensus_disagreement_deg",
-    "StillViewGate", "changed_share", "OnsetGate",
+    "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher",
+    "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "EnsembleSwitcher", "switcher_from_config",
+    "SwitcherGate", "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate", "consensus_disagreement_deg",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
 

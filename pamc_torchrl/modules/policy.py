@@ -27,7 +27,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
-from pamc_torchrl.modules.switcher import RandomSwitcher
+from pamc_torchrl.modules.switchers import RandomSwitcher
 
 __all__ = ["SwitchGatedPolicy", "VISION_SIDE", "POSE_SIDE", "make_phase1_policy"]
 

@@ -22,14 +22,14 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.consensus import ConsensusGate
-from pamc_torchrl.modules.motion import STILL_VIEW_LAGS, StillViewGate
-from pamc_torchrl.modules.onset import OnsetGate
+from pamc_torchrl.modules.switchers import ConsensusGate
+from pamc_torchrl.modules.switchers import STILL_VIEW_LAGS, StillViewGate
+from pamc_torchrl.modules.switchers import OnsetGate
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
-from pamc_torchrl.modules.switcher import GroundTruthSwitcher, LearnedSwitcher
+from pamc_torchrl.modules.switchers import GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, make_vision_actor
 from pamc_torchrl.world.simulation import WorldConfig
 
@@ -165,14 +165,14 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
     with the rig and reward rule of ``world`` (the env's ``config``); ``memory_start_at_aim``: its ``start_at_aim``
     (``None``: its default); ``memory_after_horizon``: see :func:`make_pose_side`.
-    ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.consensus.ConsensusGate` with this
+    ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
-    ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.motion.StillViewGate` with this
+    ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.StillViewGate` with this
     ``max_changed_share`` (a seeing camera whose view is the same as one of its last few is relabelled blind);
     it needs ``num_cameras`` (the env's ``N``) and reads images of the vision controller's ``image_size``;
     ``still_view_lags``: the gate's ``lags`` (the steps back a view is compared with); ``still_view_delta``: its
     ``delta`` (a pixel changed when a channel moved by more than this, of 255).
-    ``onset_steps``: wrap the switcher in :class:`~pamc_torchrl.modules.onset.OnsetGate` (a camera is seeing
+    ``onset_steps``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.OnsetGate` (a camera is seeing
     only from this many consecutive "seeing" labels on; needs ``num_cameras``).
     The gates in this order: still view, onset, consensus.
 

@@ -44,7 +44,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.viz.camera import focal_lengths_px, project_points
+from pamc_torchrl.world.camera import focal_lengths_px, project_points
 from pamc_torchrl.world.reward import RewardConfig
 from pamc_torchrl.world.rig import ACTION_DIRECTIONS, ACTION_NAMES, RigConfig
 from pamc_torchrl.world.target import TargetConfig

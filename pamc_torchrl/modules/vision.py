@@ -6,7 +6,7 @@ Every camera's image goes through a CNN appearance encoder, then an LSTM sequenc
 * the input of the 11-way action head (``("agents", "vision_logits")``) and of the value head
   (``("agents", "vision_state_value")``), and
 * exposed as ``("agents", "vision_features")`` for the learned switcher
-  (:class:`~pamc_torchrl.modules.switcher.LearnedSwitcher`).
+  (:class:`~pamc_torchrl.modules.switchers.LearnedSwitcher`).
 
 Recurrent state follows TorchRL's ``LSTMModule`` conventions, with the agent dimension:
 

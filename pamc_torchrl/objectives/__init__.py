@@ -1,11 +1,22 @@
 """LossModules of the camera network: the gated A2C / PPO objectives, the switcher's BCE, imitation, the pose controller's auxiliary loss."""
 
-from pamc_torchrl.objectives.gate import ControllerGate
+import warnings
+from typing import Any
+
 from pamc_torchrl.objectives.gated_a2c import GatedA2CLoss, VisionA2CLoss
 from pamc_torchrl.objectives.gated_ppo import GatedPPOLoss
 from pamc_torchrl.objectives.imitation import ImitationLoss
+from pamc_torchrl.objectives.loss_mask import ControllerMask
 from pamc_torchrl.objectives.switcher_loss import SwitcherLoss
 from pamc_torchrl.objectives.target_estimate import TargetEstimateLoss
 
-__all__ = ["GatedA2CLoss", "SwitcherLoss", "TargetEstimateLoss", "ControllerGate", "GatedPPOLoss", "VisionA2CLoss",
+__all__ = ["GatedA2CLoss", "SwitcherLoss", "TargetEstimateLoss", "ControllerMask", "GatedPPOLoss", "VisionA2CLoss",
            "ImitationLoss"]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "ControllerGate":  # its name until 0.9; "gate" now names the switchers' gates
+        warnings.warn("ControllerGate is now ControllerMask (it writes a loss mask; the gates are "
+                      "pamc_torchrl.modules.switchers.gates)", DeprecationWarning, stacklevel=2)
+        return ControllerMask
+    raise AttributeError(f"module 'pamc_torchrl.objectives' has no attribute {name!r}")

@@ -13,7 +13,7 @@ drives the others; in phase 2 the vision controller is trained where the switche
   terminated ``(B, T, N, 1)`` under ``"agents"``, the pose controller's value), and a GAE
   value estimator (``gamma``, ``lmbda``) computed per camera;
 * a per-camera mask ``controller == trained_controller`` (AND TorchRL's validity masks), written
-  to ``("agents", "loss_mask")`` by :class:`~pamc_torchrl.objectives.gate.ControllerGate` and
+  to ``("agents", "loss_mask")`` by :class:`~pamc_torchrl.objectives.loss_mask.ControllerMask` and
   handed to ``A2CLoss`` through its ``loss_mask_key``, so each ``loss_*`` term is the mean over
   the masked camera-steps only;
 * optional advantage standardisation over the masked camera-steps.
@@ -33,7 +33,7 @@ from torchrl.objectives.utils import ValueEstimators, distance_loss
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
-from pamc_torchrl.objectives.gate import ControllerGate, GatedLossKeys
+from pamc_torchrl.objectives.loss_mask import ControllerMask, GatedLossKeys
 
 __all__ = ["GatedA2CLoss", "VisionA2CLoss"]
 
@@ -74,7 +74,7 @@ class GatedA2CLoss(A2CLoss):
     logging), ``advantage_mean`` and ``masked_fraction`` (share of camera-steps counted). Sum its
     ``loss_*`` entries with those of other losses (:class:`~pamc_torchrl.objectives.SwitcherLoss`,
     :class:`~pamc_torchrl.objectives.ImitationLoss` with the same
-    :class:`~pamc_torchrl.objectives.ControllerGate` for DAgger).
+    :class:`~pamc_torchrl.objectives.ControllerMask` for DAgger).
 
     Examples:
         >>> from pamc_torchrl.modules.pose import PoseController, make_pose_actor
@@ -86,7 +86,7 @@ class GatedA2CLoss(A2CLoss):
     @dataclass
     class _AcceptedKeys(GatedLossKeys, A2CLoss._AcceptedKeys):
         """``A2CLoss``'s keys with the multi-agent defaults of
-        :class:`~pamc_torchrl.objectives.gate.GatedLossKeys`."""
+        :class:`~pamc_torchrl.objectives.loss_mask.GatedLossKeys`."""
 
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
@@ -127,7 +127,7 @@ class GatedA2CLoss(A2CLoss):
         self._shared_value: torch.Tensor | None = None
         self.auxiliary_losses = torch.nn.ModuleList(auxiliary_losses)
         self._actor_outputs: TensorDictBase | None = None
-        self.gate = ControllerGate(self.trained_controller, controller_key=self.tensor_keys.controller,
+        self.controller_mask = ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
                                    out_key=self.tensor_keys.loss_mask)
 
     def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams) -> "GatedA2CLoss":
@@ -198,8 +198,8 @@ class GatedA2CLoss(A2CLoss):
         super()._forward_value_estimator_keys(**kwargs)
         if "loss_mask" in kwargs or "controller" in kwargs:
             self.loss_mask_key = self.tensor_keys.loss_mask
-            if hasattr(self, "gate"):
-                self.gate = ControllerGate(self.trained_controller, controller_key=self.tensor_keys.controller,
+            if hasattr(self, "controller_mask"):
+                self.controller_mask = ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
                                            out_key=self.tensor_keys.loss_mask)
 
     @property
@@ -217,7 +217,7 @@ class GatedA2CLoss(A2CLoss):
 
     def gate_mask(self, tensordict: TensorDictBase) -> torch.Tensor:
         """``(B, T, N, 1)`` bool: the camera-steps driven by the trained controller (and valid)."""
-        return self.gate(tensordict.select(*self.gate.in_keys, *self.gate.valid_keys, strict=False)).get(
+        return self.controller_mask(tensordict.select(*self.controller_mask.in_keys, *self.controller_mask.valid_keys, strict=False)).get(
             self.tensor_keys.loss_mask)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -10,7 +10,7 @@ the switch-gated rollouts, and this class does both:
   values at ``t`` and ``t + 1`` itself (the rollout carries the value at ``t`` but not under
   ``"next"``, and GAE stacks the two).
 
-The gate is :class:`~pamc_torchrl.objectives.gate.ControllerGate`, read through
+The loss mask is :class:`~pamc_torchrl.objectives.loss_mask.ControllerMask`, read through
 ``loss_mask_key``, AND-ed with TorchRL's validity masks.
 """
 
@@ -27,7 +27,7 @@ from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
-from pamc_torchrl.objectives.gate import ControllerGate, GatedLossKeys
+from pamc_torchrl.objectives.loss_mask import ControllerMask, GatedLossKeys
 from pamc_torchrl.validation import check_float
 
 __all__ = ["GatedPPOLoss"]
@@ -49,7 +49,7 @@ class GatedPPOLoss(ClipPPOLoss):
     Examples:
         >>> from pamc_torchrl.envs import PoseTrackingEnv
         >>> from pamc_torchrl.modules import PoseController, make_phase1_policy
-        >>> from pamc_torchrl.training import make_tracking_env
+        >>> from pamc_torchrl.evaluation import make_tracking_env
         >>> base = PoseTrackingEnv("garden", num_envs=2, seed=0)
         >>> controller = PoseController()
         >>> policy = make_phase1_policy(base, controller, seed=0)
@@ -64,7 +64,7 @@ class GatedPPOLoss(ClipPPOLoss):
     @dataclass
     class _AcceptedKeys(GatedLossKeys, ClipPPOLoss._AcceptedKeys):
         """``ClipPPOLoss``'s keys with the multi-agent defaults of
-        :class:`~pamc_torchrl.objectives.gate.GatedLossKeys`."""
+        :class:`~pamc_torchrl.objectives.loss_mask.GatedLossKeys`."""
 
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
@@ -74,7 +74,7 @@ class GatedPPOLoss(ClipPPOLoss):
                  **ppo_kwargs) -> None:
         super().__init__(actor_network, critic_network, **ppo_kwargs)
         self.set_keys(**{name: getattr(self.default_keys(), name) for name in self.default_keys.__dataclass_fields__})
-        self.gate = ControllerGate(trained_controller, controller_key=self.tensor_keys.controller,
+        self.controller_mask = ControllerMask(trained_controller, controller_key=self.tensor_keys.controller,
                                    out_key=self.tensor_keys.loss_mask)
         self.loss_mask_key = self.tensor_keys.loss_mask
         self.make_value_estimator(ValueEstimators.GAE, gamma=check_float("gamma", gamma, minimum=0.0, maximum=1.0),
@@ -99,4 +99,4 @@ class GatedPPOLoss(ClipPPOLoss):
         """The gated PPO losses of a ``(B, T)`` rollout, or of a minibatch of :meth:`compute_advantage`'s output."""
         if self.tensor_keys.advantage not in tensordict.keys(True):
             tensordict = self.compute_advantage(tensordict)
-        return super().forward(self.gate(tensordict.copy()))
+        return super().forward(self.controller_mask(tensordict.copy()))

@@ -11,7 +11,7 @@ from tensordict.nn import TensorDictModuleBase
 from torchrl.objectives import LossModule
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.objectives.gate import ControllerGate
+from pamc_torchrl.objectives.loss_mask import ControllerMask
 
 __all__ = ["ImitationLoss"]
 
@@ -29,7 +29,7 @@ class ImitationLoss(LossModule):
       (the logits are in the batch, with gradients).
     * phase 1 (``recipes/train_pose.py``): the pose controller's logits against the
       VirtualTracker's proposal ``("agents", "vision_action")``, on the camera-steps the pose side
-      drove (``gate``); ``logits_network`` computes the logits from the batch.
+      drove (``mask``); ``logits_network`` computes the logits from the batch.
 
     The oracle's labels are dominated by "keep still" once a camera is centred on the target, and
     a plain cross-entropy then first learns that prior (its argmax is "keep still" everywhere);
@@ -44,7 +44,7 @@ class ImitationLoss(LossModule):
         only_visible: count only camera-steps with ``gt_visible``.
         coeff: factor of ``loss_imitation`` (a buffer: ``loss.coeff.fill_(w)`` anneals it).
         class_weighting: ``"none"`` or ``"balanced"``.
-        gate: a :class:`~pamc_torchrl.objectives.ControllerGate`: count only the camera-steps
+        mask: a :class:`~pamc_torchrl.objectives.ControllerMask`: count only the camera-steps
             of its controller (and TorchRL's valid steps).
 
     Returns (``forward``): ``loss_imitation`` and the detached ``imitation_accuracy``
@@ -77,14 +77,14 @@ class ImitationLoss(LossModule):
     CLASS_WEIGHTINGS: tuple[str, ...] = ("none", "balanced")
 
     def __init__(self, logits_network: TensorDictModuleBase | None = None, *, only_visible: bool = True,
-                 coeff: float = 1.0, class_weighting: str = "none", gate: ControllerGate | None = None) -> None:
+                 coeff: float = 1.0, class_weighting: str = "none", mask: ControllerMask | None = None) -> None:
         super().__init__()
         if class_weighting not in self.CLASS_WEIGHTINGS:
             raise ValueError(f"class_weighting={class_weighting!r}; valid: {self.CLASS_WEIGHTINGS}")
         self.logits_network = logits_network
         self.class_weighting = class_weighting
         self.only_visible = bool(only_visible)
-        self.gate = gate
+        self.controller_mask = mask
         self.register_buffer("coeff", torch.tensor(float(coeff)))
 
     def _forward_value_estimator_keys(self, **kwargs) -> None:
@@ -95,9 +95,9 @@ class ImitationLoss(LossModule):
         mask = torch.ones(shape, dtype=torch.bool, device=tensordict.device)
         if self.only_visible:
             mask = mask & tensordict.get(self.tensor_keys.visible).reshape(shape).bool()
-        if self.gate is not None:
-            gated = self.gate(tensordict.select(*self.gate.in_keys, *self.gate.valid_keys, strict=False))
-            mask = mask & gated.get(self.gate.out_keys[0]).reshape(shape)
+        if self.controller_mask is not None:
+            gated = self.controller_mask(tensordict.select(*self.controller_mask.in_keys, *self.controller_mask.valid_keys, strict=False))
+            mask = mask & gated.get(self.controller_mask.out_keys[0]).reshape(shape)
         return mask
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

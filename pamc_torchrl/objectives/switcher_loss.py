@@ -1,7 +1,7 @@
 """SwitcherLoss: binary cross-entropy of a switcher's logit against the visibility label.
 
 The switcher is any ``TensorDictModule`` that writes a logit of "the target is visible"
-(:class:`~pamc_torchrl.modules.switcher.LearnedSwitcher` writes ``("agents", "switch_logit")``
+(:class:`~pamc_torchrl.modules.switchers.LearnedSwitcher` writes ``("agents", "switch_logit")``
 from the vision features; yours may read anything). The loss is an auxiliary objective: sum
 its ``loss_switcher`` with the ``loss_*`` entries of TorchRL's ``A2CLoss`` / ``ClipPPOLoss``
 or of :class:`~pamc_torchrl.objectives.GatedA2CLoss`.
@@ -19,7 +19,7 @@ from torchrl.objectives import LossModule
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores
-from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD
+from pamc_torchrl.modules.switchers import SWITCH_PROB_THRESHOLD
 from pamc_torchrl.validation import check_choice, check_float, check_positive
 
 __all__ = ["SwitcherLoss"]
@@ -44,7 +44,7 @@ class SwitcherLoss(LossModule):
 
     Args:
         switcher_network: a module writing ``tensor_keys.logit`` (``(*lead, N, 1)``), e.g.
-            :class:`~pamc_torchrl.modules.switcher.LearnedSwitcher` or your own
+            :class:`~pamc_torchrl.modules.switchers.LearnedSwitcher` or your own
             ``TensorDictModule``.
         feature_network: module that writes the switcher's inputs from the observations, run
             first (``None``: the inputs are read from the TensorDict as they are).
@@ -54,7 +54,7 @@ class SwitcherLoss(LossModule):
         coeff: factor of ``loss_switcher`` (a buffer: ``loss.coeff = 0.5`` schedules it).
         threshold: probability above which the metrics count a "visible" answer; ``None``:
             the switcher's own ``threshold`` attribute, else
-            :data:`~pamc_torchrl.modules.switcher.SWITCH_PROB_THRESHOLD`.
+            :data:`~pamc_torchrl.modules.switchers.SWITCH_PROB_THRESHOLD`.
         reduction: ``"mean"`` (default), ``"sum"`` or ``"none"``.
 
     Returns (``forward``): ``loss_switcher`` and the detached metrics ``switcher_accuracy``,

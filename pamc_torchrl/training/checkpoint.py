@@ -34,7 +34,7 @@ from typing import Any
 import torch
 
 from pamc_torchrl.modules.pose import PoseController, PoseControllerConfig
-from pamc_torchrl.modules.switcher import CropSwitcher, LearnedSwitcher
+from pamc_torchrl.modules.switchers import CropSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, VisionControllerConfig, upgrade_state_dict
 from pamc_torchrl.validation import InputError
 
@@ -394,14 +394,14 @@ def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "c
 
     ``vision_checkpoint``: the vision-system file the switcher will run beside; refused when the
     switcher reads its psi and it is not the one the switcher was trained on (its SHA-256 differs), or
-    when the switcher reads the views (a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`) at
+    when the switcher reads the views (a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher`) at
     another size than that vision controller's images.
 
     Raises:
         CheckpointError: unreadable file, another kind, an invalid architecture or weights that do
             not fit; :class:`SwitcherMismatchError` for a vision controller it cannot run beside.
     """
-    from pamc_torchrl.modules.switcher import switcher_from_config
+    from pamc_torchrl.modules.switchers import switcher_from_config
 
     data = load_checkpoint(path, kind=SWITCHER_KIND, map_location=map_location)
     try:
@@ -429,7 +429,7 @@ def load_switcher(path: str | os.PathLike, map_location: str | torch.device = "c
 
 def _view_size(switcher: torch.nn.Module) -> tuple[int, int] | None:
     """The ``(H, W)`` of the full views a switcher (or one of its ensemble's members) reads, or ``None``."""
-    from pamc_torchrl.modules.switcher import MaskSwitcher
+    from pamc_torchrl.modules.switchers import MaskSwitcher
 
     for module in switcher.modules():
         if isinstance(module, MaskSwitcher):

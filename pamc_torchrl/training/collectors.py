@@ -106,7 +106,7 @@ class TrackingEnvFactory:
     workers on a few cores do not oversubscribe them.
 
     Args:
-        kind: ``"pose"`` or ``"sapien"`` (:data:`~pamc_torchrl.training.rollouts.ENV_KINDS`).
+        kind: ``"pose"`` or ``"sapien"`` (:data:`~pamc_torchrl.evaluation.rollouts.ENV_KINDS`).
         scenario: map.
         policy: the collection policy (only its transform needs are read here).
         seed: worker 0's env seed.
@@ -132,7 +132,7 @@ class TrackingEnvFactory:
 
     def __call__(self, worker_index: int = 0) -> EnvBase:
         from pamc_torchrl.runtime import configure_cpu
-        from pamc_torchrl.training.rollouts import make_base_env, make_tracking_env
+        from pamc_torchrl.evaluation.rollouts import make_base_env, make_tracking_env
         from pamc_torchrl.world.maps import import_scenario_modules
 
         import_scenario_modules(self.scenario_modules)  # a fresh worker process has only the built-in maps

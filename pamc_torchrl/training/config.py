@@ -20,8 +20,7 @@ from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.validation import (InvalidValueError, check_choice, check_device, check_float, check_int,
                                      check_positive, check_seed)
-from pamc_torchrl.world.maps import import_scenario_modules
-from pamc_torchrl.world.scenarios import MAP_FILE_SUFFIXES, get_scenario
+from pamc_torchrl.world.maps import MAP_FILE_SUFFIXES, get_scenario, import_scenario_modules
 
 if TYPE_CHECKING:
     from pamc_torchrl.training.system import SystemSpec
@@ -66,7 +65,7 @@ class EnvSettings:
 
 @dataclass
 class FalseSeeingSettings:
-    """False "seeing" labels in phase 1 (see :class:`~pamc_torchrl.modules.switcher.FalseSeeingSwitcher`).
+    """False "seeing" labels in phase 1 (see :class:`~pamc_torchrl.modules.switchers.FalseSeeingSwitcher`).
 
     Attributes:
         enabled: add them (needs ``switcher.mode=occlusion``).
@@ -95,11 +94,11 @@ class FalseSeeingSettings:
 
 @dataclass
 class SwitcherSettings:
-    """Random switcher of phase 1 (see :class:`~pamc_torchrl.modules.switcher.RandomSwitcher`).
+    """Random switcher of phase 1 (see :class:`~pamc_torchrl.modules.switchers.RandomSwitcher`).
 
     Attributes:
         mode: ``"episode"`` (blind set drawn at reset), ``"step"`` (redrawn every step) or ``"occlusion"``
-            (blind = the cameras the env says cannot see the target; :class:`~pamc_torchrl.modules.switcher.RandomSwitcher`).
+            (blind = the cameras the env says cannot see the target; :class:`~pamc_torchrl.modules.switchers.RandomSwitcher`).
         min_blind: fewest blind cameras per episode.
         max_blind: most blind cameras per episode (``None``: ``num_cameras - 1``).
         see_probability: per-step probability of seeing (step mode).
@@ -113,7 +112,7 @@ class SwitcherSettings:
     false_seeing: FalseSeeingSettings = field(default_factory=FalseSeeingSettings)
 
     def __post_init__(self) -> None:
-        from pamc_torchrl.modules.switcher import SWITCH_MODES
+        from pamc_torchrl.modules.switchers import SWITCH_MODES
 
         check_choice("switcher.mode", self.mode, SWITCH_MODES)
         check_int("switcher.min_blind", self.min_blind, minimum=0)
@@ -386,9 +385,9 @@ class EvaluateConfig:
             ``scenario=`` may name their maps, or be a map file (``.yaml`` / ``.json``).
         consensus_deg: ``policy=ours``: a camera the switcher calls seeing whose axis is this many
             degrees off the other seeing cameras' target estimate is relabelled blind
-            (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
+            (:class:`~pamc_torchrl.modules.switchers.ConsensusGate`); ``None``: off.
         still_view: ``policy=ours``: a camera the switcher calls seeing whose view is the same as one of its
-            last ``still_view_lags`` views is relabelled blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
+            last ``still_view_lags`` views is relabelled blind (:class:`~pamc_torchrl.modules.switchers.StillViewGate`);
             ``None``: as the system file says, ``false``: off, ``true``: on.
         still_view_share: the gate's ``max_changed_share``: the view counts as the same when at most this
             share of its pixels changed (0: none); ``None``: the system file's (or the gate's default, 0).
@@ -402,7 +401,7 @@ class EvaluateConfig:
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the system file's (``None``: the file's, else the one stored in the switcher's file).
         onset_steps: ``policy=ours``: a camera is seeing only from this many consecutive "seeing" labels on
-            (:class:`~pamc_torchrl.modules.onset.OnsetGate`, after the still-view gate); ``None``: off.
+            (:class:`~pamc_torchrl.modules.switchers.OnsetGate`, after the still-view gate); ``None``: off.
     """
 
     policy: str = "pose"

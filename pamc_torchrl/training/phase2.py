@@ -1,41 +1,38 @@
-"""Phase 2 of the paper, evaluated: the vision controller and the learned switcher on SAPIEN maps.
+"""Phase 2 of the paper: the vision controller and the learned switcher, trained and evaluated on SAPIEN maps.
 
-* :func:`evaluate_vision_system` / :func:`evaluate_system` (a system file's parts): ``ours`` (full
-  system), ``sv`` (vision controller alone), ``gt_gate``, ``mv`` / ``sv_p`` on a SAPIEN map, with the
-  paper's metrics and the switcher's accuracy against ``gt_visible``;
-  :func:`switcher_accuracy`, :func:`phase2_batch_statistics`: the figures of a rollout / batch.
+* :func:`evaluate_system`: a system file's parts (``ours``, ``sv``, ``gt_gate``, ``mv`` / ``sv_p``) loaded and
+  run by :func:`~pamc_torchrl.evaluation.runners.evaluate_vision_system` on a SAPIEN map, with the paper's
+  metrics and the switcher's accuracy against ``gt_visible``;
+* :func:`phase2_batch_statistics`: the figures of a training batch.
 
 The parts live where they belong and are re-exported here for existing code: the policies in
 :mod:`pamc_torchrl.modules.systems`, the losses in :mod:`pamc_torchrl.objectives`
-(``VisionA2CLoss``, ``ImitationLoss``), the files in :mod:`pamc_torchrl.training.checkpoint`, the
+(``VisionA2CLoss``, ``ImitationLoss``), the runner and the switcher's scores in
+:mod:`pamc_torchrl.evaluation.runners`, the files in :mod:`pamc_torchrl.training.checkpoint`, the
 curve in :mod:`pamc_torchrl.training.plots`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from typing import Any
 
 import torch
 from tensordict import TensorDictBase
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.evaluation.metrics import switcher_scores, tracking_metrics, valid_step_mask
+from pamc_torchrl.evaluation.runners import evaluate_vision_system, switcher_accuracy
 from pamc_torchrl.modules.policy import VISION_SIDE
-from pamc_torchrl.modules.pose import PoseController
-from pamc_torchrl.modules.switcher import SWITCH_PROB_THRESHOLD, LearnedSwitcher
+from pamc_torchrl.modules.switchers import SWITCH_PROB_THRESHOLD
 from pamc_torchrl.modules.systems import (
     ABLATION_POLICIES,
     FULL_SYSTEM_HEAD,
     POLICIES,
     DAggerPolicy,
-    check_full_system_head,
     freeze,
     make_gt_gate_policy,
     make_phase2_policy,
     make_sv_policy,
 )
-from pamc_torchrl.modules.vision import VisionController
 from pamc_torchrl.objectives.gated_a2c import VisionA2CLoss
 from pamc_torchrl.objectives.imitation import ImitationLoss
 from pamc_torchrl.training.checkpoint import (
@@ -48,8 +45,6 @@ from pamc_torchrl.training.checkpoint import (
 )
 from pamc_torchrl.training.plots import dagger_to_a2c_frames, plot_vision_curve
 from pamc_torchrl.training.system import SystemSpec, load_system_parts, policy_settings
-from pamc_torchrl.training.rollouts import (GATE_IMAGE_KEYS, IMAGE_KEYS, deterministic_rollout, make_base_env,
-                                            make_tracking_env)
 
 __all__ = [
     "VISION_SYSTEM_KIND", "POLICIES", "ABLATION_POLICIES", "ImitationLoss", "DAggerPolicy", "VisionA2CLoss",
@@ -61,33 +56,6 @@ __all__ = [
 
 
 # ---------------------------------------------------------------------- statistics and evaluation
-
-
-GATE_SCORES: tuple[str, ...] = ("switcher_recall", "switcher_specificity", "switcher_specificity_fully_hidden",
-                                "switcher_sliver_seeing")
-"""The :func:`~pamc_torchrl.evaluation.metrics.switcher_scores` figures of the labels that drove ``ours``' cameras
-(written ``gate_recall``, ``gate_specificity``, ...)."""
-
-
-def switcher_accuracy(rollout: TensorDictBase, valid: torch.Tensor | None = None,
-                      threshold: float = SWITCH_PROB_THRESHOLD) -> dict[str, float]:
-    """:func:`~pamc_torchrl.evaluation.metrics.switcher_scores` of a ``(B, T)`` rollout, as floats.
-
-    The switcher's own prediction (``switch_prob`` above ``threshold``, which callers take from
-    the switcher: ``LearnedSwitcher.threshold``) is scored, so the figure is the same whether the
-    label drove the cameras (``ours``) or not (``sv``, ``gt_gate``).
-
-    Args:
-        rollout: with ``("agents", "switch_prob")`` and ``("agents", "gt_visible")`` (and, when it has
-            ``("agents", "gt_visible_fraction")``, the figures on slivers and fully hidden steps too).
-        valid: ``(B, T)`` steps that count (``None``: all).
-        threshold: the switcher's probability threshold.
-    """
-    said = rollout.get(keys.SWITCH_PROB).squeeze(-1) > threshold
-    truth = rollout.get(keys.GT_VISIBLE).squeeze(-1)
-    counted = None if valid is None else valid[..., None].expand(truth.shape)
-    fraction = rollout.get(keys.GT_VISIBLE_FRACTION, None)  # (..., 1): switcher_scores reshapes it like `said`
-    return {k: float(v) for k, v in switcher_scores(said, truth, counted, fraction).items()}
 
 
 @torch.no_grad()
@@ -109,111 +77,6 @@ def phase2_batch_statistics(data: TensorDictBase, threshold: float = SWITCH_PROB
             "vision_fraction": float(vision.mean()), "episodes_done": float(nxt.get("done").sum()),
             **{f"batch_{k}": v for k, v in switcher_accuracy(data, threshold=threshold).items()
                if k == "switcher_accuracy"}}
-
-
-@torch.no_grad()
-def evaluate_vision_system(
-    policy_name: str,
-    vision: VisionController,
-    switcher: LearnedSwitcher,
-    pose: PoseController | None,
-    scenario: str,
-    *,
-    episodes: int,
-    seed: int,
-    max_steps: int = 500,
-    num_cameras: int = 4,
-    env_kwargs: Mapping[str, Any] | None = None,
-    device: str | torch.device = "cpu",
-    return_rollout: bool = False,
-    pose_memory: bool = False,
-    consensus_deg: float | None = None,
-    still_view_share: float | None = None,
-    still_view_lags: Sequence[int] | None = None,
-    memory_start_at_aim: bool | None = None,
-    memory_after_horizon: str | None = None,
-    onset_steps: int | None = None,
-    still_view_delta: float | None = None,
-) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
-    """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
-
-    Args:
-        policy_name: one of :data:`POLICIES`.
-        vision, switcher: the trained modules.
-        pose: the pose controller (``ours``; unused for ``sv``).
-        scenario: map.
-        episodes: parallel worlds, one episode each.
-        seed: env seed (fixed: the same episodes for every policy).
-        max_steps: episode length.
-        num_cameras: cameras per world.
-        env_kwargs: further :class:`~pamc_torchrl.envs.SapienTrackingEnv` arguments
-            (``resolution``, ``shader``, ``shadows``).
-        device: torch device.
-        return_rollout: also return the rollout TensorDict.
-        pose_memory: ``ours`` / ``gt_gate``: with no seeing camera, aim at the last seen target
-            (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`).
-        consensus_deg: ``ours``: relabel a seeing camera this far off the other seeing cameras' target
-            estimate as blind (:class:`~pamc_torchrl.modules.consensus.ConsensusGate`); ``None``: off.
-        still_view_share: ``ours``: relabel a seeing camera whose view changed on at most this share of its
-            pixels since one of its last few views as blind (:class:`~pamc_torchrl.modules.motion.StillViewGate`);
-            ``None``: off.
-        still_view_lags: the still-view gate's ``lags`` (the steps back a view is compared with; ``None``: its
-            default); ``still_view_delta``: its ``delta`` (``None``: its default).
-        memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
-        memory_after_horizon: with ``pose_memory``, who drives once nobody has seen the person for longer than the
-            memory's horizon (:data:`~pamc_torchrl.modules.memory.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
-        onset_steps: ``ours``: a camera is seeing only from this many consecutive "seeing" labels on
-            (:class:`~pamc_torchrl.modules.onset.OnsetGate`, after the still-view gate); ``None``: off.
-
-    Returns:
-        :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
-        accuracy against ``gt_visible`` (:func:`switcher_accuracy`), ``episodes`` and ``policy``;
-        for ``ours``, also the scores of the labels that drove the cameras (``gate_recall``,
-        ``gate_specificity`` and, on SAPIEN, ``gate_specificity_fully_hidden``, ``gate_sliver_seeing``: after the
-        gates, if any; the switcher's own otherwise).
-    """
-    if policy_name not in POLICIES:
-        raise ValueError(f"policy={policy_name!r}; valid: {POLICIES}")
-    if policy_name in ("ours", "gt_gate") and pose is None:
-        raise ValueError(f"policy={policy_name!r} needs the pose controller")
-    if policy_name in ABLATION_POLICIES and vision.config.head != policy_name:
-        raise ValueError(f"policy={policy_name!r} needs a vision controller with head={policy_name!r}; this one has "
-                         f"head={vision.config.head!r} (train it with recipes/train_vision.py model.head={policy_name})")
-    if policy_name in ("ours", "gt_gate"):  # and the full system the other way round, before the env is made
-        check_full_system_head(vision, f"policy={policy_name!r}")
-    base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
-                         seed=seed, device=device, **dict(env_kwargs or {}))
-    for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share),
-                        ("onset_steps", onset_steps)):
-        if value is not None and policy_name != "ours":
-            raise ValueError(f"{name}={value} relabels the learned switcher's answers: policy='ours' "
-                             f"only, got policy={policy_name!r}")
-    if policy_name == "ours":
-        gate = {k: v for k, v in (("still_view_lags", still_view_lags), ("still_view_delta", still_view_delta))
-                if v is not None}
-        policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
-                                    consensus_deg=consensus_deg, still_view_share=still_view_share,
-                                    num_cameras=num_cameras, memory_start_at_aim=memory_start_at_aim,
-                                    memory_after_horizon=memory_after_horizon, onset_steps=onset_steps, **gate)
-    elif policy_name == "gt_gate":
-        policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
-                                     memory_start_at_aim=memory_start_at_aim,
-                                     memory_after_horizon=memory_after_horizon)
-    else:
-        policy = make_sv_policy(vision, switcher)
-    exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS
-    rollout = deterministic_rollout(base, policy, max_steps, exclude=exclude)
-    metrics = tracking_metrics(rollout)
-    valid = valid_step_mask(rollout.get(("next", "done")))
-    metrics.update(switcher_accuracy(rollout, valid, threshold=switcher.threshold))
-    if policy_name == "ours":
-        drove = switcher_scores(rollout.get(keys.SWITCH_LABEL).squeeze(-1) > 0.5,
-                                rollout.get(keys.GT_VISIBLE).squeeze(-1), valid[..., None],
-                                rollout.get(keys.GT_VISIBLE_FRACTION, None))
-        metrics.update({f"gate_{k.removeprefix('switcher_')}": float(v) for k, v in drove.items() if k in GATE_SCORES})
-    metrics["episodes"] = episodes
-    metrics["policy"] = policy_name
-    return (metrics, rollout) if return_rollout else metrics
 
 
 def evaluate_system(policy_name: str, spec: SystemSpec, scenario: str, *, episodes: int, seed: int, max_steps: int,

@@ -116,7 +116,6 @@ def plot_vision_curve(csv_path: str | os.PathLike, png_path: str | os.PathLike, 
     import matplotlib.pyplot as plt
 
     from pamc_torchrl.training.csvlog import read_csv_log
-    from pamc_torchrl.training.plots import _SMOOTHING_WINDOW, _smooth, save_figure
 
     log = read_csv_log(csv_path)
     frames = [f / 1e3 for f in log["frames"]]

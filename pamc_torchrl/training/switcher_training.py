@@ -1,7 +1,7 @@
 """Training a switcher on its own, after phase 2: collect rendered camera-steps, then fit it by BCE.
 
 The vision controller and the pose controller stay as shipped. The switcher (e.g.
-:class:`~pamc_torchrl.modules.switcher.CropSwitcher`) is supervised by the env's ground-truth
+:class:`~pamc_torchrl.modules.switchers.CropSwitcher`) is supervised by the env's ground-truth
 visibility ``gt_visible``, on the camera-steps that the shipped full system visits:
 
 1. :func:`collect_switcher_data`: ``worlds`` episodes (``num_envs`` worlds at a time), the full
@@ -35,7 +35,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, LearnedSwitcher, MaskSwitcher, fraction_target
+from pamc_torchrl.modules.switchers import ENSEMBLE_REDUCTIONS, LearnedSwitcher, MaskSwitcher, fraction_target
 from pamc_torchrl.training.augment import PhotometricAugment
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
@@ -58,7 +58,7 @@ SWITCHER_DATA_FIELDS: tuple[str, ...] = ("crop", "psi", "visible", "fraction", "
 VIEW_DATA_FIELDS: tuple[str, ...] = ("pixels", "mask")
 """What a chunk collected with ``views=True`` holds besides: the camera's full view ``pixels`` uint8
 ``(M, H, W, 3)`` and the person's visible pixels in it, ``mask`` bool ``(M, H, W)`` (what
-:class:`~pamc_torchrl.modules.switcher.MaskSwitcher` learns from)."""
+:class:`~pamc_torchrl.modules.switchers.MaskSwitcher` learns from)."""
 
 IMAGE_LAYOUT = "HWC"
 """The images' layout a chunk records (``image_layout``). A chunk without it was collected when the env's images were
@@ -87,7 +87,7 @@ def _rollout_chunk(make_env: Callable[[int, int], Any], make_policy: Callable[[A
                    seed: int, num_envs: int, max_steps: int, every: int, views: bool = False
                    ) -> dict[str, torch.Tensor]:
     """One batch of worlds, one deterministic episode each; the kept camera-steps, flat."""
-    from pamc_torchrl.training.rollouts import deterministic_rollout
+    from pamc_torchrl.evaluation.rollouts import deterministic_rollout
 
     base = make_env(seed, num_envs)
     # the root crop (and with views, the root view and mask) is the data; the next step's copies are not kept
@@ -259,16 +259,16 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         false_seeing_weight: the same for a fully hidden camera-step the driving switcher called seeing
             (``train["own_label"]``).
         fraction_weight: > 0: the loss adds this times the fraction head's squared error against
-            :func:`~pamc_torchrl.modules.switcher.fraction_target` of ``train["fraction"]`` (with the same
+            :func:`~pamc_torchrl.modules.switchers.fraction_target` of ``train["fraction"]`` (with the same
             per-camera-step weights as the BCE); needs a switcher with a fraction head
-            (:meth:`~pamc_torchrl.modules.switcher.CropSwitcher.heads`). The epoch is still chosen on the label.
-        mask_weight: for a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` (which reads ``train["pixels"]``):
+            (:meth:`~pamc_torchrl.modules.switchers.CropSwitcher.heads`). The epoch is still chosen on the label.
+        mask_weight: for a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` (which reads ``train["pixels"]``):
             the weight of its per-cell BCE against the person's mask (``train["mask"]``,
-            :meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.cell_targets`), summed over a view's cells and
+            :meth:`~pamc_torchrl.modules.switchers.MaskSwitcher.cell_targets`), summed over a view's cells and
             averaged over the views, beside the label's BCE.
-        count_weight: for a :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`: > 0 adds this times the
+        count_weight: for a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher`: > 0 adds this times the
             absolute error of its log expected pixel count, ``|log(1 + count) - log(1 + true count)|``
-            (:meth:`~pamc_torchrl.modules.switcher.MaskSwitcher.count`; with the BCE's per-camera-step weights),
+            (:meth:`~pamc_torchrl.modules.switchers.MaskSwitcher.count`; with the BCE's per-camera-step weights),
             the quantity its label is read from; the per-cell BCE leaves the count's sum of small errors free.
         subsample: the share of the training camera-steps each epoch draws (anew each epoch; 1: all).
         photometric: > 0: the images of each batch (the views of a MaskSwitcher, the crops of a CropSwitcher)
@@ -390,7 +390,7 @@ class SwitcherCollectSettings:
             or ``exported`` (what the run exports: with ``combine_with_own`` the ensemble of the vision
             file's own switcher and the crop switcher, so that it learns on the states the deployed
             switcher leads to; without it the same as ``fitted``).
-        still_view: the driving system has :class:`~pamc_torchrl.modules.motion.StillViewGate` after its
+        still_view: the driving system has :class:`~pamc_torchrl.modules.switchers.StillViewGate` after its
             switcher, as in the shipped system (``False``: as the shipped switcher was collected).
         num_envs: worlds rendered at a time.
         every: keep every ``every``-th step.
@@ -484,24 +484,24 @@ class TrainSwitcherConfig:
             ``None``: a fresh switcher.
         export_path: the shipped switcher file (with a ``.yaml`` beside it: command, commit, figures).
         seed: training worlds (``seed + k * num_envs``) and shuffling.
-        model: which switcher is fitted: ``crop`` (:class:`~pamc_torchrl.modules.switcher.CropSwitcher`) or
-            ``mask`` (:class:`~pamc_torchrl.modules.switcher.MaskSwitcher`: it learns the person's mask in
+        model: which switcher is fitted: ``crop`` (:class:`~pamc_torchrl.modules.switchers.CropSwitcher`) or
+            ``mask`` (:class:`~pamc_torchrl.modules.switchers.MaskSwitcher`: it learns the person's mask in
             the full view and counts its pixels; needs ``collect.views``).
-        crop_feature_size, hidden_sizes, use_psi: the :class:`~pamc_torchrl.modules.switcher.CropSwitcher`.
-        mask_channels: the :class:`~pamc_torchrl.modules.switcher.MaskSwitcher`'s three widths.
+        crop_feature_size, hidden_sizes, use_psi: the :class:`~pamc_torchrl.modules.switchers.CropSwitcher`.
+        mask_channels: the :class:`~pamc_torchrl.modules.switchers.MaskSwitcher`'s three widths.
         combine_with_own: ``None``: export the crop switcher; ``"mean"`` / ``"min"`` / ``"max"``: export an
-            :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher` of the vision file's own switcher and
+            :class:`~pamc_torchrl.modules.switchers.EnsembleSwitcher` of the vision file's own switcher and
             the crop switcher, their probabilities combined so.
         combine_with: further switcher files whose crop and mask switchers join that ensemble, in this order
             between the own switcher and this run's switcher (an ensemble file gives its
-            :class:`~pamc_torchrl.modules.switcher.CropSwitcher` and
-            :class:`~pamc_torchrl.modules.switcher.MaskSwitcher` members; each must read this
+            :class:`~pamc_torchrl.modules.switchers.CropSwitcher` and
+            :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` members; each must read this
             ``vision_checkpoint``'s psi, or its images); needs ``combine_with_own``. ``[]``: none.
         own_member: whether the vision file's own switcher is one of that ensemble's members (``False``: only
             ``combine_with``'s switchers and this run's, e.g. a crop switcher and a mask switcher; needs
             ``combine_with_own`` and ``combine_with``).
         export_threshold: the exported switcher's threshold, the probability above which it says "seeing"
-            (``None``: :data:`~pamc_torchrl.modules.switcher.SWITCH_PROB_THRESHOLD`, 0.5). Only the export
+            (``None``: :data:`~pamc_torchrl.modules.switchers.SWITCH_PROB_THRESHOLD`, 0.5). Only the export
             carries it: the epoch is chosen, and DAgger rounds are driven, at 0.5. A deployed system's
             threshold is chosen closed loop on the validation protocol (``recipes/evaluate.py
             switcher_threshold=``), then written into the file by starting the run again with it (nothing is

@@ -39,10 +39,10 @@ import torch
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON
-from pamc_torchrl.modules.motion import StillViewGate
+from pamc_torchrl.modules.switchers import StillViewGate
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController
-from pamc_torchrl.modules.switcher import ENSEMBLE_REDUCTIONS, CropSwitcher, EnsembleSwitcher, LearnedSwitcher, MaskSwitcher
+from pamc_torchrl.modules.switchers import ENSEMBLE_REDUCTIONS, CropSwitcher, EnsembleSwitcher, LearnedSwitcher, MaskSwitcher
 from pamc_torchrl.modules.systems import (FULL_SYSTEM_HEAD, check_full_system_head, freeze,
                                           make_gt_gate_policy, make_phase2_policy, make_sv_policy)
 from pamc_torchrl.modules.vision import VisionController
@@ -81,8 +81,8 @@ class SwitcherSpec:
         file: a switcher file (:func:`~pamc_torchrl.training.checkpoint.save_switcher`), or :data:`OWN_SWITCHER`:
             the vision-system file's own; ``None`` with ``members``.
         members: two or more switcher files (each one switcher, not an ensemble), combined by ``combine`` into an
-            :class:`~pamc_torchrl.modules.switcher.EnsembleSwitcher`; empty with ``file``.
-        combine: one of :data:`~pamc_torchrl.modules.switcher.ENSEMBLE_REDUCTIONS` (``members`` only).
+            :class:`~pamc_torchrl.modules.switchers.EnsembleSwitcher`; empty with ``file``.
+        combine: one of :data:`~pamc_torchrl.modules.switchers.ENSEMBLE_REDUCTIONS` (``members`` only).
         threshold: the probability above which it says "visible" (``None``: the one stored in its file).
     """
 
@@ -126,7 +126,7 @@ class SwitcherSpec:
 
 @dataclass(frozen=True)
 class StillViewGateSpec:
-    """:class:`~pamc_torchrl.modules.motion.StillViewGate`'s settings (its defaults where the file has none).
+    """:class:`~pamc_torchrl.modules.switchers.StillViewGate`'s settings (its defaults where the file has none).
 
     Attributes:
         max_changed_share: a view counts as still when at most this share of its pixels changed, in ``[0, 1)``.
@@ -154,7 +154,7 @@ class StillViewGateSpec:
 
 @dataclass(frozen=True)
 class OnsetGateSpec:
-    """:class:`~pamc_torchrl.modules.onset.OnsetGate`'s settings.
+    """:class:`~pamc_torchrl.modules.switchers.OnsetGate`'s settings.
 
     Attributes:
         steps: a camera is seeing only from this many consecutive "seeing" labels on (an integer >= 1).
@@ -169,7 +169,7 @@ class OnsetGateSpec:
 
 @dataclass(frozen=True)
 class ConsensusGateSpec:
-    """:class:`~pamc_torchrl.modules.consensus.ConsensusGate`'s settings.
+    """:class:`~pamc_torchrl.modules.switchers.ConsensusGate`'s settings.
 
     Attributes:
         threshold_deg: a seeing camera this many degrees off the other seeing cameras' estimate is blind (> 0).

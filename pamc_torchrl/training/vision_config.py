@@ -25,7 +25,7 @@ from pamc_torchrl.training.config import (
     check_run_settings,
 )
 from pamc_torchrl.validation import InvalidValueError, check_bool, check_choice, check_float, check_int, check_positive
-from pamc_torchrl.world.scenarios import get_scenario
+from pamc_torchrl.world.maps import get_scenario
 
 SHADERS: tuple[str, ...] = ("minimal", "default")
 """SAPIEN camera shaders the SAPIEN env is tested with."""
@@ -84,7 +84,7 @@ class SapienEnvSettings:
 
 @dataclass
 class SwitcherModelSettings:
-    """The learned switcher (see :class:`~pamc_torchrl.modules.switcher.LearnedSwitcher`).
+    """The learned switcher (see :class:`~pamc_torchrl.modules.switchers.LearnedSwitcher`).
 
     Attributes:
         hidden_sizes: MLP widths (authors: 256-256).

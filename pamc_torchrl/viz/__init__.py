@@ -8,9 +8,9 @@
 Both consume :class:`StepFrame` (one world's step read from an env TensorDict), so they work
 step by step in a loop or on a finished rollout.
 
-Names load on first use (PEP 562): ``import pamc_torchrl.viz`` (or a module that needs only
-:mod:`pamc_torchrl.viz.camera`) does not import rerun-sdk or OpenCV until a recorder or a
-video writer is asked for.
+Names load on first use (PEP 562): ``import pamc_torchrl.viz`` does not import rerun-sdk or OpenCV
+until a recorder or a video writer is asked for. The cameras' pinhole model the recordings draw is
+:mod:`pamc_torchrl.world.camera`.
 """
 
 from __future__ import annotations
@@ -19,9 +19,6 @@ import importlib
 from typing import Any
 
 _EXPORTS: dict[str, str] = {
-    "camera_rotation": "camera",
-    "focal_lengths_px": "camera",
-    "project_points": "camera",
     "BYTES_PER_MB": "episode",
     "fixed_map_layout": "episode",
     "write_episode": "episode",

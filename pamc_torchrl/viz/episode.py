@@ -16,7 +16,8 @@ from tensordict import TensorDictBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.viz.recorder import RecorderConfig, RerunRecorder, verify_recording
 from pamc_torchrl.viz.video import MosaicVideoWriter, VideoConfig, read_video_info
-from pamc_torchrl.world.scenarios import Layout, Scenario, resolve_scenario
+from pamc_torchrl.world.maps import resolve_scenario
+from pamc_torchrl.world.scenarios import Layout, Scenario
 from pamc_torchrl.world.simulation import WorldConfig
 
 __all__ = ["write_episode", "fixed_map_layout", "BYTES_PER_MB"]

@@ -41,7 +41,7 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 from tensordict import TensorDictBase
 
-from pamc_torchrl.viz.camera import camera_rotation, focal_lengths_px
+from pamc_torchrl.world.camera import camera_rotation, focal_lengths_px
 from pamc_torchrl.viz.frames import StepFrame, rollout_frames, step_frame
 from pamc_torchrl.viz.style import (
     POSE_RGB,

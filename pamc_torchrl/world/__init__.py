@@ -1,5 +1,6 @@
 """Pure, batched torch world of the tracking task: the single source of truth for both envs."""
 
+from pamc_torchrl.world.camera import camera_rotation, focal_lengths_px, project_points
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg, wrap_deg
 from pamc_torchrl.world.looks import (
     GROUND_KINDS,
@@ -13,7 +14,7 @@ from pamc_torchrl.world.looks import (
 )
 from pamc_torchrl.world.reward import RewardConfig, tracking_reward
 from pamc_torchrl.world.rig import ACTION_NAMES, NUM_ACTIONS, RigConfig, apply_actions
-from pamc_torchrl.world.scenarios import SCENARIOS, Layout, Scenario, get_scenario, register_scenario, resolve_scenario
+from pamc_torchrl.world.scenarios import SCENARIOS, Layout, Scenario, register_scenario
 from pamc_torchrl.world.maps import (
     Box,
     CameraMount,
@@ -23,8 +24,10 @@ from pamc_torchrl.world.maps import (
     MapSpec,
     Person,
     check_scenario,
+    get_scenario,
     import_scenario_modules,
     load_map,
+    resolve_scenario,
 )
 from pamc_torchrl.world import fixed_maps  # noqa: F401  (registers garden and urban_city)
 from pamc_torchrl.world import families  # noqa: F401  (registers the families and the training mix)
@@ -40,5 +43,5 @@ __all__ = [
     "ObstacleKind", "GroundKind", "register_obstacle_kind", "register_ground_kind",
     "load_map", "check_scenario", "import_scenario_modules",
     "angle_error_deg", "apply_actions", "direction_angles_deg", "get_scenario", "register_scenario", "resolve_scenario",
-    "tracking_reward", "wrap_deg",
+    "tracking_reward", "wrap_deg", "camera_rotation", "focal_lengths_px", "project_points",
 ]

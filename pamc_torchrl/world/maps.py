@@ -58,12 +58,12 @@ from pamc_torchrl.world.scenarios import (
     footprint_clear,
     perimeter_points,
     register_scenario,
-    resolve_scenario,
 )
 
 __all__ = [
     "Box", "Cylinder", "CameraMount", "CameraRing", "Light", "Person", "MapSpec",
     "load_map", "register_map_file", "check_scenario", "import_scenario_modules",
+    "MAP_FILE_SUFFIXES", "get_scenario", "resolve_scenario",
 ]
 
 Color = tuple[float, float, float]
@@ -646,6 +646,42 @@ def _inside_obstacle(layout: Layout, point: torch.Tensor) -> str | None:
         if math.hypot(x - cx, y - cy) <= float(layout.cyl_radius_m[0, j]) and z0 <= z <= z1:
             return f"cylinder {j} ({OBSTACLE_KINDS[int(layout.cyl_kind[0, j])]})"
     return None
+
+
+MAP_FILE_SUFFIXES: tuple[str, ...] = (".yaml", ".yml", ".json")
+"""A ``scenario=`` ending in one of these is a map file (:func:`load_map`)."""
+
+
+def get_scenario(name: str) -> Scenario:
+    """Looks a scenario up by name, or loads a map file (``.yaml``, ``.yml``, ``.json``), with a clear
+    error listing the valid names.
+
+    A map file is read with :func:`load_map` and registered under the
+    file's path (and its own ``name``), so every process that gets the path gets the same map.
+    """
+    if isinstance(name, str) and name not in SCENARIOS and name.lower().endswith(MAP_FILE_SUFFIXES):
+        return register_map_file(name)
+    try:
+        return SCENARIOS[name]
+    except (KeyError, TypeError):  # TypeError: an unhashable name
+        raise InvalidValueError(
+            f"scenario={name!r} is not a known scenario; valid scenarios: {sorted(SCENARIOS)}"
+        ) from None
+
+
+def resolve_scenario(scenario: str | Scenario) -> Scenario:
+    """A :class:`Scenario` from a registered name or a :class:`Scenario` itself.
+
+    Raises:
+        TypeError: ``scenario`` is neither (``None``, a number...).
+        ValueError: the name is not registered; the message lists the valid names.
+    """
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, str):
+        return get_scenario(scenario)
+    raise InvalidTypeError(f"scenario={scenario!r} is not allowed: expected a registered scenario name "
+                    f"({', '.join(sorted(SCENARIOS))}) or a Scenario")
 
 
 def check_scenario(scenario: Scenario | str, *, num_cameras: int | None = None, seeds: Sequence[int] = (0, 1, 2)

@@ -43,11 +43,8 @@ __all__ = [
     "Scenario",
     "SCENARIOS",
     "register_scenario",
-    "get_scenario",
-    "resolve_scenario",
     "footprint_clear",
     "perimeter_points",
-    "MAP_FILE_SUFFIXES",
     "KIND",
     "TEXTURE_PATTERNS",
     "segments_blocked",
@@ -261,10 +258,6 @@ class Scenario:
 
 SCENARIOS: dict[str, Scenario] = {}
 
-MAP_FILE_SUFFIXES: tuple[str, ...] = (".yaml", ".yml", ".json")
-"""A ``scenario=`` ending in one of these is a map file (:func:`~pamc_torchrl.world.maps.load_map`)."""
-
-
 def register_scenario(scenario: Scenario, *, replace: bool = False) -> Scenario:
     """Adds a scenario to :data:`SCENARIOS`.
 
@@ -280,40 +273,6 @@ def register_scenario(scenario: Scenario, *, replace: bool = False) -> Scenario:
         raise InvalidValueError(f"scenario {scenario.name!r} is already registered; pass replace=True to replace it")
     SCENARIOS[scenario.name] = scenario
     return scenario
-
-
-def get_scenario(name: str) -> Scenario:
-    """Looks a scenario up by name, or loads a map file (``.yaml``, ``.yml``, ``.json``), with a clear
-    error listing the valid names.
-
-    A map file is read with :func:`~pamc_torchrl.world.maps.load_map` and registered under the
-    file's path (and its own ``name``), so every process that gets the path gets the same map.
-    """
-    if isinstance(name, str) and name not in SCENARIOS and name.lower().endswith(MAP_FILE_SUFFIXES):
-        from pamc_torchrl.world.maps import register_map_file
-
-        return register_map_file(name)
-    try:
-        return SCENARIOS[name]
-    except (KeyError, TypeError):  # TypeError: an unhashable name
-        raise InvalidValueError(
-            f"scenario={name!r} is not a known scenario; valid scenarios: {sorted(SCENARIOS)}"
-        ) from None
-
-
-def resolve_scenario(scenario: str | Scenario) -> Scenario:
-    """A :class:`Scenario` from a registered name or a :class:`Scenario` itself.
-
-    Raises:
-        TypeError: ``scenario`` is neither (``None``, a number...).
-        ValueError: the name is not registered; the message lists the valid names.
-    """
-    if isinstance(scenario, Scenario):
-        return scenario
-    if isinstance(scenario, str):
-        return get_scenario(scenario)
-    raise InvalidTypeError(f"scenario={scenario!r} is not allowed: expected a registered scenario name "
-                    f"({', '.join(sorted(SCENARIOS))}) or a Scenario")
 
 
 # --------------------------------------------------------------------------- random_room

@@ -25,13 +25,13 @@ from pamc_torchrl.world.geometry import (
     tan_half_fov,
     wrap_deg,
 )
+from pamc_torchrl.world.maps import resolve_scenario
 from pamc_torchrl.world.reward import RewardConfig, expected_zoom, tracking_reward
 from pamc_torchrl.world.rig import RigConfig, apply_actions
 from pamc_torchrl.world.scenarios import (
     Layout,
     ObstacleComponents,
     Scenario,
-    resolve_scenario,
     obstacle_components,
     sightlines_blocked_components,
 )

@@ -12,8 +12,8 @@ from pamc_torchrl.evaluation.atlas import (BIN_NAMES, FrameSampler, plot_factor_
                                            plot_gap, summarize, world_records, write_records_csv)
 from pamc_torchrl.evaluation.metrics import tracking_metrics
 from pamc_torchrl.modules import VirtualTracker, make_phase1_policy
-from pamc_torchrl.modules.switcher import RandomSwitcher
-from pamc_torchrl.training.rollouts import deterministic_rollout
+from pamc_torchrl.modules.switchers import RandomSwitcher
+from pamc_torchrl.evaluation.rollouts import deterministic_rollout
 from pamc_torchrl.world.factors import FACTORS
 
 

@@ -82,7 +82,7 @@ def test_blind_camera_turns_toward_the_triangulated_target():
 
 
 def test_triangulation_keeps_blind_cameras_on_target_in_the_pose_env():
-    from pamc_torchrl.training import evaluate_gated_system
+    from pamc_torchrl.evaluation import evaluate_gated_system
 
     common = dict(episodes=4, num_cameras=4, seed=3, max_steps=60, min_blind=1, max_blind=2)
     tri = evaluate_gated_system(TriangulationController.from_env, "urban_city", **common)["per_controller"]["pose"]

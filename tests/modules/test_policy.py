@@ -22,7 +22,7 @@ from pamc_torchrl.modules import (
     VirtualTracker,
     make_phase1_policy,
 )
-from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.evaluation import make_tracking_env
 
 CHECKPOINTS = Path(__file__).resolve().parents[2] / "checkpoints"
 SMALL = PoseControllerConfig(embed_size=16, hidden_size=16, head_size=16)
@@ -157,7 +157,7 @@ def test_phase1_policy_without_a_seed_repeats_after_env_set_seed():
     # The random switcher draws from the env's generator: env.set_seed re-seeds the labels too.
     from tensordict.nn import InteractionType, set_interaction_type
 
-    from pamc_torchrl.training.rollouts import make_tracking_env
+    from pamc_torchrl.evaluation.rollouts import make_tracking_env
 
     base = PoseTrackingEnv("random_room", num_envs=3, num_cameras=4, max_steps=6, seed=1)
     policy = make_phase1_policy(base, PoseController())

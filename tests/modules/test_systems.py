@@ -65,7 +65,7 @@ def test_the_learned_system_repeats_after_env_set_seed():
     from torchrl.envs.utils import ExplorationType, set_exploration_type
 
     from pamc_torchrl.envs import SapienTrackingEnv, keys
-    from pamc_torchrl.training import make_tracking_env
+    from pamc_torchrl.evaluation import make_tracking_env
 
     torch.manual_seed(0)
     vision = _tiny_vision(FULL_SYSTEM_HEAD).eval()

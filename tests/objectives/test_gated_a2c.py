@@ -21,8 +21,8 @@ from pamc_torchrl.modules import (
     SwitchGatedPolicy,
     make_pose_actor,
 )
-from pamc_torchrl.objectives import ControllerGate, GatedA2CLoss, ImitationLoss
-from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.objectives import ControllerMask, GatedA2CLoss, ImitationLoss
+from pamc_torchrl.evaluation import make_tracking_env
 
 SMALL = PoseControllerConfig(embed_size=16, hidden_size=16, head_size=16)
 GAMMA, LMBDA, ENTROPY, CRITIC = 0.9, 0.8, 0.01, 0.5
@@ -100,7 +100,7 @@ def test_loss_equals_hand_written_masked_a2c(phase1, normalize, reuse):
 
 def pose_imitation(controller, coeff: float) -> ImitationLoss:
     """Phase 1's DAgger term: the VirtualTracker's proposal on the pose-driven camera-steps."""
-    loss = ImitationLoss(controller, only_visible=False, coeff=coeff, gate=ControllerGate(POSE_SIDE))
+    loss = ImitationLoss(controller, only_visible=False, coeff=coeff, mask=ControllerMask(POSE_SIDE))
     loss.set_keys(logits=keys.POSE_LOGITS, target=keys.VISION_ACTION)
     return loss
 

@@ -1,4 +1,4 @@
-"""ControllerGate and GatedPPOLoss: TorchRL's ClipPPOLoss counted only where the trained controller acted."""
+"""ControllerMask and GatedPPOLoss: TorchRL's ClipPPOLoss counted only where the trained controller acted."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from tensordict.nn import InteractionType, set_interaction_type
 
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import VISION_SIDE, PoseController, PoseControllerConfig, make_phase1_policy
-from pamc_torchrl.objectives import ControllerGate, GatedPPOLoss
-from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.objectives import ControllerMask, GatedPPOLoss
+from pamc_torchrl.evaluation import make_tracking_env
 
 SMALL = PoseControllerConfig(embed_size=16, hidden_size=16, head_size=16)
 
@@ -17,9 +17,9 @@ SMALL = PoseControllerConfig(embed_size=16, hidden_size=16, head_size=16)
 def test_gate_ands_torchrl_validity_masks():
     td = TensorDict({keys.CONTROLLER: torch.tensor([[0, 1], [0, 0]]),
                      ("collector", "mask"): torch.tensor([[True], [False]])}, batch_size=[2])
-    mask = ControllerGate()(td)[keys.LOSS_MASK]
+    mask = ControllerMask()(td)[keys.LOSS_MASK]
     assert mask.shape == (2, 2, 1) and mask.flatten().tolist() == [True, False, False, False]
-    assert ControllerGate(VISION_SIDE, valid_keys=())(td)[keys.LOSS_MASK].flatten().tolist() == [False, True, False,
+    assert ControllerMask(VISION_SIDE, valid_keys=())(td)[keys.LOSS_MASK].flatten().tolist() == [False, True, False,
                                                                                                   False]
 
 

@@ -273,7 +273,7 @@ def test_workers_act_with_the_learners_new_weights():
     from pamc_torchrl.envs import keys
     from pamc_torchrl.modules import PoseController
     from pamc_torchrl.modules.policy import make_phase1_policy
-    from pamc_torchrl.training import make_base_env
+    from pamc_torchrl.evaluation import make_base_env
     from pamc_torchrl.training.collectors import CollectorBackend, TrackingEnvFactory, make_collector
 
     controller = PoseController(embed_size=8, hidden_size=8, head_size=8, num_points=2)

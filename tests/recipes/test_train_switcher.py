@@ -14,7 +14,7 @@ from tensordict import TensorDict
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import LearnedSwitcher, PoseController, VisionController, VisionControllerConfig
 from pamc_torchrl.modules.baselines import KEEP_STILL
-from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, MaskSwitcher
+from pamc_torchrl.modules.switchers import CropSwitcher, EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.training import export_pose_controller
 from pamc_torchrl.training.checkpoint import CheckpointError, export_vision_system, load_switcher, load_vision_system
 from pamc_torchrl.training.phase2 import evaluate_system
@@ -365,7 +365,7 @@ def test_balanced_weights_weigh_the_driving_switchers_false_seeing():
 
 
 def test_fraction_weight_trains_the_fraction_head_and_needs_one(tmp_path):
-    from pamc_torchrl.modules.switcher import fraction_target
+    from pamc_torchrl.modules.switchers import fraction_target
 
     g = torch.Generator().manual_seed(0)
     n = 256

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from pamc_torchrl.modules.switcher import EnsembleSwitcher, MaskSwitcher
+from pamc_torchrl.modules.switchers import EnsembleSwitcher, MaskSwitcher
 from pamc_torchrl.training.checkpoint import file_sha256, load_switcher
 from recipe_loading import load_recipe
 from weights import same_weights

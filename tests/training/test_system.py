@@ -15,7 +15,7 @@ from pamc_torchrl import SystemSpec, load_system, load_system_spec
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
 from pamc_torchrl.training.checkpoint import load_pose_controller, load_switcher, load_vision_system
-from pamc_torchrl.training.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
+from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
 from pamc_torchrl.training.system import (GatesSpec, MemorySpec, StillViewGateSpec, SwitcherSpec, SystemFileError,
                                           load_system_parts)
 

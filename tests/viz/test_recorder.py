@@ -15,7 +15,8 @@ from tensordict.nn import InteractionType, set_interaction_type
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, RandomSwitcher, SwitchGatedPolicy, VirtualTracker
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
-from pamc_torchrl.training import make_tracking_env
+from pamc_torchrl.evaluation import make_tracking_env
+from pamc_torchrl.world.camera import focal_lengths_px, project_points
 from pamc_torchrl.viz import (
     POSE_RGB,
     SERIES,
@@ -25,8 +26,6 @@ from pamc_torchrl.viz import (
     TopDownConfig,
     TopDownRenderer,
     VideoConfig,
-    focal_lengths_px,
-    project_points,
     read_video_info,
     recorded_values,
     recording_contents,

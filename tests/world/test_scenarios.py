@@ -1,7 +1,8 @@
 import pytest
 import torch
 
-from pamc_torchrl.world.scenarios import SCENARIOS, footprint_clear, get_scenario, segments_blocked
+from pamc_torchrl.world.maps import get_scenario
+from pamc_torchrl.world.scenarios import SCENARIOS, footprint_clear, segments_blocked
 from pamc_torchrl.world.simulation import TrackingWorld
 from pamc_torchrl.world.target import TargetConfig, reset_target, step_target
 

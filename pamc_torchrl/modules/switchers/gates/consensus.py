@@ -22,7 +22,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.baselines import triangulate_poses
-from pamc_torchrl.modules.switcher import SwitcherGate
+from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
 
 __all__ = ["ConsensusGate", "consensus_disagreement_deg", "relabel_outliers"]
@@ -89,7 +89,7 @@ class ConsensusGate(SwitcherGate):
         pose_key, label_key: keys read (and the label written).
 
     Attributes ``threshold`` and ``crop_zoom`` of the wrapped switcher are passed through
-    (:class:`~pamc_torchrl.modules.switcher.SwitcherGate`).
+    (:class:`~pamc_torchrl.modules.switchers.gates.SwitcherGate`).
 
     Examples:
         >>> from pamc_torchrl.modules import GroundTruthSwitcher

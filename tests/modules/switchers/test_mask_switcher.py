@@ -9,7 +9,7 @@ import torch
 from tensordict import TensorDict
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switcher import (
+from pamc_torchrl.modules.switchers import (
     FRACTION_LINE,
     EnsembleSwitcher,
     LearnedSwitcher,
@@ -217,7 +217,7 @@ def test_the_shipped_mask_switchers_give_the_channels_first_outputs_on_rendered_
     from pamc_torchrl.modules.vision import PIXEL_CENTRE, PIXEL_SCALE
     from pamc_torchrl.training.checkpoint import load_switcher
 
-    checkpoints = Path(__file__).resolve().parents[2] / "checkpoints"
+    checkpoints = Path(__file__).resolve().parents[3] / "checkpoints"
     shipped, _ = load_switcher(checkpoints / "switcher.pt", vision_checkpoint=checkpoints / "vision_controller.pt")
     members = [m for m in shipped.members if isinstance(m, MaskSwitcher)]
     assert len(members) == 2

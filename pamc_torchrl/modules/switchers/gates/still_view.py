@@ -23,7 +23,7 @@ a still camera is called hidden (the pose side then keeps the camera on the othe
 The last ``max(lags)`` images of every camera are kept in the TensorDict (``history_key``, uint8
 ``(*batch, N, L, H, W, 3)``, the env's pixel layout, with ``steps_key`` counting the frames kept since the episode start), carried
 from step to step by the primer of :meth:`StillViewGate.make_tensordict_primer` and cleared at episode
-starts by ``"is_init"``. Leave both out of stored rollouts (:data:`~pamc_torchrl.training.rollouts.IMAGE_KEYS`
+starts by ``"is_init"``. Leave both out of stored rollouts (:data:`~pamc_torchrl.evaluation.rollouts.IMAGE_KEYS`
 does): they are images.
 """
 
@@ -38,7 +38,7 @@ from torchrl.data import Composite, TensorSpec, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switcher import SwitcherGate
+from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
 
 __all__ = ["STILL_VIEW_LAGS", "StillViewGate", "changed_share"]
 
@@ -83,7 +83,7 @@ class StillViewGate(SwitcherGate):
         history_key, steps_key: where the last images and their count are kept.
 
     Attributes ``threshold`` and ``crop_zoom`` of the wrapped switcher are passed through
-    (:class:`~pamc_torchrl.modules.switcher.SwitcherGate`).
+    (:class:`~pamc_torchrl.modules.switchers.gates.SwitcherGate`).
 
     Examples:
         >>> from tensordict import TensorDict

@@ -8,8 +8,8 @@ import torch
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import PoseController, RandomSwitcher
 from pamc_torchrl.modules.policy import make_phase1_policy
-from pamc_torchrl.training.phase2 import evaluate_vision_system
-from pamc_torchrl.training.rollouts import IMAGE_KEYS, deterministic_rollout
+from pamc_torchrl.evaluation.runners import evaluate_vision_system
+from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout
 
 
 def _pose_rollout(exclude=()):
@@ -47,7 +47,7 @@ def test_an_evaluation_keeps_no_images_unless_the_rollout_is_returned():
     assert rollout[keys.PIXELS].shape == (2, 4, 2, 32, 32, 3) and ("next", *keys.PIXELS) in rollout.keys(True)
     assert evaluate_vision_system("ours", vision, switcher, pose, "garden", **kwargs) == figures
     from pamc_torchrl.training.phase2 import make_phase2_policy
-    from pamc_torchrl.training.rollouts import make_base_env
+    from pamc_torchrl.evaluation.rollouts import make_base_env
 
     base = make_base_env("sapien", "garden", num_envs=2, num_cameras=2, max_steps=4, seed=0, resolution=(32, 32))
     lean = deterministic_rollout(base, make_phase2_policy(vision, switcher, pose), 4, exclude=IMAGE_KEYS)

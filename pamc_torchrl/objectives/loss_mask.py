@@ -1,8 +1,8 @@
-"""The paper's gate as data: which camera-steps a controller's loss counts.
+"""The paper's gate as a loss mask: which camera-steps a controller's loss counts.
 
 In the switch-gated policy each camera-step is driven by one controller
 (``("agents", "controller")``: 1 vision side, 0 pose side). The loss of the controller being
-trained counts only its own camera-steps. :class:`ControllerGate` writes that as a boolean loss
+trained counts only its own camera-steps. :class:`ControllerMask` writes that as a boolean loss
 mask, AND-ed with the validity masks TorchRL writes (``("collector", "mask")`` of padded
 trajectories), so that any TorchRL loss reading it through ``loss_mask_key`` is gated:
 :class:`~pamc_torchrl.objectives.GatedA2CLoss` and :class:`~pamc_torchrl.objectives.GatedPPOLoss`
@@ -22,7 +22,7 @@ from tensordict.utils import NestedKey
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
 
-__all__ = ["ControllerGate", "GatedLossKeys", "TORCHRL_VALID_KEYS"]
+__all__ = ["ControllerMask", "GatedLossKeys", "TORCHRL_VALID_KEYS"]
 
 TORCHRL_VALID_KEYS: tuple[NestedKey, ...] = (("collector", "mask"),)
 """Validity masks TorchRL writes into batches (padded trajectory steps are ``False``)."""
@@ -42,7 +42,7 @@ class GatedLossKeys:
         terminated: per-camera terminated ``(B, T, N, 1)``.
         sample_log_prob: log-probability of the executed action at collection time.
         controller: ``(B, T, N)`` id of the controller that acted.
-        loss_mask: where the gate writes its ``(B, T, N, 1)`` mask.
+        loss_mask: where :class:`ControllerMask` writes its ``(B, T, N, 1)`` mask.
     """
 
     advantage: NestedKey = keys.ADVANTAGE
@@ -57,7 +57,7 @@ class GatedLossKeys:
     loss_mask: NestedKey = keys.LOSS_MASK
 
 
-class ControllerGate(TensorDictModuleBase):
+class ControllerMask(TensorDictModuleBase):
     """Writes ``out_key`` = (``controller_key`` == ``trained_controller``) AND TorchRL's validity masks.
 
     Args:
@@ -69,7 +69,7 @@ class ControllerGate(TensorDictModuleBase):
     Examples:
         >>> from tensordict import TensorDict
         >>> td = TensorDict({keys.CONTROLLER: torch.tensor([[0, 1, 0]])}, batch_size=[1])
-        >>> ControllerGate()(td)[keys.LOSS_MASK].flatten().tolist()
+        >>> ControllerMask()(td)[keys.LOSS_MASK].flatten().tolist()
         [True, False, True]
     """
 

@@ -7,7 +7,7 @@ import torch
 from tensordict import TensorDict
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switcher import CropSwitcher, EnsembleSwitcher, LearnedSwitcher, switcher_from_config
+from pamc_torchrl.modules.switchers import CropSwitcher, EnsembleSwitcher, LearnedSwitcher, switcher_from_config
 
 SMALL = dict(image_size=(16, 16), channels=(4, 4), kernel_sizes=(3, 3), strides=(1, 1), pools=(2, 2),
              crop_feature_size=8, hidden_sizes=(8,))

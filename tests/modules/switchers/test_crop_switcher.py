@@ -7,7 +7,7 @@ import torch
 from tensordict import TensorDict
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switcher import CropSwitcher, LearnedSwitcher, switcher_from_config
+from pamc_torchrl.modules.switchers import CropSwitcher, LearnedSwitcher, switcher_from_config
 
 SMALL = dict(image_size=(16, 16), channels=(4, 4), kernel_sizes=(3, 3), strides=(1, 1), pools=(2, 2),
              crop_feature_size=8, hidden_sizes=(8,))
@@ -80,7 +80,7 @@ def test_wrong_crop_size_and_unknown_kind_are_clear_errors():
 
 
 def test_fraction_head_shares_the_trunk_and_leaves_the_logit_as_it_was():
-    from pamc_torchrl.modules.switcher import fraction_target
+    from pamc_torchrl.modules.switchers import fraction_target
 
     plain = CropSwitcher(feature_size=6, **SMALL)
     with pytest.raises(ValueError, match="no fraction head"):

@@ -8,7 +8,7 @@ from tensordict import TensorDict
 
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import ConsensusGate, GroundTruthSwitcher, consensus_disagreement_deg
-from pamc_torchrl.modules.consensus import relabel_outliers
+from pamc_torchrl.modules.switchers import relabel_outliers
 from pamc_torchrl.world.geometry import direction_angles_deg
 
 TARGET = torch.tensor([1.0, 4.0, 1.2])

@@ -23,7 +23,8 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switcher import _ROOT_RESET_KEY, SwitcherGate
+from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
+from pamc_torchrl.modules.switchers.labels import _ROOT_RESET_KEY
 
 __all__ = ["OnsetGate"]
 

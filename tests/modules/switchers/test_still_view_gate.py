@@ -12,7 +12,7 @@ from torchrl.modules.utils import get_env_transforms_from_module
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import GroundTruthSwitcher, HoldStill, RandomSwitcher, StillViewGate, SwitchGatedPolicy
-from pamc_torchrl.modules.motion import STILL_VIEW_LAGS, changed_share
+from pamc_torchrl.modules.switchers import STILL_VIEW_LAGS, changed_share
 
 _has_sapien = importlib.util.find_spec("sapien") is not None
 

@@ -1,0 +1,15 @@
+"""Gates: modules placed after a switcher that relabel some of its "seeing" cameras as blind.
+
+Each wraps a switcher (:class:`SwitcherGate`), runs it, then rewrites ``("agents", "switch_label")``:
+:class:`StillViewGate` (a view that has not changed), :class:`OnsetGate` (too few "seeing" steps in a row),
+:class:`ConsensusGate` (pointing away from where the other seeing cameras see the target). They read only what
+the cameras have (images, poses, labels), so they are deployable parts of a policy; nothing in them is trained.
+"""
+
+from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
+from pamc_torchrl.modules.switchers.gates.consensus import ConsensusGate, consensus_disagreement_deg, relabel_outliers
+from pamc_torchrl.modules.switchers.gates.onset import OnsetGate
+from pamc_torchrl.modules.switchers.gates.still_view import STILL_VIEW_LAGS, StillViewGate, changed_share
+
+__all__ = ["SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "OnsetGate", "ConsensusGate",
+           "consensus_disagreement_deg", "relabel_outliers"]
