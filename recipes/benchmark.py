@@ -6,7 +6,9 @@ against the raw world loop that does the same work without TorchRL (``TrackingWo
 SAPIEN env (``recipes/bench_sapien.py``): env-steps/s and camera-frames/s against the raw
 SAPIEN render loop on the same scene. Collectors (``recipes/bench_collectors.py``): frames/s
 with 1 and 2 env workers (processes, Ray) against one in-process env, and start-up seconds.
-Phase-2 training (``recipes/bench_phase2.py``): world-steps/s of short DAgger runs of
+Phase-1 training (``recipes/bench_phase1.py``): milliseconds per phase-1 update and iteration of this tree
+against a baseline checkout (``phase1.baseline_tree``) in alternating subprocesses, with the loss values of
+both at the same seed. Phase-2 training (``recipes/bench_phase2.py``): world-steps/s of short DAgger runs of
 ``recipes/train_vision.py``, the previous release's loop against the current one. Crop switcher
 (``recipes/bench_crop.py``): world-steps/s of the full system with the crop rendered and classified,
 against the shipped layout.
@@ -111,7 +113,7 @@ def bench_pose(cfg: DictConfig, repeats: int) -> list[dict]:
     return rows
 
 
-SUITES: tuple[str, ...] = ("pose", "sapien", "collectors", "phase2", "crop")
+SUITES: tuple[str, ...] = ("pose", "sapien", "collectors", "phase1", "phase2", "crop")
 
 
 def benchmark_config(cfg: DictConfig) -> DictConfig:
@@ -142,6 +144,11 @@ def main(cfg: DictConfig) -> None:
         from bench_collectors import benchmark_collectors
 
         rows += benchmark_collectors(**OmegaConf.to_container(cfg.collectors), repeats=int(cfg.repeats))
+    if "phase1" in cfg.suites:
+        from bench_phase1 import benchmark_phase1
+
+        settings = OmegaConf.to_container(cfg.get("phase1") or {})  # defaults: benchmark_phase1's
+        rows += benchmark_phase1(**{"repeats": int(cfg.repeats), **settings})
     if "phase2" in cfg.suites:
         from bench_phase2 import benchmark_phase2
 

@@ -7,15 +7,18 @@ entropy terms of the controller being trained must only count where *that* contr
 in phase 1 the pose controller is trained on the blind cameras while the virtual tracker
 drives the others; in phase 2 the vision controller is trained where the switcher chose it.
 
-:class:`GatedA2CLoss` is :class:`torchrl.objectives.A2CLoss` with
+:class:`GatedA2CLoss` is :class:`torchrl.objectives.A2CLoss` through its public hooks only:
 
 * the multi-agent keys of :mod:`pamc_torchrl.envs.keys` as defaults (reward, done and
   terminated ``(B, T, N, 1)`` under ``"agents"``, the pose controller's value), and a GAE
-  value estimator (``gamma``, ``lmbda``) computed per camera;
-* a per-camera mask ``controller == trained_controller`` (AND TorchRL's validity masks), written
-  to ``("agents", "loss_mask")`` by :class:`~pamc_torchrl.objectives.loss_mask.ControllerMask` and
-  handed to ``A2CLoss`` through its ``loss_mask_key``, so each ``loss_*`` term is the mean over
-  the masked camera-steps only;
+  value estimator (``gamma``, ``lmbda``) computed per camera (:meth:`GatedA2CLoss.compute_advantage`);
+* the gate as a loss mask: :class:`~pamc_torchrl.objectives.loss_mask.ControllerMask` writes
+  ``controller == trained_controller`` (AND TorchRL's validity masks) to ``("agents", "loss_mask")``,
+  which ``A2CLoss`` reads through ``loss_mask_key`` and its ``reduction``;
+* one pass of the actor's trunk (the modules before its distribution) per update: the trunk
+  writes the logits and, when the critic is part of it (the pose controller writes logits *and*
+  value from one GRU pass), the value; ``A2CLoss``'s actor is then the distribution over those
+  logits and its critic reads that value;
 * optional advantage standardisation over the masked camera-steps.
 """
 
@@ -26,19 +29,33 @@ from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModule, ProbabilisticTensorDictSequential
+from tensordict.nn import (ProbabilisticTensorDictSequential, TensorDictModule, TensorDictModuleBase,
+                           TensorDictSequential)
 from tensordict.utils import NestedKey
 from torchrl.objectives import A2CLoss, LossModule
-from torchrl.objectives.utils import ValueEstimators, distance_loss
+from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
 from pamc_torchrl.objectives.loss_mask import ControllerMask, GatedLossKeys
+from pamc_torchrl.validation import check_choice, check_float
 
 __all__ = ["GatedA2CLoss", "VisionA2CLoss"]
 
 _ADVANTAGE_STD_EPS = 1e-8
 """Added to the advantage's standard deviation when standardising."""
+
+REDUCTIONS: tuple[str, ...] = ("mean", "sum", "none")
+"""The ``reduction`` of every loss of :mod:`pamc_torchrl.objectives` (TorchRL's three)."""
+
+
+def _trunk(actor_network: ProbabilisticTensorDictSequential) -> TensorDictModuleBase:
+    """The actor's modules before its distribution module (what writes the logits)."""
+    modules = list(actor_network.module)[:-1]
+    if not modules:
+        raise ValueError("GatedA2CLoss needs an actor whose modules before the distribution write its parameters "
+                         "(e.g. make_pose_actor(controller)); got a distribution module alone")
+    return modules[0] if len(modules) == 1 else TensorDictSequential(*modules)
 
 
 class GatedA2CLoss(A2CLoss):
@@ -50,6 +67,8 @@ class GatedA2CLoss(A2CLoss):
             the *executed* action (``tensor_keys.action``).
         critic_network: the module writing the trained controller's value
             (``tensor_keys.value``), e.g. the :class:`~pamc_torchrl.modules.pose.PoseController`.
+            When it is one of the actor's modules (the controller writes logits and value), the
+            value comes from the actor's pass and the critic does not run again.
         trained_controller: the ``("agents", "controller")`` id that counts (0 = pose side).
         gamma: discount (authors, phase 1: 0.9).
         lmbda: GAE lambda (1 = the n-step return over the rollout, as the authors' A3C).
@@ -57,20 +76,20 @@ class GatedA2CLoss(A2CLoss):
         entropy_coeff: entropy bonus weight (authors, phase 1: 0.01).
         critic_coeff: value loss weight.
         loss_critic_type: ``"l2"``, ``"l1"`` or ``"smooth_l1"``.
-        functional: see ``A2CLoss``; ``False`` (default) uses the modules as they are, which
-            suits an actor and critic that share the GRU trunk.
         reuse_rollout_values: use the values the policy wrote at collection time (``tensor_keys.value``
             at the rollout's steps) instead of recomputing them; exact for A2C, which makes one
             update per batch, so the parameters have not changed since collection. Only the
-            values of the ``"next"`` observations are computed.
-        auxiliary_losses: losses evaluated on the outputs of the same actor forward pass, merged
-            into the output (e.g. :class:`~pamc_torchrl.objectives.SwitcherLoss` on the vision
-            features): the vision CNN then runs once per update instead of once per loss.
-            Each sees the batch updated with everything the actor wrote (with gradients).
-        **a2c_kwargs: passed to :class:`torchrl.objectives.A2CLoss`.
+            values of the ``"next"`` observations are computed (see :meth:`compute_advantage`).
+        auxiliary_losses: losses evaluated on the outputs of the same actor pass, merged into the
+            output (e.g. :class:`~pamc_torchrl.objectives.SwitcherLoss` on the vision features): the
+            vision CNN then runs once per update instead of once per loss. Each sees the batch
+            updated with everything the actor's trunk wrote (with gradients).
+        reduction: ``"mean"`` (default: the mean over the masked camera-steps), ``"sum"`` or
+            ``"none"`` (per camera-step, zero where the mask is ``False``), TorchRL's ``_reduce_loss``.
+        **a2c_kwargs: passed to :class:`torchrl.objectives.A2CLoss` (``entropy_bonus``, ``samples_mc_entropy``...).
 
     Returns (``forward``): a TensorDict with ``loss_objective``, ``loss_critic``,
-    ``loss_entropy`` (each a mean over the masked camera-steps), ``entropy`` (masked mean, for
+    ``loss_entropy`` (each reduced over the masked camera-steps), ``entropy`` (masked mean, for
     logging), ``advantage_mean`` and ``masked_fraction`` (share of camera-steps counted). Sum its
     ``loss_*`` entries with those of other losses (:class:`~pamc_torchrl.objectives.SwitcherLoss`,
     :class:`~pamc_torchrl.objectives.ImitationLoss` with the same
@@ -103,108 +122,102 @@ class GatedA2CLoss(A2CLoss):
         entropy_coeff: float = 0.01,
         critic_coeff: float = 0.5,
         loss_critic_type: str = "l2",
-        functional: bool = False,
         reuse_rollout_values: bool = True,
         auxiliary_losses: Sequence[LossModule] = (),
+        reduction: str = "mean",
         **a2c_kwargs,
     ) -> None:
-        if not 0.0 <= gamma <= 1.0 or not 0.0 <= lmbda <= 1.0:
-            raise ValueError(f"gamma={gamma} and lmbda={lmbda} must be in [0, 1]")
-        super().__init__(actor_network, critic_network, entropy_coeff=entropy_coeff, critic_coeff=critic_coeff,
-                         loss_critic_type=loss_critic_type, functional=functional, **a2c_kwargs)
+        check_float("gamma", gamma, minimum=0.0, maximum=1.0)
+        check_float("lmbda", lmbda, minimum=0.0, maximum=1.0)
+        check_choice("reduction", reduction, REDUCTIONS)
+        if a2c_kwargs.get("clip_value") or a2c_kwargs.get("functional"):
+            raise ValueError("GatedA2CLoss evaluates the modules as they are (functional=False) and reads the value "
+                             "of the actor's pass, which clip_value would take for the rollout's")
+        trunk = _trunk(actor_network)
+        value_key = self.default_keys().value
+        shares_trunk = value_key in trunk.out_keys
+        # A2CLoss's actor is the distribution over the logits the trunk writes; its critic reads the value
+        # the trunk wrote when the critic is part of the trunk (one GRU pass for both), else it runs.
+        head = ProbabilisticTensorDictSequential(actor_network.module[-1])
+        critic = (TensorDictModule(torch.nn.Identity(), in_keys=[value_key], out_keys=[value_key])
+                  if shares_trunk else critic_network)
+        super().__init__(head, critic, entropy_coeff=entropy_coeff, critic_coeff=critic_coeff,
+                         loss_critic_type=loss_critic_type, functional=False, reduction=reduction, **a2c_kwargs)
         # A2CLoss points ``action`` at the actor's own sample key; the gated loss scores the
         # executed action, and every key defaults to the multi-agent layout.
         self.set_keys(**{name: getattr(self.default_keys(), name) for name in self.default_keys.__dataclass_fields__})
+        self.trunk = trunk
+        self.value_network = critic_network  # what computes the values GAE reads (not run when they are reused)
         self.trained_controller = int(trained_controller)
         self.normalize_advantage = bool(normalize_advantage)
         self.gamma = float(gamma)
         self.lmbda = float(lmbda)
         self.reuse_rollout_values = bool(reuse_rollout_values)
-        self.make_value_estimator(ValueEstimators.GAE, gamma=self.gamma, lmbda=self.lmbda)
-        self.loss_mask_key = self.tensor_keys.loss_mask
-        self._shares_trunk = (not self.functional and isinstance(actor_network, ProbabilisticTensorDictSequential)
-                              and actor_network.module[0] is critic_network)
-        self._shared_value: torch.Tensor | None = None
         self.auxiliary_losses = torch.nn.ModuleList(auxiliary_losses)
-        self._actor_outputs: TensorDictBase | None = None
-        self.controller_mask = ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
-                                   out_key=self.tensor_keys.loss_mask)
+        self.make_value_estimator(ValueEstimators.GAE, gamma=self.gamma, lmbda=self.lmbda)
 
     def make_value_estimator(self, value_type: ValueEstimators | None = None, **hyperparams) -> "GatedA2CLoss":
-        """Builds the value estimator (GAE by default); it reads the values :meth:`forward` provides."""
-        super().make_value_estimator(value_type, **hyperparams)
-        # forward() writes the values at t and t+1 itself (reusing the rollout's values at t),
-        # so the estimator must not call the critic again.
-        self.value_estimator.value_network = None
-        return self
+        """Builds the value estimator (GAE by default) over ``value_network``.
+
+        With ``reuse_rollout_values`` the estimator is built without a value network
+        (``value_network=None``): :meth:`compute_advantage` writes the values at ``t`` and ``t + 1``
+        and the estimator reads them. Otherwise it calls ``value_network`` itself, sequentially
+        over the root and ``"next"`` observations (``deactivate_vmap``: the Bi-GRU has no ``vmap`` rule).
+        """
+        hyperparams.setdefault("value_network", None if self.reuse_rollout_values else self.value_network)
+        hyperparams.setdefault("deactivate_vmap", True)
+        return super().make_value_estimator(value_type, **hyperparams)
+
+    def set_keys(self, **kwargs) -> None:
+        """``A2CLoss.set_keys``; ``loss_mask_key`` follows ``tensor_keys.loss_mask``."""
+        super().set_keys(**kwargs)
+        self.loss_mask_key = self.tensor_keys.loss_mask
+
+    @property
+    def controller_mask(self) -> ControllerMask:
+        """The gate as a loss mask, on the current ``controller`` and ``loss_mask`` keys."""
+        return ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
+                              out_key=self.tensor_keys.loss_mask)
 
     @torch.no_grad()
-    def _write_values(self, tensordict: TensorDictBase) -> None:
-        """Writes the critic's values at ``t`` and at ``t + 1`` (under ``"next"``).
+    def compute_advantage(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """A copy of a ``(B, T)`` rollout with GAE's advantage and value target (:meth:`forward` calls it
+        when the advantage is missing).
 
-        With ``reuse_rollout_values`` and a ``(B, T)`` rollout that carries the policy's values,
-        the value at ``t + 1`` of a step that did not end its episode *is* the rollout's value at
-        ``t + 1`` (same observation, same parameters), so the critic only runs on the ``"next"``
-        observations of the last step and of the episode ends.
+        With ``reuse_rollout_values`` and a ``(B, T)`` rollout that carries the policy's values, the value
+        at ``t + 1`` of a step that did not end its episode *is* the rollout's value at ``t + 1`` (same
+        observation, same parameters), so ``value_network`` only runs on the ``"next"`` observations of
+        the last step and of the episode ends; the estimator reads the values written here.
         """
-        critic, key = self.critic_network, self.tensor_keys.value
-        next_td = tensordict.get("next")
-        reuse = self.reuse_rollout_values and tensordict.batch_dims == 2 and key in tensordict.keys(True)
-        if not reuse:
-            tensordict.set(key, critic(tensordict.select(*critic.in_keys).copy()).get(key))
-            next_td.set(key, critic(next_td.select(*critic.in_keys).copy()).get(key))
-            return
-        value = tensordict.get(key).detach()  # a rollout collected with grad enabled must not leak its graph
-        tensordict.set(key, value)
-        done = next_td.get(self.tensor_keys.done)
-        batch, steps = tensordict.batch_size
-        needed = done.reshape(batch, steps, -1).any(-1)
-        needed[:, -1] = True
-        next_value = torch.cat([value[:, 1:], torch.zeros_like(value[:, :1])], dim=1)
-        where = needed.nonzero(as_tuple=True)
-        computed = critic(next_td[where].select(*critic.in_keys).copy()).get(key)
-        next_value[where] = computed.to(next_value.dtype)
-        next_td.set(key, next_value)
-
-    # -------------------------------------------------------------- shared actor-critic trunk
-
-    def _log_probs(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.distributions.Distribution]:
-        """Log-probability of the executed action; keeps the value when the trunk is shared.
-
-        Same computation as ``A2CLoss._log_probs`` for a single (non-composite) action; when
-        the critic is the actor's own first module (the PoseController writes logits *and*
-        value), the value computed in the same forward pass is kept for :meth:`loss_critic`,
-        which then needs no second pass through the GRU.
-        """
-        td = tensordict.select(*self.actor_network.in_keys, strict=False).copy()
-        dist = self.actor_network.get_dist(td)
-        action = tensordict.get(self.tensor_keys.action)
-        if action.requires_grad:
-            raise RuntimeError(f"tensordict stored {self.tensor_keys.action} requires grad.")
-        self._shared_value = td.get(self.tensor_keys.value, None) if self._shares_trunk else None
-        self._actor_outputs = td if len(self.auxiliary_losses) else None
-        return dist.log_prob(action).unsqueeze(-1), dist
-
-    def loss_critic(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, float | None]:
-        """``critic_coeff * distance(value_target, value)`` per element (see ``A2CLoss.loss_critic``)."""
-        value, self._shared_value = self._shared_value, None
-        if value is None or self.clip_value:
-            return super().loss_critic(tensordict)
-        loss = distance_loss(tensordict.get(self.tensor_keys.value_target), value,
-                             loss_function=self.loss_critic_type)
-        return self.critic_coeff * loss, None
-
-    def _forward_value_estimator_keys(self, **kwargs) -> None:
-        super()._forward_value_estimator_keys(**kwargs)
-        if "loss_mask" in kwargs or "controller" in kwargs:
-            self.loss_mask_key = self.tensor_keys.loss_mask
-            if hasattr(self, "controller_mask"):
-                self.controller_mask = ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
-                                           out_key=self.tensor_keys.loss_mask)
+        critic, key = self.value_network, self.tensor_keys.value
+        if not self.reuse_rollout_values:  # the estimator computes the values at t and t + 1 (stacked: drop the rollout's)
+            tensordict = tensordict.exclude(key, ("next", *key) if isinstance(key, tuple) else ("next", key))
+        tensordict = tensordict.copy()
+        tensordict.set("next", tensordict.get("next").copy())  # the estimator writes there
+        if self.reuse_rollout_values:
+            next_td = tensordict.get("next")
+            if tensordict.batch_dims == 2 and key in tensordict.keys(True):
+                value = tensordict.get(key).detach()  # a rollout collected with grad enabled must not leak its graph
+                done = next_td.get(self.tensor_keys.done)
+                batch, steps = tensordict.batch_size
+                needed = done.reshape(batch, steps, -1).any(-1)
+                needed[:, -1] = True
+                next_value = torch.cat([value[:, 1:], torch.zeros_like(value[:, :1])], dim=1)
+                where = needed.nonzero(as_tuple=True)
+                computed = critic(next_td[where].select(*critic.in_keys).copy()).get(key)
+                next_value[where] = computed.to(next_value.dtype)
+            else:
+                value = critic(tensordict.select(*critic.in_keys).copy()).get(key)
+                next_value = critic(next_td.select(*critic.in_keys).copy()).get(key)
+            tensordict.set(key, value)
+            next_td.set(key, next_value)
+        self.value_estimator(tensordict)
+        return tensordict
 
     @property
     def in_keys(self) -> list[NestedKey]:
-        return list(dict.fromkeys([*super().in_keys, self.tensor_keys.controller]))
+        return list(dict.fromkeys([*super().in_keys, *self.trunk.in_keys, *self.value_network.in_keys,
+                                   self.tensor_keys.controller]))
 
     @property
     def out_keys(self) -> list[str]:
@@ -217,33 +230,32 @@ class GatedA2CLoss(A2CLoss):
 
     def gate_mask(self, tensordict: TensorDictBase) -> torch.Tensor:
         """``(B, T, N, 1)`` bool: the camera-steps driven by the trained controller (and valid)."""
-        return self.controller_mask(tensordict.select(*self.controller_mask.in_keys, *self.controller_mask.valid_keys, strict=False)).get(
-            self.tensor_keys.loss_mask)
+        mask = self.controller_mask
+        return mask(tensordict.select(*mask.in_keys, *mask.valid_keys, strict=False)).get(self.tensor_keys.loss_mask)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Masked A2C losses of a ``(B, T)`` rollout (see the class docstring for the outputs)."""
-        tensordict = tensordict.copy()
-        tensordict.set("next", tensordict.get("next").copy())
+        if self.tensor_keys.advantage not in tensordict.keys(True):
+            tensordict = self.compute_advantage(tensordict)
+        else:
+            tensordict = tensordict.copy()
         mask = self.gate_mask(tensordict)
         tensordict.set(self.tensor_keys.loss_mask, mask)
-        advantage = tensordict.get(self.tensor_keys.advantage, None)
-        if advantage is None:
-            self._write_values(tensordict)
-            self.value_estimator(tensordict)
-            advantage = tensordict.get(self.tensor_keys.advantage)
+        advantage = tensordict.get(self.tensor_keys.advantage)
         count = mask.sum().clamp_min(1)
         advantage_mean = torch.where(mask, advantage, 0.0).sum() / count
         if self.normalize_advantage:
             var = torch.where(mask, (advantage - advantage_mean) ** 2, 0.0).sum() / count
             tensordict.set(self.tensor_keys.advantage, (advantage - advantage_mean) / (var.sqrt() + _ADVANTAGE_STD_EPS))
+        # the actor's trunk, once, with gradients: logits (and the value, when the critic is in it)
+        trunk_out = self.trunk(tensordict.select(*self.trunk.in_keys, strict=False).copy())
+        tensordict.update(trunk_out.select(*self.trunk.out_keys, strict=False))
         out = super().forward(tensordict)
-        actor_outputs, self._actor_outputs = self._actor_outputs, None
-        if actor_outputs is not None:
-            merged = tensordict.copy().update(actor_outputs)
-            for loss in self.auxiliary_losses:
-                out.update(loss(merged))
+        for loss in self.auxiliary_losses:
+            out.update(loss(tensordict))
         if "loss_entropy" in out.keys():
-            out.set("entropy", (-out.get("loss_entropy") / self.entropy_coeff).detach())
+            entropy = -out.get("loss_entropy").detach() / self.entropy_coeff
+            out.set("entropy", entropy if self.reduction == "mean" else entropy.sum() / count)
         out.set("advantage_mean", advantage_mean.detach())
         out.set("masked_fraction", mask.float().mean())
         return out
