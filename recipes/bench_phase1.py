@@ -103,13 +103,15 @@ def _subprocess(tree: Path, iterations: int, num_envs: int, seed: int, threads: 
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def benchmark_phase1(*, baseline_tree: str | None = None, iterations: int = 12, warmup: int = 2, repeats: int = 5,
+def benchmark_phase1(*, baseline_tree: str | None = None, current_tree: str | None = None, iterations: int = 12, warmup: int = 2, repeats: int = 5,
                      num_envs: int = 64, seed: int = 0, threads: int = 1, print_rows: bool = True) -> list[dict]:
     """Rows ``phase1 baseline`` and ``phase1 current`` (see the module docstring); without ``baseline_tree``
-    only the current tree's row, with ``over_baseline`` 1."""
+    only the current tree's row, with ``over_baseline`` 1. ``current_tree``: the tree timed as current
+    (``None``: this one, ``REPO``), e.g. a checkout of a commit while this tree is being edited."""
     if warmup >= iterations:
         raise ValueError(f"warmup={warmup} leaves no timed iteration of iterations={iterations}")
-    trees = {"current": REPO} if baseline_tree is None else {"baseline": Path(baseline_tree).resolve(), "current": REPO}
+    current = REPO if current_tree is None else Path(current_tree).resolve()
+    trees = {"current": current} if baseline_tree is None else {"baseline": Path(baseline_tree).resolve(), "current": current}
     runs: dict[str, list[dict]] = {name: [] for name in trees}
     for _ in range(repeats):  # alternate, so that the machine's load falls on every tree alike
         for name, tree in trees.items():
