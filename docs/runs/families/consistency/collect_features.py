@@ -7,18 +7,21 @@ psi (what the switcher reads), the switcher's probability, gt_visible and the va
     python docs/runs/families/consistency/collect_features.py square 1000000 8 /tmp/feat_square.pt
 """
 import sys, time, torch
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system, load_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system, load_vision_system
+from pamc_torchrl.training.system import MemorySpec, SystemSpec
 from pamc_torchrl.evaluation.metrics import valid_step_mask
 from pamc_torchrl.envs import keys as K
 torch.set_num_threads(1)
 scen, seed, worlds, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 vision, _, _ = load_vision_system("checkpoints/vision_controller.pt")
+# the vision file's own switcher, LastSeenMemory on the pose side, no gates
+SYSTEM = SystemSpec(vision="checkpoints/vision_controller.pt", pose="checkpoints/pose_controller.pt",
+                    memory=MemorySpec())
 parts = []
 for chunk in range(0, worlds, 8):
     t = time.time()
-    _, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen,
-                                           episodes=min(8, worlds - chunk), seed=seed + chunk, max_steps=500, num_cameras=4,
-                                           early_termination=False, pose_memory=True, return_rollout=True)
+    _, ro = evaluate_system("ours", SYSTEM, scen, episodes=min(8, worlds - chunk), seed=seed + chunk, max_steps=500,
+                            num_cameras=4, early_termination=False, return_rollout=True)
     pix = ro[K.PIXELS].movedim(-1, -3)  # the CNN's channels-first (B, T, N, 3, H, W)
     net = vision.module
     with torch.no_grad():

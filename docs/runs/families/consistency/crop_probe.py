@@ -31,7 +31,8 @@ class Prep(TensorDictModuleBase):
 
 
 def collect(scen, seed, worlds, out):
-    from pamc_torchrl.training.phase2 import load_vision_system, make_base_env, make_tracking_env
+    from pamc_torchrl.training.phase2 import load_vision_system
+    from pamc_torchrl.evaluation.rollouts import make_base_env, make_tracking_env
     from pamc_torchrl.training.checkpoint import load_pose_controller
     from pamc_torchrl.modules.systems import freeze, make_phase2_policy
     from pamc_torchrl.evaluation.metrics import valid_step_mask

@@ -8,7 +8,8 @@ cameras. Validation worlds only (seed 1,000,000).
     python docs/runs/families/consistency/diagnose.py 8 square,courtyard
 """
 import sys, time, torch
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system
+from pamc_torchrl.training.system import MemorySpec, SystemSpec
 from pamc_torchrl.modules.baselines import triangulate_poses
 from pamc_torchrl.world.geometry import camera_axes
 from pamc_torchrl.world.reward import RewardConfig
@@ -16,11 +17,13 @@ from pamc_torchrl.world.rig import RigConfig
 from pamc_torchrl.evaluation.metrics import valid_step_mask
 from pamc_torchrl.envs import keys as K
 torch.set_num_threads(1)
+# the vision file's own switcher, LastSeenMemory on the pose side, no gates
+SYSTEM = SystemSpec(vision="checkpoints/vision_controller.pt", pose="checkpoints/pose_controller.pt",
+                    memory=MemorySpec())
 for scen in sys.argv[2].split(","):
     t = time.time()
-    m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen,
-                                           episodes=int(sys.argv[1]), seed=1000000, max_steps=500, num_cameras=4,
-                                           early_termination=False, pose_memory=True, return_rollout=True)
+    m, ro = evaluate_system("ours", SYSTEM, scen, episodes=int(sys.argv[1]), seed=1000000, max_steps=500, num_cameras=4,
+                            early_termination=False, return_rollout=True)
     valid = valid_step_mask(ro.get(("next", "done")))  # (B, T)
     lab = ro[K.SWITCH_LABEL][..., 0] > 0.5
     gt = ro[K.GT_VISIBLE][..., 0] > 0.5

@@ -7,15 +7,18 @@ it went behind something), and by steps since then.
     python docs/runs/families/consistency/size_breakdown.py 8 square,courtyard
 """
 import sys, torch
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system
+from pamc_torchrl.training.system import MemorySpec, SystemSpec
 from pamc_torchrl.evaluation.metrics import valid_step_mask
 from pamc_torchrl.envs import keys as K
 torch.set_num_threads(1)
+# the vision file's own switcher, LastSeenMemory on the pose side, no gates
+SYSTEM = SystemSpec(vision="checkpoints/vision_controller.pt", pose="checkpoints/pose_controller.pt",
+                    memory=MemorySpec())
 BINS = (0.0, 0.002, 0.005, 0.01, 0.02, 0.05, 1.0)  # share of the image (80x80: 13, 32, 64, 128, 320 pixels)
 for scen in sys.argv[2].split(","):
-    m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen,
-                                           episodes=int(sys.argv[1]), seed=1000000, max_steps=500, num_cameras=4,
-                                           early_termination=False, pose_memory=True, return_rollout=True)
+    m, ro = evaluate_system("ours", SYSTEM, scen, episodes=int(sys.argv[1]), seed=1000000, max_steps=500, num_cameras=4,
+                            early_termination=False, return_rollout=True)
     valid = valid_step_mask(ro.get(("next", "done")))[..., None]
     lab = ro[K.SWITCH_LABEL][..., 0] > 0.5
     gt = ro[K.GT_VISIBLE][..., 0] > 0.5

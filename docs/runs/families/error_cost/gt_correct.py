@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import sys
+from dataclasses import replace
 
 import torch
 from tensordict import TensorDictBase
@@ -23,10 +24,10 @@ from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.protocol import VALIDATION_SEED
-from pamc_torchrl.modules.systems import SHIPPED_STILL_VIEW_SHARE, freeze
+from pamc_torchrl.modules.systems import freeze
 from pamc_torchrl.runtime import configure_cpu
-from pamc_torchrl.training.checkpoint import load_pose_controller, load_switcher, load_vision_system
 from pamc_torchrl.training.phase2 import evaluate_vision_system
+from pamc_torchrl.training.system import SYSTEM_FILE, SwitcherSpec, load_system_parts, load_system_spec, policy_settings
 
 KINDS = ("fully_hidden", "slivers")
 
@@ -54,17 +55,14 @@ class TruthOnOneKind(TensorDictModuleBase):
 
 def main(kind: str, scenario: str, out: str, episodes: int = 30, max_steps: int = 500) -> dict:
     configure_cpu(1)
-    vision_file = "checkpoints/vision_controller.pt"
-    vision, _, data = load_vision_system(vision_file, head="own")
-    pose, _ = load_pose_controller("checkpoints/pose_controller.pt")
-    switcher, _ = load_switcher("checkpoints/switcher_ensemble.pt", vision_checkpoint=vision_file)
-    env = dict(data.get("config", {}).get("env", {}))
-    env_kwargs = {"resolution": tuple(vision.config.image_size), "shader": env.get("shader", "minimal"),
-                  "shadows": bool(env.get("shadows", False)), "early_termination": False,
-                  "crop_zoom": switcher.crop_zoom}
-    metrics = evaluate_vision_system("ours", freeze(vision), TruthOnOneKind(freeze(switcher), kind), freeze(pose),
-                                     scenario, episodes=episodes, seed=VALIDATION_SEED, max_steps=max_steps,
-                                     env_kwargs=env_kwargs, pose_memory=True, still_view_share=SHIPPED_STILL_VIEW_SHARE)
+    # the system file's vision and pose controllers, StillViewGate and LastSeenMemory, with
+    # the study's switcher file (no longer shipped; docs/runs/families/four_members/README.md rebuilds it)
+    spec = replace(load_system_spec(SYSTEM_FILE), switcher=SwitcherSpec(file="checkpoints/switcher_ensemble.pt"))
+    parts = load_system_parts(spec)
+    env_kwargs = {**parts.env_kwargs, "early_termination": False}
+    metrics = evaluate_vision_system("ours", freeze(parts.vision), TruthOnOneKind(freeze(parts.switcher), kind),
+                                     parts.pose, scenario, episodes=episodes, seed=VALIDATION_SEED,
+                                     max_steps=max_steps, env_kwargs=env_kwargs, **policy_settings(spec))
     result = {k: metrics[k] for k in ("mean_error_deg", "success_rate", "per_controller", "camera_steps", "per_world")}
     result["switcher"] = {k: v for k, v in metrics.items()  # as recipes/evaluate.py groups them
                           if k.startswith("switcher_") or k in ("visible_fraction", "sliver_share")}

@@ -4,7 +4,7 @@ python docs/runs/families/false_seeing/consensus_offline.py SAVE.pt
 """
 import sys
 import torch
-from pamc_torchrl.modules.consensus import relabel_outliers
+from pamc_torchrl.modules.switchers import relabel_outliers
 
 d = torch.load(sys.argv[1])
 pose, lab, gt, err = d["pose"], d["label"], d["gt"], d["err"]

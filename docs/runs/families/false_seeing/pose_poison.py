@@ -8,7 +8,7 @@ from pamc_torchrl.envs import keys as K
 from pamc_torchrl.modules import FalseSeeingSwitcher, RandomSwitcher
 from pamc_torchrl.modules.policy import POSE_SIDE, make_phase1_policy
 from pamc_torchrl.training.checkpoint import load_pose_controller
-from pamc_torchrl.training.rollouts import deterministic_rollout, make_base_env
+from pamc_torchrl.evaluation.rollouts import deterministic_rollout, make_base_env
 
 torch.set_num_threads(1)
 for scen in sys.argv[2].split(","):

@@ -7,7 +7,7 @@ Members: the vision file's own switcher, session 12's crop switcher and session 
 """
 import sys
 
-from pamc_torchrl.modules.switcher import EnsembleSwitcher
+from pamc_torchrl.modules.switchers import EnsembleSwitcher
 from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, save_switcher
 
 VISION = "checkpoints/vision_controller.pt"

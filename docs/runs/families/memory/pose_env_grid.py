@@ -1,5 +1,5 @@
 import json, sys, torch
-from pamc_torchrl.training.rollouts import evaluate_gated_system
+from pamc_torchrl.evaluation.runners import evaluate_gated_system
 from pamc_torchrl.training.checkpoint import load_pose_controller
 from pamc_torchrl.modules import make_pose_actor, TriangulationController
 from pamc_torchrl.modules.memory import LastSeenMemory

@@ -1,5 +1,7 @@
 import json, sys, time, torch
-from pamc_torchrl.training.phase2 import load_vision_system, make_base_env, make_tracking_env, tracking_metrics, switcher_accuracy, valid_step_mask
+from pamc_torchrl.training.phase2 import load_vision_system
+from pamc_torchrl.evaluation import (make_base_env, make_tracking_env, tracking_metrics, switcher_accuracy,
+                                     valid_step_mask)
 from pamc_torchrl.training.checkpoint import load_pose_controller
 from pamc_torchrl.modules.systems import make_vision_actor, make_pose_actor, freeze
 from pamc_torchrl.modules import SwitchGatedPolicy, LastSeenMemory, GroundTruthSwitcher

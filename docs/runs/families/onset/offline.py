@@ -10,13 +10,14 @@ labels on hidden camera-steps last.
 """
 import json
 import sys
+from dataclasses import replace
 
 import torch
 
 from pamc_torchrl.envs import keys as K
 from pamc_torchrl.evaluation.metrics import switcher_scores
-from pamc_torchrl.modules.motion import SHIPPED_STILL_VIEW_SHARE
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system
+from pamc_torchrl.training.system import SYSTEM_FILE, SwitcherSpec, load_system_spec
 
 
 def onset(label: torch.Tensor, k: int) -> torch.Tensor:
@@ -32,11 +33,12 @@ def onset(label: torch.Tensor, k: int) -> torch.Tensor:
 torch.set_num_threads(2)
 n, maps = int(sys.argv[1]), sys.argv[2:]
 result = {}
+# the system file's gates (StillViewGate) and memory, with the study's switcher file (no longer shipped;
+# docs/runs/families/four_members/README.md rebuilds it)
+system = replace(load_system_spec(SYSTEM_FILE), switcher=SwitcherSpec(file="checkpoints/switcher_ensemble.pt"))
 for scen in maps:
-    m, ro = evaluate_shipped_vision_system(
-        "ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen, episodes=n,
-        seed=1000000, max_steps=500, num_cameras=4, early_termination=False, pose_memory=True, return_rollout=True,
-        switcher_checkpoint="checkpoints/switcher_ensemble.pt", still_view_share=SHIPPED_STILL_VIEW_SHARE)
+    m, ro = evaluate_system("ours", system, scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
+                            early_termination=False, return_rollout=True)
     label = ro[K.SWITCH_LABEL][..., 0] > 0.5
     gt, fraction = ro[K.GT_VISIBLE][..., 0], ro[K.GT_VISIBLE_FRACTION][..., 0]
     rows = {}

@@ -36,15 +36,22 @@ def ensemble(*paths):
 
 
 if __name__ == "__main__":
-    from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+    from pamc_torchrl.evaluation.runners import evaluate_vision_system
+    from pamc_torchrl.modules.systems import freeze
+    from pamc_torchrl.training.system import MemorySpec, SwitcherSpec, SystemSpec, load_system_parts, policy_settings
 
     torch.set_num_threads(1)
     scenario, out, paths = sys.argv[1], Path(sys.argv[2]), sys.argv[3:]
-    pose = ensemble(*paths)
-    checkpoint.load_pose_controller = lambda path, map_location=None: (pose, {})  # the recipe's loader, patched
-    m = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "ensemble", scenario, episodes=30,
-                                       seed=1000000, max_steps=500, num_cameras=4, early_termination=False,
-                                       pose_memory=True, switcher_checkpoint="checkpoints/switcher_ensemble.pt")
+    pose = freeze(ensemble(*paths))
+    # the shipped vision controller, LastSeenMemory, the ensemble as the pose side, with
+    # the study's switcher file (no longer shipped; docs/runs/families/four_members/README.md rebuilds it)
+    spec = SystemSpec(vision="checkpoints/vision_controller.pt", pose=paths[0],
+                      switcher=SwitcherSpec(file="checkpoints/switcher_ensemble.pt"), memory=MemorySpec())
+    parts = load_system_parts(spec, with_pose=False)
+    m = evaluate_vision_system("ours", parts.vision, parts.switcher, pose, scenario, episodes=30, seed=1000000,
+                               max_steps=500, num_cameras=4,
+                               env_kwargs={**parts.env_kwargs, "early_termination": False},
+                               **policy_settings(spec))
     out.mkdir(parents=True, exist_ok=True)
     keep = ("mean_error_deg", "success_rate", "switcher_recall", "switcher_specificity", "per_controller")
     (out / "metrics.json").write_text(json.dumps({"members": paths, "scenario": scenario,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import torch
 
-from pamc_torchrl.training.rollouts import evaluate_gated_system
+from pamc_torchrl.evaluation.runners import evaluate_gated_system
 
 sys.path.insert(0, str(Path(__file__).parent))
 from evaluate_ensemble import ensemble  # noqa: E402

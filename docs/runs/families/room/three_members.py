@@ -11,7 +11,7 @@ study's run (docs/runs/families/room/switcher_ensemble.pt).
 """
 import sys
 
-from pamc_torchrl.modules.switcher import EnsembleSwitcher
+from pamc_torchrl.modules.switchers import EnsembleSwitcher
 from pamc_torchrl.training.checkpoint import file_sha256, load_switcher, load_vision_system, save_switcher
 
 VISION = "checkpoints/vision_controller.pt"

@@ -22,7 +22,7 @@ with torch.no_grad():
             if name == "own":
                 ps.append(torch.sigmoid(sw.logit(p.float()))[..., 0].view(500, 4))
             else:
-                ps.append(torch.sigmoid(_logits(sw, c, p)).view(500, 4))
+                ps.append(torch.sigmoid(_logits(sw, {"crop": c, "psi": p}, slice(None))).view(500, 4))
         probs[name] = torch.stack(ps)
 torch.save({"frac": frac, "lab": lab, "valid": valid, "probs": probs, "gt": ro[K.GT_VISIBLE][..., 0],
             "pw": metrics["per_world"]}, out)

@@ -10,14 +10,17 @@ import sys
 import torch
 
 from pamc_torchrl.envs import keys as K
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system
+from pamc_torchrl.training.system import MemorySpec, SwitcherSpec, SystemSpec
 
 torch.set_num_threads(1)
 n, scen = int(sys.argv[1]), sys.argv[2]
-m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt",
-                                       scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
-                                       early_termination=False, pose_memory=True, return_rollout=True,
-                                       switcher_checkpoint="checkpoints/switcher_ensemble.pt")
+# the study's switcher file (no longer shipped; docs/runs/families/four_members/README.md rebuilds it),
+# LastSeenMemory on the pose side, no gates
+system = SystemSpec(vision="checkpoints/vision_controller.pt", pose="checkpoints/pose_controller.pt",
+                    switcher=SwitcherSpec(file="checkpoints/switcher_ensemble.pt"), memory=MemorySpec())
+m, ro = evaluate_system("ours", system, scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
+                        early_termination=False, return_rollout=True)
 lab = ro[K.SWITCH_LABEL][..., 0] > 0.5  # (worlds, steps, cameras); 500-step episodes, every step counts
 gt = ro[K.GT_VISIBLE][..., 0]
 sliver = ~gt & (ro[K.GT_VISIBLE_FRACTION][..., 0] > 0)

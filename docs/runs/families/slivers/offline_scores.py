@@ -3,7 +3,7 @@ usage: sliver.py FILE [FILE ...] (a switcher file; an ensemble file is also scor
 import glob, json, sys, torch
 from pamc_torchrl.training.checkpoint import load_switcher
 from pamc_torchrl.training.switcher_training import load_switcher_data, score_switcher
-from pamc_torchrl.modules.switcher import EnsembleSwitcher
+from pamc_torchrl.modules.switchers import EnsembleSwitcher
 torch.set_num_threads(2)
 maps = ["random_room", "hall", "square", "street", "courtyard"]
 data = {m: load_switcher_data(sorted(glob.glob(f"runs/train_switcher/data/val_{m}/*.pt"))) for m in maps}

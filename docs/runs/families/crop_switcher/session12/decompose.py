@@ -1,14 +1,17 @@
 """Ours' error split by the switcher's label against the ground truth (validation worlds, seed 1e6)."""
 import sys, torch
-from pamc_torchrl.training.phase2 import evaluate_shipped_vision_system
+from pamc_torchrl.training.phase2 import evaluate_system
+from pamc_torchrl.training.system import OWN_SWITCHER, MemorySpec, SwitcherSpec, SystemSpec
 from pamc_torchrl.evaluation.metrics import valid_step_mask
 from pamc_torchrl.envs import keys as K
 torch.set_num_threads(1)
 n, scen = int(sys.argv[1]), sys.argv[2]
 sw = sys.argv[3] if len(sys.argv) > 3 else None
-m, ro = evaluate_shipped_vision_system("ours", "checkpoints/vision_controller.pt", "checkpoints/pose_controller.pt", scen,
-                                       episodes=n, seed=1000000, max_steps=500, num_cameras=4, early_termination=False,
-                                       pose_memory=True, return_rollout=True, switcher_checkpoint=sw)
+# the switcher file sw (none: the vision file's own), LastSeenMemory on the pose side, no gates
+system = SystemSpec(vision="checkpoints/vision_controller.pt", pose="checkpoints/pose_controller.pt",
+                    switcher=SwitcherSpec(file=sw or OWN_SWITCHER), memory=MemorySpec())
+m, ro = evaluate_system("ours", system, scen, episodes=n, seed=1000000, max_steps=500, num_cameras=4,
+                        early_termination=False, return_rollout=True)
 valid = valid_step_mask(ro.get(("next", "done")))[..., None].expand(-1, -1, 4)
 lab = ro[K.SWITCH_LABEL][..., 0] > 0.5
 gt = ro[K.GT_VISIBLE][..., 0]

@@ -6,7 +6,7 @@ from pamc_torchrl.modules.memory import LastSeenMemory
 from pamc_torchrl.modules.policy import SwitchGatedPolicy, make_pose_actor
 from pamc_torchrl.modules.systems import make_vision_actor, freeze
 from pamc_torchrl.training.checkpoint import load_vision_system, load_pose_controller
-from pamc_torchrl.training.rollouts import make_base_env, deterministic_rollout, IMAGE_KEYS
+from pamc_torchrl.evaluation.rollouts import make_base_env, deterministic_rollout, IMAGE_KEYS
 from pamc_torchrl.evaluation.metrics import tracking_metrics
 torch.set_num_threads(1)
 

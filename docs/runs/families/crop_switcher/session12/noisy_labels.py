@@ -11,7 +11,7 @@ from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy, make_pose_actor
 from pamc_torchrl.training.checkpoint import load_pose_controller
-from pamc_torchrl.training.rollouts import deterministic_rollout
+from pamc_torchrl.evaluation.rollouts import deterministic_rollout
 from pamc_torchrl.evaluation.metrics import tracking_metrics
 from pamc_torchrl.modules.memory import LastSeenMemory
 
