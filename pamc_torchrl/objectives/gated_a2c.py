@@ -37,17 +37,13 @@ from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
-from pamc_torchrl.objectives.loss_mask import ControllerMask, GatedLossKeys
+from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMask, GatedLossKeys
 from pamc_torchrl.validation import check_choice, check_float
 
 __all__ = ["GatedA2CLoss", "VisionA2CLoss"]
 
 _ADVANTAGE_STD_EPS = 1e-8
 """Added to the advantage's standard deviation when standardising."""
-
-REDUCTIONS: tuple[str, ...] = ("mean", "sum", "none")
-"""The ``reduction`` of every loss of :mod:`pamc_torchrl.objectives` (TorchRL's three)."""
-
 
 def _trunk(actor_network: ProbabilisticTensorDictSequential) -> TensorDictModuleBase:
     """The actor's modules before its distribution module (what writes the logits)."""

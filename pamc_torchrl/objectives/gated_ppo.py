@@ -27,8 +27,8 @@ from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
-from pamc_torchrl.objectives.loss_mask import ControllerMask, GatedLossKeys
-from pamc_torchrl.validation import check_float
+from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMask, GatedLossKeys
+from pamc_torchrl.validation import check_choice, check_float
 
 __all__ = ["GatedPPOLoss"]
 
@@ -43,6 +43,8 @@ class GatedPPOLoss(ClipPPOLoss):
         trained_controller: the ``("agents", "controller")`` id that counts (0 = pose side).
         gamma: discount.
         lmbda: GAE lambda.
+        reduction: ``"mean"`` (default: over the masked camera-steps), ``"sum"`` or ``"none"``, through
+            TorchRL's ``_reduce_loss``.
         **ppo_kwargs: passed to :class:`torchrl.objectives.ClipPPOLoss` (``clip_epsilon``,
             ``entropy_coeff``, ``critic_coeff``, ``normalize_advantage``...).
 
@@ -71,14 +73,24 @@ class GatedPPOLoss(ClipPPOLoss):
 
     def __init__(self, actor_network: ProbabilisticTensorDictSequential, critic_network: TensorDictModule, *,
                  trained_controller: int = POSE_SIDE, gamma: float = 0.9, lmbda: float = 0.95,
-                 **ppo_kwargs) -> None:
-        super().__init__(actor_network, critic_network, **ppo_kwargs)
+                 reduction: str = "mean", **ppo_kwargs) -> None:
+        super().__init__(actor_network, critic_network, reduction=check_choice("reduction", reduction, REDUCTIONS),
+                         **ppo_kwargs)
         self.set_keys(**{name: getattr(self.default_keys(), name) for name in self.default_keys.__dataclass_fields__})
-        self.controller_mask = ControllerMask(trained_controller, controller_key=self.tensor_keys.controller,
-                                   out_key=self.tensor_keys.loss_mask)
-        self.loss_mask_key = self.tensor_keys.loss_mask
+        self.trained_controller = int(trained_controller)
         self.make_value_estimator(ValueEstimators.GAE, gamma=check_float("gamma", gamma, minimum=0.0, maximum=1.0),
                                   lmbda=check_float("lmbda", lmbda, minimum=0.0, maximum=1.0), deactivate_vmap=True)
+
+    def set_keys(self, **kwargs) -> None:
+        """``ClipPPOLoss.set_keys``; ``loss_mask_key`` follows ``tensor_keys.loss_mask``."""
+        super().set_keys(**kwargs)
+        self.loss_mask_key = self.tensor_keys.loss_mask
+
+    @property
+    def controller_mask(self) -> ControllerMask:
+        """The gate as a loss mask, on the current ``controller`` and ``loss_mask`` keys."""
+        return ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
+                              out_key=self.tensor_keys.loss_mask)
 
     @torch.no_grad()
     def compute_advantage(self, tensordict: TensorDictBase) -> TensorDictBase:

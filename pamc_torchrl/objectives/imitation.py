@@ -11,7 +11,8 @@ from tensordict.nn import TensorDictModuleBase
 from torchrl.objectives import LossModule
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.objectives.loss_mask import ControllerMask
+from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMask
+from pamc_torchrl.validation import check_choice
 
 __all__ = ["ImitationLoss"]
 
@@ -46,6 +47,8 @@ class ImitationLoss(LossModule):
         class_weighting: ``"none"`` or ``"balanced"``.
         mask: a :class:`~pamc_torchrl.objectives.ControllerMask`: count only the camera-steps
             of its controller (and TorchRL's valid steps).
+        reduction: ``"mean"`` (default: the weighted mean over the counted camera-steps), ``"sum"``
+            or ``"none"`` (per camera-step, zero where not counted), through TorchRL's ``_reduce_loss``.
 
     Returns (``forward``): ``loss_imitation`` and the detached ``imitation_accuracy``
     (argmax of the logits equals the label, on the counted camera-steps).
@@ -77,10 +80,12 @@ class ImitationLoss(LossModule):
     CLASS_WEIGHTINGS: tuple[str, ...] = ("none", "balanced")
 
     def __init__(self, logits_network: TensorDictModuleBase | None = None, *, only_visible: bool = True,
-                 coeff: float = 1.0, class_weighting: str = "none", mask: ControllerMask | None = None) -> None:
+                 coeff: float = 1.0, class_weighting: str = "none", mask: ControllerMask | None = None,
+                 reduction: str = "mean") -> None:
         super().__init__()
         if class_weighting not in self.CLASS_WEIGHTINGS:
             raise ValueError(f"class_weighting={class_weighting!r}; valid: {self.CLASS_WEIGHTINGS}")
+        self.reduction = check_choice("reduction", reduction, REDUCTIONS)
         self.logits_network = logits_network
         self.class_weighting = class_weighting
         self.only_visible = bool(only_visible)
@@ -116,7 +121,10 @@ class ImitationLoss(LossModule):
             per_class = torch.zeros(logits.shape[-1], dtype=ce.dtype, device=ce.device).index_add_(0, flat, mask)
             present = (per_class > 0).sum().clamp_min(1)
             weight = mask * count / (present * per_class.clamp_min(1.0))[flat]
-        loss = (ce * weight).sum() / weight.sum().clamp_min(torch.finfo(ce.dtype).tiny)
+        if self.reduction == "mean" and not bool(mask.any()):
+            loss = (ce * 0.0).sum()  # nothing counted: a zero that keeps the graph (the weighted mean is 0 / 0)
+        else:
+            loss = self._reduce_loss(ce.reshape(target.shape), weights=weight.reshape(target.shape))
         with torch.no_grad():
             accuracy = ((logits.flatten(0, -2).argmax(-1) == target.flatten()).to(ce.dtype) * mask).sum() / count
         return TensorDict({"loss_imitation": self.coeff * loss, "imitation_accuracy": accuracy}, batch_size=[])

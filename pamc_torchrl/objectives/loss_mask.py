@@ -22,7 +22,11 @@ from tensordict.utils import NestedKey
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
 
-__all__ = ["ControllerMask", "GatedLossKeys", "TORCHRL_VALID_KEYS"]
+__all__ = ["ControllerMask", "GatedLossKeys", "REDUCTIONS", "TORCHRL_VALID_KEYS"]
+
+REDUCTIONS: tuple[str, ...] = ("mean", "sum", "none")
+"""The ``reduction`` every loss of :mod:`pamc_torchrl.objectives` takes (TorchRL's three, applied by
+``LossModule._reduce_loss``)."""
 
 TORCHRL_VALID_KEYS: tuple[NestedKey, ...] = (("collector", "mask"),)
 """Validity masks TorchRL writes into batches (padded trajectory steps are ``False``)."""

@@ -19,16 +19,20 @@ from torchrl.objectives import LossModule
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.pose import PoseController, to_set_frame
+from pamc_torchrl.objectives.loss_mask import REDUCTIONS
+from pamc_torchrl.validation import check_choice
 
 __all__ = ["TargetEstimateLoss"]
 
 
 class TargetEstimateLoss(LossModule):
-    """``coeff * mean |estimate_xy - target_xy|^2`` in set-radius units.
+    """``coeff * |estimate_xy - target_xy|^2`` in set-radius units, reduced over the world-steps.
 
     Args:
         controller: a :class:`PoseController` with ``ray_readout=True``.
         coeff: weight of ``loss_target``.
+        reduction: ``"mean"`` (default: over the worlds and steps), ``"sum"`` or ``"none"`` (per world-step),
+            through TorchRL's ``_reduce_loss`` (which leaves out the steps TorchRL's validity masks mark).
 
     Returns (``forward``): ``loss_target`` and ``target_error_rel`` (mean horizontal distance
     between estimate and target, in set radii, detached).
@@ -56,8 +60,9 @@ class TargetEstimateLoss(LossModule):
     default_keys = _AcceptedKeys
     tensor_keys: _AcceptedKeys
 
-    def __init__(self, controller: PoseController, coeff: float = 1.0) -> None:
+    def __init__(self, controller: PoseController, coeff: float = 1.0, *, reduction: str = "mean") -> None:
         super().__init__()
+        self.reduction = check_choice("reduction", reduction, REDUCTIONS)
         if controller.module.ray is None:
             raise ValueError("TargetEstimateLoss needs a PoseController with ray_readout=True")
         self.controller = controller
@@ -79,5 +84,5 @@ class TargetEstimateLoss(LossModule):
         estimate = self.controller.module.target_estimate(pose, tensordict.get(self.tensor_keys.label))
         target = to_set_frame(tensordict.get(self.tensor_keys.target_position), pose)
         squared = ((estimate[..., :2] - target[..., :2]) ** 2).sum(-1)
-        return TensorDict({"loss_target": self.coeff * squared.mean(),
+        return TensorDict({"loss_target": self.coeff * self._reduce_loss(squared, tensordict),
                            "target_error_rel": squared.detach().sqrt().mean()}, batch_size=[])
