@@ -115,5 +115,8 @@ VISION_CELL = (GROUP, "vision_cell")
 """float ``(*batch, N, H)``: the vision controller's LSTM cell state at the input of a step."""
 SWITCH_LOGIT = (GROUP, "switch_logit")
 """float ``(*batch, N, 1)``: the learned switcher's logit of "target visible"."""
+SWITCH_SAMPLE_WEIGHT = (GROUP, "switch_sample_weight")
+"""float ``(*batch, N, 1)``: a camera-step's weight within its class in the switcher's BCE
+(:class:`~pamc_torchrl.objectives.SwitcherLoss`; absent: 1)."""
 ORACLE_ACTION = (GROUP, "oracle_action")
 """int64 ``(*batch, N)``: the VirtualTracker's action, the imitation (DAgger) label. Privileged."""

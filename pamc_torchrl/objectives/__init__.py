@@ -7,10 +7,10 @@ from pamc_torchrl.objectives.gated_a2c import GatedA2CLoss, VisionA2CLoss
 from pamc_torchrl.objectives.gated_ppo import GatedPPOLoss
 from pamc_torchrl.objectives.imitation import ImitationLoss
 from pamc_torchrl.objectives.loss_mask import ControllerMask
-from pamc_torchrl.objectives.switcher_loss import SwitcherLoss
+from pamc_torchrl.objectives.switcher_loss import MaskSwitcherLoss, SwitcherLoss, balanced_class_weights
 from pamc_torchrl.objectives.target_estimate import TargetEstimateLoss
 
-__all__ = ["GatedA2CLoss", "SwitcherLoss", "TargetEstimateLoss", "ControllerMask", "GatedPPOLoss", "VisionA2CLoss",
+__all__ = ["GatedA2CLoss", "SwitcherLoss", "MaskSwitcherLoss", "balanced_class_weights", "TargetEstimateLoss", "ControllerMask", "GatedPPOLoss", "VisionA2CLoss",
            "ImitationLoss"]
 
 
