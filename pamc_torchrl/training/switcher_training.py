@@ -8,7 +8,9 @@ visibility ``gt_visible``, on the camera-steps that the shipped full system visi
    system driving with its own switcher, deterministic; every ``every``-th valid camera-step is kept
    as the crop (uint8), psi (float16), ``gt_visible`` and the visible mask fraction. Each chunk of
    worlds is written atomically to its own file, so an interrupted collection continues where it stopped.
-2. :func:`fit_switcher`: balanced BCE (each class weighs half), Adam, a horizontal flip of the crop as
+2. :func:`fit_switcher`: the switcher's loss module (:class:`~pamc_torchrl.objectives.SwitcherLoss`, or
+   :class:`~pamc_torchrl.objectives.MaskSwitcherLoss` for a mask switcher; balanced: each class weighs half of
+   a batch) over TensorDict batches of the camera-steps, Adam, a horizontal flip of the images as
    augmentation; after every epoch the switcher is scored on validation camera-steps (recall and
    specificity per validation map) and the epoch with the best mean balanced accuracy is kept.
    An epoch checkpoint (weights, optimiser, generator, history) is written atomically after each one.
@@ -29,19 +31,20 @@ from pathlib import Path
 from typing import Any
 
 import torch
-import torch.nn.functional as F
+from tensordict import TensorDict
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.metrics import switcher_scores, valid_step_mask
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
-from pamc_torchrl.modules.switchers import ENSEMBLE_REDUCTIONS, LearnedSwitcher, MaskSwitcher, fraction_target
+from pamc_torchrl.modules.switchers import ENSEMBLE_REDUCTIONS, LearnedSwitcher, MaskSwitcher
+from pamc_torchrl.objectives.switcher_loss import MaskSwitcherLoss, SwitcherLoss, balanced_class_weights
 from pamc_torchrl.training.augment import PhotometricAugment
 from pamc_torchrl.training.checkpoint import atomic_torch_save
 from pamc_torchrl.validation import check_choice, check_float, check_int, check_positive, check_seed
 
 __all__ = ["DAGGER_DRIVERS", "SWITCHER_MODELS", "SWITCHER_DATA_FIELDS", "VIEW_DATA_FIELDS", "collect_switcher_data", "load_switcher_data", "fit_switcher",
-           "score_switcher", "balanced_weights", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
+           "score_switcher", "balanced_weights", "hidden_sample_weights", "switcher_loss", "switcher_tensordict", "SwitcherCollectSettings", "SwitcherFitSettings", "TrainSwitcherConfig",
            "train_switcher_config"]
 
 SWITCHER_MODELS: tuple[str, ...] = ("crop", "mask")
@@ -205,36 +208,82 @@ def score_switcher(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor], 
     return {**scores, "camera_steps": int(len(data["visible"]))}
 
 
-def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None,
-                     driven_label: torch.Tensor | None = None, *, sliver_weight: float = 1.0,
-                     false_seeing_weight: float = 1.0) -> torch.Tensor:
-    """Per-camera-step BCE weights: each class weighs half of the total (``len(visible)``).
-
-    Within the hidden class, against 1 for any other hidden camera-step, a *sliver* (``fraction > 0``,
-    :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs ``sliver_weight`` and a fully
-    hidden camera-step that the driving switcher called seeing (``driven_label``: the kept
-    ``own_label``) weighs ``false_seeing_weight``: the mistakes that lead a camera, and through its
-    pose the pose side, to a distractor.
+def hidden_sample_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None,
+                          driven_label: torch.Tensor | None = None, *, sliver_weight: float = 1.0,
+                          false_seeing_weight: float = 1.0) -> torch.Tensor:
+    """Per-camera-step weights within a class (the ``sample_weight`` of
+    :func:`~pamc_torchrl.objectives.balanced_class_weights`): 1, except in the hidden class, where a *sliver*
+    (``fraction > 0``, :func:`~pamc_torchrl.evaluation.metrics.switcher_scores`) weighs ``sliver_weight`` and a
+    fully hidden camera-step that the driving switcher called seeing (``driven_label``: the kept
+    ``own_label``) weighs ``false_seeing_weight``: the mistakes that lead a camera, and through its pose the
+    pose side, to a distractor.
     """
     if not (sliver_weight > 0 and false_seeing_weight > 0):
         raise ValueError(f"sliver_weight={sliver_weight} and false_seeing_weight={false_seeing_weight} must be > 0")
     visible = visible.bool()
-    n, positives = len(visible), int(visible.sum())
-    if not 0 < positives < n:
-        raise ValueError(f"the training camera-steps are all {'visible' if positives else 'hidden'}: nothing to learn")
-    hidden = torch.ones(n)
+    weight = torch.ones(len(visible))
     if sliver_weight != 1.0 or false_seeing_weight != 1.0:
         if fraction is None:
             raise ValueError(f"sliver_weight={sliver_weight} and false_seeing_weight={false_seeing_weight} need "
                              "the camera-steps' mask fraction")
         sliver = ~visible & (fraction.float() > 0)
-        hidden[sliver] = sliver_weight
+        weight[sliver] = sliver_weight
         if false_seeing_weight != 1.0:
             if driven_label is None:
                 raise ValueError(f"false_seeing_weight={false_seeing_weight} needs the driving switcher's labels")
-            hidden[~visible & ~sliver & driven_label.bool()] = false_seeing_weight
-    hidden = hidden * (0.5 * n / float(hidden[~visible].sum()))
-    return torch.where(visible, 0.5 * n / positives, hidden)
+            weight[~visible & ~sliver & driven_label.bool()] = false_seeing_weight
+    return weight
+
+
+def balanced_weights(visible: torch.Tensor, fraction: torch.Tensor | None = None,
+                     driven_label: torch.Tensor | None = None, *, sliver_weight: float = 1.0,
+                     false_seeing_weight: float = 1.0) -> torch.Tensor:
+    """The switchers' one weighting rule (:func:`~pamc_torchrl.objectives.balanced_class_weights`) over all of
+    the camera-steps: each class weighs half of ``len(visible)``, shared within the class by
+    :func:`hidden_sample_weights`. :func:`fit_switcher` applies the same rule to each batch."""
+    visible = visible.bool()
+    n, positives = len(visible), int(visible.sum())
+    if not 0 < positives < n:
+        raise ValueError(f"the training camera-steps are all {'visible' if positives else 'hidden'}: nothing to learn")
+    weight = hidden_sample_weights(visible, fraction, driven_label, sliver_weight=sliver_weight,
+                                   false_seeing_weight=false_seeing_weight)
+    return balanced_class_weights(visible, weight)
+
+
+def switcher_loss(switcher: torch.nn.Module, *, mask_weight: float = 0.1, count_weight: float = 0.0,
+                  fraction_weight: float = 0.0) -> SwitcherLoss:
+    """The loss module :func:`fit_switcher` fits ``switcher`` with: :class:`~pamc_torchrl.objectives.MaskSwitcherLoss`
+    for a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` (``mask_coeff=mask_weight``,
+    ``count_coeff=count_weight``), else :class:`~pamc_torchrl.objectives.SwitcherLoss`
+    (``fraction_coeff=fraction_weight``); balanced class weighting."""
+    if isinstance(switcher, MaskSwitcher):
+        return MaskSwitcherLoss(switcher, class_weighting="balanced", mask_coeff=mask_weight, count_coeff=count_weight)
+    if count_weight > 0:
+        raise ValueError(f"count_weight={count_weight} needs a MaskSwitcher (model=mask); got {type(switcher).__name__}")
+    return SwitcherLoss(switcher, class_weighting="balanced", fraction_coeff=fraction_weight)
+
+
+def switcher_tensordict(switcher: torch.nn.Module, data: Mapping[str, torch.Tensor],
+                        sample_weight: torch.Tensor | None = None) -> TensorDict:
+    """Collected camera-steps (:data:`SWITCHER_DATA_FIELDS`, :data:`VIEW_DATA_FIELDS`) as a ``(M,)`` TensorDict
+    under the keys ``switcher`` and its loss read: the images under the switcher's own in_keys, the labels
+    ``gt_visible`` / ``gt_visible_fraction`` / ``gt_mask`` and the ``switch_sample_weight`` ``(M, 1)``."""
+    if isinstance(switcher, MaskSwitcher):
+        images = {"pixels": switcher.in_keys[0]}
+    elif isinstance(switcher, LearnedSwitcher):
+        images = {"psi": switcher.in_keys[0]}
+    else:
+        images = {"crop": switcher.in_keys[-1], **({"psi": switcher.in_keys[0]} if _psi(switcher, data["psi"][:1]) is not None else {})}
+    n = len(data["visible"])
+    td = TensorDict({key: data[field] for field, key in images.items()}, batch_size=[n])
+    td.set(keys.GT_VISIBLE, data["visible"].bool()[:, None])
+    if "fraction" in data:
+        td.set(keys.GT_VISIBLE_FRACTION, data["fraction"][:, None])
+    if "mask" in data and isinstance(switcher, MaskSwitcher):
+        td.set(keys.GT_MASK, data["mask"])
+    if sample_weight is not None:
+        td.set(keys.SWITCH_SAMPLE_WEIGHT, sample_weight.float()[:, None])
+    return td
 
 
 def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
@@ -243,33 +292,37 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
                  false_seeing_weight: float = 1.0, fraction_weight: float = 0.0, mask_weight: float = 0.1,
                  count_weight: float = 0.0, subsample: float = 1.0, photometric: float = 0.0,
                  on_batch: Callable[[int, float], None] | None = None) -> dict[str, Any]:
-    """Balanced-BCE training with per-epoch validation; keeps the best epoch's weights in ``switcher``.
+    """Fits ``switcher`` through its loss module (:func:`switcher_loss`) with per-epoch validation; keeps the
+    best epoch's weights in ``switcher``.
+
+    Each epoch draws ``subsample`` of the camera-steps in a random order, in TensorDict batches of
+    ``batch_size`` (:func:`switcher_tensordict`); the batch's images are mirrored and augmented, the loss
+    module's ``loss_*`` entries summed, and Adam steps. The loss is balanced within each batch
+    (:func:`~pamc_torchrl.objectives.balanced_class_weights`: each class weighs half of the batch, shared
+    within the class by :func:`hidden_sample_weights`).
 
     Args:
-        switcher: the module to train (its ``logit(crop, psi)`` and ``threshold`` are used).
+        switcher: the module to train (its ``threshold`` is used for the validation scores).
         train: training camera-steps (:data:`SWITCHER_DATA_FIELDS`).
         validation: ``{map: camera-steps}``; the score is the mean over maps of (recall + specificity) / 2.
         epochs, batch_size, lr: the optimisation.
         seed: shuffling and augmentation.
         checkpoint: the epoch checkpoint (written atomically after each epoch; an existing one is resumed).
-        flip: mirror half of each batch's crops left-right.
+        flip: mirror half of each batch's images left-right.
         sliver_weight: how much more a *sliver* (a hidden camera-step with some of the person's pixels in
             view) weighs than a fully hidden one; the hidden class still weighs half in all
-            (:func:`balanced_weights`). Needs ``train["fraction"]`` when it is not 1.
+            (:func:`hidden_sample_weights`). Needs ``train["fraction"]`` when it is not 1.
         false_seeing_weight: the same for a fully hidden camera-step the driving switcher called seeing
             (``train["own_label"]``).
         fraction_weight: > 0: the loss adds this times the fraction head's squared error against
             :func:`~pamc_torchrl.modules.switchers.fraction_target` of ``train["fraction"]`` (with the same
-            per-camera-step weights as the BCE); needs a switcher with a fraction head
-            (:meth:`~pamc_torchrl.modules.switchers.CropSwitcher.heads`). The epoch is still chosen on the label.
+            per-camera-step weights as the BCE, ``SwitcherLoss(fraction_coeff=)``); needs a switcher with a
+            fraction head. The epoch is still chosen on the label.
         mask_weight: for a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher` (which reads ``train["pixels"]``):
             the weight of its per-cell BCE against the person's mask (``train["mask"]``,
-            :meth:`~pamc_torchrl.modules.switchers.MaskSwitcher.cell_targets`), summed over a view's cells and
-            averaged over the views, beside the label's BCE.
+            ``MaskSwitcherLoss(mask_coeff=)``).
         count_weight: for a :class:`~pamc_torchrl.modules.switchers.MaskSwitcher`: > 0 adds this times the
-            absolute error of its log expected pixel count, ``|log(1 + count) - log(1 + true count)|``
-            (:meth:`~pamc_torchrl.modules.switchers.MaskSwitcher.count`; with the BCE's per-camera-step weights),
-            the quantity its label is read from; the per-cell BCE leaves the count's sum of small errors free.
+            absolute error of its log expected pixel count (``MaskSwitcherLoss(count_coeff=)``).
         subsample: the share of the training camera-steps each epoch draws (anew each epoch; 1: all).
         photometric: > 0: the images of each batch (the views of a MaskSwitcher, the crops of a CropSwitcher)
             pass through :class:`~pamc_torchrl.training.augment.PhotometricAugment` of this strength
@@ -290,13 +343,12 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         raise ValueError(f"subsample={subsample} must be in (0, 1], mask_weight={mask_weight} and "
                          f"count_weight={count_weight} >= 0")
     masked = isinstance(switcher, MaskSwitcher)
-    if count_weight > 0 and not masked:
-        raise ValueError(f"count_weight={count_weight} needs a MaskSwitcher (model=mask); got {type(switcher).__name__}")
     if masked and not all(f in train for f in VIEW_DATA_FIELDS):
         raise ValueError("a MaskSwitcher learns from the views and masks: collect with collect.views=true")
-    if fraction_weight > 0 and not getattr(switcher, "fraction_head", False):
-        raise ValueError(f"fraction_weight={fraction_weight} needs a switcher with a fraction head "
-                         f"(CropSwitcher(fraction_head=True)); got {type(switcher).__name__} without one")
+    loss_module = switcher_loss(switcher, mask_weight=mask_weight, count_weight=count_weight,
+                                fraction_weight=fraction_weight)
+    image_key = switcher.in_keys[0] if masked else switcher.in_keys[-1]
+    features_key = switcher.in_keys[0] if not masked and len(switcher.in_keys) > 1 else None
     optimizer = torch.optim.Adam(switcher.parameters(), lr=lr)
     generator = torch.Generator().manual_seed(seed)
     history: list[dict[str, Any]] = []
@@ -308,50 +360,32 @@ def fit_switcher(switcher: torch.nn.Module, train: Mapping[str, torch.Tensor],
         optimizer.load_state_dict(saved["optimizer"])
         generator.set_state(saved["generator"])
         history, best = saved["history"], saved["best"]
-    visible = train["visible"].float()
-    n = len(visible)
-    weights = balanced_weights(train["visible"], train.get("fraction"), train.get("own_label"),
-                               sliver_weight=sliver_weight, false_seeing_weight=false_seeing_weight)
+    balanced_weights(train["visible"], train.get("fraction"), train.get("own_label"),  # its checks
+                     sliver_weight=sliver_weight, false_seeing_weight=false_seeing_weight)
+    data = switcher_tensordict(switcher, train, hidden_sample_weights(
+        train["visible"], train.get("fraction"), train.get("own_label"), sliver_weight=sliver_weight,
+        false_seeing_weight=false_seeing_weight))
+    n = data.batch_size[0]
     for epoch in range(len(history), epochs):
         start = time.perf_counter()
         switcher.train()
         order = torch.randperm(n, generator=generator)[:math.ceil(subsample * n)]
         total, batches = 0.0, 0
         for b, i in enumerate(range(0, len(order), batch_size)):
-            idx = order[i:i + batch_size]
-            mirror = torch.rand(len(idx), generator=generator) < 0.5 if flip else None
-            estimate = cells = None
-            if masked:
-                pixels, mask = train["pixels"][idx], train["mask"][idx]
-                if mirror is not None:
-                    pixels = torch.where(mirror[:, None, None, None], pixels.flip(-2), pixels)  # (M, H, W, 3)
-                    mask = torch.where(mirror[:, None, None], mask.flip(-1), mask)
-                if augment is not None:
-                    pixels = _augment_hwc(augment, pixels, generator)
-                cells = switcher.cell_logits(pixels)
-                logit = switcher.count_logit(cells)[..., 0]
-            else:
-                crop = train["crop"][idx]
-                if mirror is not None:
-                    crop = torch.where(mirror[:, None, None, None], crop.flip(-2), crop)  # (M, H, W, 3)
-                if augment is not None:
-                    crop = _augment_hwc(augment, crop, generator)
-                psi = _psi(switcher, train["psi"][idx])
-                if fraction_weight > 0:
-                    logit, estimate = (h[..., 0] for h in switcher.heads(crop, psi))
-                else:
-                    logit = switcher.logit(crop, psi)[..., 0]
-            loss = F.binary_cross_entropy_with_logits(logit, visible[idx], weight=weights[idx])
-            if cells is not None and mask_weight > 0:
-                cell_bce = F.binary_cross_entropy_with_logits(cells, MaskSwitcher.cell_targets(mask), reduction="sum")
-                loss = loss + mask_weight * cell_bce / len(idx)
-            if cells is not None and count_weight > 0:
-                true_count = mask.flatten(1).sum(1).to(cells.dtype)
-                error = (torch.log1p(switcher.count(cells)) - torch.log1p(true_count)).abs()
-                loss = loss + count_weight * (weights[idx] * error).mean()
-            if estimate is not None:
-                error = (estimate - fraction_target(train["fraction"][idx])).square()
-                loss = loss + fraction_weight * (weights[idx] * error).mean()
+            batch = data[order[i:i + batch_size]]
+            if features_key is not None:
+                batch.set(features_key, batch.get(features_key).float())
+            if flip:
+                mirror = torch.rand(batch.batch_size[0], generator=generator) < 0.5
+                images = batch.get(image_key)
+                batch.set(image_key, torch.where(mirror[:, None, None, None], images.flip(-2), images))  # (M, H, W, 3)
+                if masked:
+                    mask = batch.get(keys.GT_MASK)
+                    batch.set(keys.GT_MASK, torch.where(mirror[:, None, None], mask.flip(-1), mask))
+            if augment is not None:
+                batch.set(image_key, _augment_hwc(augment, batch.get(image_key), generator))
+            losses = loss_module(batch)
+            loss = sum(v for k, v in losses.items() if k.startswith("loss_"))
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
