@@ -16,9 +16,9 @@ class                      file        reads                                    
                                        ``vision_action``, its state                   its state
 ``LearnedSwitcher``        learned     ``vision_features`` (psi)                      ``switch_logit/prob/label``           BCE on ``gt_visible`` (``SwitcherLoss``, ``fit_switcher``)
 ``CropSwitcher``           learned     ``crop`` (and psi)                             ``switch_logit/prob/label``           BCE on ``gt_visible`` (+ fraction head on
-                                                                                                                            ``gt_visible_fraction``; ``fit_switcher``)
+                                                                                                                            ``gt_visible_fraction``: ``SwitcherLoss(fraction_coeff=)``)
 ``MaskSwitcher``           learned     ``pixels``                                     ``switch_logit/prob/label``           per-cell BCE on ``gt_mask`` + BCE on ``gt_visible``
-                                                                                                                            (``fit_switcher``)
+                                                                                                                            + log pixel count (``MaskSwitcherLoss``)
 ``EnsembleSwitcher``       combine     what its members read                          ``switch_logit/prob/label``           its members, each on its own; the ``reduce`` rule is fixed
 ``StillViewGate``          gates       its switcher's inputs, ``pixels``,             its switcher's outputs,               no: ``max_changed_share``, ``lags`` chosen on validation
                                        ``view_history``, ``is_init``                  ``view_history``
