@@ -126,7 +126,7 @@ class GatedA2CLoss(A2CLoss):
         check_float("gamma", gamma, minimum=0.0, maximum=1.0)
         check_float("lmbda", lmbda, minimum=0.0, maximum=1.0)
         check_choice("reduction", reduction, REDUCTIONS)
-        if a2c_kwargs.get("clip_value") or a2c_kwargs.get("functional"):
+        if a2c_kwargs.get("clip_value") or a2c_kwargs.pop("functional", False):
             raise ValueError("GatedA2CLoss evaluates the modules as they are (functional=False) and reads the value "
                              "of the actor's pass, which clip_value would take for the rollout's")
         trunk = _trunk(actor_network)
