@@ -11,7 +11,7 @@ release:
     docs/runs/families/mask_alone/mask_switcher.pt: checkpoints/members/mask_switcher.pt
   rebuild: 'two commands at commit ec3b002 or later, from scratch: (1) release 0.8''s member, python recipes/train_switcher.py
     output_dir=runs/switcher collect.views=true collect.still_view=true seed=60000 model=mask fit.epochs=10 fit.batch_size=64
-    fit.lr=0.002 fit.subsample=0.5 export_path=runs/switcher/mask_switcher.pt (docs/runs/families/mask_alone/session24_release.yaml;
+    fit.lr=0.002 fit.subsample=0.5 export_path=runs/switcher/mask_switcher.pt (docs/runs/families/mask_alone/release_0_8.yaml;
     about 70 min); (2) python recipes/train_switcher.py output_dir=runs/switcher_count data_dir=runs/switcher/data collect.views=true
     collect.still_view=true seed=60000 model=mask fit.epochs=10 fit.batch_size=64 fit.lr=0.002 fit.subsample=0.5 fit.count_weight=1.0
     combine_with_own=min combine_with=[runs/switcher/mask_switcher.pt] own_member=false export_path=runs/switcher_count/switcher.pt
@@ -35,7 +35,7 @@ release:
     # each figure is its map's metrics.json (the mean: of the 7 maps' unrounded figures); tests/test_checkpoint_figures.py
     # checks them. make table's docs/runs/families/table/validation/ours_{map}/metrics.json reproduce the record
     record: docs/runs/families/count_loss/min_closed_loop/{map}.json
-    previous_release_record: docs/runs/families/table/session24_validation/ours_{map}/metrics.json
+    previous_release_record: docs/runs/families/table/release_0_8_validation/ours_{map}/metrics.json
     ours_mean_error_deg:
       random_room: 2.38
       hall: 1.95

@@ -347,7 +347,7 @@ def test_primer_sizes_the_states_on_a_first_reset():
 
 
 def test_a_checkpoint_with_lstm_cell_names_loads_and_warm_starts_in_full(tmp_path):
-    """Vision systems shipped before the LSTM module (session 7 and earlier) were saved with nn.LSTMCell
+    """Vision systems shipped before the LSTM module (the early 0.1 files) were saved with nn.LSTMCell
     names: such a file loads (and warm-starts an ablation) with its LSTM, which computes what the
     LSTMCell of its release computed. The file is the shipped one with its LSTM renamed that way."""
     from pathlib import Path

@@ -56,7 +56,7 @@ def test_the_shipped_switcher_is_its_commands_min_of_two_mask_switchers():
 
 
 def test_the_first_member_is_its_commands_mask_switcher():
-    manifest = yaml.safe_load((REPO / "docs/runs/families/mask_alone/session24_release.yaml").read_text())
+    manifest = yaml.safe_load((REPO / "docs/runs/families/mask_alone/release_0_8.yaml").read_text())
     assert yaml.safe_load((REPO / "checkpoints/members/mask_switcher.yaml").read_text())["command"] == \
         manifest["command"]
     switcher, data = load_switcher(MEMBER, vision_checkpoint=VISION)

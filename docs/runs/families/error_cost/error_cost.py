@@ -1,6 +1,6 @@
 """Which switcher errors cost tracking error: a within-map regression over every closed-loop run on the protocol.
 
-Every folder of ``docs/runs/families`` named in :data:`SYSTEMS` (those of session 23) holding 30-world,
+Every folder of ``docs/runs/families`` named in :data:`SYSTEMS` (those of the fit made before 0.8) holding 30-world,
 seed-1,000,000 ``metrics.json`` files with the gate's figures (``"gate"``: the labels that drove the cameras) is one
 system on the seven validation maps. Per map and
 system, the labels' errors as shares of all camera-steps:
@@ -28,11 +28,11 @@ ROOT = Path(__file__).resolve().parents[1]
 MAPS = ("random_room", "hall", "square", "street", "courtyard", "corridor", "market")
 KINDS = ("missed", "hidden_seeing", "sliver_seeing")
 GATE_KEYS = {"gate_recall", "gate_specificity_fully_hidden", "gate_sliver_seeing"}
-# The 15 systems of session 23's fit, frozen so that later runs committed here do not change it (session 24 moved
-# the session-19 release's table/validation runs to table/session19_validation and shipped the next release).
-SYSTEMS = ("five_nopsi", "four_members/without_room", "long_occlusion/lags8", "long_occlusion/session15",
+# The 15 systems of the fit made before 0.8, frozen so that later runs committed here do not change it (0.8 moved
+# release 0.7's table/validation runs to table/release_0_7_validation).
+SYSTEMS = ("five_nopsi", "four_members/without_room", "long_occlusion/lags8", "long_occlusion/release_0_4",
            "long_occlusion/start_at_aim", "mask_switcher/closed_loop", "mask_switcher/pair/closed_loop", "onset", "room",
-           "switcher_round", "table/session16_validation", "table/session18_validation", "table/session19_validation",
+           "switcher_round", "table/release_0_5_validation", "table/release_0_6_validation", "table/release_0_7_validation",
            "temporal/threshold40", "threshold_closed_loop")
 
 

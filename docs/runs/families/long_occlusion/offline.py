@@ -6,7 +6,7 @@ error, as the Mean Error) the cameras would have if they pointed exactly at it, 
 step later, bucketed by LastSeenMemory's count of unseen steps. ``actual`` is what the system's cameras had.
 python docs/runs/families/long_occlusion/offline.py N MAP OUT.json [CACHE.pt]   (from the repository root)
 The rollout's keys read here are cached (default ``runs/long_occlusion/MAPN.pt``; ``street10.pt`` and ``hall10.pt``
-there were made with session 15's system) and read back on the next run.
+there were made with 0.4's system) and read back on the next run.
 """
 import json
 import sys

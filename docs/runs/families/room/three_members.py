@@ -1,12 +1,12 @@
-"""Session 18's release: the mean of three switchers (the vision file's own, session 12's crop switcher and the
-room round's crop member). Since session 19 the shipped switcher is built by recipes/train_switcher.py's
-``combine_with`` (docs/runs/families/four_members/session19_release.yaml); its first three members are these (tested).
+"""Release 0.6: the mean of three switchers (the vision file's own, 0.3's crop switcher and the
+room round's crop member). Since 0.7 the shipped switcher is built by recipes/train_switcher.py's
+``combine_with`` (docs/runs/families/four_members/release_0_7.yaml); its first three members are these (tested).
 
     python docs/runs/families/room/three_members.py runs/s18/three/switcher_ensemble.pt
 
 Nothing is trained here. The members come from committed files: the vision file's own switcher
-(checkpoints/vision_controller.pt), session 12's round-2 crop switcher (the crop member of the two-member ensemble
-shipped in sessions 12-17: docs/runs/families/crop_switcher/round2/crop_switcher.pt) and the crop member of this
+(checkpoints/vision_controller.pt), 0.3's round-2 crop switcher (the crop member of the two-member ensemble
+shipped in releases 0.3-0.5: docs/runs/families/crop_switcher/round2/crop_switcher.pt) and the crop member of this
 study's run (docs/runs/families/room/switcher_ensemble.pt).
 """
 import sys

@@ -1,14 +1,14 @@
 # Shipped weight: how it was made (the command + commit rebuild it) and how it was chosen.
 release:
-  what: 'the switcher of Ours since session 24: one MaskSwitcher (pamc_torchrl/modules/switcher.py), a 34k-weight
+  what: 'the switcher of Ours since release 0.8: one MaskSwitcher (pamc_torchrl/modules/switcher.py), a 34k-weight
     encoder-decoder on the camera''s own 80x80 view that predicts the person''s pixels per 2x2 cell and says "visible"
     from their expected count; it reads no psi and no crop (the env renders no crop for it)'
   rebuild: 'one command at commit 432094c or later, from scratch: python recipes/train_switcher.py output_dir=runs/switcher
     collect.views=true collect.still_view=true seed=60000 model=mask fit.epochs=10 fit.batch_size=64 fit.lr=0.002
     fit.subsample=0.5 export_path=runs/switcher/switcher.pt (about 37 min of collection, 16 chunks of 363 MB, and
-    33 min of fit on the 2-core machine). The committed file was made in steps that are the same run: session 22
+    33 min of fit on the 2-core machine). The committed file was made in steps that are the same run: the mask_switcher study
     collected the chunks (runs/s22/maskdata, the same command''s collection) and fitted epochs 1-5
-    (docs/runs/families/mask_switcher/), session 24 resumed that epoch checkpoint for epochs 6-10 and exported
+    (docs/runs/families/mask_switcher/), release 0.8 resumed that epoch checkpoint for epochs 6-10 and exported
     with the command below (data_dir: the chunks; nothing collected). Not rebuilt from scratch byte for byte.'
   budget: 'switcher-only supervision, the vision and pose controllers frozen as shipped: 64k world-steps (128
     families worlds, seeds 60000-60127, x 500 steps, every 2nd step kept: 128,000 camera-steps with views and
@@ -17,12 +17,12 @@ release:
   chosen_on: 'validation worlds only. Open loop on the run''s selection camera-steps (4 worlds per map of
     random_room, hall, square, street, courtyard), by a rule written first; then the validation protocol (7 maps x
     30 x 500-step episodes, episodes running on after a loss) on seed 1000000 and on seed 1000001, against the
-    session-19 release under the rule in docs/runs/families/mask_alone/README.md (committed in 432094c, before
+    release 0.7 under the rule in docs/runs/families/mask_alone/README.md (committed in 432094c, before
     either closed loop): fewer validation bars fail on both seeds (1 against 3 on each) and the 7-map mean Mean
     Error does not rise by more than 0.05 deg (2.28 -> 2.27 and 2.41 -> 2.31). No test map was evaluated before
     the choice'
   gate: Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/motion.py, 8 lags) and the pose
-    side's LastSeenMemory with start_at_aim=True, as in sessions 15-23; nothing else changed
+    side's LastSeenMemory with start_at_aim=True, as in releases 0.4-0.7; nothing else changed
   validation:
     ours_mean_error_deg:
       random_room: 2.37
@@ -57,7 +57,7 @@ release:
       courtyard: 0.974
       corridor: 0.914
       market: 0.973
-    session19_mean_error_deg:
+    release_0_7_mean_error_deg:
       random_room: 2.3
       hall: 1.96
       square: 1.62
@@ -100,7 +100,7 @@ release:
       courtyard: 0.977
       corridor: 0.938
       market: 0.975
-    session19_mean_error_deg:
+    release_0_7_mean_error_deg:
       random_room: 2.21
       hall: 2.1
       square: 1.6
@@ -130,19 +130,19 @@ release:
       urban_city: 0.992
       parking_deck: 0.978
       atrium: 0.819
-    session19_mean_error_deg:
+    release_0_7_mean_error_deg:
       garden: 2.4
       urban_city: 3.3
       parking_deck: 2.46
       atrium: 2.31
       mean: 2.62
-    session19_success_rate:
+    release_0_7_success_rate:
       garden: 0.986
       urban_city: 0.93
       parking_deck: 0.983
       atrium: 0.988
       mean: 0.972
-    session19_gate_specificity:
+    release_0_7_gate_specificity:
       garden: 0.868
       urban_city: 0.996
       parking_deck: 0.901

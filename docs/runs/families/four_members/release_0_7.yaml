@@ -1,8 +1,8 @@
 # The shipped switcher of release 0.7 (moved here from checkpoints/switcher_ensemble.yaml by release 0.8; its file, switcher_ensemble.pt, is no longer kept: the command below rebuilds it, see README.md).
 # Shipped weight: how it was made (the command + commit rebuild it) and how it was chosen.
 release:
-  what: 'the switcher of Ours since session 19, the mean of four switchers (EnsembleSwitcher(reduce=mean)): checkpoints/vision_controller.pt''s
-    own switcher (psi), session 12''s round-2 crop switcher (families, seed 20000), session 18''s room-run crop
+  what: 'the switcher of Ours since release 0.7, the mean of four switchers (EnsembleSwitcher(reduce=mean)): checkpoints/vision_controller.pt''s
+    own switcher (psi), 0.3''s round-2 crop switcher (families, seed 20000), 0.6''s room-run crop
     member (families_room, seed 20000) and this run''s crop switcher (families, seed 30000); each crop member a
     CropSwitcher (the view''s centre at 2x, own CNN + psi)'
   rebuild: 'one command at commit 4dc35c6 or later, the `command` below (about 64 min on the 2-core machine: collection
@@ -13,10 +13,10 @@ release:
     crop member (256 training worlds x 500 steps: seeds 20000+ on families and on families_room, seeds 30000+ on
     families), 384k in all; the controllers'' phase-2 budget (296k) is that of MV and SV+P, which have no switcher'
   chosen_on: 'validation worlds only: 30 x 500-step episodes per validation map, seed 1000000, episodes running
-    on after a loss, paired per world against session 18''s mean of three (docs/runs/families/four_members/README.md);
+    on after a loss, paired per world against 0.6''s mean of three (docs/runs/families/four_members/README.md);
     no test map was evaluated before the choice'
   gate: Ours runs this switcher followed by StillViewGate (pamc_torchrl/modules/motion.py, 8 lags) and the pose
-    side's LastSeenMemory with start_at_aim=True, as in sessions 15-18; nothing else changed
+    side's LastSeenMemory with start_at_aim=True, as in releases 0.4-0.6; nothing else changed
   validation:
     ours_mean_error_deg:
       random_room: 2.3
@@ -51,7 +51,7 @@ release:
       courtyard: 0.984
       corridor: 0.887
       market: 0.96
-    session18_mean_error_deg:
+    release_0_6_mean_error_deg:
       random_room: 2.3
       hall: 1.97
       square: 1.77
@@ -60,7 +60,7 @@ release:
       corridor: 3.87
       market: 2.25
       mean: 2.41
-    session18_success_rate:
+    release_0_6_success_rate:
       random_room: 0.997
       hall: 0.997
       square: 0.991
@@ -89,19 +89,19 @@ release:
       urban_city: 0.996
       parking_deck: 0.901
       atrium: 0.671
-    session18_mean_error_deg:
+    release_0_6_mean_error_deg:
       garden: 2.58
       urban_city: 3.22
       parking_deck: 2.49
       atrium: 2.31
       mean: 2.65
-    session18_success_rate:
+    release_0_6_success_rate:
       garden: 0.977
       urban_city: 0.935
       parking_deck: 0.984
       atrium: 0.986
       mean: 0.97
-    session18_gate_specificity:
+    release_0_6_gate_specificity:
       garden: 0.845
       urban_city: 0.997
       parking_deck: 0.904
@@ -109,10 +109,10 @@ release:
 members:
 - what: the vision file's own switcher (LearnedSwitcher on psi)
   file: checkpoints/vision_controller.pt (head own)
-- what: session 12's round-2 crop switcher, trained on families
+- what: 0.3's round-2 crop switcher, trained on families
   file: docs/runs/families/crop_switcher/round2/crop_switcher.pt
   how_made: docs/runs/families/crop_switcher/round2/crop_switcher.yaml
-- what: session 18's crop member, trained on families_room
+- what: 0.6's crop member, trained on families_room
   file: docs/runs/families/room/switcher_ensemble.pt (members[1])
   how_made: docs/runs/families/room/switcher_ensemble.yaml
 - what: this run's crop switcher, trained on families (seed 30000)
