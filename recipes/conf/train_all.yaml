@@ -17,10 +17,16 @@ stages:
   - name: vision        # phase 2: vision controller + its own switcher, the four-stage DAgger curriculum, 296k world-steps
     recipe: train_vision
     args: [schedule=full, env.scenario=families, "pose_checkpoint={out}/pose_controller.pt", "output_dir={out}/vision",
-           "checkpoint.export_path={out}/vision_controller.pt", progress=false]
+           "checkpoint.export_path={out}/vision_families.pt", progress=false]
+    export: vision_families.pt   # the families' controller: the switcher stages' driver and the start of vision_wide
+    took_s: 4460
+  - name: vision_wide   # the same controller widened: DAgger on families_wide with photometric views, 120k world-steps
+    recipe: train_vision
+    args: [schedule=wide_finetune, "init_checkpoint={out}/vision_families.pt", "pose_checkpoint={out}/pose_controller.pt",
+           "output_dir={out}/vision_wide", "checkpoint.export_path={out}/vision_controller.pt", progress=false]
     export: vision_controller.pt
     ships_as: checkpoints/vision_controller.pt
-    took_s: 4460
+    took_s: 2240
   - name: ablation_mv   # Table 1's MV row, same schedule and budget
     recipe: train_vision
     args: [schedule=full, model.head=mv, env.scenario=families, "pose_checkpoint={out}/pose_controller.pt",
@@ -37,7 +43,7 @@ stages:
     took_s: 4400
   - name: switcher_member   # the shipped switcher's member 0: a MaskSwitcher on 64k world-steps of views and masks
     recipe: train_switcher
-    args: ["vision_checkpoint={out}/vision_controller.pt", "pose_checkpoint={out}/pose_controller.pt",
+    args: ["vision_checkpoint={out}/vision_families.pt", "pose_checkpoint={out}/pose_controller.pt",
            "output_dir={out}/switcher", collect.views=true, collect.still_view=true, seed=60000, model=mask,
            fit.epochs=10, fit.batch_size=64, fit.lr=0.002, fit.subsample=0.5,
            "export_path={out}/switcher_member.pt", progress=false]
@@ -46,7 +52,7 @@ stages:
     took_s: 4100
   - name: switcher      # member 1 (the pixel-count loss) on the same camera-steps, exported as the min of the two
     recipe: train_switcher
-    args: ["vision_checkpoint={out}/vision_controller.pt", "pose_checkpoint={out}/pose_controller.pt",
+    args: ["vision_checkpoint={out}/vision_families.pt", "pose_checkpoint={out}/pose_controller.pt",
            "output_dir={out}/switcher_count", "data_dir={out}/switcher/data", collect.views=true,
            collect.still_view=true, seed=60000, model=mask, fit.epochs=10, fit.batch_size=64, fit.lr=0.002,
            fit.subsample=0.5, fit.count_weight=1.0, combine_with_own=min, "combine_with=[{out}/switcher_member.pt]",
