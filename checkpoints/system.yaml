@@ -2,7 +2,7 @@
 # `load_system("checkpoints/system.yaml", env)` builds it; recipes/evaluate.py policy=ours, make demo and make table
 # run this file (evaluate.py system=YOUR_FILE runs yours). Schema: pamc_torchrl/training/system.py.
 # Paths are relative to this file's folder. Each weight's command, budget and choice: its own .yaml beside it.
-description: release 0.10's system: 0.9's with the vision controller widened on families_wide (docs/runs/vision_wide)
+description: "release 0.10's system (0.9's, with the vision controller widened on families_wide; docs/runs/vision_wide)"
 vision: vision_controller.pt        # the vision controller (head=own) and the switcher it was trained with
 pose: pose_controller.pt            # the phase-1 pose controller, frozen
 switcher:
