@@ -582,6 +582,8 @@ def main(cfg: MakeTableConfig) -> None:
                           validation_rows=validation_rows, validation_maps=cfg.validation.scenarios)
     if cfg.fresh_draw.generators and (not cfg.only or "ours" in cfg.only):  # the block tests the shipped system
         fresh, seed, commit = run_fresh_draw(cfg)
+        if isinstance(fresh, str):  # the block failed: say so here too, not only in the table
+            print(f"make table: {fresh}", file=sys.stderr, flush=True)
         md = Path(paths["md"])
         pictures = md.parent / (md.stem + "_fresh_draw")
         pictures.mkdir(exist_ok=True)
