@@ -32,6 +32,23 @@ release:
       courtyard: 0.994
       corridor: 0.997
       market: 0.996
+  test_maps:
+    protocol: make table's ours row alone at commit 8a4fa27 (recipes/make_table.py 'only=[ours]'
+      'validation.scenarios=[]' 'fresh_draw.generators=[]'; 10 x 500-step episodes per test map, seed 0, 4 cameras,
+      80x80); evaluated once for this release, after every choice
+    record: docs/runs/vision_wide/test_maps/{map}/metrics.json
+    previous_release: 'release 0.9: 2.33 deg / 98.5 % (docs/results.md)'
+    ours_mean_error_deg:
+      garden: 2.16
+      urban_city: 2.07
+      parking_deck: 2.04
+      atrium: 1.90
+      mean: 2.04
+    ours_success_rate:
+      garden: 0.995
+      urban_city: 1.0
+      parking_deck: 0.992
+      atrium: 0.995
 command: python recipes/train_vision.py schedule=wide_finetune init_checkpoint=checkpoints/vision_controller.pt output_dir=runs/vision_wide
   progress=false
 commit: 9884da83ea18f2b3b1bfe88d146e14c92d2fdb3c
