@@ -5,6 +5,7 @@ release:
   rebuild: git checkout 9884da83ea18 && python recipes/train_vision.py schedule=wide_finetune init_checkpoint=checkpoints/vision_controller.pt
     output_dir=runs/vision_wide progress=false (37 min of training on the 2-core machine under load, 120k world-steps; make
     train's vision_wide stage)
+  start_sha256: e334ef61908c2e6d4b47cc645f0247715da83a1d4ace9a819122104cf1e1f413  # the switcher's driver too
   start: 'checkpoints/vision_controller.pt at 9884da83ea18 (sha256 e334ef61908c2e6d..., the families'' controller of release
     0.9: schedule=full env.scenario=families at a50254505469)'
   chosen_on: 'validation only: final.pt over best.pt on the failure finder''s 80 validation worlds (office, car_park and

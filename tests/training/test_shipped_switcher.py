@@ -34,7 +34,10 @@ def test_the_shipped_switcher_is_its_commands_min_of_two_mask_switchers():
     settings = data["config"]
     assert isinstance(switcher, EnsembleSwitcher) and switcher.reduce == settings["combine_with_own"] == "min"
     assert [type(m) for m in switcher.members] == [MaskSwitcher, MaskSwitcher] and not switcher.training
-    assert data["vision_sha256"] == file_sha256(VISION)
+    # its camera-steps were collected with the families' controller driving: release 0.10's vision controller
+    # starts from it (the vision yaml's start_sha256) and the mask switcher reads the views, not that file's features
+    start = yaml.safe_load((REPO / "checkpoints/vision_controller.yaml").read_text())["release"]["start_sha256"]
+    assert data["vision_sha256"] == start != file_sha256(VISION)
     # the yaml's command is the one that wrote the file: the count-loss mask switcher's run, exported as the min
     # of the committed mask switcher and its own, without the vision file's own switcher
     overrides = _overrides(manifest["command"])
@@ -62,7 +65,10 @@ def test_the_first_member_is_its_commands_mask_switcher():
     switcher, data = load_switcher(MEMBER, vision_checkpoint=VISION)
     settings = data["config"]
     assert isinstance(switcher, MaskSwitcher) and not switcher.training
-    assert data["vision_sha256"] == file_sha256(VISION)
+    # its camera-steps were collected with the families' controller driving: release 0.10's vision controller
+    # starts from it (the vision yaml's start_sha256) and the mask switcher reads the views, not that file's features
+    start = yaml.safe_load((REPO / "checkpoints/vision_controller.yaml").read_text())["release"]["start_sha256"]
+    assert data["vision_sha256"] == start != file_sha256(VISION)
     # the yaml's command is the one that wrote the file (its overrides are the file's settings), and its
     # from-scratch rebuild names the same model, seed and fit
     overrides = _overrides(manifest["command"])
