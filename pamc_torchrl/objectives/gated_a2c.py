@@ -37,7 +37,7 @@ from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE, VISION_SIDE
-from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMask, GatedLossKeys
+from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMaskedLoss, GatedLossKeys
 from pamc_torchrl.validation import check_choice, check_float
 
 __all__ = ["GatedA2CLoss", "VisionA2CLoss"]
@@ -54,7 +54,7 @@ def _trunk(actor_network: ProbabilisticTensorDictSequential) -> TensorDictModule
     return modules[0] if len(modules) == 1 else TensorDictSequential(*modules)
 
 
-class GatedA2CLoss(A2CLoss):
+class GatedA2CLoss(ControllerMaskedLoss, A2CLoss):
     """A2C over a camera group, counted only where ``trained_controller`` acted.
 
     Args:
@@ -163,17 +163,6 @@ class GatedA2CLoss(A2CLoss):
         hyperparams.setdefault("value_network", None if self.reuse_rollout_values else self.value_network)
         hyperparams.setdefault("deactivate_vmap", True)
         return super().make_value_estimator(value_type, **hyperparams)
-
-    def set_keys(self, **kwargs) -> None:
-        """``A2CLoss.set_keys``; ``loss_mask_key`` follows ``tensor_keys.loss_mask``."""
-        super().set_keys(**kwargs)
-        self.loss_mask_key = self.tensor_keys.loss_mask
-
-    @property
-    def controller_mask(self) -> ControllerMask:
-        """The gate as a loss mask, on the current ``controller`` and ``loss_mask`` keys."""
-        return ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
-                              out_key=self.tensor_keys.loss_mask)
 
     @torch.no_grad()
     def compute_advantage(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -27,13 +27,13 @@ from torchrl.objectives.utils import ValueEstimators
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
-from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMask, GatedLossKeys
+from pamc_torchrl.objectives.loss_mask import REDUCTIONS, ControllerMaskedLoss, GatedLossKeys
 from pamc_torchrl.validation import check_choice, check_float
 
 __all__ = ["GatedPPOLoss"]
 
 
-class GatedPPOLoss(ClipPPOLoss):
+class GatedPPOLoss(ControllerMaskedLoss, ClipPPOLoss):
     """``ClipPPOLoss`` over a camera group, counted only where ``trained_controller`` acted.
 
     Args:
@@ -80,17 +80,6 @@ class GatedPPOLoss(ClipPPOLoss):
         self.trained_controller = int(trained_controller)
         self.make_value_estimator(ValueEstimators.GAE, gamma=check_float("gamma", gamma, minimum=0.0, maximum=1.0),
                                   lmbda=check_float("lmbda", lmbda, minimum=0.0, maximum=1.0), deactivate_vmap=True)
-
-    def set_keys(self, **kwargs) -> None:
-        """``ClipPPOLoss.set_keys``; ``loss_mask_key`` follows ``tensor_keys.loss_mask``."""
-        super().set_keys(**kwargs)
-        self.loss_mask_key = self.tensor_keys.loss_mask
-
-    @property
-    def controller_mask(self) -> ControllerMask:
-        """The gate as a loss mask, on the current ``controller`` and ``loss_mask`` keys."""
-        return ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
-                              out_key=self.tensor_keys.loss_mask)
 
     @torch.no_grad()
     def compute_advantage(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -22,7 +22,7 @@ from tensordict.utils import NestedKey
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.policy import POSE_SIDE
 
-__all__ = ["ControllerMask", "GatedLossKeys", "REDUCTIONS", "TORCHRL_VALID_KEYS"]
+__all__ = ["ControllerMask", "ControllerMaskedLoss", "GatedLossKeys", "REDUCTIONS", "TORCHRL_VALID_KEYS"]
 
 REDUCTIONS: tuple[str, ...] = ("mean", "sum", "none")
 """The ``reduction`` every loss of :mod:`pamc_torchrl.objectives` takes (TorchRL's three, applied by
@@ -96,3 +96,26 @@ class ControllerMask(TensorDictModuleBase):
                     valid = valid.squeeze(-1)
                 mask = mask & valid.reshape(*valid.shape, *(1,) * (mask.ndim - valid.ndim))
         return tensordict.set(self.out_keys[0], mask)
+
+
+class ControllerMaskedLoss:
+    """Mixin of the gated TorchRL losses (:class:`~pamc_torchrl.objectives.GatedA2CLoss`,
+    :class:`~pamc_torchrl.objectives.GatedPPOLoss`): put it before the TorchRL loss in the bases.
+
+    The TorchRL loss reads its mask from ``loss_mask_key``; this keeps that attribute on
+    ``tensor_keys.loss_mask`` through ``set_keys`` and builds the :class:`ControllerMask` that writes it
+    for ``trained_controller`` on the current keys.
+    """
+
+    trained_controller: int
+
+    def set_keys(self, **kwargs) -> None:
+        """The TorchRL loss's ``set_keys``; ``loss_mask_key`` follows ``tensor_keys.loss_mask``."""
+        super().set_keys(**kwargs)
+        self.loss_mask_key = self.tensor_keys.loss_mask
+
+    @property
+    def controller_mask(self) -> ControllerMask:
+        """The gate as a loss mask, on the current ``controller`` and ``loss_mask`` keys."""
+        return ControllerMask(self.trained_controller, controller_key=self.tensor_keys.controller,
+                              out_key=self.tensor_keys.loss_mask)
