@@ -18,4 +18,4 @@ gates:                              # after the switcher, in this order; null: o
   consensus: null                   # {threshold_deg: D}: ConsensusGate (not shipped)
 memory:                             # LastSeenMemory on the pose side (docs/runs/families/memory/README.md); null: off
   start_at_aim: true
-  after_horizon: pose               # pose | vision: who drives once nobody has seen the person for its horizon
+  after_horizon: pose               # pose | vision | search: who drives once nobody has seen the person for its horizon

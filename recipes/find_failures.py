@@ -204,9 +204,13 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
     if cfg.pose_env:
         memory = spec.memory
 
-        def side(env):  # the system's pose side (its memory; after its horizon the pose controller drives)
+        # the system's pose side: its memory, and after the horizon its search or the pose controller (the pose env
+        # has no images, so where the vision controller would take over the pose controller drives)
+        after = None if memory is None or memory.after_horizon == "vision" else memory.after_horizon
+
+        def side(env):
             return make_pose_side(parts.pose, memory is not None, env.config,
-                                  None if memory is None else memory.start_at_aim)
+                                  None if memory is None else memory.start_at_aim, after)
         m = evaluate_gated_system(side, generator, episodes=worlds, num_cameras=cfg.num_cameras, seed=seed,
                                   max_steps=cfg.max_steps, env_kind="pose", switcher_mode="occlusion",
                                   early_termination=False)

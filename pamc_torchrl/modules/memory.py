@@ -33,6 +33,13 @@ steps since seen, valid, start prior), carried from step to step by the primer o
 :meth:`LastSeenMemory.make_tensordict_primer` (``get_env_transforms_from_module(policy)`` finds
 it) and cleared at episode starts by ``"is_init"``.
 
+With ``search`` (``after_horizon="search"`` in a system file), a world lost for longer than the horizon is
+searched instead (:func:`search_actions`): every blind camera zooms out to its widest view, levels its pitch onto
+the person's height at the rig's own scale, and pans on, even-numbered cameras to the left and odd ones to the
+right, until a camera sees again. The pose controller alone turns a lost rig toward the middle of the camera set,
+zoomed in and pitched down (the worst fresh-draw worlds: ``docs/runs/fresh_draw``); a sweep at the widest zoom
+covers a full turn in 24 steps at the rig's default 15 deg.
+
 It is an evaluation-time part: an overridden camera-step's log-probability is that of the
 wrapped pose side's own proposal, so do not train a pose controller through it.
 """
@@ -49,10 +56,11 @@ from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, triangulate_poses
+from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.world.reward import RewardConfig
-from pamc_torchrl.world.rig import RigConfig
+from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
 
-__all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS", "MEMORY_AFTER_HORIZON"]
+__all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS", "MEMORY_AFTER_HORIZON", "search_actions"]
 
 MEMORY_KEY = keys.TARGET_MEMORY
 """Root key of the per-world memory state (``keys.TARGET_MEMORY``)."""
@@ -60,10 +68,42 @@ MEMORY_KEY = keys.TARGET_MEMORY
 #: Layout of the last dimension of the memory state.
 MEMORY_FIELDS: tuple[str, ...] = ("x_m", "y_m", "z_m", "vx_m", "vy_m", "vz_m", "unseen_steps", "valid", "start_prior")
 
-MEMORY_AFTER_HORIZON: tuple[str, ...] = ("pose", "vision")
+MEMORY_AFTER_HORIZON: tuple[str, ...] = ("pose", "vision", "search")
 """Who drives a world's cameras once it has gone unseen for longer than the memory's horizon (the recipes'
-``memory_after_horizon``): the wrapped pose side (the paper's pose controller) or the vision controller
-(``after_horizon_key=keys.VISION_ACTION``)."""
+``memory_after_horizon``): the wrapped pose side (the paper's pose controller), the vision controller
+(``after_horizon_key=keys.VISION_ACTION``) or a sweep (``search=True``, :func:`search_actions`)."""
+
+#: The nearest ground distance a searching camera levels its pitch at (a camera in the middle of its rig).
+SEARCH_MIN_DISTANCE_M = 4.0
+
+
+def search_actions(pose: torch.Tensor, rig: RigConfig, reward: RewardConfig, *,
+                   aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+                   min_distance_m: float = SEARCH_MIN_DISTANCE_M) -> torch.Tensor:
+    """``(*batch, N)`` actions that sweep every camera of a world around in search of the person.
+
+    A camera zoomed in zooms out first (one ``zoom_out`` a step, down to ``rig.zoom_range``'s low end); at its
+    widest it pans, camera ``i`` to the left for even ``i`` and to the right for odd ``i``, and turns up or down on
+    the same step (the diagonal turns) toward the pitch that puts its axis at ``aim_height_m`` at the rig's scale:
+    the mean ground distance of the world's cameras to their centroid, at least ``min_distance_m``. Only poses are
+    read, so it runs the same on the pose env and on SAPIEN.
+
+    Args:
+        pose: ``(*batch, N, 6)`` camera poses (``POSE_FIELDS``).
+        rig: step sizes and limits.
+        reward: the error weights (the greedy pitch step of :func:`~pamc_torchrl.modules.oracle.greedy_actions`).
+        aim_height_m: the height the levelled axes point at.
+        min_distance_m: the ground distance's lower bound.
+    """
+    position, pitch, zoom = pose[..., :3], pose[..., 3], pose[..., 5]
+    centre = position[..., :2].mean(dim=-2, keepdim=True)
+    scale = (position[..., :2] - centre).norm(dim=-1).mean(dim=-1, keepdim=True).clamp(min=min_distance_m)
+    level = torch.rad2deg(torch.atan2(aim_height_m - position[..., 2], scale))
+    index = torch.arange(pose.shape[-2], device=pose.device)
+    sweep = torch.where(index % 2 == 0, 180.0, -180.0).to(pose.dtype).expand_as(pitch)
+    turn = greedy_actions(pose, torch.stack([level - pitch, sweep], dim=-1), zoom, rig, reward)
+    zoomed_in = zoom > rig.zoom_range[0] + 0.5 * rig.zoom_step
+    return torch.where(zoomed_in, torch.full_like(turn, ACTION_NAMES.index("zoom_out")), turn)
 
 _RESET_KEY = "_reset"
 
@@ -95,6 +135,8 @@ class LastSeenMemory(TensorDictModuleBase):
         after_horizon_key: where a world has been seen but no camera has seen it for more than ``horizon_steps``,
             the proposal at this key drives instead of the wrapped pose side's, e.g. ``keys.VISION_ACTION`` (the
             vision controller, which reacts to what the images show, searches); ``None``: the wrapped pose side's.
+        search: where a world has been seen but no camera has seen it for more than ``horizon_steps``, its cameras
+            sweep (:func:`search_actions`) instead of following the wrapped pose side; not with ``after_horizon_key``.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -128,6 +170,7 @@ class LastSeenMemory(TensorDictModuleBase):
         aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
         start_at_aim: bool | None = None,
         after_horizon_key=None,
+        search: bool = False,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -145,6 +188,9 @@ class LastSeenMemory(TensorDictModuleBase):
             raise ValueError(f"min_unseen_steps={min_unseen_steps!r} must be an integer >= 1")
         if not float(max_speed_m_per_step) >= 0.0:
             raise ValueError(f"max_speed_m_per_step={max_speed_m_per_step!r} must be >= 0")
+        if search and after_horizon_key is not None:
+            raise ValueError(f"search=True and after_horizon_key={after_horizon_key!r} both set who drives after the "
+                             "horizon; choose one")
         if action_key not in pose_side.out_keys:
             raise ValueError(f"{type(pose_side).__name__} must write {action_key}; its out_keys are {pose_side.out_keys}")
         self.pose_side = pose_side
@@ -161,6 +207,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.pose_key, self.label_key, self.init_key = pose_key, label_key, init_key
         self.action_key, self.memory_key = action_key, memory_key
         self.after_horizon_key = after_horizon_key
+        self.search = bool(search)
         extra = [] if after_horizon_key is None else [after_horizon_key]
         self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key, *extra]))
         self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key]))
@@ -233,10 +280,13 @@ class LastSeenMemory(TensorDictModuleBase):
         act = unseen_known & (unseen >= self.min_unseen_steps) & (unseen <= self.horizon_steps)
         fallback = aim_actions(pose, point, self.rig, self.reward, keep_zoom=self.keep_zoom).to(proposal.dtype)
         action = torch.where(act.expand_as(proposal), fallback, proposal)
-        if self.after_horizon_key is not None:
+        if self.after_horizon_key is not None or self.search:
             lost = unseen_known & (unseen > self.horizon_steps)
-            other = tensordict.get(self.after_horizon_key).reshape(proposal.shape).to(proposal.dtype)
-            action = torch.where(lost.expand_as(proposal), other, action)
+            if self.search:
+                other = search_actions(pose, self.rig, self.reward, aim_height_m=self.aim_height_m)
+            else:
+                other = tensordict.get(self.after_horizon_key)
+            action = torch.where(lost.expand_as(proposal), other.reshape(proposal.shape).to(proposal.dtype), action)
         tensordict.set(self.action_key, action)
         return tensordict.set(self.memory_key, state)
 
@@ -248,4 +298,4 @@ class LastSeenMemory(TensorDictModuleBase):
     def extra_repr(self) -> str:
         return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
                 f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}, "
-                f"after_horizon_key={self.after_horizon_key}")
+                f"after_horizon_key={self.after_horizon_key}, search={self.search}")

@@ -134,7 +134,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
     ``memory_start_at_aim``: the memory's ``start_at_aim`` (``None``: its default).
-    ``memory_after_horizon``: one of :data:`MEMORY_AFTER_HORIZON` (``None``: ``"pose"``); ``"vision"`` needs a policy
+    ``memory_after_horizon``: one of :data:`MEMORY_AFTER_HORIZON` (``None``: ``"pose"``; ``"search"``: the memory's
+    sweep, :func:`~pamc_torchrl.modules.memory.search_actions`); ``"vision"`` needs a policy
     whose vision side writes ``keys.VISION_ACTION`` before the pose side runs (:class:`SwitchGatedPolicy` does).
     """
     after = "pose" if memory_after_horizon is None else memory_after_horizon
@@ -148,7 +149,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
         return actor
     world = world or WorldConfig()
     return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim,
-                          after_horizon_key=keys.VISION_ACTION if after == "vision" else None)
+                          after_horizon_key=keys.VISION_ACTION if after == "vision" else None,
+                          search=after == "search")
 
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,

@@ -174,3 +174,44 @@ def test_bad_settings_name_the_field(kwargs, field):
 def test_a_pose_side_without_the_action_key_is_refused():
     with pytest.raises(ValueError, match="pose_action"):
         LastSeenMemory(HoldStill(out_keys=[("agents", "other")]))
+
+
+def test_search_zooms_out_first_then_pans_each_camera_its_way_toward_a_level_pitch():
+    from pamc_torchrl.modules.memory import search_actions
+    from pamc_torchrl.world.reward import RewardConfig
+    from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
+
+    rig = RigConfig()
+    # rig scale: the cameras' mean ground distance to their centroid, 8 m; level pitch atan2(0.875 - 3, 8) = -14.9
+    pose = torch.cat([POSITIONS, torch.tensor([[-60.0, 0, 2.0], [-60.0, 0, 1.0], [-14.0, 0, 1.0], [20.0, 0, 1.0]])],
+                     dim=-1)
+    names = [ACTION_NAMES[i] for i in search_actions(pose[None], rig, RewardConfig())[0]]
+    assert names == ["zoom_out", "turn_up_right", "turn_left", "turn_down_right"]
+    # a full sweep: 24 steps of 15 deg bring a camera at the widest zoom back to its yaw, the pitch levelled
+    from pamc_torchrl.world.rig import apply_actions
+    state = pose.clone()
+    for _ in range(int(360 / rig.yaw_step_deg)):
+        state[:, 3:] = apply_actions(state[:, 3:], search_actions(state[None], rig, RewardConfig())[0], rig)
+    assert torch.all(state[1:, 5] == 1.0)
+    assert torch.allclose(torch.remainder(state[2:, 4] - pose[2:, 4] + 1.0, 360.0), torch.ones(2), atol=1e-3)
+    assert torch.all((state[:, 3] + 14.9).abs() <= rig.pitch_step_deg / 2 + 1e-3)
+
+
+def test_with_search_a_world_lost_past_the_horizon_is_swept_and_before_that_the_memory_aims():
+    from pamc_torchrl.modules.memory import search_actions
+
+    with pytest.raises(ValueError, match="choose one"):
+        LastSeenMemory(HoldStill(), search=True, after_horizon_key=keys.VISION_ACTION)
+    memory = LastSeenMemory(HoldStill(), horizon_steps=3, min_unseen_steps=2, start_at_aim=False, search=True)
+    pose = _poses_at(torch.tensor([2.0, -1.0, 0.875]), POSITIONS, zoom=2.0)
+    state = _step(memory, pose, torch.ones(4), init=True)[MEMORY_KEY]
+    turned = pose + torch.tensor([0, 0, 0, 5.0, 5.0, 0])
+    sweep = search_actions(turned[None], memory.rig, memory.reward)
+    drivers = []
+    for _ in range(5):
+        out = _step(memory, turned, torch.zeros(4), state=state)
+        state = out[MEMORY_KEY]
+        action = out[keys.POSE_ACTION]
+        drivers.append("search" if torch.equal(action, sweep) else "pose" if not action.any() else "memory")
+    assert drivers == ["pose", "memory", "memory", "search", "search"]
+    assert "search=True" in memory.extra_repr()
