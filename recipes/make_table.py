@@ -131,7 +131,7 @@ class FreshDrawSettings:
         generators: held-out generators (:data:`~pamc_torchrl.evaluation.protocol.TEST_GENERATORS`); empty: no block.
         worlds: worlds in all, split evenly over the generators.
         seed: ``None``: derived from the release commit (:func:`~pamc_torchrl.evaluation.protocol.fresh_draw_seed` of
-            the last commit that changed a shipped weight file), so each release meets new worlds; a number: those
+            the last commit that changed a shipped weight file or the system file), so each release meets new worlds; a number: those
             worlds (a rerun).
         batch_worlds: SAPIEN worlds rendered at a time.
     """
@@ -512,8 +512,10 @@ FRESH_DRAW_PICTURES = ("factor_histograms.png", "factor_curves.png", "gap.png", 
 
 def release_commit() -> str:
     """The release the fresh draws are seeded from: the last commit that changed a shipped weight file
-    (``checkpoints/**.pt``), so a release keeps its worlds through later commits and the next one meets new ones."""
-    return subprocess.run(["git", "log", "-1", "--format=%H", "--", "checkpoints/*.pt", "checkpoints/**/*.pt"],
+    (``checkpoints/**.pt``) or the system file (``checkpoints/system.yaml``: a release may change only how the
+    parts are put together), so a release keeps its worlds through later commits and the next one meets new ones."""
+    return subprocess.run(["git", "log", "-1", "--format=%H", "--", "checkpoints/*.pt", "checkpoints/**/*.pt",
+                           "checkpoints/system.yaml"],
                           cwd=REPO, capture_output=True, text=True, check=True).stdout.strip()
 
 
