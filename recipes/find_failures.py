@@ -210,7 +210,8 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
 
         def side(env):
             return make_pose_side(parts.pose, memory is not None, env.config,
-                                  None if memory is None else memory.start_at_aim, after)
+                                  None if memory is None else memory.start_at_aim, after,
+                                  None if memory is None else memory.search())
         m = evaluate_gated_system(side, generator, episodes=worlds, num_cameras=cfg.num_cameras, seed=seed,
                                   max_steps=cfg.max_steps, env_kind="pose", switcher_mode="occlusion",
                                   early_termination=False)

@@ -120,3 +120,6 @@ SWITCH_SAMPLE_WEIGHT = (GROUP, "switch_sample_weight")
 (:class:`~pamc_torchrl.objectives.SwitcherLoss`; absent: 1)."""
 ORACLE_ACTION = (GROUP, "oracle_action")
 """int64 ``(*batch, N)``: the VirtualTracker's action, the imitation (DAgger) label. Privileged."""
+REFERENCE_LOGITS = (GROUP, "reference_logits")
+"""float ``(*batch, N, A)``: a frozen reference policy's logits, read by
+:class:`~pamc_torchrl.objectives.ReferencePolicyLoss` when it has no reference network of its own."""

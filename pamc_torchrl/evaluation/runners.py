@@ -144,6 +144,7 @@ def evaluate_vision_system(
     still_view_lags: Sequence[int] | None = None,
     memory_start_at_aim: bool | None = None,
     memory_after_horizon: str | None = None,
+    memory_search: Mapping[str, float] | None = None,
     onset_steps: int | None = None,
     still_view_delta: float | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
@@ -174,6 +175,7 @@ def evaluate_vision_system(
         memory_start_at_aim: with ``pose_memory``, the memory's ``start_at_aim`` (``None``: its default).
         memory_after_horizon: with ``pose_memory``, who drives once nobody has seen the person for longer than the
             memory's horizon (:data:`~pamc_torchrl.modules.memory.MEMORY_AFTER_HORIZON`; ``None``: ``"pose"``).
+        memory_search: with ``memory_after_horizon="search"``, the scan's ``amplitude_deg`` and ``period_steps``.
         onset_steps: ``ours``: a camera is seeing only from this many consecutive "seeing" labels on
             (:class:`~pamc_torchrl.modules.switchers.OnsetGate`, after the still-view gate); ``None``: off.
 
@@ -206,11 +208,12 @@ def evaluate_vision_system(
         policy = make_phase2_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
                                     num_cameras=num_cameras, memory_start_at_aim=memory_start_at_aim,
-                                    memory_after_horizon=memory_after_horizon, onset_steps=onset_steps, **gate)
+                                    memory_after_horizon=memory_after_horizon, onset_steps=onset_steps,
+                                    memory_search=memory_search, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
-                                     memory_after_horizon=memory_after_horizon)
+                                     memory_after_horizon=memory_after_horizon, memory_search=memory_search)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS

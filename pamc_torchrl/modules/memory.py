@@ -34,11 +34,11 @@ steps since seen, valid, start prior), carried from step to step by the primer o
 it) and cleared at episode starts by ``"is_init"``.
 
 With ``search`` (``after_horizon="search"`` in a system file), a world lost for longer than the horizon is
-searched instead (:func:`search_actions`): every blind camera zooms out to its widest view, levels its pitch onto
-the person's height at the rig's own scale, and pans on, even-numbered cameras to the left and odd ones to the
-right, until a camera sees again. The pose controller alone turns a lost rig toward the middle of the camera set,
-zoomed in and pitched down (the worst fresh-draw worlds: ``docs/runs/fresh_draw``); a sweep at the widest zoom
-covers a full turn in 24 steps at the rig's default 15 deg.
+searched instead (:func:`search_actions`): every camera zooms out to its widest view and scans to and fro around
+the last estimate (``search_amplitude_deg`` either side, one scan in ``search_period_steps``), neighbouring cameras
+to opposite sides, until a camera sees again. The pose controller alone turns a lost rig toward the middle of the
+camera set, zoomed in and pitched down (the worst fresh-draw worlds: ``docs/runs/fresh_draw``). A full 360-deg
+sweep at the widest zoom was measured worse on validation (``docs/runs/search_sweep``).
 
 It is an evaluation-time part: an overridden camera-step's log-probability is that of the
 wrapped pose side's own proposal, so do not train a pose controller through it.
@@ -58,7 +58,8 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, triangulate_poses
 from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.world.reward import RewardConfig
-from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
+from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
+from pamc_torchrl.world.rig import RigConfig
 
 __all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS", "MEMORY_AFTER_HORIZON", "search_actions"]
 
@@ -73,37 +74,38 @@ MEMORY_AFTER_HORIZON: tuple[str, ...] = ("pose", "vision", "search")
 ``memory_after_horizon``): the wrapped pose side (the paper's pose controller), the vision controller
 (``after_horizon_key=keys.VISION_ACTION``) or a sweep (``search=True``, :func:`search_actions`)."""
 
-#: The nearest ground distance a searching camera levels its pitch at (a camera in the middle of its rig).
-SEARCH_MIN_DISTANCE_M = 4.0
+#: The search's defaults: the half-width of its scan around the last estimate and the scan's period.
+SEARCH_AMPLITUDE_DEG = 45.0
+SEARCH_PERIOD_STEPS = 20
 
 
-def search_actions(pose: torch.Tensor, rig: RigConfig, reward: RewardConfig, *,
-                   aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
-                   min_distance_m: float = SEARCH_MIN_DISTANCE_M) -> torch.Tensor:
-    """``(*batch, N)`` actions that sweep every camera of a world around in search of the person.
+def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tensor, rig: RigConfig,
+                   reward: RewardConfig, *, amplitude_deg: float = SEARCH_AMPLITUDE_DEG,
+                   period_steps: int = SEARCH_PERIOD_STEPS) -> torch.Tensor:
+    """``(*batch, N)`` actions that scan every camera of a world around a point, at its widest zoom.
 
-    A camera zoomed in zooms out first (one ``zoom_out`` a step, down to ``rig.zoom_range``'s low end); at its
-    widest it pans, camera ``i`` to the left for even ``i`` and to the right for odd ``i``, and turns up or down on
-    the same step (the diagonal turns) toward the pitch that puts its axis at ``aim_height_m`` at the rig's scale:
-    the mean ground distance of the world's cameras to their centroid, at least ``min_distance_m``. Only poses are
-    read, so it runs the same on the pose env and on SAPIEN.
+    Camera ``i`` is steered (the greedy rule of :func:`~pamc_torchrl.modules.oracle.greedy_actions`) toward the
+    direction of ``centre_m`` turned sideways by ``amplitude_deg * sin(2 pi steps / period_steps)``, the wave
+    half a period later for odd ``i`` (neighbouring cameras look to opposite sides), with the zoom the rig's
+    widest; ``amplitude_deg=0`` holds the point, zoomed out. Only poses are read, so it runs the same on the pose
+    env and on SAPIEN.
 
     Args:
         pose: ``(*batch, N, 6)`` camera poses (``POSE_FIELDS``).
+        centre_m: ``(*batch, 3)`` the point scanned around (the last estimate).
+        steps: ``(*batch, 1)`` steps since the scan began (the wave's time).
         rig: step sizes and limits.
-        reward: the error weights (the greedy pitch step of :func:`~pamc_torchrl.modules.oracle.greedy_actions`).
-        aim_height_m: the height the levelled axes point at.
-        min_distance_m: the ground distance's lower bound.
+        reward: the error weights of the greedy rule.
+        amplitude_deg: the scan's half-width in yaw.
+        period_steps: the steps of one scan left and right.
     """
-    position, pitch, zoom = pose[..., :3], pose[..., 3], pose[..., 5]
-    centre = position[..., :2].mean(dim=-2, keepdim=True)
-    scale = (position[..., :2] - centre).norm(dim=-1).mean(dim=-1, keepdim=True).clamp(min=min_distance_m)
-    level = torch.rad2deg(torch.atan2(aim_height_m - position[..., 2], scale))
-    index = torch.arange(pose.shape[-2], device=pose.device)
-    sweep = torch.where(index % 2 == 0, 180.0, -180.0).to(pose.dtype).expand_as(pitch)
-    turn = greedy_actions(pose, torch.stack([level - pitch, sweep], dim=-1), zoom, rig, reward)
-    zoomed_in = zoom > rig.zoom_range[0] + 0.5 * rig.zoom_step
-    return torch.where(zoomed_in, torch.full_like(turn, ACTION_NAMES.index("zoom_out")), turn)
+    position = pose[..., :3]
+    target_pitch, target_yaw = direction_angles_deg(position, centre_m[..., None, :])
+    index = torch.arange(pose.shape[-2], device=pose.device, dtype=pose.dtype)
+    phase = 2.0 * torch.pi * steps.to(pose.dtype) / float(period_steps) + torch.pi * (index % 2)
+    error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw + amplitude_deg * torch.sin(phase))
+    return greedy_actions(pose, error, torch.full_like(pose[..., 5], rig.zoom_range[0]), rig, reward)
+
 
 _RESET_KEY = "_reset"
 
@@ -136,7 +138,9 @@ class LastSeenMemory(TensorDictModuleBase):
             the proposal at this key drives instead of the wrapped pose side's, e.g. ``keys.VISION_ACTION`` (the
             vision controller, which reacts to what the images show, searches); ``None``: the wrapped pose side's.
         search: where a world has been seen but no camera has seen it for more than ``horizon_steps``, its cameras
-            sweep (:func:`search_actions`) instead of following the wrapped pose side; not with ``after_horizon_key``.
+            scan around the last estimate (:func:`search_actions`) instead of following the wrapped pose side; not
+            with ``after_horizon_key``.
+        search_amplitude_deg, search_period_steps: the scan's half-width in yaw and its period.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -171,6 +175,8 @@ class LastSeenMemory(TensorDictModuleBase):
         start_at_aim: bool | None = None,
         after_horizon_key=None,
         search: bool = False,
+        search_amplitude_deg: float = SEARCH_AMPLITUDE_DEG,
+        search_period_steps: int = SEARCH_PERIOD_STEPS,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -191,6 +197,10 @@ class LastSeenMemory(TensorDictModuleBase):
         if search and after_horizon_key is not None:
             raise ValueError(f"search=True and after_horizon_key={after_horizon_key!r} both set who drives after the "
                              "horizon; choose one")
+        if not 0.0 <= float(search_amplitude_deg) <= 180.0:
+            raise ValueError(f"search_amplitude_deg={search_amplitude_deg!r} must be in [0, 180]")
+        if int(search_period_steps) < 2 or int(search_period_steps) != search_period_steps:
+            raise ValueError(f"search_period_steps={search_period_steps!r} must be an integer >= 2")
         if action_key not in pose_side.out_keys:
             raise ValueError(f"{type(pose_side).__name__} must write {action_key}; its out_keys are {pose_side.out_keys}")
         self.pose_side = pose_side
@@ -208,6 +218,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.action_key, self.memory_key = action_key, memory_key
         self.after_horizon_key = after_horizon_key
         self.search = bool(search)
+        self.search_amplitude_deg, self.search_period_steps = float(search_amplitude_deg), int(search_period_steps)
         extra = [] if after_horizon_key is None else [after_horizon_key]
         self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key, *extra]))
         self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key]))
@@ -283,7 +294,8 @@ class LastSeenMemory(TensorDictModuleBase):
         if self.after_horizon_key is not None or self.search:
             lost = unseen_known & (unseen > self.horizon_steps)
             if self.search:
-                other = search_actions(pose, self.rig, self.reward, aim_height_m=self.aim_height_m)
+                other = search_actions(pose, state[..., 0:3], unseen - self.horizon_steps, self.rig, self.reward,
+                                       amplitude_deg=self.search_amplitude_deg, period_steps=self.search_period_steps)
             else:
                 other = tensordict.get(self.after_horizon_key)
             action = torch.where(lost.expand_as(proposal), other.reshape(proposal.shape).to(proposal.dtype), action)
@@ -298,4 +310,5 @@ class LastSeenMemory(TensorDictModuleBase):
     def extra_repr(self) -> str:
         return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
                 f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}, "
-                f"after_horizon_key={self.after_horizon_key}, search={self.search}")
+                f"after_horizon_key={self.after_horizon_key}, search={self.search}"
+                + (f" (amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps})" if self.search else ""))

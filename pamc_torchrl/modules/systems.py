@@ -15,7 +15,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import torch
 from tensordict import TensorDictBase
@@ -128,8 +128,8 @@ def freeze(module: torch.nn.Module) -> torch.nn.Module:
 
 
 def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None,
-                   memory_start_at_aim: bool | None = None, memory_after_horizon: str | None = None
-                   ) -> TensorDictModuleBase:
+                   memory_start_at_aim: bool | None = None, memory_after_horizon: str | None = None,
+                   memory_search: Mapping[str, float] | None = None) -> TensorDictModuleBase:
     """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
@@ -137,6 +137,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     ``memory_after_horizon``: one of :data:`MEMORY_AFTER_HORIZON` (``None``: ``"pose"``; ``"search"``: the memory's
     sweep, :func:`~pamc_torchrl.modules.memory.search_actions`); ``"vision"`` needs a policy
     whose vision side writes ``keys.VISION_ACTION`` before the pose side runs (:class:`SwitchGatedPolicy` does).
+    ``memory_search``: with ``"search"``, the scan's ``amplitude_deg`` and ``period_steps`` (``None``: the memory's
+    defaults).
     """
     after = "pose" if memory_after_horizon is None else memory_after_horizon
     if after not in MEMORY_AFTER_HORIZON:
@@ -148,9 +150,10 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
                              "pose_memory=False runs without the memory")
         return actor
     world = world or WorldConfig()
+    search = {f"search_{k}": v for k, v in (memory_search or {}).items()} if after == "search" else {}
     return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim,
                           after_horizon_key=keys.VISION_ACTION if after == "vision" else None,
-                          search=after == "search")
+                          search=after == "search", **search)
 
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
@@ -160,13 +163,14 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        still_view_lags: Sequence[int] = STILL_VIEW_LAGS,
                        memory_start_at_aim: bool | None = None,
                        memory_after_horizon: str | None = None,
-                       onset_steps: int | None = None, still_view_delta: float = 8.0) -> SwitchGatedPolicy:
+                       onset_steps: int | None = None, still_view_delta: float = 8.0,
+                       memory_search: Mapping[str, float] | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
     camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
     with the rig and reward rule of ``world`` (the env's ``config``); ``memory_start_at_aim``: its ``start_at_aim``
-    (``None``: its default); ``memory_after_horizon``: see :func:`make_pose_side`.
+    (``None``: its default); ``memory_after_horizon``, ``memory_search``: see :func:`make_pose_side`.
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.StillViewGate` with this
@@ -195,7 +199,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     if consensus_deg is not None:
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
-                             make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon))
+                             make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
+                                            memory_search))
 
 
 class _FilledLike(TensorDictModuleBase):
@@ -235,7 +240,8 @@ def make_sv_policy(vision: VisionController, switcher: LearnedSwitcher | None = 
 def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pose: PoseController, *,
                         pose_memory: bool = False, world: WorldConfig | None = None,
                         memory_start_at_aim: bool | None = None,
-                        memory_after_horizon: str | None = None) -> SwitchGatedPolicy:
+                        memory_after_horizon: str | None = None,
+                        memory_search: Mapping[str, float] | None = None) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
@@ -248,4 +254,5 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
     from tensordict.nn import TensorDictSequential
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
-                             make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon))
+                             make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
+                                            memory_search))

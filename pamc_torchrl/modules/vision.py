@@ -319,6 +319,13 @@ class VisionController(TensorDictModule):
         """The architecture, as stored in checkpoints."""
         return self.module.config
 
+    def value_parameters(self) -> list[nn.Parameter]:
+        """The parameters of the value head alone (the own head's, or an ablation head's critic): what a critic
+        warm-up trains while the rest is frozen."""
+        net: VisionNet = self.module
+        head = net.ablation_head.critic if net.ablation_head is not None else net.value_head
+        return list(head.parameters())
+
     @classmethod
     def from_env(cls, env, **kwargs) -> "VisionController":
         """A controller whose image size and action head match ``env``'s specs."""

@@ -59,6 +59,7 @@ __all__ = [
     "VISION_SYSTEM_KIND",
     "save_phase2_checkpoint",
     "resume_phase2",
+    "resume_reference",
     "export_vision_system",
     "load_vision_system",
     "warm_start_vision_system",
@@ -289,9 +290,13 @@ def _payload(vision: VisionController, switcher: LearnedSwitcher, **extra) -> di
 def save_phase2_checkpoint(path: str | os.PathLike, *, vision: VisionController, switcher: LearnedSwitcher,
                            optimizer: torch.optim.Optimizer, state: TrainingState, config: Mapping[str, Any],
                            generators: Mapping[str, torch.Tensor],
-                           scheduler: torch.optim.lr_scheduler.LRScheduler | None = None) -> Path:
-    """Writes everything a phase-2 run needs to continue (atomically)."""
+                           scheduler: torch.optim.lr_scheduler.LRScheduler | None = None,
+                           reference: VisionController | None = None) -> Path:
+    """Writes everything a phase-2 run needs to continue (atomically); ``reference``: the frozen start policy of
+    the run's reference pull (``a2c.reference``) once taken, stored as ``reference_model`` (:func:`resume_reference`)."""
     extra = {"scheduler": scheduler.state_dict()} if scheduler is not None else {}
+    if reference is not None:
+        extra["reference_model"] = reference.state_dict()
     return save_checkpoint(path, _payload(vision, switcher, optimizer=optimizer.state_dict(), state=state.to_dict(),
                                           config=dict(config), generators=dict(generators), **extra),
                            kind=VISION_SYSTEM_KIND)
@@ -328,6 +333,19 @@ def resume_phase2(path: str | os.PathLike, *, vision: VisionController, switcher
             for _ in range(state.iteration):
                 scheduler.step()
     return state, data
+
+
+def resume_reference(data: Mapping[str, Any], reference: VisionController, path: str | os.PathLike) -> bool:
+    """Loads the frozen start policy stored in a phase-2 checkpoint (``data``, as :func:`resume_phase2` returns it)
+    into ``reference``; returns whether there was one (a run saves it once its joint updates have begun).
+
+    Raises:
+        CheckpointError: the stored weights do not fit ``reference``.
+    """
+    if "reference_model" not in data:
+        return False
+    load_weights(reference, data["reference_model"], what="the reference policy", source=repr(str(path)))
+    return True
 
 
 def export_vision_system(path: str | os.PathLike, vision: VisionController, switcher: LearnedSwitcher, *,

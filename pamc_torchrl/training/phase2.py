@@ -3,7 +3,8 @@
 * :func:`evaluate_system`: a system file's parts (``ours``, ``sv``, ``gt_gate``, ``mv`` / ``sv_p``) loaded and
   run by :func:`~pamc_torchrl.evaluation.runners.evaluate_vision_system` on a SAPIEN map, with the paper's
   metrics and the switcher's accuracy against ``gt_visible``;
-* :func:`phase2_batch_statistics`: the figures of a training batch.
+* :func:`phase2_batch_statistics`: the figures of a training batch;
+* :func:`train_only`: a block in which only some parameters learn (the critic warm-up's value head).
 
 The parts live where they belong and are re-exported here for existing code: the policies in
 :mod:`pamc_torchrl.modules.systems`, the losses in :mod:`pamc_torchrl.objectives`
@@ -14,6 +15,8 @@ curve in :mod:`pamc_torchrl.training.plots`.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import torch
@@ -51,7 +54,7 @@ __all__ = [
     "make_phase2_policy", "make_sv_policy", "make_gt_gate_policy", "warm_start_vision_system",
     "freeze", "save_phase2_checkpoint", "resume_phase2", "export_vision_system", "load_vision_system",
     "evaluate_vision_system", "evaluate_system", "switcher_accuracy", "phase2_batch_statistics",
-    "plot_vision_curve", "dagger_to_a2c_frames",
+    "plot_vision_curve", "dagger_to_a2c_frames", "train_only",
 ]
 
 
@@ -77,6 +80,33 @@ def phase2_batch_statistics(data: TensorDictBase, threshold: float = SWITCH_PROB
             "vision_fraction": float(vision.mean()), "episodes_done": float(nxt.get("done").sum()),
             **{f"batch_{k}": v for k, v in switcher_accuracy(data, threshold=threshold).items()
                if k == "switcher_accuracy"}}
+
+
+@contextmanager
+def train_only(parameters: Iterable[torch.nn.Parameter], trainable: Iterable[torch.nn.Parameter]) -> Iterator[None]:
+    """Within the block only ``trainable`` among ``parameters`` require gradients; afterwards each is as it was.
+
+    The frozen ones get no ``.grad`` (backward does not reach them and builds no graph through them), so an
+    optimiser over all of ``parameters`` steps only the trainable ones: ``torch.optim.Adam`` skips a parameter
+    whose gradient is ``None``.
+
+    Examples:
+        >>> layer = torch.nn.Linear(2, 1)
+        >>> with train_only(layer.parameters(), [layer.bias]):
+        ...     layer(torch.ones(1, 2)).sum().backward()
+        >>> layer.weight.grad is None, layer.bias.grad is not None, layer.weight.requires_grad
+        (True, True, True)
+    """
+    parameters = list(parameters)
+    keep = {id(p) for p in trainable}
+    before = [p.requires_grad for p in parameters]
+    try:
+        for p in parameters:
+            p.requires_grad_(id(p) in keep)
+        yield
+    finally:
+        for p, flag in zip(parameters, before):
+            p.requires_grad_(flag)
 
 
 def evaluate_system(policy_name: str, spec: SystemSpec, scenario: str, *, episodes: int, seed: int, max_steps: int,

@@ -15,6 +15,7 @@ to the file's folder::
       onset: null                         # {steps: 2}: OnsetGate
       consensus: null                     # {threshold_deg: 15.0}: ConsensusGate
     memory: {start_at_aim: true, after_horizon: pose}   # LastSeenMemory on the pose side; null: off
+                                          # (after_horizon: search also takes search_amplitude_deg, search_period_steps)
     description: ...                      # free text (optional)
 
 * :func:`load_system_spec` reads and validates a file into a :class:`SystemSpec` (every field checked; an
@@ -38,7 +39,7 @@ from typing import Any
 import torch
 from tensordict.nn import TensorDictModuleBase
 
-from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON
+from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, SEARCH_AMPLITUDE_DEG, SEARCH_PERIOD_STEPS
 from pamc_torchrl.modules.switchers import StillViewGate
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController
@@ -211,10 +212,15 @@ class MemorySpec:
         start_at_aim: an episode starts from the point the cameras aim at (``False``: from nothing).
         after_horizon: who drives once nobody has seen the person for longer than the memory's horizon, one of
             :data:`~pamc_torchrl.modules.memory.MEMORY_AFTER_HORIZON`.
+        search_amplitude_deg: with ``after_horizon: search``, the scan's half-width in yaw around the last estimate
+            (``[0, 180]``; 0 holds the estimate, zoomed out).
+        search_period_steps: with ``after_horizon: search``, the steps of one scan to and fro (an integer >= 2).
     """
 
     start_at_aim: bool = True
     after_horizon: str = "pose"
+    search_amplitude_deg: float = SEARCH_AMPLITUDE_DEG
+    search_period_steps: int = SEARCH_PERIOD_STEPS
 
     def __post_init__(self) -> None:
         if not isinstance(self.start_at_aim, bool):
@@ -222,6 +228,17 @@ class MemorySpec:
         if self.after_horizon not in MEMORY_AFTER_HORIZON:
             raise SystemFileError(f"memory.after_horizon={self.after_horizon!r} is not allowed: expected one of "
                                   f"{', '.join(MEMORY_AFTER_HORIZON)}")
+        _check_number("memory.search_amplitude_deg", self.search_amplitude_deg, 0.0, 180.0)
+        period = self.search_period_steps
+        if isinstance(period, bool) or not isinstance(period, int) or period < 2:
+            raise SystemFileError(f"memory.search_period_steps={period!r} is not allowed: expected an integer >= 2")
+
+    def search(self) -> dict[str, float] | None:
+        """The scan's settings as :func:`~pamc_torchrl.modules.systems.make_pose_side`'s ``memory_search``
+        (``None`` unless ``after_horizon`` is ``search``)."""
+        if self.after_horizon != "search":
+            return None
+        return {"amplitude_deg": float(self.search_amplitude_deg), "period_steps": int(self.search_period_steps)}
 
 
 @dataclass(frozen=True)
@@ -474,6 +491,7 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         "pose_memory": m is not None,
         "memory_start_at_aim": None if m is None else m.start_at_aim,
         "memory_after_horizon": None if m is None else m.after_horizon,
+        "memory_search": None if m is None else m.search(),
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
         "onset_steps": None if g.onset is None else g.onset.steps,
         "consensus_deg": None if g.consensus is None else g.consensus.threshold_deg,
@@ -510,7 +528,8 @@ def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = 
     if variant == "gt_gate":
         return make_gt_gate_policy(parts.vision, parts.switcher, parts.pose, pose_memory=settings["pose_memory"],
                                    world=base.config, memory_start_at_aim=settings["memory_start_at_aim"],
-                                   memory_after_horizon=settings["memory_after_horizon"])
+                                   memory_after_horizon=settings["memory_after_horizon"],
+                                   memory_search=settings["memory_search"])
     return make_phase2_policy(parts.vision, parts.switcher, parts.pose, world=base.config,
                               num_cameras=base.num_cameras, **settings)
 

@@ -2,7 +2,8 @@
 
 Reuses the phase-1 setting groups of :mod:`pamc_torchrl.training.config` where they mean the
 same thing (loss, optimiser, collector, evaluation, checkpoints) with phase-2 defaults, and adds
-the SAPIEN env, the two models, the switcher loss and the DAgger warm start.
+the SAPIEN env, the two models, the switcher loss, the DAgger warm start and the A2C part's critic
+warm-up and regulariser.
 """
 
 from __future__ import annotations
@@ -33,9 +34,13 @@ CLASS_WEIGHTINGS: tuple[str, ...] = ("fixed", "balanced")
 IMITATION_WEIGHTINGS: tuple[str, ...] = ("none", "balanced")
 AUTOCAST_MODES: tuple[str, ...] = ("auto", "bf16", "none")
 """``compute.autocast`` choices."""
+REGULARIZERS: tuple[str, ...] = ("none", "kl", "imitation")
+"""``a2c.regularizer`` choices."""
+REGULARIZER_DECAYS: tuple[str, ...] = ("linear", "exponential", "constant")
+"""``a2c.regularizer_decay`` choices."""
 
 __all__ = ["ComputeSettings", "ScheduleSettings", "SapienEnvSettings", "SwitcherModelSettings", "SwitcherLossSettings", "DAggerSettings",
-           "TrainVisionConfig", "train_vision_config"]
+           "A2CSettings", "TrainVisionConfig", "train_vision_config"]
 
 
 @dataclass
@@ -177,6 +182,66 @@ class DAggerSettings:
 
 
 @dataclass
+class A2CSettings:
+    """The A2C part of a run (its world-steps after ``dagger.frames``): an optional critic warm-up, then the
+    joint updates with an optional pull toward what imitation learned (neither is in the paper).
+
+    Attributes:
+        critic_warmup_frames: world-steps at the start of the A2C part during which only the vision controller's
+            value head learns (its CNN, LSTM and action head and the switcher are frozen) from the critic loss on
+            the current policy's rollouts, so that the joint updates start from a critic fitted to that policy's
+            returns (DAgger never trains the value head); 0: no warm-up.
+        critic_warmup_lr: Adam's learning rate during the warm-up (the value head alone).
+        regularizer: beside the A2C loss in the joint updates, on the vision-driven camera-steps: ``"none"``;
+            ``"kl"``: KL(start || current) toward the start policy
+            (:class:`~pamc_torchrl.objectives.ReferencePolicyLoss`), a frozen copy of the vision controller taken
+            at the first joint update (after DAgger and the warm-up, which changes only the value head; a resumed
+            run reads it from its checkpoint); ``"imitation"``: DAgger's imitation term, the cross-entropy to the
+            VirtualTracker's action (:class:`~pamc_torchrl.objectives.ImitationLoss` with ``dagger.only_visible``
+            and ``dagger.class_weighting``).
+        regularizer_coeff: its weight at the first joint update.
+        regularizer_decay: ``"linear"`` (to 0 at ``regularizer_decay_frames``), ``"exponential"`` (halved every
+            ``regularizer_decay_frames``) or ``"constant"``.
+        regularizer_decay_frames: world-steps of the decay, counted from the first joint update.
+    """
+
+    critic_warmup_frames: int = 0
+    critic_warmup_lr: float = 1e-3
+    regularizer: str = "none"
+    regularizer_coeff: float = 1.0
+    regularizer_decay: str = "linear"
+    regularizer_decay_frames: int = 20_000
+
+    def __post_init__(self) -> None:
+        check_int("a2c.critic_warmup_frames", self.critic_warmup_frames, minimum=0)
+        check_positive("a2c.critic_warmup_lr", self.critic_warmup_lr)
+        check_choice("a2c.regularizer", self.regularizer, REGULARIZERS)
+        check_float("a2c.regularizer_coeff", self.regularizer_coeff, minimum=0.0)
+        check_choice("a2c.regularizer_decay", self.regularizer_decay, REGULARIZER_DECAYS)
+        check_int("a2c.regularizer_decay_frames", self.regularizer_decay_frames, minimum=1)
+
+    def regularizer_weight(self, frames: int) -> float:
+        """The regulariser's weight after ``frames`` world-steps of joint updates (0 with ``regularizer="none"``).
+
+        Examples:
+            >>> settings = A2CSettings(regularizer="kl", regularizer_coeff=2.0, regularizer_decay_frames=100)
+            >>> [settings.regularizer_weight(f) for f in (0, 50, 100, 200)]
+            [2.0, 1.0, 0.0, 0.0]
+            >>> settings.regularizer_decay = "exponential"
+            >>> [settings.regularizer_weight(f) for f in (0, 100, 200)]
+            [2.0, 1.0, 0.5]
+        """
+        if self.regularizer == "none":
+            return 0.0
+        progress = max(frames, 0) / self.regularizer_decay_frames
+        if self.regularizer_decay == "linear":
+            return self.regularizer_coeff * max(1.0 - progress, 0.0)
+        if self.regularizer_decay == "exponential":
+            return self.regularizer_coeff * 0.5 ** progress
+        return self.regularizer_coeff
+
+
+@dataclass
 class ComputeSettings:
     """How the vision controller's CNN computes, in the learner and in the collection policy.
 
@@ -268,6 +333,7 @@ class TrainVisionConfig:
     switcher: SwitcherModelSettings = field(default_factory=SwitcherModelSettings)
     switcher_loss: SwitcherLossSettings = field(default_factory=SwitcherLossSettings)
     dagger: DAggerSettings = field(default_factory=DAggerSettings)
+    a2c: A2CSettings = field(default_factory=A2CSettings)
     loss: LossSettings = field(default_factory=lambda: LossSettings(gamma=0.95, entropy_coeff=0.001))
     optim: OptimSettings = field(default_factory=lambda: OptimSettings(lr=1e-4))
     collector: CollectorSettings = field(default_factory=lambda: CollectorSettings(total_frames=200_000))
@@ -278,6 +344,11 @@ class TrainVisionConfig:
 
     def __post_init__(self) -> None:
         check_run_settings(self)
+        if self.a2c.critic_warmup_frames > 0 and self.dagger.frames >= self.collector.total_frames:
+            raise InvalidValueError(
+                f"a2c.critic_warmup_frames={self.a2c.critic_warmup_frames} is not allowed with no A2C part: "
+                f"collector.total_frames={self.collector.total_frames} must exceed dagger.frames={self.dagger.frames} "
+                "(or set a2c.critic_warmup_frames=0)")
         if self.dagger.only_visible is None:
             self.dagger.only_visible = self.model.head == "own"
 

@@ -176,42 +176,60 @@ def test_a_pose_side_without_the_action_key_is_refused():
         LastSeenMemory(HoldStill(out_keys=[("agents", "other")]))
 
 
-def test_search_zooms_out_first_then_pans_each_camera_its_way_toward_a_level_pitch():
+def test_search_zooms_out_then_scans_around_the_point_neighbours_to_opposite_sides():
     from pamc_torchrl.modules.memory import search_actions
+    from pamc_torchrl.world.geometry import wrap_deg
     from pamc_torchrl.world.reward import RewardConfig
-    from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
+    from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig, apply_actions
 
-    rig = RigConfig()
-    # rig scale: the cameras' mean ground distance to their centroid, 8 m; level pitch atan2(0.875 - 3, 8) = -14.9
-    pose = torch.cat([POSITIONS, torch.tensor([[-60.0, 0, 2.0], [-60.0, 0, 1.0], [-14.0, 0, 1.0], [20.0, 0, 1.0]])],
-                     dim=-1)
-    names = [ACTION_NAMES[i] for i in search_actions(pose[None], rig, RewardConfig())[0]]
-    assert names == ["zoom_out", "turn_up_right", "turn_left", "turn_down_right"]
-    # a full sweep: 24 steps of 15 deg bring a camera at the widest zoom back to its yaw, the pitch levelled
-    from pamc_torchrl.world.rig import apply_actions
-    state = pose.clone()
-    for _ in range(int(360 / rig.yaw_step_deg)):
-        state[:, 3:] = apply_actions(state[:, 3:], search_actions(state[None], rig, RewardConfig())[0], rig)
-    assert torch.all(state[1:, 5] == 1.0)
-    assert torch.allclose(torch.remainder(state[2:, 4] - pose[2:, 4] + 1.0, 360.0), torch.ones(2), atol=1e-3)
-    assert torch.all((state[:, 3] + 14.9).abs() <= rig.pitch_step_deg / 2 + 1e-3)
+    rig, reward = RigConfig(), RewardConfig()
+    point = torch.tensor([2.0, -1.0, 0.875])
+    pose = _poses_at(point, POSITIONS, zoom=2.0)
+    # aimed at the point but zoomed in: every camera zooms out first
+    names = [ACTION_NAMES[i] for i in search_actions(pose[None], point[None], torch.zeros(1, 1), rig, reward)[0]]
+    assert names == ["zoom_out"] * 4
+    state, yaw_offsets = pose.clone(), []
+    for step in range(60):
+        action = search_actions(state[None], point[None], torch.tensor([[float(step)]]), rig, reward)[0]
+        state[:, 3:] = apply_actions(state[:, 3:], action, rig)
+        pitch, yaw = direction_angles_deg(state[:, :3], point[None])
+        yaw_offsets.append(wrap_deg(state[:, 4] - yaw))
+    offsets = torch.stack(yaw_offsets)  # (steps, cameras): the scan's yaw off the point
+    assert torch.all(state[:, 5] == rig.zoom_range[0])
+    late = offsets[20:]
+    assert torch.all(late.max(0).values > 30) and torch.all(late.min(0).values < -30)  # to and fro, both sides
+    assert torch.all(late.abs().max(0).values < 45 + rig.yaw_step_deg)
+    assert (late[:, 0] * late[:, 1] < 0).float().mean() > 0.7  # neighbours mostly on opposite sides
+    # amplitude 0: the point held, zoomed out
+    held = search_actions(_poses_at(point, POSITIONS)[None], point[None], torch.full((1, 1), 7.0), rig, reward,
+                          amplitude_deg=0.0)
+    assert torch.equal(held, torch.zeros(1, 4).long())
 
 
-def test_with_search_a_world_lost_past_the_horizon_is_swept_and_before_that_the_memory_aims():
+def test_with_search_a_world_lost_past_the_horizon_scans_and_before_that_the_memory_aims():
     from pamc_torchrl.modules.memory import search_actions
 
     with pytest.raises(ValueError, match="choose one"):
         LastSeenMemory(HoldStill(), search=True, after_horizon_key=keys.VISION_ACTION)
+    with pytest.raises(ValueError, match="search_amplitude_deg=200"):
+        LastSeenMemory(HoldStill(), search=True, search_amplitude_deg=200)
+    with pytest.raises(ValueError, match="search_period_steps=1"):
+        LastSeenMemory(HoldStill(), search=True, search_period_steps=1)
     memory = LastSeenMemory(HoldStill(), horizon_steps=3, min_unseen_steps=2, start_at_aim=False, search=True)
-    pose = _poses_at(torch.tensor([2.0, -1.0, 0.875]), POSITIONS, zoom=2.0)
+    point = torch.tensor([2.0, -1.0, 0.875])
+    pose = _poses_at(point, POSITIONS, zoom=2.0)
     state = _step(memory, pose, torch.ones(4), init=True)[MEMORY_KEY]
     turned = pose + torch.tensor([0, 0, 0, 5.0, 5.0, 0])
-    sweep = search_actions(turned[None], memory.rig, memory.reward)
-    drivers = []
-    for _ in range(5):
+    for unseen in range(1, 6):
         out = _step(memory, turned, torch.zeros(4), state=state)
         state = out[MEMORY_KEY]
         action = out[keys.POSE_ACTION]
-        drivers.append("search" if torch.equal(action, sweep) else "pose" if not action.any() else "memory")
-    assert drivers == ["pose", "memory", "memory", "search", "search"]
+        assert state[0, 6] == unseen
+        if unseen < 2:  # min_unseen_steps: the wrapped pose side
+            assert not action.any()
+        elif unseen <= 3:  # up to the horizon: the memory aims at the last estimate
+            assert torch.equal(action, aim_actions(turned[None], state[:, 0:3], memory.rig, memory.reward))
+        else:  # past it: the scan, its wave from the horizon on
+            scan = search_actions(turned[None], state[:, 0:3], state[:, 6:7] - 3, memory.rig, memory.reward)
+            assert torch.equal(action, scan) and action.any()
     assert "search=True" in memory.extra_repr()
