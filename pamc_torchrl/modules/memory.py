@@ -59,7 +59,7 @@ from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, tr
 from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.world.reward import RewardConfig
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
-from pamc_torchrl.world.rig import RigConfig
+from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
 
 __all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS", "MEMORY_AFTER_HORIZON", "search_actions"]
 
@@ -84,10 +84,11 @@ def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tens
                    period_steps: int = SEARCH_PERIOD_STEPS) -> torch.Tensor:
     """``(*batch, N)`` actions that scan every camera of a world around a point, at its widest zoom.
 
-    Camera ``i`` is steered (the greedy rule of :func:`~pamc_torchrl.modules.oracle.greedy_actions`) toward the
-    direction of ``centre_m`` turned sideways by ``amplitude_deg * sin(2 pi steps / period_steps)``, the wave
-    half a period later for odd ``i`` (neighbouring cameras look to opposite sides), with the zoom the rig's
-    widest; ``amplitude_deg=0`` holds the point, zoomed out. Only poses are read, so it runs the same on the pose
+    A camera zoomed in zooms out first (one ``zoom_out`` a step, to the low end of ``rig.zoom_range``: at a high
+    zoom a turn is short and the view narrow). At its widest, camera ``i`` is steered (the greedy rule of
+    :func:`~pamc_torchrl.modules.oracle.greedy_actions`) toward the direction of ``centre_m`` turned sideways by
+    ``amplitude_deg * sin(2 pi steps / period_steps)``, the wave half a period later for odd ``i`` (neighbouring
+    cameras look to opposite sides); ``amplitude_deg=0`` holds the point, zoomed out. Only poses are read, so it runs the same on the pose
     env and on SAPIEN.
 
     Args:
@@ -104,7 +105,9 @@ def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tens
     index = torch.arange(pose.shape[-2], device=pose.device, dtype=pose.dtype)
     phase = 2.0 * torch.pi * steps.to(pose.dtype) / float(period_steps) + torch.pi * (index % 2)
     error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw + amplitude_deg * torch.sin(phase))
-    return greedy_actions(pose, error, torch.full_like(pose[..., 5], rig.zoom_range[0]), rig, reward)
+    turn = greedy_actions(pose, error, torch.full_like(pose[..., 5], rig.zoom_range[0]), rig, reward)
+    zoomed_in = pose[..., 5] > rig.zoom_range[0] + 0.5 * rig.zoom_step
+    return torch.where(zoomed_in, torch.full_like(turn, ACTION_NAMES.index("zoom_out")), turn)
 
 
 _RESET_KEY = "_reset"

@@ -28,7 +28,7 @@ MODEL = {"image_size": [32, 32], "channels": [4, 4], "kernel_sizes": [3, 3], "st
 def a2c_config(tmp_path: Path, *, total_frames: int, warmup_frames: int, resume: bool = False, lr: float = 1e-4,
                threshold: float = 0.5, **a2c):
     """A2C only (no DAgger), from a tiny vision-system file, one process (the run is a function of its seed);
-    ``threshold``: the switcher's (0: the vision side drives every camera-step)."""
+    ``threshold``: the switcher's (near 0: the vision side drives every camera-step)."""
     pose_path, init_path = tmp_path / "pose.pt", tmp_path / "init.pt"
     if not pose_path.exists():
         torch.manual_seed(0)
@@ -81,7 +81,7 @@ def test_joint_updates_pull_toward_the_policy_they_start_from_and_resume_with_it
     that every batch counts)."""
     recipe = load_recipe("train_vision")
     settings = {"regularizer": "kl", "regularizer_coeff": 1.0, "regularizer_decay": "linear",
-                "regularizer_decay_frames": FRAMES_PER_ITERATION, "lr": 0.01, "threshold": 0.0}
+                "regularizer_decay_frames": FRAMES_PER_ITERATION, "lr": 0.01, "threshold": 1e-6}
     cfg = a2c_config(tmp_path, total_frames=3 * FRAMES_PER_ITERATION, warmup_frames=FRAMES_PER_ITERATION, **settings)
     assert recipe.train(cfg)["iteration"] == 3
     run = tmp_path / "run"

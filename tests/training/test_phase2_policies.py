@@ -74,10 +74,31 @@ def test_with_memory_after_horizon_vision_the_vision_controller_drives_a_world_l
     action = rollout[keys.ACTION][0]
     assert torch.equal(action[lost], rollout[keys.VISION_ACTION][0][lost].reshape(action[lost].shape))
     assert torch.all(rollout[keys.CONTROLLER] == POSE_SIDE)  # the labels (and the pose controller's inputs) stay
-    with pytest.raises(ValueError, match="memory_after_horizon='search'"):
+    with pytest.raises(ValueError, match="memory_after_horizon='sweep'"):
         evaluate_vision_system("ours", vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=2,
                                num_cameras=2, env_kwargs={"resolution": (32, 32)}, pose_memory=True,
-                               memory_after_horizon="search")
+                               memory_after_horizon="sweep")
+
+
+def test_with_memory_after_horizon_search_a_world_lost_past_the_horizon_scans_around_the_last_estimate():
+    from pamc_torchrl.modules.memory import search_actions
+    from pamc_torchrl.world.simulation import WorldConfig
+
+    vision, switcher, pose = _models()
+    switcher.threshold = 0.9999  # nobody is ever called seeing: the memory holds the start prior, then searches
+    _, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", episodes=1, seed=0, max_steps=40,
+                                        num_cameras=2, env_kwargs={"resolution": (32, 32)}, return_rollout=True,
+                                        pose_memory=True, memory_after_horizon="search",
+                                        memory_search={"amplitude_deg": 30.0, "period_steps": 8})
+    memory = rollout[keys.TARGET_MEMORY][0]
+    lost = memory[:, 6] > 25  # LastSeenMemory's default horizon_steps
+    assert lost.sum() >= 5
+    world = WorldConfig()
+    scan = search_actions(rollout[keys.POSE][0][lost], memory[lost][:, 0:3], memory[lost][:, 6:7] - 25, world.rig,
+                          world.reward, amplitude_deg=30.0, period_steps=8)
+    action = rollout[keys.ACTION][0][lost]
+    assert torch.equal(action, scan.reshape(action.shape))
+    assert (rollout[keys.POSE][0][-1, :, 5] < world.rig.zoom_range[0] + 0.125).all()  # zoomed out first
 
 
 def test_the_consensus_gate_only_takes_labels_away_and_is_scored():
