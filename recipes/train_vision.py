@@ -8,11 +8,16 @@ controller. Two stages:
    action is the label; the executed action is the oracle's with probability beta (decaying
    linearly to ``dagger.beta_end``), else the system's; cross-entropy of the vision logits on
    visible camera-steps + switcher BCE, replayed over the last ``dagger.replay_batches`` rollouts;
-2. the paper's A2C (``GatedA2CLoss``, counted only where the switcher chose vision) + switcher BCE.
+2. the paper's A2C (``GatedA2CLoss``, counted only where the switcher chose vision) + switcher BCE, on one
+   CNN pass per update; optionally (``a2c``, not in the paper) after a critic warm-up
+   (``a2c.critic_warmup_frames``: the value head alone learns, everything else frozen) and with a regulariser
+   on the same pass whose weight decays to 0 (``a2c.regularizer=kl``: ``ReferencePolicyLoss`` toward the
+   policy the joint updates start from; ``imitation``: DAgger's ``ImitationLoss``).
 
     .venv/bin/python recipes/train_vision.py                              # recipes/conf/train_vision.yaml
     .venv/bin/python recipes/train_vision.py dagger.frames=0              # the paper's A2C only
     .venv/bin/python recipes/train_vision.py output_dir=runs/p2 resume=true
+    .venv/bin/python recipes/train_vision.py schedule=a2c_warmup init_checkpoint=checkpoints/vision_controller.pt
 
 Writes ``<output_dir>/checkpoint.pt`` (atomic; model, switcher, optimiser, counters), ``best.pt``
 (best periodic evaluation), ``metrics.csv``, ``summary.json`` and ``train_curve.png``; with
@@ -22,6 +27,7 @@ The DAgger replay buffer is not checkpointed: a resumed run refills it.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import time
@@ -38,8 +44,8 @@ from torchrl.data.replay_buffers import RandomSampler
 from tqdm import tqdm
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules import LearnedSwitcher, VirtualTracker, VisionController, make_vision_actor
-from pamc_torchrl.objectives import SwitcherLoss
+from pamc_torchrl.modules import VISION_SIDE, LearnedSwitcher, VirtualTracker, VisionController, make_vision_actor
+from pamc_torchrl.objectives import ControllerMask, ReferencePolicyLoss, SwitcherLoss
 from pamc_torchrl.training import CsvLogger, TrainingState, load_pose_controller
 from pamc_torchrl.training.augment import PhotometricAugment
 from pamc_torchrl.training.collectors import TrackingEnvFactory, make_collector, worlds_by_time
@@ -57,12 +63,13 @@ from pamc_torchrl.training.phase2 import (
     plot_vision_curve,
     resume_phase2,
     save_phase2_checkpoint,
+    train_only,
     warm_start_vision_system,
 )
 from pamc_torchrl.training.vision_config import TrainVisionConfig, train_vision_config
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.cli import hydra_recipe
-from pamc_torchrl.training.checkpoint import remove_stale_temp_files
+from pamc_torchrl.training.checkpoint import remove_stale_temp_files, resume_reference
 from pamc_torchrl.training.interrupts import GracefulStop
 from pamc_torchrl.training.schedule import parse_stages, provenance, run_schedule
 from pamc_torchrl.world import WorldConfig
@@ -70,6 +77,9 @@ from pamc_torchrl.world import WorldConfig
 DAGGER_FIELDS = ("loss_imitation", "imitation_accuracy")
 A2C_FIELDS = ("loss_objective", "loss_critic", "loss_entropy", "entropy", "masked_fraction")
 SWITCHER_FIELDS = ("loss_switcher", "switcher_accuracy")
+REFERENCE_FIELDS = ("loss_reference", "reference_kl", "reference_agreement")
+REGULARIZER_FIELDS = {"kl": REFERENCE_FIELDS, "imitation": DAGGER_FIELDS, "none": ()}
+"""The CSV columns each ``a2c.regularizer`` fills in the joint updates."""
 BATCH_FIELDS = ("reward_all", "error_all_deg", "in_view_all", "reward_vision", "error_vision_deg", "vision_fraction",
                 "episodes_done", "batch_switcher_accuracy")
 EVAL_FIELDS = ("error_deg", "success", "switcher_accuracy")
@@ -78,8 +88,9 @@ EVAL_FIELDS = ("error_deg", "success", "switcher_accuracy")
 def log_fields(cfg: TrainVisionConfig) -> list[str]:
     """CSV columns: counters, losses, training-batch figures, evaluation figures per map."""
     evals = [f"eval_{m}_{k}" for m in cfg.eval.scenarios for k in EVAL_FIELDS]
-    return ["iteration", "frames", "camera_frames", "wall_time_s", "fps", "dagger_stage", "beta", "lr", "grad_norm",
-            *DAGGER_FIELDS, *A2C_FIELDS, *SWITCHER_FIELDS, *BATCH_FIELDS, *evals]
+    return ["iteration", "frames", "camera_frames", "wall_time_s", "fps", "dagger_stage", "critic_warmup", "beta", "lr",
+            "grad_norm", *DAGGER_FIELDS, *A2C_FIELDS, *SWITCHER_FIELDS, "regularizer_coeff", *REFERENCE_FIELDS,
+            *BATCH_FIELDS, *evals]
 
 
 def env_kwargs(cfg: TrainVisionConfig) -> dict[str, Any]:
@@ -120,11 +131,33 @@ def dagger_beta(cfg: TrainVisionConfig, frames: int) -> float:
     return cfg.dagger.beta_start + (cfg.dagger.beta_end - cfg.dagger.beta_start) * fraction
 
 
+def a2c_part(cfg: TrainVisionConfig, frames: int) -> str:
+    """What the update after ``frames`` world-steps is: ``"dagger"``, ``"critic_warmup"`` (the value head
+    alone) or ``"joint"`` (A2C on every part, with the regulariser)."""
+    if frames < cfg.dagger.frames:
+        return "dagger"
+    if frames < cfg.dagger.frames + cfg.a2c.critic_warmup_frames:
+        return "critic_warmup"
+    return "joint"
+
+
+def regularizer_weight(cfg: TrainVisionConfig, frames: int) -> float:
+    """The regulariser's weight in the update after ``frames`` world-steps (its decay runs from the first joint
+    update; 0 before it)."""
+    if a2c_part(cfg, frames) != "joint":
+        return 0.0
+    return cfg.a2c.regularizer_weight(frames - cfg.dagger.frames - cfg.a2c.critic_warmup_frames)
+
+
 def learning_rate(cfg: TrainVisionConfig, iteration: int, frames_per_batch: int, total_iterations: int) -> float:
-    """The learning rate of update ``iteration`` (0-based): ``dagger.lr`` during DAgger, then
-    ``optim.lr`` decaying linearly to ``optim.lr * optim.lr_final_fraction`` at the end."""
-    if iteration * frames_per_batch < cfg.dagger.frames:
+    """The learning rate of update ``iteration`` (0-based): ``dagger.lr`` during DAgger, ``a2c.critic_warmup_lr``
+    during the critic warm-up, then ``optim.lr`` decaying linearly to ``optim.lr * optim.lr_final_fraction`` at
+    the end."""
+    part = a2c_part(cfg, iteration * frames_per_batch)
+    if part == "dagger":
         return cfg.dagger.lr
+    if part == "critic_warmup":
+        return cfg.a2c.critic_warmup_lr
     progress = iteration / max(total_iterations - 1, 1)
     return cfg.optim.lr * (1.0 - (1.0 - cfg.optim.lr_final_fraction) * min(progress, 1.0))
 
@@ -158,6 +191,10 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
     # The ablations (MV, SV+P) have no switcher in the loop: vision drives every camera (the
     # switcher is still trained and reported, as for SV).
     policy = make_sv_policy(vision, switcher) if ablation else make_phase2_policy(vision, switcher, pose)
+    # The KL regulariser's start policy: a frozen copy of the controller, taken at the first joint update
+    # (a resumed run reads it back from its checkpoint).
+    reference = freeze(copy.deepcopy(vision)) if cfg.a2c.regularizer == "kl" else None
+    reference_taken = False
     # The oracle uses the env's rig and reward constants, which are the defaults here.
     oracle = VirtualTracker(out_keys=[keys.ORACLE_ACTION])
     behaviour = DAggerPolicy(policy, oracle, beta=cfg.dagger.beta_start if cfg.dagger.frames > 0 else 0.0,
@@ -168,10 +205,24 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                                  class_weighting=cfg.switcher_loss.class_weighting,
                                  positive_weight=cfg.switcher_loss.positive_weight,
                                  negative_weight=cfg.switcher_loss.negative_weight)
-    # the switcher's BCE reads the features of the A2C's own forward pass: one CNN pass per update
-    a2c = VisionA2CLoss(make_vision_actor(vision), vision, auxiliary_losses=[switcher_loss], **asdict(cfg.loss))
     imitation = ImitationLoss(only_visible=cfg.dagger.only_visible, coeff=cfg.dagger.coeff,
                               class_weighting=cfg.dagger.class_weighting)
+    # the joint updates' regulariser, on the vision-driven camera-steps, its weight set before each update
+    regularizer = None
+    if cfg.a2c.regularizer == "kl":
+        regularizer = ReferencePolicyLoss(reference, coeff=cfg.a2c.regularizer_coeff)
+    elif cfg.a2c.regularizer == "imitation":
+        regularizer = ImitationLoss(only_visible=cfg.dagger.only_visible, coeff=cfg.a2c.regularizer_coeff,
+                                    class_weighting=cfg.dagger.class_weighting, mask=ControllerMask(VISION_SIDE))
+    # the switcher's BCE (and the regulariser) read the A2C's own forward pass: one CNN pass per update
+    a2c = VisionA2CLoss(make_vision_actor(vision), vision,
+                        auxiliary_losses=[switcher_loss, *([regularizer] if regularizer is not None else [])],
+                        **asdict(cfg.loss))
+    # the critic warm-up's pass: the critic loss trains the value head; the rest is logged (no regulariser: the
+    # policy does not move)
+    critic_warmup = VisionA2CLoss(make_vision_actor(vision), vision, auxiliary_losses=[switcher_loss],
+                                  **asdict(cfg.loss))
+    value_parameters = vision.value_parameters()
     parameters = [*vision.parameters(), *switcher.parameters()]
     optimizer = torch.optim.Adam(parameters, lr=cfg.optim.lr, eps=cfg.optim.eps)
     learner_keys = [*vision.in_keys, keys.GT_VISIBLE, keys.ORACLE_ACTION]
@@ -188,6 +239,11 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
         state, saved = resume_phase2(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer,
                                      scheduler=scheduler)
         torch.set_rng_state(saved["generators"]["torch"])
+        if reference is not None:
+            reference_taken = resume_reference(saved, reference, checkpoint_path)
+            if not reference_taken and state.frames > cfg.dagger.frames + cfg.a2c.critic_warmup_frames:
+                warnings.warn(f"{checkpoint_path} holds no reference policy (its run had another a2c.regularizer): "
+                              "the KL regulariser starts from the resumed weights", stacklevel=2)
         changed = sorted(k for k in settings if k != "resume" and settings[k] != saved["config"].get(k))
         if changed:
             warnings.warn(f"resuming {checkpoint_path} with changed settings: {changed}", stacklevel=2)
@@ -211,7 +267,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
 
     def checkpoint() -> None:
         save_phase2_checkpoint(checkpoint_path, vision=vision, switcher=switcher, optimizer=optimizer, state=state,
-                               config=settings, generators={"torch": torch.get_rng_state()}, scheduler=scheduler)
+                               config=settings, generators={"torch": torch.get_rng_state()}, scheduler=scheduler,
+                               reference=reference if reference_taken else None)
 
     def update(total: torch.Tensor) -> float:
         optimizer.zero_grad()
@@ -234,8 +291,10 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
         with GracefulStop() as stop:  # Ctrl-C / kill: finish the iteration, save, exit
             for data in collector:
                 data = worlds_by_time(data)
-                dagger_stage = state.frames < cfg.dagger.frames
-                row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "beta": behaviour.beta}
+                part = a2c_part(cfg, state.frames)
+                dagger_stage = part == "dagger"
+                row: dict[str, Any] = {"dagger_stage": int(dagger_stage), "critic_warmup": int(part == "critic_warmup"),
+                                       "beta": behaviour.beta}
                 lr = scheduler.get_last_lr()[0]
                 if dagger_stage:
                     # ---- DAgger: aggregate the rollout, replay (new rollout first), CE + BCE
@@ -255,13 +314,28 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                         losses = imitation(td).update(switcher_loss(td))
                         row["grad_norm"] = update(losses["loss_imitation"] + losses["loss_switcher"])
                     row.update({k: float(losses[k].detach()) for k in (*DAGGER_FIELDS, *SWITCHER_FIELDS)})
+                elif part == "critic_warmup":
+                    # ---- the value head alone, on the current policy's rollout (the CNN, LSTM, action head and
+                    # switcher frozen: no gradient reaches them, Adam skips them)
+                    with train_only(parameters, value_parameters), set_recurrent_mode(True):
+                        losses = critic_warmup(data)
+                        row["grad_norm"] = update(losses["loss_critic"])
+                    row.update({k: float(losses[k].detach()) for k in (*A2C_FIELDS, *SWITCHER_FIELDS)})
                 else:
                     # ---- the paper's phase 2: gated A2C on vision-driven camera-steps + switcher BCE
+                    # (+ the decaying regulariser)
+                    if reference is not None and not reference_taken:  # the policy the joint updates start from
+                        reference.load_state_dict(vision.state_dict())
+                        reference_taken = True
+                    if regularizer is not None:
+                        regularizer.coeff.fill_(regularizer_weight(cfg, state.frames))
+                        row["regularizer_coeff"] = float(regularizer.coeff)
                     with set_recurrent_mode(True):
-                        losses = a2c(data)  # + loss_switcher
+                        losses = a2c(data)  # + loss_switcher (+ loss_reference or loss_imitation)
                     total = sum(v for k, v in losses.items() if k.startswith("loss_"))
                     row["grad_norm"] = update(total)
-                    row.update({k: float(losses[k].detach()) for k in (*A2C_FIELDS, *SWITCHER_FIELDS)})
+                    fields = (*A2C_FIELDS, *SWITCHER_FIELDS, *REGULARIZER_FIELDS[cfg.a2c.regularizer])
+                    row.update({k: float(losses[k].detach()) for k in fields})
 
                 # ---- bookkeeping, log, periodic evaluation and checkpoints
                 now = time.perf_counter()
@@ -290,7 +364,8 @@ def train(cfg: TrainVisionConfig) -> dict[str, Any]:
                                                       "eval_mean_error_deg": error})
                 log.write(row)
                 bar.update(1)
-                bar.set_postfix(stage="dagger" if dagger_stage else "a2c", err=f"{row['error_all_deg']:.1f}",
+                bar.set_postfix(stage={"dagger": "dagger", "critic_warmup": "critic"}.get(part, "a2c"),
+                                err=f"{row['error_all_deg']:.1f}",
                                 sw=f"{row['batch_switcher_accuracy']:.2f}", fps=f"{row['fps']:.1f}")
                 if last or over_time or state.iteration % cfg.checkpoint.every_iters == 0:
                     checkpoint()

@@ -34,11 +34,12 @@ steps since seen, valid, start prior), carried from step to step by the primer o
 it) and cleared at episode starts by ``"is_init"``.
 
 With ``search`` (``after_horizon="search"`` in a system file), a world lost for longer than the horizon is
-searched instead (:func:`search_actions`): every camera zooms out to its widest view and scans to and fro around
-the last estimate (``search_amplitude_deg`` either side, one scan in ``search_period_steps``), neighbouring cameras
-to opposite sides, until a camera sees again. The pose controller alone turns a lost rig toward the middle of the
-camera set, zoomed in and pitched down (the worst fresh-draw worlds: ``docs/runs/fresh_draw``). A full 360-deg
-sweep at the widest zoom was measured worse on validation (``docs/runs/search_sweep``).
+searched instead (:func:`search_actions`): every camera zooms out to its widest view and keeps looking at the last
+estimate, held (no velocity), until a camera sees again; ``search_amplitude_deg`` > 0 also scans to and fro around it
+(one scan in ``search_period_steps``, neighbouring cameras to opposite sides). The pose controller alone turns a
+lost rig toward the middle of the camera set, zoomed in and pitched down (the worst fresh-draw worlds:
+``docs/runs/fresh_draw``). On validation, the wider the scan the worse: a full 360-deg sweep, 90 and 45 deg were all
+worse than holding the estimate (``docs/runs/search_sweep``).
 
 It is an evaluation-time part: an overridden camera-step's log-probability is that of the
 wrapped pose side's own proposal, so do not train a pose controller through it.
@@ -74,8 +75,9 @@ MEMORY_AFTER_HORIZON: tuple[str, ...] = ("pose", "vision", "search")
 ``memory_after_horizon``): the wrapped pose side (the paper's pose controller), the vision controller
 (``after_horizon_key=keys.VISION_ACTION``) or a sweep (``search=True``, :func:`search_actions`)."""
 
-#: The search's defaults: the half-width of its scan around the last estimate and the scan's period.
-SEARCH_AMPLITUDE_DEG = 45.0
+#: The search's defaults: the half-width of its scan around the last estimate (0: the estimate is held, zoomed out;
+#: wider scans measured worse on validation, ``docs/runs/search_sweep``) and the scan's period.
+SEARCH_AMPLITUDE_DEG = 0.0
 SEARCH_PERIOD_STEPS = 20
 
 
@@ -88,8 +90,8 @@ def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tens
     zoom a turn is short and the view narrow). At its widest, camera ``i`` is steered (the greedy rule of
     :func:`~pamc_torchrl.modules.oracle.greedy_actions`) toward the direction of ``centre_m`` turned sideways by
     ``amplitude_deg * sin(2 pi steps / period_steps)``, the wave half a period later for odd ``i`` (neighbouring
-    cameras look to opposite sides); ``amplitude_deg=0`` holds the point, zoomed out. Only poses are read, so it runs the same on the pose
-    env and on SAPIEN.
+    cameras look to opposite sides); ``amplitude_deg=0`` holds the point, zoomed out. Only poses are read, so it runs
+    the same on the pose env and on SAPIEN.
 
     Args:
         pose: ``(*batch, N, 6)`` camera poses (``POSE_FIELDS``).
@@ -314,4 +316,4 @@ class LastSeenMemory(TensorDictModuleBase):
         return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
                 f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}, "
                 f"after_horizon_key={self.after_horizon_key}, search={self.search}"
-                + (f" (amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps})" if self.search else ""))
+                + (f", amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps}" if self.search else ""))

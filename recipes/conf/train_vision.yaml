@@ -60,6 +60,14 @@ dagger:                 # imitation warm start from the VirtualTracker (not in t
   class_weighting: none # or balanced: inverse label frequency (the oracle mostly says "keep still")
   photometric: 0.0      # > 0: brightness / contrast / colour / noise / blur augmentation of the views at this strength, one draw per camera sequence
 
+a2c:                    # the A2C part (after dagger.frames; not in the paper): critic warm-up, then joint updates
+  critic_warmup_frames: 0    # world-steps of value-head-only updates first (CNN, LSTM, action head, switcher frozen)
+  critic_warmup_lr: 1.0e-3   # Adam's learning rate during the warm-up
+  regularizer: none     # none | kl (KL(start || current), ReferencePolicyLoss) | imitation (DAgger's ImitationLoss) beside A2C
+  regularizer_coeff: 1.0     # its weight at the first joint update
+  regularizer_decay: linear  # linear (0 at regularizer_decay_frames) | exponential (halved every regularizer_decay_frames) | constant
+  regularizer_decay_frames: 20000
+
 loss:
   gamma: 0.95           # authors
   lmbda: 1.0

@@ -190,7 +190,8 @@ def test_search_zooms_out_then_scans_around_the_point_neighbours_to_opposite_sid
     assert names == ["zoom_out"] * 4
     state, yaw_offsets = pose.clone(), []
     for step in range(60):
-        action = search_actions(state[None], point[None], torch.tensor([[float(step)]]), rig, reward)[0]
+        action = search_actions(state[None], point[None], torch.tensor([[float(step)]]), rig, reward,
+                                amplitude_deg=45.0)[0]
         state[:, 3:] = apply_actions(state[:, 3:], action, rig)
         pitch, yaw = direction_angles_deg(state[:, :3], point[None])
         yaw_offsets.append(wrap_deg(state[:, 4] - yaw))
