@@ -2,7 +2,7 @@
 # `load_system("checkpoints/system.yaml", env)` builds it; recipes/evaluate.py policy=ours, make demo and make table
 # run this file (evaluate.py system=YOUR_FILE runs yours). Schema: pamc_torchrl/training/system.py.
 # Paths are relative to this file's folder. Each weight's command, budget and choice: its own .yaml beside it.
-description: "release 0.10's system (0.9's, with the vision controller widened on families_wide; docs/runs/vision_wide)"
+description: "release 0.11's system (0.10's parts; a world lost past the memory's horizon is searched: its cameras zoom out on the last estimate; docs/runs/search_sweep)"
 vision: vision_controller.pt        # the vision controller (head=own) and the switcher it was trained with
 pose: pose_controller.pt            # the phase-1 pose controller, frozen
 switcher:
@@ -18,4 +18,6 @@ gates:                              # after the switcher, in this order; null: o
   consensus: null                   # {threshold_deg: D}: ConsensusGate (not shipped)
 memory:                             # LastSeenMemory on the pose side (docs/runs/families/memory/README.md); null: off
   start_at_aim: true
-  after_horizon: pose               # pose | vision | search: who drives once nobody has seen the person for its horizon
+  after_horizon: search             # pose | vision | search: who drives once nobody has seen the person for its horizon
+  search_amplitude_deg: 0           # search: hold the last estimate at the widest zoom (> 0: scan +- this; measured worse)
+  search_period_steps: 20           # search: steps of one scan to and fro (with an amplitude)

@@ -40,7 +40,7 @@ def test_the_shipped_file_names_the_shipped_parts():
     assert spec.pose == str(CHECKPOINTS / "pose_controller.pt")
     assert spec.switcher == SwitcherSpec(file=str(CHECKPOINTS / "switcher.pt"))
     assert spec.gates == GatesSpec(still_view=StillViewGateSpec(0.0, (1, 2, 3, 4, 5, 6, 7, 8), 8.0))
-    assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="pose")
+    assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0)
     parts = load_system_parts(spec)
     assert type(parts.switcher).__name__ == "EnsembleSwitcher" and parts.switcher.reduce == "min"
     assert [type(m).__name__ for m in parts.switcher.members] == ["MaskSwitcher"] * 2
@@ -57,7 +57,8 @@ def test_load_system_is_the_composition_the_file_describes():
     by_hand_env = _env()
     by_hand = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=by_hand_env.config,
                                  still_view_share=0.0, num_cameras=4, still_view_lags=(1, 2, 3, 4, 5, 6, 7, 8),
-                                 memory_start_at_aim=True)
+                                 memory_start_at_aim=True, memory_after_horizon="search",
+                                 memory_search={"amplitude_deg": 0.0, "period_steps": 20})
     expected = _rollout(by_hand_env, by_hand)
     env = _env()
     got = _rollout(env, load_system(SYSTEM, env))
