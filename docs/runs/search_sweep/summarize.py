@@ -13,9 +13,10 @@ import sys
 from pathlib import Path
 
 
-def read(folder: str) -> dict[tuple[str, int], dict[str, str]]:
+def read(folder: str) -> dict[tuple[str, int, int], dict[str, str]]:
+    """``records.csv`` by (generator, batch seed, world in the batch)."""
     with open(Path(folder) / "records.csv") as f:
-        return {(r["generator"], int(r["world"])): r for r in csv.DictReader(f)}
+        return {(r["generator"], int(r["seed"]), int(r["world"])): r for r in csv.DictReader(f)}
 
 
 def figures(rows: list[dict[str, str]]) -> str:
@@ -41,8 +42,8 @@ def main(args: list[str]) -> None:
                  if abs(float(rows[k]["mean_error_deg"]) - float(ref[k]["mean_error_deg"])) > 0.05]
         print(f"\n{name} against {ref_name}: {sum(b < a for _, a, b in moved)} worlds better, "
               f"{sum(b > a for _, a, b in moved)} worse by more than 0.05 deg")
-        for (g, w), a, b in moved:
-            print(f"  {g} world {w}: {a:.2f} -> {b:.2f} deg")
+        for (g, seed, w), a, b in moved:
+            print(f"  {g} seed {seed} world {w}: {a:.2f} -> {b:.2f} deg")
 
 
 if __name__ == "__main__":
