@@ -101,7 +101,9 @@ def test_evaluate_memory_after_horizon_is_checked_and_vision_is_for_the_vision_p
                            ).memory_after_horizon == "vision"
     assert evaluate_config(_compose("evaluate", ["policy=triangulation", "pose_memory=true",
                                                  "memory_after_horizon=pose"])).memory_after_horizon == "pose"
-    for overrides, match in ((["policy=ours", "env=sapien", "memory_after_horizon=search"], "memory_after_horizon"),
+    assert evaluate_config(_compose("evaluate", ["policy=triangulation", "pose_memory=true",
+                                                 "memory_after_horizon=search"])).memory_after_horizon == "search"
+    for overrides, match in ((["policy=ours", "env=sapien", "memory_after_horizon=sweep"], "memory_after_horizon"),
                              (["policy=triangulation", "pose_memory=true", "memory_after_horizon=vision"],
                               "policy=ours or gt_gate only, got policy=triangulation"),
                              (["policy=triangulation", "memory_after_horizon=pose"], "runs without it")):
