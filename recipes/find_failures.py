@@ -53,7 +53,8 @@ from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import merge_settings
-from pamc_torchrl.training.system import SYSTEM_FILE, compose_system, load_system_parts, load_system_spec
+from pamc_torchrl.training.system import (SYSTEM_FILE, compose_system, load_system_parts, load_system_spec,
+                                         policy_settings)
 from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
 from pamc_torchrl.evaluation.runners import evaluate_gated_system
 from pamc_torchrl.validation import InvalidValueError, check_int
@@ -202,16 +203,14 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
     records = world_records(rollout, layout, generator=generator, fov_h_deg=rig.fov_h_deg, fov_v_deg=rig.fov_v_deg,
                             seed=seed)
     if cfg.pose_env:
-        memory = spec.memory
-
         # the system's pose side: its memory, and after the horizon its search or the pose controller (the pose env
         # has no images, so where the vision controller would take over the pose controller drives)
-        after = None if memory is None or memory.after_horizon == "vision" else memory.after_horizon
+        system = policy_settings(spec)
+        after = None if system["memory_after_horizon"] == "vision" else system["memory_after_horizon"]
 
         def side(env):
-            return make_pose_side(parts.pose, memory is not None, env.config,
-                                  None if memory is None else memory.start_at_aim, after,
-                                  None if memory is None else memory.search())
+            return make_pose_side(parts.pose, system["pose_memory"], env.config, system["memory_start_at_aim"],
+                                  after, system["memory_search"])
         m = evaluate_gated_system(side, generator, episodes=worlds, num_cameras=cfg.num_cameras, seed=seed,
                                   max_steps=cfg.max_steps, env_kind="pose", switcher_mode="occlusion",
                                   early_termination=False)
