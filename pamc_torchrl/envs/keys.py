@@ -96,6 +96,9 @@ VIEW_HISTORY_STEPS = (GROUP, "view_history_steps")
 SEEING_RUN = (GROUP, "seeing_run")
 """float ``(*batch, N, 1)``: consecutive steps each camera's switcher has said "seeing", kept by
 ``modules/switchers/gates/onset.py``'s ``OnsetGate``."""
+LAST_SEEING = (GROUP, "last_seeing")
+"""float ``(*batch, N, 1)``: each camera's label at the last step, kept by
+``modules/switchers/gates/hysteresis.py``'s ``HysteresisGate``."""
 TARGET_MEMORY = "target_memory"
 """float ``(*batch, 9)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
 estimate, its velocity, steps since seen, valid, start prior; ``memory.MEMORY_FIELDS``)."""

@@ -147,6 +147,7 @@ def evaluate_vision_system(
     memory_search: Mapping[str, float] | None = None,
     onset_steps: int | None = None,
     still_view_delta: float | None = None,
+    hysteresis_threshold: float | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -178,6 +179,9 @@ def evaluate_vision_system(
         memory_search: with ``memory_after_horizon="search"``, the scan's ``amplitude_deg`` and ``period_steps``.
         onset_steps: ``ours``: a camera is seeing only from this many consecutive "seeing" labels on
             (:class:`~pamc_torchrl.modules.switchers.OnsetGate`, after the still-view gate); ``None``: off.
+        hysteresis_threshold: ``ours``: a camera seeing at the last step stays seeing while the switcher's
+            probability is above this (:class:`~pamc_torchrl.modules.switchers.HysteresisGate`, before the other
+            gates); ``None``: off.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -198,7 +202,7 @@ def evaluate_vision_system(
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
     for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share),
-                        ("onset_steps", onset_steps)):
+                        ("onset_steps", onset_steps), ("hysteresis_threshold", hysteresis_threshold)):
         if value is not None and policy_name != "ours":
             raise ValueError(f"{name}={value} relabels the learned switcher's answers: policy='ours' "
                              f"only, got policy={policy_name!r}")
@@ -209,7 +213,7 @@ def evaluate_vision_system(
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
                                     num_cameras=num_cameras, memory_start_at_aim=memory_start_at_aim,
                                     memory_after_horizon=memory_after_horizon, onset_steps=onset_steps,
-                                    memory_search=memory_search, **gate)
+                                    memory_search=memory_search, hysteresis_threshold=hysteresis_threshold, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,

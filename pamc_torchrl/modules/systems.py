@@ -24,7 +24,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.switchers import ConsensusGate
 from pamc_torchrl.modules.switchers import STILL_VIEW_LAGS, StillViewGate
-from pamc_torchrl.modules.switchers import OnsetGate
+from pamc_torchrl.modules.switchers import HysteresisGate, OnsetGate
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -164,7 +164,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        memory_start_at_aim: bool | None = None,
                        memory_after_horizon: str | None = None,
                        onset_steps: int | None = None, still_view_delta: float = 8.0,
-                       memory_search: Mapping[str, float] | None = None) -> SwitchGatedPolicy:
+                       memory_search: Mapping[str, float] | None = None,
+                       hysteresis_threshold: float | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -180,13 +181,21 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``delta`` (a pixel changed when a channel moved by more than this, of 255).
     ``onset_steps``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.OnsetGate` (a camera is seeing
     only from this many consecutive "seeing" labels on; needs ``num_cameras``).
-    The gates in this order: still view, onset, consensus.
+    ``hysteresis_threshold``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.HysteresisGate` with
+    this ``keep_threshold`` (a camera that was seeing at the last step stays seeing while the switcher's probability
+    is above it; needs ``num_cameras``).
+    The gates in this order: hysteresis, still view, onset, consensus.
 
     Raises:
         ValueError: ``vision`` is not the full system's vision controller (its ``config.head`` is an
             ablation's, see :func:`check_full_system_head`), or a gate lacks ``num_cameras``.
     """
     check_full_system_head(vision, "make_phase2_policy")
+    if hysteresis_threshold is not None:
+        if num_cameras is None:
+            raise ValueError(f"hysteresis_threshold={hysteresis_threshold} needs num_cameras (the env's cameras per "
+                             "world)")
+        switcher = HysteresisGate(switcher, num_cameras, keep_threshold=hysteresis_threshold)
     if still_view_share is not None:
         if num_cameras is None:
             raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")

@@ -11,6 +11,7 @@ to the file's folder::
       combine: null                       # min | mean | max (EnsembleSwitcher), with members only
       threshold: null                     # "visible" above this probability; null: the file's own
     gates:                                # after the switcher, in this order; null: off
+      hysteresis: null                    # {keep_threshold: 0.3}: HysteresisGate (a seeing camera stays seeing above it)
       still_view: {max_changed_share: 0.0, lags: [1, 2, 3, 4, 5, 6, 7, 8], delta: 8.0}   # StillViewGate
       onset: null                         # {steps: 2}: OnsetGate
       consensus: null                     # {threshold_deg: 15.0}: ConsensusGate
@@ -52,7 +53,7 @@ from pamc_torchrl.validation import InputError
 
 __all__ = [
     "SYSTEM_FILE", "OWN_SWITCHER", "SYSTEM_VARIANTS", "SystemFileError", "SwitcherSpec", "StillViewGateSpec",
-    "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec", "SystemSpec", "SystemParts",
+    "HysteresisGateSpec", "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec", "SystemSpec", "SystemParts",
     "load_system_spec", "load_system_parts", "policy_settings", "compose_system", "check_env", "load_system",
 ]
 
@@ -154,6 +155,21 @@ class StillViewGateSpec:
 
 
 @dataclass(frozen=True)
+class HysteresisGateSpec:
+    """:class:`~pamc_torchrl.modules.switchers.HysteresisGate`'s settings.
+
+    Attributes:
+        keep_threshold: a camera that was seeing at the last step stays seeing while the switcher's probability is
+            above this, in ``(0, 1)`` (below the switcher's threshold it adds "seeing" labels).
+    """
+
+    keep_threshold: float = 0.3
+
+    def __post_init__(self) -> None:
+        _check_number("gates.hysteresis.keep_threshold", self.keep_threshold, 0.0, 1.0, open_interval=True)
+
+
+@dataclass(frozen=True)
 class OnsetGateSpec:
     """:class:`~pamc_torchrl.modules.switchers.OnsetGate`'s settings.
 
@@ -187,18 +203,20 @@ class GatesSpec:
     """The gates after the switcher, applied in this order (``None``: that gate is off).
 
     Attributes:
+        hysteresis: :class:`HysteresisGateSpec` (first: the one gate that adds "seeing" labels).
         still_view: :class:`StillViewGateSpec`.
         onset: :class:`OnsetGateSpec`.
         consensus: :class:`ConsensusGateSpec`.
     """
 
+    hysteresis: HysteresisGateSpec | None = None
     still_view: StillViewGateSpec | None = None
     onset: OnsetGateSpec | None = None
     consensus: ConsensusGateSpec | None = None
 
     def __post_init__(self) -> None:
-        for name, kind in (("still_view", StillViewGateSpec), ("onset", OnsetGateSpec),
-                           ("consensus", ConsensusGateSpec)):
+        for name, kind in (("hysteresis", HysteresisGateSpec), ("still_view", StillViewGateSpec),
+                           ("onset", OnsetGateSpec), ("consensus", ConsensusGateSpec)):
             value = getattr(self, name)
             if value is not None and not isinstance(value, (kind, dict)):  # a dict: a file's section, read next
                 raise SystemFileError(f"gates.{name}={value!r} is not allowed: expected a {kind.__name__} or None")
@@ -293,8 +311,8 @@ class SystemSpec:
     def describe(self) -> str:
         """One line naming the parts (for tables and recordings)."""
         g = self.gates
-        gates = [name for name, on in (("StillViewGate", g.still_view), ("OnsetGate", g.onset),
-                                       ("ConsensusGate", g.consensus)) if on is not None]
+        gates = [name for name, on in (("HysteresisGate", g.hysteresis), ("StillViewGate", g.still_view),
+                                       ("OnsetGate", g.onset), ("ConsensusGate", g.consensus)) if on is not None]
         return (f"vision controller ({self.vision}) + switcher ({self.switcher_description()})"
                 + (f" with {' + '.join(gates)}" if gates else "")
                 + f" + pose controller ({self.pose})" + (" with LastSeenMemory" if self.memory is not None else ""))
@@ -374,7 +392,8 @@ def load_system_spec(path: str | os.PathLike) -> SystemSpec:
     switcher = _section(SwitcherSpec, data.get("switcher") or {}, "switcher", source)
     gates_data = data.get("gates") or {}
     gates = _section(GatesSpec, gates_data, "gates", source)
-    kinds = {"still_view": StillViewGateSpec, "onset": OnsetGateSpec, "consensus": ConsensusGateSpec}
+    kinds = {"hysteresis": HysteresisGateSpec, "still_view": StillViewGateSpec, "onset": OnsetGateSpec,
+             "consensus": ConsensusGateSpec}
     gates = GatesSpec(**{name: None if gates_data.get(name) is None
                          else _section(kind, gates_data[name], f"gates.{name}", source) for name, kind in kinds.items()})
     memory = None if data.get("memory") is None else _section(MemorySpec, data["memory"], "memory", source)
@@ -485,13 +504,14 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
 
 def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
-    (``pose_memory``, ``memory_*``, ``still_view_*``, ``onset_steps``, ``consensus_deg``)."""
+    (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``still_view_*``, ``onset_steps``, ``consensus_deg``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
         "memory_start_at_aim": None if m is None else m.start_at_aim,
         "memory_after_horizon": None if m is None else m.after_horizon,
         "memory_search": None if m is None else m.search(),
+        "hysteresis_threshold": None if g.hysteresis is None else g.hysteresis.keep_threshold,
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
         "onset_steps": None if g.onset is None else g.onset.steps,
         "consensus_deg": None if g.consensus is None else g.consensus.threshold_deg,

@@ -88,6 +88,10 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
     ("vision: v.pt\npose: p.pt\ngates: {still_view: {lags: [1, 0]}}\n",
      r"gates.still_view.lags\[1\]=0 is not allowed: expected an integer >= 1"),
     ("vision: v.pt\npose: p.pt\ngates: {onset: {steps: 1.5}}\n", r"gates.onset.steps=1.5 is not allowed"),
+    ("vision: v.pt\npose: p.pt\ngates: {hysteresis: {keep_threshold: 1}}\n",
+     r"gates.hysteresis.keep_threshold=1 is not allowed: expected a number in \(0, 1\)"),
+    ("vision: v.pt\npose: p.pt\ngates: {hysteresis: {threshold: 0.3}}\n",
+     r"gates.hysteresis.threshold is not a field .* allowed: keep_threshold"),
     ("vision: v.pt\npose: p.pt\ngates: {consensus: {threshold_deg: 0}}\n",
      r"gates.consensus.threshold_deg=0 is not allowed: expected a number > 0"),
     ("vision: v.pt\npose: p.pt\ngates: {motion: null}\n", r"gates.motion is not a field"),
@@ -150,6 +154,27 @@ def test_members_are_combined_and_an_ensemble_is_not_a_member(tmp_path):
                            f"switcher: {{file: null, members: [{shipped}, {member}], combine: min}}\n")
     with pytest.raises(SystemFileError, match=r"switcher.members\[0\]=.*switcher.pt' holds a EnsembleSwitcher"):
         load_system_parts(load_system_spec(path))
+
+
+def test_a_hysteresis_gate_runs_first_on_the_files_switcher(tmp_path):
+    """gates.hysteresis wraps the switcher itself; the still-view gate acts on its labels."""
+    from pamc_torchrl.envs import PoseTrackingEnv
+    from pamc_torchrl.modules import HysteresisGate, StillViewGate
+    from pamc_torchrl.training.system import compose_system, policy_settings
+
+    text = SHIPPED_TEXT.replace("gates:", "gates:\n  hysteresis: {keep_threshold: 0.25}", 1)
+    path = tmp_path / "system.yaml"
+    path.write_text(text.replace("vision: vision_controller.pt", f"vision: {VISION}")
+                    .replace("pose: pose_controller.pt", f"pose: {POSE}")
+                    .replace("file: switcher.pt", f"file: {CHECKPOINTS / 'switcher.pt'}"))
+    spec = load_system_spec(path)
+    assert policy_settings(spec)["hysteresis_threshold"] == 0.25
+    assert "HysteresisGate + StillViewGate" in spec.describe()
+    policy = compose_system(spec, PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0),
+                            load_system_parts(spec))
+    gate = policy.switcher
+    assert isinstance(gate, StillViewGate) and isinstance(gate.switcher, HysteresisGate)
+    assert gate.switcher.keep_threshold == 0.25 and gate.switcher.switcher.threshold == gate.threshold
 
 
 def test_a_spec_in_python_and_its_dict():

@@ -4,7 +4,7 @@ A switcher is a ``TensorDictModule`` that writes ``("agents", "switch_label")``,
 ``{0, 1}``. :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy` lets a camera with ``g = 1`` act with the
 vision-side controller and a camera with ``g = 0`` with the pose controller, and feeds every label to the pose
 controller. A learned switcher also writes ``switch_logit`` and ``switch_prob``; a gate wraps a switcher and
-takes some of its "seeing" labels away. Every one of them, by file (keys in the ``("agents", ...)`` group):
+rewrites some of its labels (all but one take "seeing" labels away). Every one of them, by file (keys in the ``("agents", ...)`` group):
 
 =========================  ==========  =============================================  ====================================  ==========================================================
 class                      file        reads                                          writes                                trained
@@ -20,6 +20,8 @@ class                      file        reads                                    
 ``MaskSwitcher``           learned     ``pixels``                                     ``switch_logit/prob/label``           per-cell BCE on ``gt_mask`` + BCE on ``gt_visible``
                                                                                                                             + log pixel count (``MaskSwitcherLoss``)
 ``EnsembleSwitcher``       combine     what its members read                          ``switch_logit/prob/label``           its members, each on its own; the ``reduce`` rule is fixed
+``HysteresisGate``         gates       its switcher's inputs, ``is_init``,            its switcher's outputs,               no: ``keep_threshold`` chosen on validation
+                                       ``last_seeing``                                ``last_seeing``
 ``StillViewGate``          gates       its switcher's inputs, ``pixels``,             its switcher's outputs,               no: ``max_changed_share``, ``lags`` chosen on validation
                                        ``view_history``, ``is_init``                  ``view_history``
 ``OnsetGate``              gates       its switcher's inputs, ``is_init``,            its switcher's outputs,               no: ``steps`` chosen on validation
@@ -41,6 +43,7 @@ from pamc_torchrl.modules.switchers.combine import ENSEMBLE_REDUCTIONS, Ensemble
 from pamc_torchrl.modules.switchers.gates import (
     STILL_VIEW_LAGS,
     ConsensusGate,
+    HysteresisGate,
     OnsetGate,
     StillViewGate,
     SwitcherGate,
@@ -62,6 +65,6 @@ __all__ = [
     "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_MODES",
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "SWITCH_PROB_THRESHOLD", "FRACTION_LINE", "fraction_target",
     "EnsembleSwitcher", "ENSEMBLE_REDUCTIONS", "switcher_from_config",
-    "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "OnsetGate", "ConsensusGate",
+    "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "HysteresisGate", "OnsetGate", "ConsensusGate",
     "consensus_disagreement_deg", "relabel_outliers",
 ]

@@ -29,6 +29,7 @@ def _builders() -> dict[str, object]:
         "EnsembleSwitcher": lambda: switchers.EnsembleSwitcher([learned, switchers.MaskSwitcher(image_size=(8, 8))]),
         "StillViewGate": lambda: switchers.StillViewGate(learned, N, (8, 8)),
         "OnsetGate": lambda: switchers.OnsetGate(learned, N),
+        "HysteresisGate": lambda: switchers.HysteresisGate(learned, N),
         "ConsensusGate": lambda: switchers.ConsensusGate(learned),
     }
 

@@ -1,4 +1,4 @@
-"""The base of the gates: modules placed after a switcher that take some of its "seeing" labels away."""
+"""The base of the gates: modules placed after a switcher that rewrite some of its labels."""
 
 from __future__ import annotations
 
@@ -10,11 +10,13 @@ from pamc_torchrl.modules.switchers.learned import SWITCH_PROB_THRESHOLD
 __all__ = ["SwitcherGate"]
 
 class SwitcherGate(TensorDictModuleBase):
-    """Base of the modules placed after a switcher that take some of its "seeing" labels away.
+    """Base of the modules placed after a switcher that rewrite some of its labels (all but
+    :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate` only take "seeing" labels away).
 
     It holds the wrapped ``switcher`` and ``label_key`` (which the switcher must write) and passes the
     switcher's ``threshold`` and ``crop_zoom`` through, so that the evaluation code reads them as from
-    the switcher itself. Subclasses: :class:`~pamc_torchrl.modules.switchers.gates.ConsensusGate`,
+    the switcher itself. Subclasses: :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate`,
+    :class:`~pamc_torchrl.modules.switchers.gates.ConsensusGate`,
     :class:`~pamc_torchrl.modules.switchers.gates.StillViewGate`, :class:`~pamc_torchrl.modules.switchers.gates.OnsetGate`.
     """
 
