@@ -159,3 +159,25 @@ def test_the_onset_gate_drives_the_cameras_after_the_still_view_gate():
     assert not still[:, 0].any() and not (still & ~label).any()  # the still-view gate can only take more away
     with pytest.raises(ValueError, match="policy='ours' only"):
         evaluate_vision_system("gt_gate", vision, switcher, pose, "garden", onset_steps=2, **kwargs)
+
+
+def test_the_hysteresis_gate_drives_the_cameras_before_the_still_view_gate():
+    vision, switcher, pose = _models()
+    with torch.no_grad():  # probabilities that fall through 0.5 over the first steps (as psi's LSTM state moves)
+        last = [m for m in switcher.modules() if isinstance(m, torch.nn.Linear)][-1]
+        last.weight.mul_(-200.0)
+    kwargs = dict(episodes=2, seed=0, max_steps=8, num_cameras=4, env_kwargs={"resolution": (32, 32)},
+                  return_rollout=True)
+    _, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", hysteresis_threshold=0.2, **kwargs)
+    label = rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    prob = rollout[keys.SWITCH_PROB].squeeze(-1)
+    assert torch.equal(rollout[keys.CONTROLLER] == VISION_SIDE, label)  # the gate's labels drove the cameras
+    assert rollout[keys.LAST_SEEING].shape == (2, 8, 4, 1)
+    expected = torch.zeros_like(label)  # the hysteresis, worked out from the switcher's own probabilities
+    for t in range(label.shape[1]):
+        before = expected[:, t - 1] if t else torch.zeros_like(label[:, 0])
+        expected[:, t] = torch.where(before, prob[:, t] > 0.2, prob[:, t] > switcher.threshold)
+    assert torch.equal(label, expected)
+    assert (label & (prob <= switcher.threshold)).any()  # it kept a camera the switcher alone would have let go
+    with pytest.raises(ValueError, match="policy='ours' only"):
+        evaluate_vision_system("sv", vision, switcher, pose, "garden", hysteresis_threshold=0.2, **kwargs)
