@@ -14,6 +14,7 @@
 # Both train on families_wide (the shipped controller's last training mix) with episodes that run on after a
 # loss and aim kicks; eval and best.pt on validation only (random_room, office, car_park), never a test map.
 #
+# Measured (docs/runs/a2c_warmup/README.md): validation block 1.94 -> 1.96 deg, more_dagger 1.99; not shipped.
 # The measured comparison, at equal extra budget (72k world-steps each) from the shipped vision controller:
 #   .venv/bin/python recipes/train_vision.py schedule=a2c_warmup init_checkpoint=checkpoints/vision_controller.pt \
 #       output_dir=runs/a2c_warmup progress=false
