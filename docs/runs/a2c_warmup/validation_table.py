@@ -1,7 +1,7 @@
 """The validation block (7 maps x 30 worlds, seed 1,000,000) of several systems side by side, from their
 ``recipes/evaluate.py`` outputs (``DIR/{map}/metrics.json``):
 
-    python docs/runs/hysteresis/validation_table.py NAME=DIR [NAME=DIR ...]
+    python docs/runs/a2c_warmup/validation_table.py NAME=DIR [NAME=DIR ...]
 
 Per map: Mean Error / Success / gate recall / specificity (the labels that drove the cameras); the mean row is the
 mean of the maps' unrounded figures.
