@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+import torch
+from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
+from tensordict.utils import NestedKey
+from torchrl.data import Composite, Unbounded
+from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.switchers.labels import _ROOT_RESET_KEY
 from pamc_torchrl.modules.switchers.learned import SWITCH_PROB_THRESHOLD
 
 __all__ = ["SwitcherGate"]
@@ -36,3 +42,24 @@ class SwitcherGate(TensorDictModuleBase):
     def crop_zoom(self) -> float | None:
         """The wrapped switcher's crop zoom (``None``: it reads no crop)."""
         return getattr(self.switcher, "crop_zoom", None)
+
+    @staticmethod
+    def camera_state(tensordict: TensorDictBase, key: NestedKey, like: torch.Tensor,
+                     init_key: NestedKey = keys.IS_INIT) -> torch.Tensor:
+        """A gate's per-camera state at ``key`` (``like``'s ``(*batch, N, 1)`` shape, float), zeros where absent or
+        where the world's episode starts (``init_key``, ``(*batch, 1)``)."""
+        state = tensordict.get(key, None)
+        if state is None:
+            state = torch.zeros(like.shape, dtype=torch.float32, device=like.device)
+        is_init = tensordict.get(init_key, None)
+        if is_init is not None:  # (*batch, 1) -> (*batch, 1, 1)
+            state = torch.where(is_init.reshape(*like.shape[:-2], 1, 1).bool(), torch.zeros_like(state), state)
+        return state
+
+    @staticmethod
+    def camera_state_primer(key: NestedKey, num_cameras: int) -> TensorDictPrimer:
+        """The primer that registers a ``(N, 1)`` per-camera state at ``key`` (a leaf of a camera group) in the env's
+        specs and carries it across steps."""
+        leaves = {key[-1]: Unbounded(shape=(num_cameras, 1))}
+        return TensorDictPrimer({key[0]: Composite(leaves, shape=(num_cameras,))}, expand_specs=True,
+                                reset_key=_ROOT_RESET_KEY)

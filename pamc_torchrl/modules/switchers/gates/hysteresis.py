@@ -20,12 +20,10 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
-from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
-from pamc_torchrl.modules.switchers.labels import _ROOT_RESET_KEY
 
 __all__ = ["HysteresisGate"]
 
@@ -79,12 +77,7 @@ class HysteresisGate(SwitcherGate):
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict = self.switcher(tensordict)
         label = tensordict.get(self.label_key)
-        last = tensordict.get(self.state_key, None)
-        if last is None:
-            last = torch.zeros(label.shape, dtype=label.dtype, device=label.device)
-        is_init = tensordict.get(self.init_key, None)
-        if is_init is not None:  # (*batch, 1) -> (*batch, 1, 1): a new episode has seen nothing yet
-            last = torch.where(is_init.reshape(*label.shape[:-2], 1, 1).bool(), torch.zeros_like(last), last)
+        last = self.camera_state(tensordict, self.state_key, label, self.init_key)  # a new episode has seen nothing
         kept = (tensordict.get(self.prob_key) > self.keep_threshold).to(label.dtype)
         label = torch.where(last.to(label.device) > 0.5, kept, label)
         tensordict.set(self.label_key, label)
@@ -92,9 +85,7 @@ class HysteresisGate(SwitcherGate):
 
     def make_tensordict_primer(self) -> TensorDictPrimer:
         """The primer that registers the last labels in the env's specs and carries them across steps."""
-        leaves = {self.state_key[-1]: Unbounded(shape=(self.num_cameras, 1))}
-        return TensorDictPrimer({self.state_key[0]: Composite(leaves, shape=(self.num_cameras,))}, expand_specs=True,
-                                reset_key=_ROOT_RESET_KEY)
+        return self.camera_state_primer(self.state_key, self.num_cameras)
 
     def extra_repr(self) -> str:
         return f"num_cameras={self.num_cameras}, keep_threshold={self.keep_threshold}"

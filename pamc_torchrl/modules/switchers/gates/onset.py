@@ -19,12 +19,10 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
-from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
-from pamc_torchrl.modules.switchers.labels import _ROOT_RESET_KEY
 
 __all__ = ["OnsetGate"]
 
@@ -69,12 +67,7 @@ class OnsetGate(SwitcherGate):
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict = self.switcher(tensordict)
         label = tensordict.get(self.label_key)
-        run = tensordict.get(self.run_key, None)
-        if run is None:
-            run = torch.zeros(label.shape, dtype=torch.float32, device=label.device)
-        is_init = tensordict.get(self.init_key, None)
-        if is_init is not None:  # (*batch, 1) -> (*batch, 1, 1): a new episode has no run yet
-            run = torch.where(is_init.reshape(*label.shape[:-2], 1, 1).bool(), torch.zeros_like(run), run)
+        run = self.camera_state(tensordict, self.run_key, label, self.init_key)  # a new episode has no run yet
         seeing = label > 0.5
         run = torch.where(seeing, (run + 1).clamp(max=self.steps), torch.zeros_like(run))
         tensordict.set(self.label_key, torch.where(run >= self.steps, label, torch.zeros_like(label)))
@@ -82,9 +75,7 @@ class OnsetGate(SwitcherGate):
 
     def make_tensordict_primer(self) -> TensorDictPrimer:
         """The primer that registers the run counts in the env's specs and carries them across steps."""
-        leaves = {self.run_key[-1]: Unbounded(shape=(self.num_cameras, 1))}
-        return TensorDictPrimer({self.run_key[0]: Composite(leaves, shape=(self.num_cameras,))}, expand_specs=True,
-                                reset_key=_ROOT_RESET_KEY)
+        return self.camera_state_primer(self.run_key, self.num_cameras)
 
     def extra_repr(self) -> str:
         return f"num_cameras={self.num_cameras}, steps={self.steps}"
