@@ -33,7 +33,8 @@ __all__ = [
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher",
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "EnsembleSwitcher", "switcher_from_config",
-    "SwitcherGate", "HysteresisGate", "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate", "consensus_disagreement_deg",
+    "SwitcherGate", "HysteresisGate", "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate",
+    "consensus_disagreement_deg",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]
 

@@ -4,7 +4,8 @@ A switcher is a ``TensorDictModule`` that writes ``("agents", "switch_label")``,
 ``{0, 1}``. :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy` lets a camera with ``g = 1`` act with the
 vision-side controller and a camera with ``g = 0`` with the pose controller, and feeds every label to the pose
 controller. A learned switcher also writes ``switch_logit`` and ``switch_prob``; a gate wraps a switcher and
-rewrites some of its labels (all but one take "seeing" labels away). Every one of them, by file (keys in the ``("agents", ...)`` group):
+rewrites some of its labels (all but one take "seeing" labels away). Every one of them, by file (keys in the
+``("agents", ...)`` group):
 
 =========================  ==========  =============================================  ====================================  ==========================================================
 class                      file        reads                                          writes                                trained
@@ -65,6 +66,6 @@ __all__ = [
     "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_MODES",
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "SWITCH_PROB_THRESHOLD", "FRACTION_LINE", "fraction_target",
     "EnsembleSwitcher", "ENSEMBLE_REDUCTIONS", "switcher_from_config",
-    "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "HysteresisGate", "OnsetGate", "ConsensusGate",
-    "consensus_disagreement_deg", "relabel_outliers",
+    "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "HysteresisGate", "OnsetGate",
+    "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers",
 ]

@@ -14,5 +14,5 @@ from pamc_torchrl.modules.switchers.gates.hysteresis import HysteresisGate
 from pamc_torchrl.modules.switchers.gates.onset import OnsetGate
 from pamc_torchrl.modules.switchers.gates.still_view import STILL_VIEW_LAGS, StillViewGate, changed_share
 
-__all__ = ["SwitcherGate", "HysteresisGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "OnsetGate", "ConsensusGate",
-           "consensus_disagreement_deg", "relabel_outliers"]
+__all__ = ["SwitcherGate", "HysteresisGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "OnsetGate",
+           "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers"]

@@ -79,7 +79,7 @@ class HysteresisGate(SwitcherGate):
         label = tensordict.get(self.label_key)
         last = self.camera_state(tensordict, self.state_key, label, self.init_key)  # a new episode has seen nothing
         kept = (tensordict.get(self.prob_key) > self.keep_threshold).to(label.dtype)
-        label = torch.where(last.to(label.device) > 0.5, kept, label)
+        label = torch.where(last > 0.5, kept, label)
         tensordict.set(self.label_key, label)
         return tensordict.set(self.state_key, label.to(torch.float32))
 
