@@ -11,6 +11,7 @@ from pamc_torchrl.modules.switchers import (
     ConsensusGate,
     CropSwitcher,
     EnsembleSwitcher,
+    ExposedSwitcher,
     FalseSeeingSwitcher,
     GroundTruthSwitcher,
     HysteresisGate,
@@ -33,7 +34,7 @@ __all__ = [
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher",
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "EnsembleSwitcher", "switcher_from_config",
-    "SwitcherGate", "HysteresisGate", "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate",
+    "ExposedSwitcher", "SwitcherGate", "HysteresisGate", "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate",
     "consensus_disagreement_deg",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]

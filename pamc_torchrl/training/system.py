@@ -10,6 +10,7 @@ to the file's folder::
       members: []                         # or two or more switcher files, combined by `combine` (file: null)
       combine: null                       # min | mean | max (EnsembleSwitcher), with members only
       threshold: null                     # "visible" above this probability; null: the file's own
+      exposure: null                      # {target_mean: 160, max_gain: 4}: ExposedSwitcher (reads dim views brightened)
     gates:                                # after the switcher, in this order; null: off
       hysteresis: null                    # {keep_threshold: 0.3}: HysteresisGate (a seeing camera stays seeing above it)
       still_view: {max_changed_share: 0.0, lags: [1, 2, 3, 4, 5, 6, 7, 8], delta: 8.0}   # StillViewGate
@@ -41,7 +42,7 @@ import torch
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, SEARCH_AMPLITUDE_DEG, SEARCH_PERIOD_STEPS
-from pamc_torchrl.modules.switchers import StillViewGate
+from pamc_torchrl.modules.switchers import ExposedSwitcher, StillViewGate
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController
 from pamc_torchrl.modules.switchers import ENSEMBLE_REDUCTIONS, CropSwitcher, EnsembleSwitcher, LearnedSwitcher, MaskSwitcher
@@ -52,8 +53,9 @@ from pamc_torchrl.training.checkpoint import load_pose_controller, load_switcher
 from pamc_torchrl.validation import InputError
 
 __all__ = [
-    "SYSTEM_FILE", "OWN_SWITCHER", "SYSTEM_VARIANTS", "SystemFileError", "SwitcherSpec", "StillViewGateSpec",
-    "HysteresisGateSpec", "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec", "SystemSpec", "SystemParts",
+    "SYSTEM_FILE", "OWN_SWITCHER", "SYSTEM_VARIANTS", "SystemFileError", "ExposureSpec", "SwitcherSpec",
+    "StillViewGateSpec", "HysteresisGateSpec", "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec",
+    "SystemSpec", "SystemParts",
     "load_system_spec", "load_system_parts", "policy_settings", "compose_system", "check_env", "load_system",
 ]
 
@@ -76,6 +78,24 @@ class SystemFileError(InputError, ValueError):
 
 
 @dataclass(frozen=True)
+class ExposureSpec:
+    """:class:`~pamc_torchrl.modules.switchers.ExposedSwitcher`'s settings: the switcher reads each view brightened so
+    that its mean luminance reaches ``target_mean`` (a brighter view is left as it is), by at most ``max_gain``.
+
+    Attributes:
+        target_mean: the mean luminance (of 255) a darker view is brought to, in ``(0, 255]``.
+        max_gain: the largest gain, >= 1.
+    """
+
+    target_mean: float = 160.0
+    max_gain: float = 4.0
+
+    def __post_init__(self) -> None:
+        _check_number("switcher.exposure.target_mean", self.target_mean, 0.0, 255.0, left_open=True)
+        _check_number("switcher.exposure.max_gain", self.max_gain, 1.0, None)
+
+
+@dataclass(frozen=True)
 class SwitcherSpec:
     """The switcher of a system.
 
@@ -86,12 +106,14 @@ class SwitcherSpec:
             :class:`~pamc_torchrl.modules.switchers.EnsembleSwitcher`; empty with ``file``.
         combine: one of :data:`~pamc_torchrl.modules.switchers.ENSEMBLE_REDUCTIONS` (``members`` only).
         threshold: the probability above which it says "visible" (``None``: the one stored in its file).
+        exposure: :class:`ExposureSpec`: the switcher reads dim views brightened (``None``: the views as rendered).
     """
 
     file: str | None = OWN_SWITCHER
     members: tuple[str, ...] = ()
     combine: str | None = None
     threshold: float | None = None
+    exposure: ExposureSpec | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.members, (str, bytes)) or not hasattr(self.members, "__iter__"):
@@ -118,12 +140,17 @@ class SwitcherSpec:
                                   "switcher.members (a file already holds its own combination)")
         if self.threshold is not None:
             _check_number("switcher.threshold", self.threshold, 0.0, 1.0, open_interval=True)
+        if self.exposure is not None and not isinstance(self.exposure, (ExposureSpec, dict)):  # a dict: read next
+            raise SystemFileError(f"switcher.exposure={self.exposure!r} is not allowed: expected a mapping with the "
+                                  "fields target_mean, max_gain, or null")
 
     def describe(self) -> str:
         """One line: which switcher it is."""
-        if self.members:
-            return f"{self.combine} of {', '.join(self.members)}"
-        return "the vision file's own" if self.file == OWN_SWITCHER else self.file
+        which = (f"{self.combine} of {', '.join(self.members)}" if self.members
+                 else "the vision file's own" if self.file == OWN_SWITCHER else self.file)
+        if self.exposure is not None:
+            which += f", exposed to mean {self.exposure.target_mean:g} (gain <= {self.exposure.max_gain:g})"
+        return which
 
 
 @dataclass(frozen=True)
@@ -306,7 +333,8 @@ class SystemSpec:
     def switcher_description(self) -> str:
         """Which switcher runs: its file, its members' combination, or ``"<vision file>'s own"``."""
         own = self.switcher.file == OWN_SWITCHER and not self.switcher.members
-        return f"{self.vision}'s own" if own else self.switcher.describe()
+        which = self.switcher.describe()
+        return f"{self.vision}'s own{which.removeprefix(SwitcherSpec().describe())}" if own else which
 
     def describe(self) -> str:
         """One line naming the parts (for tables and recordings)."""
@@ -390,6 +418,8 @@ def load_system_spec(path: str | os.PathLike) -> SystemSpec:
             raise SystemFileError(f"{source}: {name} is missing: name the {name} file (relative to {path.parent})")
     data = dict(data)
     switcher = _section(SwitcherSpec, data.get("switcher") or {}, "switcher", source)
+    if switcher.exposure is not None:
+        switcher = replace(switcher, exposure=_section(ExposureSpec, switcher.exposure, "switcher.exposure", source))
     gates_data = data.get("gates") or {}
     gates = _section(GatesSpec, gates_data, "gates", source)
     kinds = {"hysteresis": HysteresisGateSpec, "still_view": StillViewGateSpec, "onset": OnsetGateSpec,
@@ -486,6 +516,8 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
                                     vision_checkpoint=vision_path)
     if s.threshold is not None:
         switcher.threshold = float(s.threshold)
+    if s.exposure is not None:
+        switcher = ExposedSwitcher(switcher, target_mean=s.exposure.target_mean, max_gain=s.exposure.max_gain).eval()
     pose = None
     if with_pose:
         pose, _ = load_pose_controller(_existing(spec, "pose", spec.pose), map_location=device)

@@ -92,6 +92,13 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
      r"gates.hysteresis.keep_threshold=1 is not allowed: expected a number in \(0, 1\)"),
     ("vision: v.pt\npose: p.pt\ngates: {hysteresis: {threshold: 0.3}}\n",
      r"gates.hysteresis.threshold is not a field .* allowed: keep_threshold"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {exposure: {target_mean: 0}}\n",
+     r"switcher.exposure.target_mean=0 is not allowed: expected a number in \(0, 255\]"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {exposure: {target_mean: 160, max_gain: 0.5}}\n",
+     r"switcher.exposure.max_gain=0.5 is not allowed: expected a number >= 1"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {exposure: {gain: 2}}\n",
+     r"switcher.exposure.gain is not a field .* allowed: target_mean, max_gain"),
+    ("vision: v.pt\npose: p.pt\nswitcher: {exposure: 2}\n", r"switcher.exposure=2 is not allowed: expected a mapping"),
     ("vision: v.pt\npose: p.pt\ngates: {consensus: {threshold_deg: 0}}\n",
      r"gates.consensus.threshold_deg=0 is not allowed: expected a number > 0"),
     ("vision: v.pt\npose: p.pt\ngates: {motion: null}\n", r"gates.motion is not a field"),
@@ -175,6 +182,27 @@ def test_a_hysteresis_gate_runs_first_on_the_files_switcher(tmp_path):
     gate = policy.switcher
     assert isinstance(gate, StillViewGate) and isinstance(gate.switcher, HysteresisGate)
     assert gate.switcher.keep_threshold == 0.25 and gate.switcher.switcher.threshold == gate.threshold
+
+
+def test_an_exposed_switcher_is_the_files_switcher_reading_brightened_views(tmp_path):
+    """switcher.exposure wraps the file's switcher (inside the gates); its threshold is the file's."""
+    from pamc_torchrl.envs import PoseTrackingEnv
+    from pamc_torchrl.modules import ExposedSwitcher, StillViewGate
+    from pamc_torchrl.training.system import compose_system
+
+    text = SHIPPED_TEXT.replace("threshold: null", "threshold: 0.4\n  exposure: {target_mean: 150, max_gain: 3}", 1)
+    path = tmp_path / "system.yaml"
+    path.write_text(text.replace("vision: vision_controller.pt", f"vision: {VISION}")
+                    .replace("pose: pose_controller.pt", f"pose: {POSE}")
+                    .replace("file: switcher.pt", f"file: {CHECKPOINTS / 'switcher.pt'}"))
+    spec = load_system_spec(path)
+    assert "exposed to mean 150 (gain <= 3)" in spec.describe()
+    assert spec.to_dict()["switcher"]["exposure"] == {"target_mean": 150, "max_gain": 3}
+    policy = compose_system(spec, PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0),
+                            load_system_parts(spec))
+    gate = policy.switcher
+    assert isinstance(gate, StillViewGate) and isinstance(gate.switcher, ExposedSwitcher)
+    assert gate.switcher.target_mean == 150 and gate.switcher.max_gain == 3 and gate.threshold == 0.4
 
 
 def test_a_spec_in_python_and_its_dict():

@@ -21,6 +21,7 @@ class                      file        reads                                    
 ``MaskSwitcher``           learned     ``pixels``                                     ``switch_logit/prob/label``           per-cell BCE on ``gt_mask`` + BCE on ``gt_visible``
                                                                                                                             + log pixel count (``MaskSwitcherLoss``)
 ``EnsembleSwitcher``       combine     what its members read                          ``switch_logit/prob/label``           its members, each on its own; the ``reduce`` rule is fixed
+``ExposedSwitcher``        exposure    what its switcher reads (images brightened)    its switcher's outputs                its switcher; ``target_mean``, ``max_gain`` chosen on validation
 ``HysteresisGate``         gates       its switcher's inputs, ``is_init``,            its switcher's outputs,               no: ``keep_threshold`` chosen on validation
                                        ``last_seeing``                                ``last_seeing``
 ``StillViewGate``          gates       its switcher's inputs, ``pixels``,             its switcher's outputs,               no: ``max_changed_share``, ``lags`` chosen on validation
@@ -34,6 +35,7 @@ class                      file        reads                                    
 * :mod:`~pamc_torchrl.modules.switchers.learned`: learned switchers, one per input;
 * :mod:`~pamc_torchrl.modules.switchers.combine`: ensembles, and :func:`switcher_from_config` (a checkpoint's
   ``switcher_config`` to a module);
+* :mod:`~pamc_torchrl.modules.switchers.exposure`: a switcher that reads dim views brightened (a camera's auto gain);
 * :mod:`~pamc_torchrl.modules.switchers.gates`: the gates and their base :class:`SwitcherGate`.
 
 The shipped system (``checkpoints/system.yaml``) is an ``EnsembleSwitcher`` of ``MaskSwitcher`` members
@@ -41,6 +43,7 @@ The shipped system (``checkpoints/system.yaml``) is an ``EnsembleSwitcher`` of `
 """
 
 from pamc_torchrl.modules.switchers.combine import ENSEMBLE_REDUCTIONS, EnsembleSwitcher, switcher_from_config
+from pamc_torchrl.modules.switchers.exposure import EXPOSED_IMAGE_KEYS, ExposedSwitcher, auto_exposure
 from pamc_torchrl.modules.switchers.gates import (
     STILL_VIEW_LAGS,
     ConsensusGate,
@@ -66,6 +69,7 @@ __all__ = [
     "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher", "SWITCH_MODES",
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "SWITCH_PROB_THRESHOLD", "FRACTION_LINE", "fraction_target",
     "EnsembleSwitcher", "ENSEMBLE_REDUCTIONS", "switcher_from_config",
+    "ExposedSwitcher", "EXPOSED_IMAGE_KEYS", "auto_exposure",
     "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "HysteresisGate", "OnsetGate",
     "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers",
 ]

@@ -27,6 +27,7 @@ def _builders() -> dict[str, object]:
         "CropSwitcher": lambda: switchers.CropSwitcher(feature_size=8),
         "MaskSwitcher": lambda: switchers.MaskSwitcher(image_size=(8, 8)),
         "EnsembleSwitcher": lambda: switchers.EnsembleSwitcher([learned, switchers.MaskSwitcher(image_size=(8, 8))]),
+        "ExposedSwitcher": lambda: switchers.ExposedSwitcher(switchers.MaskSwitcher(image_size=(8, 8))),
         "StillViewGate": lambda: switchers.StillViewGate(learned, N, (8, 8)),
         "OnsetGate": lambda: switchers.OnsetGate(learned, N),
         "HysteresisGate": lambda: switchers.HysteresisGate(learned, N),
