@@ -141,7 +141,7 @@ def system_spec(cfg: DemoConfig) -> SystemSpec | None:
         return None
     switcher = spec.switcher
     if cfg.switcher_checkpoint is not None:
-        switcher = SwitcherSpec(file=cfg.switcher_checkpoint)
+        switcher = SwitcherSpec(file=cfg.switcher_checkpoint, exposure=spec.switcher.exposure)
     return replace(spec, vision=cfg.vision_checkpoint or spec.vision, pose=cfg.pose_checkpoint or spec.pose,
                    switcher=switcher)
 

@@ -492,7 +492,8 @@ class EvaluateConfig:
         ``sv_p`` evaluate: ``system``'s file with this config's overrides.
 
         ``vision_checkpoint`` replaces the vision file (and, unless ``switcher_checkpoint`` is set, the switcher by
-        that file's own); ``switcher_checkpoint`` (a file or ``own``) and ``switcher_threshold`` the switcher;
+        that file's own); ``switcher_checkpoint`` (a file or ``own``) and ``switcher_threshold`` the switcher (the
+        file's ``switcher.exposure`` is kept: it is how the system feeds a switcher, not part of one);
         ``checkpoint`` the pose controller; ``pose_memory=false`` turns the memory off, ``true`` or a ``memory_*``
         setting on; ``still_view=false`` the still-view gate off, ``true`` or a ``still_view_*`` setting on;
         ``onset_steps`` and ``consensus_deg`` turn those gates on. An ablation (``mv`` / ``sv_p``) is its own file
@@ -514,9 +515,10 @@ class EvaluateConfig:
             switcher = SwitcherSpec(file=OWN_SWITCHER)
             spec = replace(spec, gates=GatesSpec(), memory=None)
         elif self.vision_checkpoint is not None and Path(self.vision_checkpoint).resolve() != Path(vision).resolve():
-            vision, switcher = self.vision_checkpoint, SwitcherSpec(file=OWN_SWITCHER)  # another vision: its own
+            vision = self.vision_checkpoint  # another vision: its own switcher, still exposed as the file says
+            switcher = SwitcherSpec(file=OWN_SWITCHER, exposure=spec.switcher.exposure)
         if self.switcher_checkpoint is not None:
-            switcher = SwitcherSpec(file=self.switcher_checkpoint)
+            switcher = SwitcherSpec(file=self.switcher_checkpoint, exposure=spec.switcher.exposure)
         if self.switcher_threshold is not None:
             switcher = replace(switcher, threshold=self.switcher_threshold)
         memory = spec.memory

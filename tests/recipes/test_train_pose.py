@@ -85,6 +85,19 @@ def test_evaluate_still_view_gate_is_the_system_files_and_for_ours_only():
             evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", f"still_view_lags={bad}"]))
 
 
+def test_evaluate_switcher_overrides_keep_the_system_files_exposure():
+    from pamc_torchrl.training.system import ExposureSpec
+
+    system = REPO / "docs" / "runs" / "exposure" / "systems" / "gain120x8.yaml"
+    exposure = ExposureSpec(target_mean=120, max_gain=8)
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", f"system={system}"])
+                           ).system_spec().switcher.exposure == exposure
+    for override in ("switcher_checkpoint=own", "vision_checkpoint=checkpoints/ablation_mv.pt"):
+        spec = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", f"system={system}", override])
+                               ).system_spec()
+        assert spec.switcher.file == "own" and spec.switcher.exposure == exposure
+
+
 def test_evaluate_memory_start_at_aim_needs_the_memory():
     assert evaluate_config(_compose("evaluate", [])).memory_start_at_aim is None
     cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_start_at_aim=true"]))
