@@ -2,13 +2,16 @@
 # `load_system("checkpoints/system.yaml", env)` builds it; recipes/evaluate.py policy=ours, make demo and make table
 # run this file (evaluate.py system=YOUR_FILE runs yours). Schema: pamc_torchrl/training/system.py.
 # Paths are relative to this file's folder. Each weight's command, budget and choice: its own .yaml beside it.
-description: "release 0.11's system (0.10's parts; a world lost past the memory's horizon is searched: its cameras zoom out on the last estimate; docs/runs/search_sweep)"
+description: "release 0.12's system (0.11's parts and search; the switcher reads dim views brightened toward a mean of 120, an auto gain; docs/runs/exposure)"
 vision: vision_controller.pt        # the vision controller (head=own) and the switcher it was trained with
 pose: pose_controller.pt            # the phase-1 pose controller, frozen
 switcher:
   # EnsembleSwitcher(reduce=min) of two MaskSwitchers (member 0: members/mask_switcher.pt; switcher.yaml)
   file: switcher.pt                 # or `own`: the vision file's switcher; or members: [a.pt, b.pt] with combine: min
   threshold: null                   # null: the threshold stored in the file
+  exposure:                         # ExposedSwitcher: the switcher reads each view brightened to this mean luminance (since 0.12)
+    target_mean: 120                # views brighter than this are read as rendered (docs/runs/exposure/README.md)
+    max_gain: 8                     # the darkest views gain at most 8x
 gates:                              # after the switcher, in this order; null: off
   still_view:                       # StillViewGate: a camera whose view is one of its last 8 is blind (since release 0.5)
     max_changed_share: 0.0          # still: no pixel changed (docs/runs/families/temporal/README.md)
