@@ -61,7 +61,8 @@ def test_demo_default_system(tmp_path, capsys):
     assert "system: " in printed and "Mean Error (deg)" in printed and f"rerun {out / 'demo_garden.rrd'}" in printed
     assert result["system"] == demo.resolve_system(demo.DemoConfig())
     if result["system"] == "full":  # checkpoints/system.yaml's parts
-        assert "switcher (checkpoints/switcher.pt) with StillViewGate" in result["system_description"]
+        assert ("switcher (checkpoints/switcher.pt, exposed to mean 120 (gain <= 8)) with StillViewGate"
+                in result["system_description"])
         assert "with LastSeenMemory" in result["system_description"]
 
 

@@ -16,8 +16,9 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.systems import freeze, make_phase2_policy
 from pamc_torchrl.training.checkpoint import load_pose_controller, load_switcher, load_vision_system
 from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
-from pamc_torchrl.training.system import (GatesSpec, MemorySpec, StillViewGateSpec, SwitcherSpec, SystemFileError,
-                                          load_system_parts)
+from pamc_torchrl.modules import ExposedSwitcher
+from pamc_torchrl.training.system import (ExposureSpec, GatesSpec, MemorySpec, StillViewGateSpec, SwitcherSpec,
+                                          SystemFileError, load_system_parts)
 
 REPO = Path(__file__).resolve().parents[2]
 SYSTEM = REPO / "checkpoints" / "system.yaml"
@@ -38,12 +39,15 @@ def test_the_shipped_file_names_the_shipped_parts():
     spec = load_system_spec(SYSTEM)
     assert spec.vision == str(CHECKPOINTS / "vision_controller.pt")
     assert spec.pose == str(CHECKPOINTS / "pose_controller.pt")
-    assert spec.switcher == SwitcherSpec(file=str(CHECKPOINTS / "switcher.pt"))
+    assert spec.switcher == SwitcherSpec(file=str(CHECKPOINTS / "switcher.pt"),
+                                         exposure=ExposureSpec(target_mean=120, max_gain=8))
     assert spec.gates == GatesSpec(still_view=StillViewGateSpec(0.0, (1, 2, 3, 4, 5, 6, 7, 8), 8.0))
     assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0)
     parts = load_system_parts(spec)
-    assert type(parts.switcher).__name__ == "EnsembleSwitcher" and parts.switcher.reduce == "min"
-    assert [type(m).__name__ for m in parts.switcher.members] == ["MaskSwitcher"] * 2
+    exposed = parts.switcher
+    assert type(exposed).__name__ == "ExposedSwitcher" and (exposed.target_mean, exposed.max_gain) == (120, 8)
+    assert type(exposed.switcher).__name__ == "EnsembleSwitcher" and exposed.switcher.reduce == "min"
+    assert [type(m).__name__ for m in exposed.switcher.members] == ["MaskSwitcher"] * 2
     assert parts.env_kwargs == {"resolution": (80, 80), "shader": "minimal", "shadows": False}
 
 
@@ -52,6 +56,7 @@ def test_load_system_is_the_composition_the_file_describes():
     """The shipped file's policy against the parts loaded by hand and composed as the file says."""
     vision, _, _ = load_vision_system(CHECKPOINTS / "vision_controller.pt", head="own")
     switcher, _ = load_switcher(CHECKPOINTS / "switcher.pt", vision_checkpoint=CHECKPOINTS / "vision_controller.pt")
+    switcher = ExposedSwitcher(switcher, target_mean=120.0, max_gain=8.0)
     pose, _ = load_pose_controller(CHECKPOINTS / "pose_controller.pt")
     freeze(pose)
     by_hand_env = _env()
@@ -163,18 +168,27 @@ def test_members_are_combined_and_an_ensemble_is_not_a_member(tmp_path):
         load_system_parts(load_system_spec(path))
 
 
+def _shipped_copy(tmp_path: Path, *edits: tuple[str, str]) -> Path:
+    """checkpoints/system.yaml with each ``(old, new)`` edit made once (each must be there), its files by absolute
+    path, written to ``tmp_path``."""
+    text = SHIPPED_TEXT
+    for old, new in edits:
+        assert old in text, f"{old!r} is not in checkpoints/system.yaml"
+        text = text.replace(old, new, 1)
+    path = tmp_path / "system.yaml"
+    path.write_text(text.replace("vision: vision_controller.pt", f"vision: {VISION}")
+                    .replace("pose: pose_controller.pt", f"pose: {POSE}")
+                    .replace("file: switcher.pt", f"file: {CHECKPOINTS / 'switcher.pt'}"))
+    return path
+
+
 def test_a_hysteresis_gate_runs_first_on_the_files_switcher(tmp_path):
     """gates.hysteresis wraps the switcher itself; the still-view gate acts on its labels."""
     from pamc_torchrl.envs import PoseTrackingEnv
     from pamc_torchrl.modules import HysteresisGate, StillViewGate
     from pamc_torchrl.training.system import compose_system, policy_settings
 
-    text = SHIPPED_TEXT.replace("gates:", "gates:\n  hysteresis: {keep_threshold: 0.25}", 1)
-    path = tmp_path / "system.yaml"
-    path.write_text(text.replace("vision: vision_controller.pt", f"vision: {VISION}")
-                    .replace("pose: pose_controller.pt", f"pose: {POSE}")
-                    .replace("file: switcher.pt", f"file: {CHECKPOINTS / 'switcher.pt'}"))
-    spec = load_system_spec(path)
+    spec = load_system_spec(_shipped_copy(tmp_path, ("gates:", "gates:\n  hysteresis: {keep_threshold: 0.25}")))
     assert policy_settings(spec)["hysteresis_threshold"] == 0.25
     assert "HysteresisGate + StillViewGate" in spec.describe()
     policy = compose_system(spec, PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0),
@@ -190,12 +204,8 @@ def test_an_exposed_switcher_is_the_files_switcher_reading_brightened_views(tmp_
     from pamc_torchrl.modules import ExposedSwitcher, StillViewGate
     from pamc_torchrl.training.system import compose_system
 
-    text = SHIPPED_TEXT.replace("threshold: null", "threshold: 0.4\n  exposure: {target_mean: 150, max_gain: 3}", 1)
-    path = tmp_path / "system.yaml"
-    path.write_text(text.replace("vision: vision_controller.pt", f"vision: {VISION}")
-                    .replace("pose: pose_controller.pt", f"pose: {POSE}")
-                    .replace("file: switcher.pt", f"file: {CHECKPOINTS / 'switcher.pt'}"))
-    spec = load_system_spec(path)
+    spec = load_system_spec(_shipped_copy(tmp_path, ("threshold: null", "threshold: 0.4"),
+                                          ("target_mean: 120", "target_mean: 150"), ("max_gain: 8", "max_gain: 3")))
     assert "exposed to mean 150 (gain <= 3)" in spec.describe()
     assert spec.to_dict()["switcher"]["exposure"] == {"target_mean": 150, "max_gain": 3}
     policy = compose_system(spec, PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0),

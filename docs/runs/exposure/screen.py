@@ -1,6 +1,6 @@
 """The exposure study's open-loop screen: the shipped switcher's recall and specificity on raw and exposed views.
 
-Rolls release 0.11 (``checkpoints/system.yaml``) on SAPIEN for each ``scenario:seed`` (4 worlds x 300 steps, 4
+Rolls release 0.11 (``checkpoints/system.yaml`` without its ``switcher.exposure``) on SAPIEN for each ``scenario:seed`` (4 worlds x 300 steps, 4
 cameras, 80x80), keeps every camera-step's view and ground-truth visibility (cached in ``--cache``), then scores the
 shipped switcher on the views as rendered and through :func:`~pamc_torchrl.modules.switchers.auto_exposure` at each
 ``--targets`` mean (``--max-gain``). Prints one line per set and the means; writes ``--output`` (JSON).
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -27,13 +28,19 @@ from pamc_torchrl.modules.switchers import auto_exposure
 from pamc_torchrl.training.system import SYSTEM_FILE, load_system_parts, load_system_spec
 
 
+def release_0_11():
+    """Release 0.11's system: the system file with the switcher reading the views as rendered."""
+    spec = load_system_spec(SYSTEM_FILE)
+    return replace(spec, switcher=replace(spec.switcher, exposure=None))
+
+
 def collect(scenario: str, seed: int, cache: Path, worlds: int = 4, steps: int = 300) -> dict[str, np.ndarray]:
     """Views and visibility of release 0.11's rollout on ``worlds`` worlds of ``scenario`` (cached)."""
     path = cache / f"{scenario}_{seed}.npz"
     if not path.exists():
         base = SapienTrackingEnv(scenario, num_envs=worlds, num_cameras=4, resolution=(80, 80), seed=seed,
                                  max_steps=500, early_termination=False)
-        policy = load_system(SYSTEM_FILE, base)
+        policy = load_system(release_0_11(), base)
         with torch.no_grad(), set_interaction_type(InteractionType.DETERMINISTIC):
             td = make_tracking_env(base, policy).rollout(steps, policy, break_when_any_done=False)
         base.close()
@@ -63,7 +70,7 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=None)
     args = parser.parse_args()
     torch.set_num_threads(2)  # one thread is several times slower here (its time goes to the kernel)
-    parts = load_system_parts(load_system_spec(SYSTEM_FILE), with_pose=False)
+    parts = load_system_parts(release_0_11(), with_pose=False)
     threshold = parts.switcher.threshold
     variants = ["raw"] + [f"{t:g}" for t in args.targets]
     results: dict[str, dict[str, dict[str, float]]] = {}
