@@ -84,14 +84,15 @@ def test_ours_evaluates_the_system_files_switcher_unless_told_otherwise(tmp_path
     from pamc_torchrl.training.system import SystemFileError
 
     spec = EvaluateConfig(policy="ours").system_spec()
-    assert spec.switcher.file == "checkpoints/switcher.pt" and spec.switcher_description() == spec.switcher.file
+    exposed = ", exposed to mean 120 (gain <= 8)"  # the system file's switcher.exposure, kept by every override
+    assert spec.switcher.file == "checkpoints/switcher.pt" and spec.switcher_description() == spec.switcher.file + exposed
     assert EvaluateConfig(policy="ours", switcher_checkpoint="own").system_spec().switcher.file == "own"
     assert EvaluateConfig(policy="ours", switcher_checkpoint="x.pt").system_spec().switcher.file == "x.pt"
     threshold = EvaluateConfig(policy="ours", switcher_threshold=0.7).system_spec().switcher
     assert threshold.file == "checkpoints/switcher.pt" and threshold.threshold == 0.7
     # another vision controller: its own switcher (unless one is named), the file's gates and memory
     mine = EvaluateConfig(policy="ours", vision_checkpoint="mine.pt").system_spec()
-    assert (mine.vision, mine.switcher.file, mine.switcher_description()) == ("mine.pt", "own", "mine.pt's own")
+    assert (mine.vision, mine.switcher.file, mine.switcher_description()) == ("mine.pt", "own", "mine.pt's own" + exposed)
     assert mine.gates == spec.gates and mine.memory == spec.memory
     assert EvaluateConfig(policy="ours", vision_checkpoint="checkpoints/vision_controller.pt").system_spec() == spec
     assert EvaluateConfig(policy="ours", checkpoint="p.pt").system_spec().pose == "p.pt"
