@@ -20,7 +20,7 @@ from tensordict.nn import TensorDictModuleBase
 from tensordict.utils import NestedKey
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.switchers.learned import SWITCH_PROB_THRESHOLD
+from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
 
 __all__ = ["EXPOSED_IMAGE_KEYS", "ExposedSwitcher", "auto_exposure"]
 
@@ -55,7 +55,7 @@ def auto_exposure(images: torch.Tensor, target_mean: float, max_gain: float) -> 
     return (x * gain).round_().clamp_(0, 255).to(torch.uint8)
 
 
-class ExposedSwitcher(TensorDictModuleBase):
+class ExposedSwitcher(SwitcherGate):
     """Switcher wrapper: the wrapped switcher reads its images through :func:`auto_exposure`.
 
     Args:
@@ -67,12 +67,13 @@ class ExposedSwitcher(TensorDictModuleBase):
         image_keys: the keys exposed, where the switcher reads them.
 
     The TensorDict's images are replaced only while the switcher runs, then put back: what the module writes are the
-    switcher's own outputs. Its ``threshold`` and ``crop_zoom`` are the switcher's (setting ``threshold`` sets it).
+    switcher's own outputs. Its ``threshold`` and ``crop_zoom`` are the switcher's (:class:`SwitcherGate`'s
+    pass-through; here setting ``threshold`` sets the switcher's too).
     """
 
     def __init__(self, switcher: TensorDictModuleBase, target_mean: float = 160.0, max_gain: float = 4.0,
                  image_keys: Sequence[NestedKey] = EXPOSED_IMAGE_KEYS) -> None:
-        super().__init__()
+        super().__init__(switcher)
         if isinstance(target_mean, bool) or not isinstance(target_mean, (int, float)) or not 0 < target_mean <= 255:
             raise ValueError(f"target_mean={target_mean!r} must be a number in (0, 255] (a mean luminance of 255)")
         if isinstance(max_gain, bool) or not isinstance(max_gain, (int, float)) or not 1 <= max_gain < float("inf"):
@@ -81,26 +82,15 @@ class ExposedSwitcher(TensorDictModuleBase):
         if not exposed:
             raise ValueError(f"{type(switcher).__name__} reads {switcher.in_keys}, none of the image keys "
                              f"{list(image_keys)}: nothing to expose")
-        self.switcher = switcher
         self.target_mean = float(target_mean)
         self.max_gain = float(max_gain)
         self.exposed_keys = exposed
         self.in_keys = list(switcher.in_keys)
         self.out_keys = list(switcher.out_keys)
 
-    @property
-    def threshold(self) -> float:
-        """The wrapped switcher's probability threshold."""
-        return getattr(self.switcher, "threshold", SWITCH_PROB_THRESHOLD)
-
-    @threshold.setter
+    @SwitcherGate.threshold.setter
     def threshold(self, value: float) -> None:
         self.switcher.threshold = value
-
-    @property
-    def crop_zoom(self) -> float | None:
-        """The wrapped switcher's crop zoom (``None``: it reads no crop)."""
-        return getattr(self.switcher, "crop_zoom", None)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         raw = {k: tensordict.get(k) for k in self.exposed_keys}

@@ -16,14 +16,16 @@ from pamc_torchrl.modules.switchers.learned import SWITCH_PROB_THRESHOLD
 __all__ = ["SwitcherGate"]
 
 class SwitcherGate(TensorDictModuleBase):
-    """Base of the modules placed after a switcher that rewrite some of its labels (all but
-    :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate` only take "seeing" labels away).
+    """Base of the modules that wrap a switcher: the gates, placed after it, that rewrite some of its labels (all but
+    :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate` only take "seeing" labels away), and
+    :class:`~pamc_torchrl.modules.switchers.ExposedSwitcher`, which changes the images it reads.
 
     It holds the wrapped ``switcher`` and ``label_key`` (which the switcher must write) and passes the
     switcher's ``threshold`` and ``crop_zoom`` through, so that the evaluation code reads them as from
     the switcher itself. Subclasses: :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate`,
     :class:`~pamc_torchrl.modules.switchers.gates.ConsensusGate`,
-    :class:`~pamc_torchrl.modules.switchers.gates.StillViewGate`, :class:`~pamc_torchrl.modules.switchers.gates.OnsetGate`.
+    :class:`~pamc_torchrl.modules.switchers.gates.StillViewGate`, :class:`~pamc_torchrl.modules.switchers.gates.OnsetGate`,
+    :class:`~pamc_torchrl.modules.switchers.ExposedSwitcher`.
     """
 
     def __init__(self, switcher: TensorDictModuleBase, label_key=keys.SWITCH_LABEL) -> None:
