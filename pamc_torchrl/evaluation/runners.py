@@ -148,6 +148,8 @@ def evaluate_vision_system(
     onset_steps: int | None = None,
     still_view_delta: float | None = None,
     hysteresis_threshold: float | None = None,
+    reacquire_threshold: float | None = None,
+    reacquire_after_steps: int = 3,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -182,6 +184,9 @@ def evaluate_vision_system(
         hysteresis_threshold: ``ours``: a camera seeing at the last step stays seeing while the switcher's
             probability is above this (:class:`~pamc_torchrl.modules.switchers.HysteresisGate`, before the other
             gates); ``None``: off.
+        reacquire_threshold, reacquire_after_steps: ``ours``: a camera of a world unseen for that many steps is
+            seeing above this probability (:class:`~pamc_torchrl.modules.switchers.ReacquireGate`, after the
+            hysteresis gate; needs ``pose_memory``); ``None``: off.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -202,7 +207,8 @@ def evaluate_vision_system(
     base = make_base_env("sapien", scenario, num_envs=episodes, num_cameras=num_cameras, max_steps=max_steps,
                          seed=seed, device=device, **dict(env_kwargs or {}))
     for name, value in (("consensus_deg", consensus_deg), ("still_view_share", still_view_share),
-                        ("onset_steps", onset_steps), ("hysteresis_threshold", hysteresis_threshold)):
+                        ("onset_steps", onset_steps), ("hysteresis_threshold", hysteresis_threshold),
+                        ("reacquire_threshold", reacquire_threshold)):
         if value is not None and policy_name != "ours":
             raise ValueError(f"{name}={value} relabels the learned switcher's answers: policy='ours' "
                              f"only, got policy={policy_name!r}")
@@ -213,7 +219,9 @@ def evaluate_vision_system(
                                     consensus_deg=consensus_deg, still_view_share=still_view_share,
                                     num_cameras=num_cameras, memory_start_at_aim=memory_start_at_aim,
                                     memory_after_horizon=memory_after_horizon, onset_steps=onset_steps,
-                                    memory_search=memory_search, hysteresis_threshold=hysteresis_threshold, **gate)
+                                    memory_search=memory_search, hysteresis_threshold=hysteresis_threshold,
+                                    reacquire_threshold=reacquire_threshold,
+                                    reacquire_after_steps=reacquire_after_steps, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,

@@ -19,6 +19,7 @@ from pamc_torchrl.modules.switchers import (
     MaskSwitcher,
     OnsetGate,
     RandomSwitcher,
+    ReacquireGate,
     StillViewGate,
     SwitcherGate,
     changed_share,
@@ -34,7 +35,8 @@ __all__ = [
     "PoseController", "PoseControllerConfig", "PoseNet", "make_pose_actor", "pose_features",
     "RandomSwitcher", "GroundTruthSwitcher", "FalseSeeingSwitcher",
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "EnsembleSwitcher", "switcher_from_config",
-    "ExposedSwitcher", "SwitcherGate", "HysteresisGate", "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate",
+    "ExposedSwitcher", "SwitcherGate", "HysteresisGate", "ReacquireGate",
+    "StillViewGate", "changed_share", "OnsetGate", "ConsensusGate",
     "consensus_disagreement_deg",
     "VisionController", "VisionControllerConfig", "VisionNet", "make_vision_actor",
 ]

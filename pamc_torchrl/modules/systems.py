@@ -24,7 +24,7 @@ from tensordict.nn import TensorDictModuleBase
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.switchers import ConsensusGate
 from pamc_torchrl.modules.switchers import STILL_VIEW_LAGS, StillViewGate
-from pamc_torchrl.modules.switchers import HysteresisGate, OnsetGate
+from pamc_torchrl.modules.switchers import HysteresisGate, OnsetGate, ReacquireGate
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
@@ -165,7 +165,9 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        memory_after_horizon: str | None = None,
                        onset_steps: int | None = None, still_view_delta: float = 8.0,
                        memory_search: Mapping[str, float] | None = None,
-                       hysteresis_threshold: float | None = None) -> SwitchGatedPolicy:
+                       hysteresis_threshold: float | None = None,
+                       reacquire_threshold: float | None = None,
+                       reacquire_after_steps: int = 3) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -184,11 +186,15 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``hysteresis_threshold``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.HysteresisGate` with
     this ``keep_threshold`` (a camera that was seeing at the last step stays seeing while the switcher's probability
     is above it; needs ``num_cameras``).
-    The gates in this order: hysteresis, still view, onset, consensus.
+    ``reacquire_threshold``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.ReacquireGate` with this
+    ``lost_threshold`` (a camera of a world that the memory has counted unseen for ``reacquire_after_steps`` steps is
+    seeing above it; needs ``pose_memory``).
+    The gates in this order: hysteresis, reacquire, still view, onset, consensus.
 
     Raises:
         ValueError: ``vision`` is not the full system's vision controller (its ``config.head`` is an
-            ablation's, see :func:`check_full_system_head`), or a gate lacks ``num_cameras``.
+            ablation's, see :func:`check_full_system_head`), a gate lacks ``num_cameras``, or the reacquire gate
+            lacks ``pose_memory``.
     """
     check_full_system_head(vision, "make_phase2_policy")
     if hysteresis_threshold is not None:
@@ -196,6 +202,11 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
             raise ValueError(f"hysteresis_threshold={hysteresis_threshold} needs num_cameras (the env's cameras per "
                              "world)")
         switcher = HysteresisGate(switcher, num_cameras, keep_threshold=hysteresis_threshold)
+    if reacquire_threshold is not None:
+        if not pose_memory:
+            raise ValueError(f"reacquire_threshold={reacquire_threshold} needs pose_memory=True: the gate reads the "
+                             "memory's count of the steps without a seeing camera")
+        switcher = ReacquireGate(switcher, lost_threshold=reacquire_threshold, after_unseen_steps=reacquire_after_steps)
     if still_view_share is not None:
         if num_cameras is None:
             raise ValueError(f"still_view_share={still_view_share} needs num_cameras (the env's cameras per world)")

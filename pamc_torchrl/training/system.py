@@ -13,6 +13,7 @@ to the file's folder::
       exposure: null                      # {target_mean: 160, max_gain: 4}: ExposedSwitcher (reads dim views brightened)
     gates:                                # after the switcher, in this order; null: off
       hysteresis: null                    # {keep_threshold: 0.3}: HysteresisGate (a seeing camera stays seeing above it)
+      reacquire: null                     # {lost_threshold: 0.2, after_unseen_steps: 3}: ReacquireGate (needs memory)
       still_view: {max_changed_share: 0.0, lags: [1, 2, 3, 4, 5, 6, 7, 8], delta: 8.0}   # StillViewGate
       onset: null                         # {steps: 2}: OnsetGate
       consensus: null                     # {threshold_deg: 15.0}: ConsensusGate
@@ -54,7 +55,7 @@ from pamc_torchrl.validation import InputError
 
 __all__ = [
     "SYSTEM_FILE", "OWN_SWITCHER", "SYSTEM_VARIANTS", "SystemFileError", "ExposureSpec", "SwitcherSpec",
-    "StillViewGateSpec", "HysteresisGateSpec", "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec",
+    "StillViewGateSpec", "HysteresisGateSpec", "ReacquireGateSpec", "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec",
     "SystemSpec", "SystemParts",
     "load_system_spec", "load_system_parts", "policy_settings", "compose_system", "check_env", "load_system",
 ]
@@ -197,6 +198,27 @@ class HysteresisGateSpec:
 
 
 @dataclass(frozen=True)
+class ReacquireGateSpec:
+    """:class:`~pamc_torchrl.modules.switchers.ReacquireGate`'s settings (it needs the system's ``memory``).
+
+    Attributes:
+        lost_threshold: in a world the memory has counted unseen for ``after_unseen_steps`` steps, a camera is seeing
+            above this probability, in ``(0, 1)``.
+        after_unseen_steps: steps without a seeing camera after which a world is lost (an integer >= 1).
+    """
+
+    lost_threshold: float = 0.2
+    after_unseen_steps: int = 3
+
+    def __post_init__(self) -> None:
+        _check_number("gates.reacquire.lost_threshold", self.lost_threshold, 0.0, 1.0, open_interval=True)
+        steps = self.after_unseen_steps
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+            raise SystemFileError(f"gates.reacquire.after_unseen_steps={steps!r} is not allowed: expected an integer "
+                                  ">= 1 (steps without a seeing camera)")
+
+
+@dataclass(frozen=True)
 class OnsetGateSpec:
     """:class:`~pamc_torchrl.modules.switchers.OnsetGate`'s settings.
 
@@ -230,19 +252,22 @@ class GatesSpec:
     """The gates after the switcher, applied in this order (``None``: that gate is off).
 
     Attributes:
-        hysteresis: :class:`HysteresisGateSpec` (first: the one gate that adds "seeing" labels).
+        hysteresis: :class:`HysteresisGateSpec` (first: it adds "seeing" labels).
+        reacquire: :class:`ReacquireGateSpec` (second: it adds "seeing" labels too).
         still_view: :class:`StillViewGateSpec`.
         onset: :class:`OnsetGateSpec`.
         consensus: :class:`ConsensusGateSpec`.
     """
 
     hysteresis: HysteresisGateSpec | None = None
+    reacquire: ReacquireGateSpec | None = None
     still_view: StillViewGateSpec | None = None
     onset: OnsetGateSpec | None = None
     consensus: ConsensusGateSpec | None = None
 
     def __post_init__(self) -> None:
-        for name, kind in (("hysteresis", HysteresisGateSpec), ("still_view", StillViewGateSpec),
+        for name, kind in (("hysteresis", HysteresisGateSpec), ("reacquire", ReacquireGateSpec),
+                           ("still_view", StillViewGateSpec),
                            ("onset", OnsetGateSpec), ("consensus", ConsensusGateSpec)):
             value = getattr(self, name)
             if value is not None and not isinstance(value, (kind, dict)):  # a dict: a file's section, read next
@@ -318,6 +343,9 @@ class SystemSpec:
                 raise SystemFileError(f"{name}={getattr(self, name)!r} is not allowed: expected a {kind.__name__}")
         if self.memory is not None and not isinstance(self.memory, MemorySpec):
             raise SystemFileError(f"memory={self.memory!r} is not allowed: expected a MemorySpec or None")
+        if self.gates.reacquire is not None and self.memory is None:
+            raise SystemFileError("gates.reacquire needs memory: the gate reads the memory's count of the steps "
+                                  "without a seeing camera (set memory, or gates.reacquire: null)")
         if not isinstance(self.description, str):
             raise SystemFileError(f"description={self.description!r} is not allowed: expected text")
 
@@ -339,7 +367,8 @@ class SystemSpec:
     def describe(self) -> str:
         """One line naming the parts (for tables and recordings)."""
         g = self.gates
-        gates = [name for name, on in (("HysteresisGate", g.hysteresis), ("StillViewGate", g.still_view),
+        gates = [name for name, on in (("HysteresisGate", g.hysteresis), ("ReacquireGate", g.reacquire),
+                                       ("StillViewGate", g.still_view),
                                        ("OnsetGate", g.onset), ("ConsensusGate", g.consensus)) if on is not None]
         return (f"vision controller ({self.vision}) + switcher ({self.switcher_description()})"
                 + (f" with {' + '.join(gates)}" if gates else "")
@@ -422,7 +451,7 @@ def load_system_spec(path: str | os.PathLike) -> SystemSpec:
         switcher = replace(switcher, exposure=_section(ExposureSpec, switcher.exposure, "switcher.exposure", source))
     gates_data = data.get("gates") or {}
     gates = _section(GatesSpec, gates_data, "gates", source)
-    kinds = {"hysteresis": HysteresisGateSpec, "still_view": StillViewGateSpec, "onset": OnsetGateSpec,
+    kinds = {"hysteresis": HysteresisGateSpec, "reacquire": ReacquireGateSpec, "still_view": StillViewGateSpec, "onset": OnsetGateSpec,
              "consensus": ConsensusGateSpec}
     gates = GatesSpec(**{name: None if gates_data.get(name) is None
                          else _section(kind, gates_data[name], f"gates.{name}", source) for name, kind in kinds.items()})
@@ -536,7 +565,8 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
 
 def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
-    (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``still_view_*``, ``onset_steps``, ``consensus_deg``)."""
+    (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``reacquire_*``, ``still_view_*``, ``onset_steps``,
+    ``consensus_deg``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
@@ -544,10 +574,13 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         "memory_after_horizon": None if m is None else m.after_horizon,
         "memory_search": None if m is None else m.search(),
         "hysteresis_threshold": None if g.hysteresis is None else g.hysteresis.keep_threshold,
+        "reacquire_threshold": None if g.reacquire is None else g.reacquire.lost_threshold,
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
         "onset_steps": None if g.onset is None else g.onset.steps,
         "consensus_deg": None if g.consensus is None else g.consensus.threshold_deg,
     }
+    if g.reacquire is not None:
+        settings["reacquire_after_steps"] = g.reacquire.after_unseen_steps
     if g.still_view is not None:
         settings["still_view_lags"] = g.still_view.lags
         settings["still_view_delta"] = g.still_view.delta

@@ -4,7 +4,7 @@ A switcher is a ``TensorDictModule`` that writes ``("agents", "switch_label")``,
 ``{0, 1}``. :class:`~pamc_torchrl.modules.policy.SwitchGatedPolicy` lets a camera with ``g = 1`` act with the
 vision-side controller and a camera with ``g = 0`` with the pose controller, and feeds every label to the pose
 controller. A learned switcher also writes ``switch_logit`` and ``switch_prob``; a gate wraps a switcher and
-rewrites some of its labels (all but one take "seeing" labels away). Every one of them, by file (keys in the
+rewrites some of its labels (all but two take "seeing" labels away). Every one of them, by file (keys in the
 ``("agents", ...)`` group):
 
 =========================  ==========  =============================================  ====================================  ==========================================================
@@ -24,6 +24,8 @@ class                      file        reads                                    
 ``ExposedSwitcher``        exposure    what its switcher reads (images brightened)    its switcher's outputs                its switcher; ``target_mean``, ``max_gain`` chosen on validation
 ``HysteresisGate``         gates       its switcher's inputs, ``is_init``,            its switcher's outputs,               no: ``keep_threshold`` chosen on validation
                                        ``last_seeing``                                ``last_seeing``
+``ReacquireGate``          gates       its switcher's inputs, ``is_init``,            its switcher's outputs                no: ``lost_threshold``, ``after_unseen_steps`` chosen on validation
+                                       ``target_memory`` (the pose side's)
 ``StillViewGate``          gates       its switcher's inputs, ``pixels``,             its switcher's outputs,               no: ``max_changed_share``, ``lags`` chosen on validation
                                        ``view_history``, ``is_init``                  ``view_history``
 ``OnsetGate``              gates       its switcher's inputs, ``is_init``,            its switcher's outputs,               no: ``steps`` chosen on validation
@@ -49,6 +51,7 @@ from pamc_torchrl.modules.switchers.gates import (
     ConsensusGate,
     HysteresisGate,
     OnsetGate,
+    ReacquireGate,
     StillViewGate,
     SwitcherGate,
     changed_share,
@@ -70,6 +73,6 @@ __all__ = [
     "LearnedSwitcher", "CropSwitcher", "MaskSwitcher", "SWITCH_PROB_THRESHOLD", "FRACTION_LINE", "fraction_target",
     "EnsembleSwitcher", "ENSEMBLE_REDUCTIONS", "switcher_from_config",
     "ExposedSwitcher", "EXPOSED_IMAGE_KEYS", "auto_exposure",
-    "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "HysteresisGate", "OnsetGate",
-    "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers",
+    "SwitcherGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "HysteresisGate", "ReacquireGate",
+    "OnsetGate", "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers",
 ]
