@@ -161,6 +161,28 @@ def test_the_onset_gate_drives_the_cameras_after_the_still_view_gate():
         evaluate_vision_system("gt_gate", vision, switcher, pose, "garden", onset_steps=2, **kwargs)
 
 
+def test_the_reacquire_gate_sees_again_a_world_the_memory_has_lost():
+    """A switcher at 0.3 on every camera: blind at its own 0.5, seeing at the gate's 0.2 once the memory has counted
+    3 steps without a seeing camera; then the world is seen and the gate steps back."""
+    vision, switcher, pose = _models()
+    with torch.no_grad():
+        last = [m for m in switcher.modules() if isinstance(m, torch.nn.Linear)][-1]
+        last.weight.zero_()
+        last.bias.fill_(float(torch.logit(torch.tensor(0.3))))
+    kwargs = dict(episodes=2, seed=0, max_steps=12, num_cameras=4, env_kwargs={"resolution": (32, 32)},
+                  return_rollout=True, pose_memory=True)
+    _, rollout = evaluate_vision_system("ours", vision, switcher, pose, "garden", reacquire_threshold=0.2,
+                                        reacquire_after_steps=3, **kwargs)
+    label = rollout[keys.SWITCH_LABEL].squeeze(-1) > 0.5
+    assert torch.equal(rollout[keys.CONTROLLER] == VISION_SIDE, label)  # the gate's labels drove the cameras
+    # unseen 1, 2, 3 (at the start the memory holds the aim point, which counts as known), then seen: a 4-step cycle
+    seen_steps = [t for t in range(12) if label[0, t].all()]
+    assert seen_steps == [3, 7, 11] and torch.equal(label[0], label[1]) and not (label.any(-1) & ~label.all(-1)).any()
+    with pytest.raises(ValueError, match="needs pose_memory=True"):
+        evaluate_vision_system("ours", vision, switcher, pose, "garden", reacquire_threshold=0.2,
+                               **{**kwargs, "pose_memory": False})
+
+
 def test_the_hysteresis_gate_drives_the_cameras_before_the_still_view_gate():
     vision, switcher, pose = _models()
     with torch.no_grad():  # probabilities that fall through 0.5 over the first steps (as psi's LSTM state moves)

@@ -97,6 +97,14 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
      r"gates.hysteresis.keep_threshold=1 is not allowed: expected a number in \(0, 1\)"),
     ("vision: v.pt\npose: p.pt\ngates: {hysteresis: {threshold: 0.3}}\n",
      r"gates.hysteresis.threshold is not a field .* allowed: keep_threshold"),
+    ("vision: v.pt\npose: p.pt\nmemory: {}\ngates: {reacquire: {lost_threshold: 0}}\n",
+     r"gates.reacquire.lost_threshold=0 is not allowed: expected a number in \(0, 1\)"),
+    ("vision: v.pt\npose: p.pt\nmemory: {}\ngates: {reacquire: {after_unseen_steps: 0}}\n",
+     r"gates.reacquire.after_unseen_steps=0 is not allowed: expected an integer >= 1"),
+    ("vision: v.pt\npose: p.pt\nmemory: {}\ngates: {reacquire: {threshold: 0.2}}\n",
+     r"gates.reacquire.threshold is not a field .* allowed: lost_threshold, after_unseen_steps"),
+    ("vision: v.pt\npose: p.pt\ngates: {reacquire: {lost_threshold: 0.2}}\n",
+     r"gates.reacquire needs memory: .* \(set memory, or gates.reacquire: null\)"),
     ("vision: v.pt\npose: p.pt\nswitcher: {exposure: {target_mean: 0}}\n",
      r"switcher.exposure.target_mean=0 is not allowed: expected a number in \(0, 255\]"),
     ("vision: v.pt\npose: p.pt\nswitcher: {exposure: {target_mean: 160, max_gain: 0.5}}\n",
@@ -196,6 +204,30 @@ def test_a_hysteresis_gate_runs_first_on_the_files_switcher(tmp_path):
     gate = policy.switcher
     assert isinstance(gate, StillViewGate) and isinstance(gate.switcher, HysteresisGate)
     assert gate.switcher.keep_threshold == 0.25 and gate.switcher.switcher.threshold == gate.threshold
+
+
+def test_a_reacquire_gate_runs_after_the_hysteresis_gate_and_before_the_still_view_gate(tmp_path):
+    """gates.reacquire wraps the (exposed) switcher, or the hysteresis gate where there is one; the still-view gate
+    acts on its labels."""
+    from pamc_torchrl.envs import PoseTrackingEnv
+    from pamc_torchrl.modules import ExposedSwitcher, HysteresisGate, ReacquireGate, StillViewGate
+    from pamc_torchrl.training.system import compose_system, policy_settings
+
+    env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
+    spec = load_system_spec(_shipped_copy(tmp_path, ("gates:", "gates:\n  reacquire: {lost_threshold: 0.15}")))
+    settings = policy_settings(spec)
+    assert settings["reacquire_threshold"] == 0.15 and settings["reacquire_after_steps"] == 3
+    assert "ReacquireGate + StillViewGate" in spec.describe()
+    gate = compose_system(spec, env, load_system_parts(spec)).switcher
+    assert isinstance(gate, StillViewGate) and isinstance(gate.switcher, ReacquireGate)
+    assert isinstance(gate.switcher.switcher, ExposedSwitcher) and gate.switcher.lost_threshold == 0.15
+    both = load_system_spec(_shipped_copy(tmp_path, ("gates:", "gates:\n  hysteresis: {keep_threshold: 0.3}\n"
+                                                               "  reacquire: {after_unseen_steps: 5}")))
+    gate = compose_system(both, env, load_system_parts(both)).switcher
+    assert isinstance(gate.switcher, ReacquireGate) and isinstance(gate.switcher.switcher, HysteresisGate)
+    assert gate.switcher.after_unseen_steps == 5 and gate.switcher.lost_threshold == 0.2
+    with pytest.raises(SystemFileError, match="gates.reacquire needs memory"):
+        replace(spec, memory=None)
 
 
 def test_an_exposed_switcher_is_the_files_switcher_reading_brightened_views(tmp_path):

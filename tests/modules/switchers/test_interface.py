@@ -31,6 +31,7 @@ def _builders() -> dict[str, object]:
         "StillViewGate": lambda: switchers.StillViewGate(learned, N, (8, 8)),
         "OnsetGate": lambda: switchers.OnsetGate(learned, N),
         "HysteresisGate": lambda: switchers.HysteresisGate(learned, N),
+        "ReacquireGate": lambda: switchers.ReacquireGate(learned),
         "ConsensusGate": lambda: switchers.ConsensusGate(learned),
     }
 
