@@ -5,38 +5,12 @@ from __future__ import annotations
 import pytest
 import torch
 from tensordict import TensorDict
-from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import TransformedEnv
 from torchrl.modules.utils import get_env_transforms_from_module
 
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import GroundTruthSwitcher, HoldStill, HysteresisGate, SwitchGatedPolicy
-
-
-class _Prob(TensorDictModuleBase):
-    """A switcher whose probability is given in the batch (``SWITCH_PROB``), thresholded at ``threshold``."""
-
-    def __init__(self, threshold: float = 0.5) -> None:
-        super().__init__()
-        self.threshold = threshold
-        self.in_keys, self.out_keys = [keys.SWITCH_PROB], [keys.SWITCH_PROB, keys.SWITCH_LABEL]
-
-    def forward(self, td):
-        return td.set(keys.SWITCH_LABEL, (td.get(keys.SWITCH_PROB) > self.threshold).float())
-
-
-class _DrawnProb(TensorDictModuleBase):
-    """A switcher whose probabilities are fixed draws, one per call (the same stream for every instance)."""
-
-    def __init__(self, num_cameras: int, seed: int) -> None:
-        super().__init__()
-        self.threshold, self.num_cameras = 0.5, num_cameras
-        self.generator = torch.Generator().manual_seed(seed)
-        self.in_keys, self.out_keys = [keys.POSE], [keys.SWITCH_PROB, keys.SWITCH_LABEL]
-
-    def forward(self, td):
-        prob = torch.rand(*td.batch_size, self.num_cameras, 1, generator=self.generator)
-        return td.set(keys.SWITCH_PROB, prob).set(keys.SWITCH_LABEL, (prob > self.threshold).float())
+from prob_switchers import DrawnProbSwitcher, ProbSwitcher
 
 
 def _run(gate: HysteresisGate, probs: list[list[float]], init_at: tuple[int, ...] = ()) -> list[list[float]]:
@@ -65,16 +39,16 @@ def offline_hysteresis(prob: torch.Tensor, on: float, keep: float, starts: torch
 
 
 def test_a_camera_becomes_seeing_at_the_switchers_threshold_and_stays_seeing_down_to_the_keep_threshold():
-    gate = HysteresisGate(_Prob(0.5), num_cameras=2, keep_threshold=0.2)
+    gate = HysteresisGate(ProbSwitcher(0.5), num_cameras=2, keep_threshold=0.2)
     probs = [[0.3, 0.6], [0.6, 0.3], [0.3, 0.25], [0.1, 0.3], [0.3, 0.6]]
     assert _run(gate, probs) == [[0.0, 1.0], [1.0, 1.0], [1.0, 1.0], [0.0, 1.0], [0.0, 1.0]]
     # above the switcher's threshold it takes labels away instead: seeing must stay above 0.7
-    sticky = HysteresisGate(_Prob(0.5), num_cameras=1, keep_threshold=0.7)
+    sticky = HysteresisGate(ProbSwitcher(0.5), num_cameras=1, keep_threshold=0.7)
     assert _run(sticky, [[0.6], [0.8], [0.6], [0.6]]) == [[1.0], [1.0], [0.0], [1.0]]
 
 
 def test_an_episode_start_forgets_the_last_labels():
-    gate = HysteresisGate(_Prob(0.5), num_cameras=1, keep_threshold=0.2)
+    gate = HysteresisGate(ProbSwitcher(0.5), num_cameras=1, keep_threshold=0.2)
     assert _run(gate, [[0.9], [0.3], [0.3], [0.3]], init_at=(2,)) == [[1.0], [1.0], [0.0], [0.0]]
 
 
@@ -84,7 +58,7 @@ def test_an_episode_start_forgets_the_last_labels():
                                            (dict(state_key="last"), "state_key")])
 def test_invalid_settings_are_rejected(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        HysteresisGate(_Prob(), **{"num_cameras": 2, **kwargs})
+        HysteresisGate(ProbSwitcher(), **{"num_cameras": 2, **kwargs})
 
 
 def test_a_switcher_without_a_probability_is_refused():
@@ -95,7 +69,7 @@ def test_a_switcher_without_a_probability_is_refused():
 def test_in_a_rollout_the_primer_carries_the_last_labels_across_steps_and_episodes():
     steps, episode = 14, 6  # a second episode starts at step 6
     base = PoseTrackingEnv("square", num_envs=2, num_cameras=4, seed=0, max_steps=episode)
-    gate = HysteresisGate(_DrawnProb(4, seed=3), num_cameras=4, keep_threshold=0.2)
+    gate = HysteresisGate(DrawnProbSwitcher(4, seed=3), num_cameras=4, keep_threshold=0.2)
     policy = SwitchGatedPolicy(HoldStill(out_keys=[keys.VISION_ACTION]), gate, HoldStill())
     env = TransformedEnv(base, get_env_transforms_from_module(policy))
     rollout = env.rollout(steps, policy, break_when_any_done=False)

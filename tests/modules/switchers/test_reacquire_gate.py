@@ -5,41 +5,15 @@ from __future__ import annotations
 import pytest
 import torch
 from tensordict import TensorDict
-from tensordict.nn import TensorDictModuleBase
 from torchrl.envs import TransformedEnv
 from torchrl.modules.utils import get_env_transforms_from_module
 
 from pamc_torchrl.envs import PoseTrackingEnv, keys
 from pamc_torchrl.modules import GroundTruthSwitcher, HoldStill, ReacquireGate, SwitchGatedPolicy
 from pamc_torchrl.modules.memory import MEMORY_FIELDS, LastSeenMemory
+from prob_switchers import DrawnProbSwitcher, ProbSwitcher
 
 UNSEEN, VALID = MEMORY_FIELDS.index("unseen_steps"), MEMORY_FIELDS.index("valid")
-
-
-class _Prob(TensorDictModuleBase):
-    """A switcher whose probability is given in the batch (``SWITCH_PROB``), thresholded at 0.5."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.threshold = 0.5
-        self.in_keys, self.out_keys = [keys.SWITCH_PROB], [keys.SWITCH_PROB, keys.SWITCH_LABEL]
-
-    def forward(self, td):
-        return td.set(keys.SWITCH_LABEL, (td.get(keys.SWITCH_PROB) > self.threshold).float())
-
-
-class _DrawnProb(TensorDictModuleBase):
-    """A switcher whose probabilities are fixed draws, mostly low (``u ** 6``), so that worlds get lost."""
-
-    def __init__(self, num_cameras: int, seed: int) -> None:
-        super().__init__()
-        self.threshold, self.num_cameras = 0.5, num_cameras
-        self.generator = torch.Generator().manual_seed(seed)
-        self.in_keys, self.out_keys = [keys.POSE], [keys.SWITCH_PROB, keys.SWITCH_LABEL]
-
-    def forward(self, td):
-        prob = torch.rand(*td.batch_size, self.num_cameras, 1, generator=self.generator) ** 6
-        return td.set(keys.SWITCH_PROB, prob).set(keys.SWITCH_LABEL, (prob > self.threshold).float())
 
 
 def _memory(unseen: list[float], valid: list[float]) -> torch.Tensor:
@@ -59,7 +33,7 @@ def _labels(gate: ReacquireGate, prob: list[list[float]], memory: torch.Tensor |
 
 
 def test_only_a_world_unseen_for_the_set_steps_takes_the_lower_threshold():
-    gate = ReacquireGate(_Prob(), lost_threshold=0.2, after_unseen_steps=3)
+    gate = ReacquireGate(ProbSwitcher(), lost_threshold=0.2, after_unseen_steps=3)
     prob = [[0.3, 0.1, 0.6]] * 4
     # worlds: unseen 3 steps (lost), 2 steps (not yet), 7 steps but never seen (valid 0: nothing to reacquire),
     # unseen 9 steps (lost)
@@ -68,7 +42,7 @@ def test_only_a_world_unseen_for_the_set_steps_takes_the_lower_threshold():
 
 
 def test_it_never_takes_a_label_away_and_an_episode_start_or_no_memory_is_not_lost():
-    gate = ReacquireGate(_Prob(), lost_threshold=0.2, after_unseen_steps=1)
+    gate = ReacquireGate(ProbSwitcher(), lost_threshold=0.2, after_unseen_steps=1)
     memory = _memory([5.0, 5.0], [1.0, 1.0])
     assert _labels(gate, [[0.9, 0.3], [0.9, 0.3]], memory, is_init=[False, True]) == [[1.0, 1.0], [1.0, 0.0]]
     assert _labels(gate, [[0.9, 0.3]], None) == [[1.0, 0.0]]
@@ -82,7 +56,7 @@ def test_it_never_takes_a_label_away_and_an_episode_start_or_no_memory_is_not_lo
                                            (dict(after_unseen_steps=2.5), "after_unseen_steps=2.5")])
 def test_invalid_settings_are_rejected(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        ReacquireGate(_Prob(), **kwargs)
+        ReacquireGate(ProbSwitcher(), **kwargs)
 
 
 def test_a_switcher_without_a_probability_is_refused():
@@ -94,7 +68,7 @@ def test_in_a_rollout_it_reads_the_memory_of_the_last_step():
     """Labels equal the offline rule on the memory state the last step wrote; episodes restart at step 10."""
     steps, episode, after, low = 25, 10, 3, 0.2
     base = PoseTrackingEnv("square", num_envs=2, num_cameras=4, seed=0, max_steps=episode)
-    gate = ReacquireGate(_DrawnProb(4, seed=5), lost_threshold=low, after_unseen_steps=after)
+    gate = ReacquireGate(DrawnProbSwitcher(4, seed=5, power=6), lost_threshold=low, after_unseen_steps=after)
     pose_side = LastSeenMemory.from_env(base, HoldStill())
     policy = SwitchGatedPolicy(HoldStill(out_keys=[keys.VISION_ACTION]), gate, pose_side)
     env = TransformedEnv(base, get_env_transforms_from_module(policy))
