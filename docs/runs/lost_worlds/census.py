@@ -3,7 +3,8 @@
     .venv/bin/python docs/runs/lost_worlds/census.py SYSTEM RECORDS.csv MIN_ERROR OUT.csv [GENERATOR ...]
 
 Reruns ``SYSTEM`` (a system file) on the batches of ``RECORDS.csv`` (a failure-finder ``records.csv``) that hold a
-world above ``MIN_ERROR`` deg, every world of each batch up to the last such one, 500 steps, and writes one row per
+world above ``MIN_ERROR`` deg, each whole batch as the file holds it (a world's run depends on the size of its batch:
+the same seed and index in a batch of another size is another walk), 500 steps, and writes one row per
 world (only the named generators' batches, if any are named): its Mean Error, the share of steps in which no camera has the person in its field of view (``gt_in_view``,
 occlusion ignored), the first *loss* (the first step of the first run of >= ``LOSS_STEPS`` such steps) and, at the
 last step before it with some camera in view, who held those cameras:
@@ -16,7 +17,9 @@ last step before it with some camera in view, who held those cameras:
 Where the world's error comes from, as shares of its summed camera-step error: ``vision_in`` (driven by the vision
 controller, person in view), ``vision_out`` (driven by the vision controller, person out of view: a false
 "seeing"), ``pose_in`` (driven by the pose side, person in view), ``pose_out_seen`` (driven by the pose side, out of
-view, while another camera of the world has the person in view: the pose side did not bring it over) and
+view, while another camera of the world has the person in view: the pose side did not bring it over; split into
+``pose_out_told``, where one of those in-view cameras was driven by the vision controller, so that the pose
+controller was told where the person is, and ``pose_out_untold``, where none was) and
 ``pose_out_lost`` (out of every view); and ``one_in_view_share``, the steps with exactly one camera in view.
 
 It also writes, over the lost steps, the share of camera-steps whose axis points above the person (pitch error
@@ -72,8 +75,11 @@ def world_rows(rollout, generator: str, seed: int) -> list[dict]:
         cam_error = error[b].abs().mean(-1)  # (T, N)
         total = max(cam_error.sum().item(), 1e-9)
         others_in = (in_view[b].sum(-1, keepdim=True) - in_view[b].int()) > 0
+        told = ((vision[b] & in_view[b]).sum(-1, keepdim=True) - (vision[b] & in_view[b]).int()) > 0
         parts = {"vision_in": vision[b] & in_view[b], "vision_out": vision[b] & ~in_view[b],
                  "pose_in": ~vision[b] & in_view[b], "pose_out_seen": ~vision[b] & ~in_view[b] & others_in,
+                 "pose_out_told": ~vision[b] & ~in_view[b] & told, "pose_out_untold": ~vision[b] & ~in_view[b]
+                 & others_in & ~told,
                  "pose_out_lost": ~vision[b] & ~in_view[b] & ~others_in}
         shares = {f"{k}_share": round(cam_error[m].sum().item() / total, 3) for k, m in parts.items()}
         rows.append({"generator": generator, "seed": seed, "world": b, "mean_error_deg": round(mean_error, 3),
@@ -88,15 +94,17 @@ def world_rows(rollout, generator: str, seed: int) -> list[dict]:
 def main(system: str, records: str, min_error: float, out: str, generators: list[str] | None = None) -> None:
     torch.set_num_threads(2)
     batches: dict[tuple[str, int], int] = defaultdict(lambda: -1)
+    wanted: set[tuple[str, int]] = set()
     with open(records) as f:
         for r in csv.DictReader(f):
+            key = (r["generator"], int(r["seed"]))
+            batches[key] = max(batches[key], int(r["world"]))
             if float(r["mean_error_deg"]) > min_error and (not generators or r["generator"] in generators):
-                key = (r["generator"], int(r["seed"]))
-                batches[key] = max(batches[key], int(r["world"]))
+                wanted.add(key)
     spec = load_system_spec(system)
     parts = load_system_parts(spec)
     rows = []
-    for (generator, seed), last in sorted(batches.items()):
+    for (generator, seed), last in sorted((k, v) for k, v in batches.items() if k in wanted):
         base = make_base_env("sapien", generator, num_envs=last + 1, num_cameras=4, max_steps=STEPS, seed=seed,
                              early_termination=False, **parts.env_kwargs)
         rollout = deterministic_rollout(base, compose_system(spec, base, parts), STEPS, exclude=IMAGE_KEYS)

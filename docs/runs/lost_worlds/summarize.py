@@ -14,15 +14,17 @@ import sys
 from collections import Counter
 
 SOURCES = ("vision_in", "vision_out", "pose_in", "pose_out_seen", "pose_out_lost")
+SPLIT = ("pose_out_told", "pose_out_untold")
+"""``pose_out_seen``'s two parts, in the census files that have them."""
 
 
-def summary(rows: list[dict[str, str]], label: str) -> str:
+def summary(rows: list[dict[str, str]], label: str, sources: tuple[str, ...] = SOURCES) -> str:
     n = len(rows)
     if not n:
-        return f"| {label} | 0 |" + " |" * (len(SOURCES) + 3)
+        return f"| {label} | 0 |" + " |" * (len(sources) + 3)
     error = [float(r["mean_error_deg"]) for r in rows]
     total = sum(error)
-    shares = [sum(float(r[f"{s}_share"]) * e for r, e in zip(rows, error)) / total for s in SOURCES]
+    shares = [sum(float(r[f"{s}_share"]) * e for r, e in zip(rows, error)) / total for s in sources]
     lost = [r for r in rows if r["first_loss_step"]]
     who = Counter(r["let_go"] or "at the start" for r in lost)
     lost_share = sum(float(r["lost_share"]) for r in rows) / n
@@ -39,12 +41,13 @@ def main(args: list[str]) -> None:
         above = float(args[i + 1])
         args = args[:i] + args[i + 2:]
     rows = [r for path in args for r in csv.DictReader(open(path))]
-    print("| worlds | n | Mean Error | " + " | ".join(SOURCES) + " | no camera in view | one camera in view | "
+    sources = SOURCES + SPLIT if all(f"{s}_share" in rows[0] for s in SPLIT) else SOURCES
+    print("| worlds | n | Mean Error | " + " | ".join(sources) + " | no camera in view | one camera in view | "
           "lost (>= 10 steps), who let go |")
-    print("|---" * (len(SOURCES) + 6) + "|")
-    print(summary([r for r in rows if float(r["mean_error_deg"]) > above], f"above {above:g} deg"))
-    print(summary([r for r in rows if float(r["mean_error_deg"]) <= above], f"{above:g} deg or less"))
-    print(summary(rows, "all"))
+    print("|---" * (len(sources) + 6) + "|")
+    print(summary([r for r in rows if float(r["mean_error_deg"]) > above], f"above {above:g} deg", sources))
+    print(summary([r for r in rows if float(r["mean_error_deg"]) <= above], f"{above:g} deg or less", sources))
+    print(summary(rows, "all", sources))
 
 
 if __name__ == "__main__":
