@@ -16,5 +16,5 @@ from pamc_torchrl.modules.switchers.gates.onset import OnsetGate
 from pamc_torchrl.modules.switchers.gates.reacquire import ReacquireGate
 from pamc_torchrl.modules.switchers.gates.still_view import STILL_VIEW_LAGS, StillViewGate, changed_share
 
-__all__ = ["SwitcherGate", "HysteresisGate", "ReacquireGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share", "OnsetGate",
-           "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers"]
+__all__ = ["SwitcherGate", "HysteresisGate", "ReacquireGate", "StillViewGate", "STILL_VIEW_LAGS", "changed_share",
+           "OnsetGate", "ConsensusGate", "consensus_disagreement_deg", "relabel_outliers"]

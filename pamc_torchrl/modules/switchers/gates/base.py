@@ -17,12 +17,14 @@ __all__ = ["SwitcherGate"]
 
 class SwitcherGate(TensorDictModuleBase):
     """Base of the modules that wrap a switcher: the gates, placed after it, that rewrite some of its labels (all but
-    :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate` only take "seeing" labels away), and
+    :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate` and
+    :class:`~pamc_torchrl.modules.switchers.gates.ReacquireGate` only take "seeing" labels away), and
     :class:`~pamc_torchrl.modules.switchers.ExposedSwitcher`, which changes the images it reads.
 
     It holds the wrapped ``switcher`` and ``label_key`` (which the switcher must write) and passes the
     switcher's ``threshold`` and ``crop_zoom`` through, so that the evaluation code reads them as from
     the switcher itself. Subclasses: :class:`~pamc_torchrl.modules.switchers.gates.HysteresisGate`,
+    :class:`~pamc_torchrl.modules.switchers.gates.ReacquireGate`,
     :class:`~pamc_torchrl.modules.switchers.gates.ConsensusGate`,
     :class:`~pamc_torchrl.modules.switchers.gates.StillViewGate`, :class:`~pamc_torchrl.modules.switchers.gates.OnsetGate`,
     :class:`~pamc_torchrl.modules.switchers.ExposedSwitcher`.
@@ -34,6 +36,13 @@ class SwitcherGate(TensorDictModuleBase):
             raise ValueError(f"{type(switcher).__name__} must write {label_key}; its out_keys are {switcher.out_keys}")
         self.switcher = switcher
         self.label_key = label_key
+
+    @staticmethod
+    def require_prob(switcher: TensorDictModuleBase, prob_key: NestedKey) -> None:
+        """Refuses a switcher that does not write its probability ``prob_key`` (the gates that read it)."""
+        if prob_key not in switcher.out_keys:
+            raise ValueError(f"{type(switcher).__name__} must write its probability {prob_key} (a learned switcher "
+                             f"or an ensemble); its out_keys are {switcher.out_keys}")
 
     @property
     def threshold(self) -> float:

@@ -64,9 +64,7 @@ class HysteresisGate(SwitcherGate):
             raise ValueError(f"num_cameras={num_cameras!r} must be an integer >= 1")
         if isinstance(keep_threshold, bool) or not 0.0 < float(keep_threshold) < 1.0:
             raise ValueError(f"keep_threshold={keep_threshold!r} must be a probability in (0, 1)")
-        if prob_key not in switcher.out_keys:
-            raise ValueError(f"{type(switcher).__name__} must write its probability {prob_key} (a learned switcher "
-                             f"or an ensemble); its out_keys are {switcher.out_keys}")
+        self.require_prob(switcher, prob_key)
         if len(state_key) != 2:
             raise ValueError(f"state_key={state_key} must be a leaf of a camera group, e.g. {keys.LAST_SEEING}")
         self.num_cameras, self.keep_threshold = int(num_cameras), float(keep_threshold)

@@ -26,11 +26,12 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.memory import MEMORY_FIELDS
 from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
 
 __all__ = ["ReacquireGate"]
 
-_UNSEEN, _VALID = 6, 7  # memory.MEMORY_FIELDS: "unseen_steps", "valid" (imported there would be circular)
+_UNSEEN, _VALID = MEMORY_FIELDS.index("unseen_steps"), MEMORY_FIELDS.index("valid")
 
 
 class ReacquireGate(SwitcherGate):
@@ -72,9 +73,7 @@ class ReacquireGate(SwitcherGate):
         if (isinstance(after_unseen_steps, bool) or not isinstance(after_unseen_steps, int)
                 or after_unseen_steps < 1):
             raise ValueError(f"after_unseen_steps={after_unseen_steps!r} must be an integer >= 1")
-        if prob_key not in switcher.out_keys:
-            raise ValueError(f"{type(switcher).__name__} must write its probability {prob_key} (a learned switcher "
-                             f"or an ensemble); its out_keys are {switcher.out_keys}")
+        self.require_prob(switcher, prob_key)
         self.lost_threshold, self.after_unseen_steps = float(lost_threshold), int(after_unseen_steps)
         self.prob_key, self.init_key, self.memory_key = prob_key, init_key, memory_key
         self.in_keys = list(dict.fromkeys([*switcher.in_keys, init_key, memory_key]))
