@@ -58,7 +58,7 @@ from torchrl.envs.transforms import TensorDictPrimer
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, triangulate_poses
 from pamc_torchrl.modules.oracle import greedy_actions
-from pamc_torchrl.world.reward import RewardConfig
+from pamc_torchrl.world.reward import RewardConfig, expected_zoom
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
 from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
 
@@ -79,15 +79,20 @@ MEMORY_AFTER_HORIZON: tuple[str, ...] = ("pose", "vision", "search")
 #: wider scans measured worse on validation, ``docs/runs/search_sweep``) and the scan's period.
 SEARCH_AMPLITUDE_DEG = 0.0
 SEARCH_PERIOD_STEPS = 20
+#: The search's zoom as a share of the zoom the reward expects at the estimate's distance (0: the widest view).
+SEARCH_ZOOM_SCALE = 0.0
 
 
 def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tensor, rig: RigConfig,
                    reward: RewardConfig, *, amplitude_deg: float = SEARCH_AMPLITUDE_DEG,
-                   period_steps: int = SEARCH_PERIOD_STEPS) -> torch.Tensor:
-    """``(*batch, N)`` actions that scan every camera of a world around a point, at its widest zoom.
+                   period_steps: int = SEARCH_PERIOD_STEPS, zoom_scale: float = SEARCH_ZOOM_SCALE) -> torch.Tensor:
+    """``(*batch, N)`` actions that scan every camera of a world around a point, zoomed out.
 
-    A camera zoomed in zooms out first (one ``zoom_out`` a step, to the low end of ``rig.zoom_range``: at a high
-    zoom a turn is short and the view narrow). At its widest, camera ``i`` is steered (the greedy rule of
+    Each camera searches at the zoom ``zoom_scale`` times the one the reward expects at its distance to the point,
+    within ``rig.zoom_range`` (``zoom_scale=0``: its widest view). A camera zoomed in further zooms out first (one
+    ``zoom_out`` a step: at a high zoom a turn is short and the view narrow); a wider one may zoom in as the greedy
+    rule chooses. The widest view holds the most of the scene, but a far person in it is a few pixels, under what a
+    switcher can tell (``docs/runs/search_zoom``). Zoomed out, camera ``i`` is steered (the greedy rule of
     :func:`~pamc_torchrl.modules.oracle.greedy_actions`) toward the direction of ``centre_m`` turned sideways by
     ``amplitude_deg * sin(2 pi steps / period_steps)``, the wave half a period later for odd ``i`` (neighbouring
     cameras look to opposite sides); ``amplitude_deg=0`` holds the point, zoomed out. Only poses are read, so it runs
@@ -101,14 +106,18 @@ def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tens
         reward: the error weights of the greedy rule.
         amplitude_deg: the scan's half-width in yaw.
         period_steps: the steps of one scan left and right.
+        zoom_scale: the search zoom as a share of the zoom the reward expects at the point's distance (``>= 0``).
     """
     position = pose[..., :3]
-    target_pitch, target_yaw = direction_angles_deg(position, centre_m[..., None, :])
+    target = centre_m[..., None, :]
+    target_pitch, target_yaw = direction_angles_deg(position, target)
     index = torch.arange(pose.shape[-2], device=pose.device, dtype=pose.dtype)
     phase = 2.0 * torch.pi * steps.to(pose.dtype) / float(period_steps) + torch.pi * (index % 2)
     error = angle_error_deg(pose[..., 3], pose[..., 4], target_pitch, target_yaw + amplitude_deg * torch.sin(phase))
-    turn = greedy_actions(pose, error, torch.full_like(pose[..., 5], rig.zoom_range[0]), rig, reward)
-    zoomed_in = pose[..., 5] > rig.zoom_range[0] + 0.5 * rig.zoom_step
+    wanted = (zoom_scale * expected_zoom((target - position).norm(dim=-1), reward, rig.zoom_range)).clamp(
+        *rig.zoom_range)
+    turn = greedy_actions(pose, error, wanted, rig, reward)
+    zoomed_in = pose[..., 5] > wanted + 0.5 * rig.zoom_step
     return torch.where(zoomed_in, torch.full_like(turn, ACTION_NAMES.index("zoom_out")), turn)
 
 
@@ -146,6 +155,8 @@ class LastSeenMemory(TensorDictModuleBase):
             scan around the last estimate (:func:`search_actions`) instead of following the wrapped pose side; not
             with ``after_horizon_key``.
         search_amplitude_deg, search_period_steps: the scan's half-width in yaw and its period.
+        search_zoom_scale: the scan's zoom as a share of the zoom the reward expects at the estimate (0: the
+            widest view; see :func:`search_actions`).
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -182,6 +193,7 @@ class LastSeenMemory(TensorDictModuleBase):
         search: bool = False,
         search_amplitude_deg: float = SEARCH_AMPLITUDE_DEG,
         search_period_steps: int = SEARCH_PERIOD_STEPS,
+        search_zoom_scale: float = SEARCH_ZOOM_SCALE,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -206,6 +218,8 @@ class LastSeenMemory(TensorDictModuleBase):
             raise ValueError(f"search_amplitude_deg={search_amplitude_deg!r} must be in [0, 180]")
         if int(search_period_steps) < 2 or int(search_period_steps) != search_period_steps:
             raise ValueError(f"search_period_steps={search_period_steps!r} must be an integer >= 2")
+        if not 0.0 <= float(search_zoom_scale) <= 1.0:
+            raise ValueError(f"search_zoom_scale={search_zoom_scale!r} must be in [0, 1]")
         if action_key not in pose_side.out_keys:
             raise ValueError(f"{type(pose_side).__name__} must write {action_key}; its out_keys are {pose_side.out_keys}")
         self.pose_side = pose_side
@@ -224,6 +238,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.after_horizon_key = after_horizon_key
         self.search = bool(search)
         self.search_amplitude_deg, self.search_period_steps = float(search_amplitude_deg), int(search_period_steps)
+        self.search_zoom_scale = float(search_zoom_scale)
         extra = [] if after_horizon_key is None else [after_horizon_key]
         self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key, *extra]))
         self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key]))
@@ -300,7 +315,8 @@ class LastSeenMemory(TensorDictModuleBase):
             lost = unseen_known & (unseen > self.horizon_steps)
             if self.search:
                 other = search_actions(pose, state[..., 0:3], unseen - self.horizon_steps, self.rig, self.reward,
-                                       amplitude_deg=self.search_amplitude_deg, period_steps=self.search_period_steps)
+                                       amplitude_deg=self.search_amplitude_deg, period_steps=self.search_period_steps,
+                                       zoom_scale=self.search_zoom_scale)
             else:
                 other = tensordict.get(self.after_horizon_key)
             action = torch.where(lost.expand_as(proposal), other.reshape(proposal.shape).to(proposal.dtype), action)
@@ -316,4 +332,5 @@ class LastSeenMemory(TensorDictModuleBase):
         return (f"smoothing={self.smoothing}, horizon_steps={self.horizon_steps}, "
                 f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}, "
                 f"after_horizon_key={self.after_horizon_key}, search={self.search}"
-                + (f", amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps}" if self.search else ""))
+                + (f", amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps}, "
+                   f"zoom scale {self.search_zoom_scale}" if self.search else ""))

@@ -18,7 +18,8 @@ to the file's folder::
       onset: null                         # {steps: 2}: OnsetGate
       consensus: null                     # {threshold_deg: 15.0}: ConsensusGate
     memory: {start_at_aim: true, after_horizon: pose}   # LastSeenMemory on the pose side; null: off
-                                          # (after_horizon: search also takes search_amplitude_deg, search_period_steps)
+                                          # (after_horizon: search also takes search_amplitude_deg, search_period_steps,
+                                          #  search_zoom_scale)
     description: ...                      # free text (optional)
 
 * :func:`load_system_spec` reads and validates a file into a :class:`SystemSpec` (every field checked; an
@@ -42,7 +43,8 @@ from typing import Any
 import torch
 from tensordict.nn import TensorDictModuleBase
 
-from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, SEARCH_AMPLITUDE_DEG, SEARCH_PERIOD_STEPS
+from pamc_torchrl.modules.memory import (MEMORY_AFTER_HORIZON, SEARCH_AMPLITUDE_DEG, SEARCH_PERIOD_STEPS,
+                                         SEARCH_ZOOM_SCALE)
 from pamc_torchrl.modules.switchers import ExposedSwitcher, StillViewGate
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController
@@ -285,12 +287,15 @@ class MemorySpec:
         search_amplitude_deg: with ``after_horizon: search``, the scan's half-width in yaw around the last estimate
             (``[0, 180]``; 0 holds the estimate, zoomed out).
         search_period_steps: with ``after_horizon: search``, the steps of one scan to and fro (an integer >= 2).
+        search_zoom_scale: with ``after_horizon: search``, the search's zoom as a share of the zoom the reward
+            expects at the estimate's distance (``[0, 1]``; 0: the widest view).
     """
 
     start_at_aim: bool = True
     after_horizon: str = "pose"
     search_amplitude_deg: float = SEARCH_AMPLITUDE_DEG
     search_period_steps: int = SEARCH_PERIOD_STEPS
+    search_zoom_scale: float = SEARCH_ZOOM_SCALE
 
     def __post_init__(self) -> None:
         if not isinstance(self.start_at_aim, bool):
@@ -302,13 +307,15 @@ class MemorySpec:
         period = self.search_period_steps
         if isinstance(period, bool) or not isinstance(period, int) or period < 2:
             raise SystemFileError(f"memory.search_period_steps={period!r} is not allowed: expected an integer >= 2")
+        _check_number("memory.search_zoom_scale", self.search_zoom_scale, 0.0, 1.0)
 
     def search(self) -> dict[str, float] | None:
         """The scan's settings as :func:`~pamc_torchrl.modules.systems.make_pose_side`'s ``memory_search``
         (``None`` unless ``after_horizon`` is ``search``)."""
         if self.after_horizon != "search":
             return None
-        return {"amplitude_deg": float(self.search_amplitude_deg), "period_steps": int(self.search_period_steps)}
+        return {"amplitude_deg": float(self.search_amplitude_deg), "period_steps": int(self.search_period_steps),
+                "zoom_scale": float(self.search_zoom_scale)}
 
 
 @dataclass(frozen=True)
