@@ -207,6 +207,31 @@ def test_search_zooms_out_then_scans_around_the_point_neighbours_to_opposite_sid
     assert torch.equal(held, torch.zeros(1, 4).long())
 
 
+def test_search_zoom_scale_holds_a_share_of_the_expected_zoom_instead_of_the_widest_view():
+    from pamc_torchrl.modules.memory import search_actions
+    from pamc_torchrl.world.reward import RewardConfig, expected_zoom
+    from pamc_torchrl.world.rig import RigConfig, apply_actions
+
+    rig, reward = RigConfig(), RewardConfig()
+    point = torch.tensor([2.0, -1.0, 0.875])
+    far = POSITIONS * torch.tensor([3.0, 3.0, 1.0])  # 24 m out: the reward asks for the top zoom
+    wanted = expected_zoom((point - far).norm(dim=-1), reward, rig.zoom_range)
+    for scale, start in ((0.0, 2.0), (0.5, 1.0), (0.5, 3.3), (1.0, 1.0)):
+        state = _poses_at(point, far, zoom=start)
+        for step in range(20):
+            action = search_actions(state[None], point[None], torch.full((1, 1), float(step)), rig, reward,
+                                    zoom_scale=scale)[0]
+            state[:, 3:] = apply_actions(state[:, 3:], action, rig)
+        goal = (scale * wanted).clamp(*rig.zoom_range)
+        assert torch.all((state[:, 5] - goal).abs() <= rig.zoom_step / 2 + 1e-6), (scale, start, state[:, 5], goal)
+        pitch, yaw = direction_angles_deg(state[:, :3], point[None])
+        assert torch.all((state[:, 4] - yaw).abs() < rig.yaw_step_deg)  # still on the point
+    with pytest.raises(ValueError, match="search_zoom_scale=1.5"):
+        LastSeenMemory(HoldStill(), search=True, search_zoom_scale=1.5)
+    memory = LastSeenMemory(HoldStill(), search=True, search_zoom_scale=0.5)
+    assert "zoom scale 0.5" in memory.extra_repr()
+
+
 def test_with_search_a_world_lost_past_the_horizon_scans_and_before_that_the_memory_aims():
     from pamc_torchrl.modules.memory import search_actions
 

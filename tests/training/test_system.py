@@ -122,6 +122,8 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
      r"memory.search_amplitude_deg=200 is not allowed: expected a number in \[0, 180\]"),
     ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search, search_period_steps: 1}\n",
      r"memory.search_period_steps=1 is not allowed: expected an integer >= 2"),
+    ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search, search_zoom_scale: 2}\n",
+     r"memory.search_zoom_scale=2 is not allowed: expected a number in \[0, 1\]"),
     ("vision: v.pt\npose: p.pt\nmemory: on\n", r"memory=True is not allowed: expected a mapping"),
     ("vision: v.pt\npose: p.pt\nswitcher: {file: s.pt, combine: min}\n",
      r"switcher.combine='min' is not allowed with switcher.file"),
