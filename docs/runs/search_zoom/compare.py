@@ -1,10 +1,12 @@
 """Reads a ``trace.py`` file: where the rendered run and the pose env part, world by world.
 
-    python docs/runs/seeing_noise/compare.py TRACE.pt [WORLD ...] [--every=10]
+    python docs/runs/search_zoom/compare.py TRACE.pt [WORLD ...] [--every=10]
 
 Per world, both runs' Mean Error, the shares of steps with no camera in view and with no camera seeing (visible,
 unhidden), the mean number of cameras in view, visible and labelled seeing, and the memory's estimate error (metres,
-horizontal) where it is in use; with world indices, a step-by-step table every ``every`` steps.
+horizontal) where it is in use; over the batch, the blind cameras' error and the memory's estimate error by the
+number of cameras labelled seeing, and the rendered switcher's share of views called seeing by the person's size
+in pixels; with world indices, a step-by-step table every ``every`` steps.
 """
 
 from __future__ import annotations
@@ -34,6 +36,40 @@ def world_summary(run: dict, b: int) -> dict[str, float]:
     return out
 
 
+PIXEL_BINS = (0.0, 6.4, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0, float("inf"))
+
+
+def by_labelled(run: dict) -> list[str]:
+    """Blind cameras' error and the memory's estimate error by the number of cameras labelled seeing."""
+    label = run["label"].squeeze(-1) > 0.5
+    count = label.sum(-1)
+    error = run["error"].abs().mean(-1)
+    gap = (run["memory"][..., :2] - run["target"][..., :2]).norm(dim=-1) if "memory" in run else None
+    lines = []
+    for k in range(label.shape[-1] + 1):
+        steps = count == k
+        blind = steps[..., None] & ~label
+        blind_error = error[blind].mean().item() if blind.any() else float("nan")
+        estimate = gap[steps].mean().item() if gap is not None and steps.any() else float("nan")
+        lines.append(f"| {k} | {steps.float().mean().item():.3f} | {blind_error:.2f} | {estimate:.2f} |")
+    return lines
+
+
+def by_pixels(run: dict, pixels: int) -> list[str]:
+    """Share of in-view camera-steps labelled seeing, by the person's visible pixels."""
+    size = run["fraction"].squeeze(-1) * pixels
+    in_view = run["in_view"].squeeze(-1) > 0.5
+    label = run["label"].squeeze(-1) > 0.5
+    zoom = run["pose"][..., 5]
+    lines = []
+    for low, high in zip(PIXEL_BINS[:-1], PIXEL_BINS[1:]):
+        m = in_view & (size > low) & (size <= high)
+        if m.any():
+            lines.append(f"| {low:g}-{high:g} | {int(m.sum())} | {label[m].float().mean().item():.2f} | "
+                         f"{zoom[m].mean().item():.2f} |")
+    return lines
+
+
 def main(argv: list[str]) -> None:
     options = dict(a[2:].split("=", 1) for a in argv if a.startswith("--"))
     path, *worlds = [a for a in argv if not a.startswith("--")]
@@ -49,6 +85,12 @@ def main(argv: list[str]) -> None:
         for name, run in runs.items():
             s = world_summary(run, b)
             print(f"{b:5d} {name[:8]:8s} " + " ".join(f"{s.get(c, float('nan')):12.2f}" for c in cols))
+    for name, run in runs.items():
+        print(f"\n{name}: cameras labelled seeing | share of steps | blind cameras' error (deg) | estimate error (m)")
+        print("\n".join(by_labelled(run)))
+    pixels = int(options.get("pixels", 80 * 80))
+    print("\nrendered: person's visible pixels | in-view camera-steps | called seeing | mean zoom")
+    print("\n".join(by_pixels(runs["rendered"], pixels)))
     for b in map(int, worlds):
         print(f"\nworld {b}: step | per camera: in view / visible / labelled / controller / |error| (pose env ; rendered)"
               " | memory unseen steps, gap m")

@@ -1,6 +1,6 @@
 """Per-step trace of one batch, rendered and in the pose env, on the same walks.
 
-    .venv/bin/python docs/runs/seeing_noise/trace.py SYSTEM GENERATOR SEED WORLDS OUT.pt [--variant=ours]
+    .venv/bin/python docs/runs/search_zoom/trace.py SYSTEM GENERATOR SEED WORLDS OUT.pt [--variant=ours]
 
 Runs ``SYSTEM`` on SAPIEN (the variant given) and its pose side in the pose env (occlusion labels, the greedy tracker
 on the seeing cameras) on the batch ``GENERATOR``/``SEED`` of ``WORLDS`` worlds (the same layouts and walks: the two
