@@ -34,7 +34,8 @@ steps since seen, valid, start prior), carried from step to step by the primer o
 it) and cleared at episode starts by ``"is_init"``.
 
 With ``search`` (``after_horizon="search"`` in a system file), a world lost for longer than the horizon is
-searched instead (:func:`search_actions`): every camera zooms out to its widest view and keeps looking at the last
+searched instead (:func:`search_actions`): every camera zooms out (to its widest view, or with
+``search_zoom_scale`` > 0 to that share of the zoom the reward expects at the estimate) and keeps looking at the last
 estimate, held (no velocity), until a camera sees again; ``search_amplitude_deg`` > 0 also scans to and fro around it
 (one scan in ``search_period_steps``, neighbouring cameras to opposite sides). The pose controller alone turns a
 lost rig toward the middle of the camera set, zoomed in and pitched down (the worst fresh-draw worlds:
