@@ -16,6 +16,8 @@ from collections import Counter
 SOURCES = ("vision_in", "vision_out", "pose_in", "pose_out_seen", "pose_out_lost")
 SPLIT = ("pose_out_told", "pose_out_untold")
 """``pose_out_seen``'s two parts, in the census files that have them."""
+UNTOLD = ("pose_out_missed", "pose_out_hidden")
+"""``pose_out_untold``'s two parts, in the census files that have them."""
 
 
 def summary(rows: list[dict[str, str]], label: str, sources: tuple[str, ...] = SOURCES) -> str:
@@ -41,7 +43,10 @@ def main(args: list[str]) -> None:
         above = float(args[i + 1])
         args = args[:i] + args[i + 2:]
     rows = [r for path in args for r in csv.DictReader(open(path))]
-    sources = SOURCES + SPLIT if all(f"{s}_share" in rows[0] for s in SPLIT) else SOURCES
+    sources = SOURCES
+    for parts in (SPLIT, UNTOLD):
+        if all(f"{s}_share" in rows[0] for s in parts):
+            sources = sources + parts
     print("| worlds | n | Mean Error | " + " | ".join(sources) + " | no camera in view | one camera in view | "
           "lost (>= 10 steps), who let go |")
     print("|---" * (len(sources) + 6) + "|")
