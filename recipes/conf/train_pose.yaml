@@ -39,6 +39,7 @@ model:
   lean_policy_head: true   # action head on the readouts + own label/pitch/zoom only (generalises better)
   triangulation_readout: true  # least-squares intersection of the seeing cameras' axes, read out by every camera
   zoomed_readout: true  # readout angles also times the zoom (a turn is a fixed angle divided by the zoom)
+  zoom_range_readout: true  # the triangulation readout reads a seeing camera's zoom as its range (the reward's zoom rule)
 
 loss:
   gamma: 0.9            # authors
