@@ -48,13 +48,12 @@ from pamc_torchrl.evaluation.atlas import (FrameSampler, plot_factor_curves, plo
                                            summarize, world_records, write_records_csv, BIN_NAMES)
 from pamc_torchrl.evaluation.metrics import tracking_metrics
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS
-from pamc_torchrl.modules.systems import make_pose_side
 from pamc_torchrl.runtime import configure_cpu
 from pamc_torchrl.training.checkpoint import file_sha256
 from pamc_torchrl.training.cli import hydra_recipe
 from pamc_torchrl.training.config import merge_settings
 from pamc_torchrl.training.system import (SYSTEM_FILE, compose_system, load_system_parts, load_system_spec,
-                                         policy_settings)
+                                         pose_env_side)
 from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
 from pamc_torchrl.evaluation.runners import evaluate_gated_system
 from pamc_torchrl.validation import InvalidValueError, check_int
@@ -203,15 +202,7 @@ def run_batch(cfg: FindFailuresConfig, generator: str, seed: int, worlds: int, c
     records = world_records(rollout, layout, generator=generator, fov_h_deg=rig.fov_h_deg, fov_v_deg=rig.fov_v_deg,
                             seed=seed)
     if cfg.pose_env:
-        # the system's pose side: its memory, and after the horizon its search or the pose controller (the pose env
-        # has no images, so where the vision controller would take over the pose controller drives)
-        system = policy_settings(spec)
-        after = None if system["memory_after_horizon"] == "vision" else system["memory_after_horizon"]
-
-        def side(env):
-            return make_pose_side(parts.pose, system["pose_memory"], env.config, system["memory_start_at_aim"],
-                                  after, system["memory_search"])
-        m = evaluate_gated_system(side, generator, episodes=worlds, num_cameras=cfg.num_cameras, seed=seed,
+        m = evaluate_gated_system(lambda env: pose_env_side(spec, parts, env.config), generator, episodes=worlds, num_cameras=cfg.num_cameras, seed=seed,
                                   max_steps=cfg.max_steps, env_kind="pose", switcher_mode="occlusion",
                                   early_termination=False)
         for r, e, s in zip(records, m["per_world"]["mean_error_deg"], m["per_world"]["success_rate"]):

@@ -50,16 +50,18 @@ from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController
 from pamc_torchrl.modules.switchers import ENSEMBLE_REDUCTIONS, CropSwitcher, EnsembleSwitcher, LearnedSwitcher, MaskSwitcher
 from pamc_torchrl.modules.systems import (FULL_SYSTEM_HEAD, check_full_system_head, freeze,
-                                          make_gt_gate_policy, make_phase2_policy, make_sv_policy)
+                                          make_gt_gate_policy, make_phase2_policy, make_pose_side, make_sv_policy)
 from pamc_torchrl.modules.vision import VisionController
 from pamc_torchrl.training.checkpoint import load_pose_controller, load_switcher, load_vision_system
 from pamc_torchrl.validation import InputError
+from pamc_torchrl.world.simulation import WorldConfig
 
 __all__ = [
     "SYSTEM_FILE", "OWN_SWITCHER", "SYSTEM_VARIANTS", "SystemFileError", "ExposureSpec", "SwitcherSpec",
     "StillViewGateSpec", "HysteresisGateSpec", "ReacquireGateSpec", "OnsetGateSpec", "ConsensusGateSpec", "GatesSpec", "MemorySpec",
     "SystemSpec", "SystemParts",
-    "load_system_spec", "load_system_parts", "policy_settings", "compose_system", "check_env", "load_system",
+    "load_system_spec", "load_system_parts", "policy_settings", "pose_env_side", "compose_system", "check_env",
+    "load_system",
 ]
 
 SYSTEM_FILE = "checkpoints/system.yaml"
@@ -592,6 +594,16 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         settings["still_view_lags"] = g.still_view.lags
         settings["still_view_delta"] = g.still_view.delta
     return settings
+
+
+def pose_env_side(spec: SystemSpec, parts: SystemParts, world: WorldConfig) -> TensorDictModuleBase:
+    """The pose side of ``spec`` as it runs in the pose env (``world``: that env's ``config``): the pose controller
+    with the file's memory; after the memory's horizon its search, or the pose controller where the file hands over
+    to the vision controller (the pose env has no images). The pose-env rows of the failure finder read it."""
+    settings = policy_settings(spec)
+    after = None if settings["memory_after_horizon"] == "vision" else settings["memory_after_horizon"]
+    return make_pose_side(parts.pose, settings["pose_memory"], world, settings["memory_start_at_aim"], after,
+                          settings["memory_search"])
 
 
 def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = "ours") -> SwitchGatedPolicy:

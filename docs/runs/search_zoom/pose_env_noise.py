@@ -28,8 +28,7 @@ from pamc_torchrl.evaluation.rollouts import deterministic_rollout, make_base_en
 from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.switchers import RandomSwitcher
-from pamc_torchrl.modules.systems import make_pose_side
-from pamc_torchrl.training.system import load_system_parts, load_system_spec, policy_settings
+from pamc_torchrl.training.system import load_system_parts, load_system_spec, pose_env_side
 
 
 VALIDATION = ("office", "car_park", "open_lot", "tall_rows", "hall", "square", "street", "courtyard", "corridor",
@@ -69,12 +68,9 @@ class OffsetTracker(TensorDictModuleBase):
 
 def run(spec, parts, generator: str, worlds: int, seed: int, sigma: float, correlation: float,
         zoom_sigma: float = 0.0) -> dict:
-    system = policy_settings(spec)
-    after = None if system["memory_after_horizon"] == "vision" else system["memory_after_horizon"]
     base = make_base_env("pose", generator, num_envs=worlds, num_cameras=4, max_steps=500, seed=seed,
                          early_termination=False)
-    side = make_pose_side(parts.pose, system["pose_memory"], base.config, system["memory_start_at_aim"], after,
-                          system["memory_search"])
+    side = pose_env_side(spec, parts, base.config)
     switcher = RandomSwitcher(4, mode="occlusion", seed=seed + 1)
     tracker = OffsetTracker(base.config.rig, base.config.reward, sigma, correlation, seed + 2, zoom_sigma)
     policy = SwitchGatedPolicy(tracker, switcher, side)

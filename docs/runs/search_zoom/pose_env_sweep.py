@@ -22,21 +22,19 @@ from pamc_torchrl.evaluation.metrics import tracking_metrics
 from pamc_torchrl.evaluation.rollouts import deterministic_rollout, make_base_env
 from pamc_torchrl.modules.policy import make_phase1_policy
 from pamc_torchrl.modules.switchers import RandomSwitcher
-from pamc_torchrl.modules.systems import make_pose_side
-from pamc_torchrl.training.system import load_system_parts, load_system_spec, policy_settings
+from pamc_torchrl.training.system import load_system_parts, load_system_spec, pose_env_side
 from pamc_torchrl.world.simulation import WorldConfig
 
 VALIDATION = ("office", "car_park", "open_lot", "tall_rows", "low_room", "hall", "square", "street", "courtyard",
               "corridor", "market")
 
 
-def run(parts, settings: dict, generator: str, worlds: int, seed: int, scale: float, world: WorldConfig) -> dict:
+def run(spec, parts, generator: str, worlds: int, seed: int, scale: float, world: WorldConfig) -> dict:
     base = make_base_env("pose", generator, num_envs=worlds, num_cameras=4, max_steps=500, seed=seed,
                          early_termination=False, config=world)
-    search = dict(settings["memory_search"] or {}, zoom_scale=scale)
-    side = make_pose_side(parts.pose, settings["pose_memory"], base.config, settings["memory_start_at_aim"],
-                          settings["memory_after_horizon"], search)
-    policy = make_phase1_policy(base, side, switcher=RandomSwitcher(4, mode="occlusion", seed=seed + 1))
+    spec = dataclasses.replace(spec, memory=dataclasses.replace(spec.memory, search_zoom_scale=scale))
+    policy = make_phase1_policy(base, pose_env_side(spec, parts, base.config),
+                                switcher=RandomSwitcher(4, mode="occlusion", seed=seed + 1))
     m = tracking_metrics(deterministic_rollout(base, policy, 500))
     return {"mean_error_deg": m["mean_error_deg"], "success_rate": m["success_rate"],
             "per_world": m["per_world"]["mean_error_deg"]}
@@ -49,14 +47,13 @@ def main(argv: list[str]) -> None:
     worlds, seed = int(options.get("worlds", 30)), int(options.get("seed", 4242))
     world = dataclasses.replace(WorldConfig(), min_visible_fraction=float(options.get("min_visible_fraction", 0.001)))
     spec = load_system_spec(system)
-    settings = policy_settings(spec)
-    if settings["memory_after_horizon"] != "search":
-        raise SystemExit(f"{system}: memory.after_horizon is {settings['memory_after_horizon']!r}, not search")
+    if spec.memory is None or spec.memory.after_horizon != "search":
+        raise SystemExit(f"{system}: the memory's after_horizon is not search")
     parts = load_system_parts(spec)
     torch.set_num_threads(1)
     results: dict = {"worlds": worlds, "seed": seed, "min_visible_fraction": world.min_visible_fraction, "runs": {}}
     for scale in map(float, scales):
-        row = {g: run(parts, settings, g, worlds, seed, scale, world) for g in generators}
+        row = {g: run(spec, parts, g, worlds, seed, scale, world) for g in generators}
         mean = sum(r["mean_error_deg"] for r in row.values()) / len(row)
         results["runs"][f"{scale:g}"] = {"mean_error_deg": mean, "generators": row}
         print(f"zoom scale {scale:g}: {mean:.3f} | " + " ".join(f"{g} {r['mean_error_deg']:.2f}" for g, r in row.items()),

@@ -16,11 +16,9 @@ import torch
 
 from pamc_torchrl.envs import keys
 from pamc_torchrl.evaluation.rollouts import IMAGE_KEYS, deterministic_rollout, make_base_env
+from pamc_torchrl.evaluation.runners import evaluate_gated_system
 from pamc_torchrl.modules.memory import MEMORY_KEY
-from pamc_torchrl.modules.policy import make_phase1_policy
-from pamc_torchrl.modules.switchers import RandomSwitcher
-from pamc_torchrl.modules.systems import make_pose_side
-from pamc_torchrl.training.system import compose_system, load_system_parts, load_system_spec, policy_settings
+from pamc_torchrl.training.system import compose_system, load_system_parts, load_system_spec, pose_env_side
 
 FIELDS = {"error": keys.GT_ERROR, "in_view": keys.GT_IN_VIEW, "visible": keys.GT_VISIBLE,
           "fraction": keys.GT_VISIBLE_FRACTION, "label": keys.SWITCH_LABEL, "controller": keys.CONTROLLER,
@@ -40,13 +38,9 @@ def main(argv: list[str]) -> None:
     spec = load_system_spec(system)
     parts = load_system_parts(spec)
     common = dict(num_envs=worlds, num_cameras=4, max_steps=500, seed=seed, early_termination=False)
-    settings = policy_settings(spec)
-    after = None if settings["memory_after_horizon"] == "vision" else settings["memory_after_horizon"]
-    pose_base = make_base_env("pose", generator, **common)
-    side = make_pose_side(parts.pose, settings["pose_memory"], pose_base.config, settings["memory_start_at_aim"],
-                          after, settings["memory_search"])
-    pose_run = deterministic_rollout(pose_base, make_phase1_policy(
-        pose_base, side, switcher=RandomSwitcher(4, mode="occlusion", seed=seed + 1)), 500)
+    _, pose_run = evaluate_gated_system(lambda env: pose_env_side(spec, parts, env.config), generator,
+                                        episodes=worlds, num_cameras=4, seed=seed, switcher_mode="occlusion",
+                                        early_termination=False, return_rollout=True)
     base = make_base_env("sapien", generator, **common, **parts.env_kwargs)
     rendered = deterministic_rollout(base, compose_system(spec, base, parts, variant=options.get("variant", "ours")),
                                      500, exclude=IMAGE_KEYS)
