@@ -150,6 +150,7 @@ def evaluate_vision_system(
     hysteresis_threshold: float | None = None,
     reacquire_threshold: float | None = None,
     reacquire_after_steps: int = 3,
+    zoom_tolerance: float | None = None,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -187,6 +188,8 @@ def evaluate_vision_system(
         reacquire_threshold, reacquire_after_steps: ``ours``: a camera of a world unseen for that many steps is
             seeing above this probability (:class:`~pamc_torchrl.modules.switchers.ReacquireGate`, after the
             hysteresis gate; needs ``pose_memory``); ``None``: off.
+        zoom_tolerance: ``ours`` / ``gt_gate``: a seeing camera whose zoom is more than this off the reward's zooms
+            toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`); ``None``: off.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -221,11 +224,13 @@ def evaluate_vision_system(
                                     memory_after_horizon=memory_after_horizon, onset_steps=onset_steps,
                                     memory_search=memory_search, hysteresis_threshold=hysteresis_threshold,
                                     reacquire_threshold=reacquire_threshold,
-                                    reacquire_after_steps=reacquire_after_steps, **gate)
+                                    reacquire_after_steps=reacquire_after_steps, zoom_tolerance=zoom_tolerance,
+                                    **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
-                                     memory_after_horizon=memory_after_horizon, memory_search=memory_search)
+                                     memory_after_horizon=memory_after_horizon, memory_search=memory_search,
+                                     zoom_tolerance=zoom_tolerance)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS

@@ -49,6 +49,10 @@ class SwitchGatedPolicy(TensorDictModuleBase):
         switcher: module writing ``label_key``.
         pose: module reading ``label_key`` and writing ``pose_action_key`` (optionally
             ``pose_log_prob_key``).
+        vision_refiner: optional module run after the three parts that may rewrite ``vision_action_key`` on the
+            cameras the switcher calls seeing (an evaluation-time part, e.g.
+            :class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`; the executed action keeps the vision
+            controller's log-probability).
         action_key: executed action (the env's action key).
         controller_key: which side acted per camera.
         log_prob_key: log-probability of the executed action.
@@ -73,6 +77,7 @@ class SwitchGatedPolicy(TensorDictModuleBase):
         switcher: TensorDictModuleBase,
         pose: TensorDictModuleBase,
         *,
+        vision_refiner: TensorDictModuleBase | None = None,
         action_key=keys.ACTION,
         controller_key=keys.CONTROLLER,
         log_prob_key=keys.SAMPLE_LOG_PROB,
@@ -86,6 +91,7 @@ class SwitchGatedPolicy(TensorDictModuleBase):
         self.vision = vision
         self.switcher = switcher
         self.pose = pose
+        self.vision_refiner = vision_refiner
         self.action_key = action_key
         self.controller_key = controller_key
         self.log_prob_key = log_prob_key
@@ -94,8 +100,9 @@ class SwitchGatedPolicy(TensorDictModuleBase):
         self.pose_action_key = pose_action_key
         self.vision_log_prob_key = vision_log_prob_key
         self.pose_log_prob_key = pose_log_prob_key
-        produced = {*vision.out_keys, *switcher.out_keys, *pose.out_keys}
-        external = [k for part in (vision, switcher, pose) for k in part.in_keys if k not in produced]
+        parts = (vision, switcher, pose) + (() if vision_refiner is None else (vision_refiner,))
+        produced = {k for part in parts for k in part.out_keys}
+        external = [k for part in parts for k in part.in_keys if k not in produced]
         self.in_keys = list(dict.fromkeys(external))
         self.out_keys = list(dict.fromkeys([*vision.out_keys, *switcher.out_keys, *pose.out_keys, action_key,
                                             controller_key, log_prob_key]))
@@ -113,6 +120,8 @@ class SwitchGatedPolicy(TensorDictModuleBase):
         tensordict = self.vision(tensordict)
         tensordict = self.switcher(tensordict)
         tensordict = self.pose(tensordict)
+        if self.vision_refiner is not None:
+            tensordict = self.vision_refiner(tensordict)
         vision_action = tensordict.get(self.vision_action_key)
         pose_action = tensordict.get(self.pose_action_key)
         label = tensordict.get(self.label_key)

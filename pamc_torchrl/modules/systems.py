@@ -31,6 +31,7 @@ from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
 from pamc_torchrl.modules.switchers import GroundTruthSwitcher, LearnedSwitcher
 from pamc_torchrl.modules.vision import VisionController, make_vision_actor
+from pamc_torchrl.modules.zoom_governor import ZoomGovernor
 from pamc_torchrl.world.simulation import WorldConfig
 
 __all__ = ["POLICIES", "ABLATION_POLICIES", "FULL_SYSTEM_HEAD", "check_full_system_head", "DAggerPolicy", "freeze",
@@ -167,7 +168,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        memory_search: Mapping[str, float] | None = None,
                        hysteresis_threshold: float | None = None,
                        reacquire_threshold: float | None = None,
-                       reacquire_after_steps: int = 3) -> SwitchGatedPolicy:
+                       reacquire_after_steps: int = 3,
+                       zoom_tolerance: float | None = None) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -190,6 +192,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     ``lost_threshold`` (a camera of a world that the memory has counted unseen for ``reacquire_after_steps`` steps is
     seeing above it; needs ``pose_memory``).
     The gates in this order: hysteresis, reacquire, still view, onset, consensus.
+    ``zoom_tolerance``: a seeing camera whose zoom is more than this off the reward's at the person's distance
+    zooms toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`, with ``world``'s rig and reward).
 
     Raises:
         ValueError: ``vision`` is not the full system's vision controller (its ``config.head`` is an
@@ -220,7 +224,16 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
-                                            memory_search))
+                                            memory_search), vision_refiner=zoom_governor(zoom_tolerance, world))
+
+
+def zoom_governor(tolerance: float | None, world: WorldConfig | None) -> ZoomGovernor | None:
+    """The :class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor` at ``tolerance`` for ``world``'s rig and reward
+    (defaults without a world); ``None`` for ``tolerance=None`` (off)."""
+    if tolerance is None:
+        return None
+    world = world or WorldConfig()
+    return ZoomGovernor(tolerance, rig=world.rig, reward=world.reward)
 
 
 class _FilledLike(TensorDictModuleBase):
@@ -261,8 +274,10 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
                         pose_memory: bool = False, world: WorldConfig | None = None,
                         memory_start_at_aim: bool | None = None,
                         memory_after_horizon: str | None = None,
-                        memory_search: Mapping[str, float] | None = None) -> SwitchGatedPolicy:
+                        memory_search: Mapping[str, float] | None = None,
+                        zoom_tolerance: float | None = None) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
+    ``zoom_tolerance``: as in :func:`make_phase2_policy`.
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
     is reported for the same episodes; its label is then replaced by the ground truth.
@@ -275,4 +290,4 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
-                                            memory_search))
+                                            memory_search), vision_refiner=zoom_governor(zoom_tolerance, world))

@@ -133,7 +133,7 @@ def evaluate_system(policy_name: str, spec: SystemSpec, scenario: str, *, episod
     parts = load_system_parts(spec, device=device, head=head, with_pose=policy_name in ("ours", "gt_gate"))
     settings = policy_settings(spec)
     if policy_name == "gt_gate":  # the spec's memory; its gates relabel the switcher's answers, which gt_gate ignores
-        settings = {k: v for k, v in settings.items() if k.startswith(("pose_memory", "memory_"))}
+        settings = {k: v for k, v in settings.items() if k.startswith(("pose_memory", "memory_", "zoom_"))}
     elif policy_name != "ours":  # the vision controller on every camera: no pose side
         settings = {}
     env_kwargs = {**parts.env_kwargs, "early_termination": early_termination}

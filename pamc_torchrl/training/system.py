@@ -20,6 +20,7 @@ to the file's folder::
     memory: {start_at_aim: true, after_horizon: pose}   # LastSeenMemory on the pose side; null: off
                                           # (after_horizon: search also takes search_amplitude_deg, search_period_steps,
                                           #  search_zoom_scale)
+    vision_zoom: null                     # {tolerance: 0.5}: ZoomGovernor (a seeing camera's zoom kept near the reward's)
     description: ...                      # free text (optional)
 
 * :func:`load_system_spec` reads and validates a file into a :class:`SystemSpec` (every field checked; an
@@ -321,6 +322,22 @@ class MemorySpec:
 
 
 @dataclass(frozen=True)
+class VisionZoomSpec:
+    """:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`'s settings.
+
+    Attributes:
+        tolerance: a seeing camera whose zoom is more than this off the reward's at the person's distance (as poses
+            and labels say) zooms toward it instead of taking the vision controller's action; in ``(0, 2.3]`` (zoom
+            units: one zoom action moves 0.25, the rig's range is 1 to 3.3).
+    """
+
+    tolerance: float = 0.5
+
+    def __post_init__(self) -> None:
+        _check_number("vision_zoom.tolerance", self.tolerance, 0.0, 2.3, left_open=True)
+
+
+@dataclass(frozen=True)
 class SystemSpec:
     """A phase-2 system as data: its files and settings (what a system file holds, paths resolved).
 
@@ -330,6 +347,7 @@ class SystemSpec:
         switcher: :class:`SwitcherSpec`.
         gates: :class:`GatesSpec`.
         memory: :class:`MemorySpec`, or ``None``: the pose side without LastSeenMemory.
+        vision_zoom: :class:`VisionZoomSpec`, or ``None``: the vision controller's zoom as it chooses.
         description: free text.
         source: the file it was read from (``None``: built in Python); not a field of the file.
     """
@@ -339,6 +357,7 @@ class SystemSpec:
     switcher: SwitcherSpec = field(default_factory=SwitcherSpec)
     gates: GatesSpec = field(default_factory=GatesSpec)
     memory: MemorySpec | None = None
+    vision_zoom: VisionZoomSpec | None = None
     description: str = ""
     source: str | None = field(default=None, compare=False)
 
@@ -352,6 +371,8 @@ class SystemSpec:
                 raise SystemFileError(f"{name}={getattr(self, name)!r} is not allowed: expected a {kind.__name__}")
         if self.memory is not None and not isinstance(self.memory, MemorySpec):
             raise SystemFileError(f"memory={self.memory!r} is not allowed: expected a MemorySpec or None")
+        if self.vision_zoom is not None and not isinstance(self.vision_zoom, VisionZoomSpec):
+            raise SystemFileError(f"vision_zoom={self.vision_zoom!r} is not allowed: expected a VisionZoomSpec or None")
         if self.gates.reacquire is not None and self.memory is None:
             raise SystemFileError("gates.reacquire needs memory: the gate reads the memory's count of the steps "
                                   "without a seeing camera (set memory, or gates.reacquire: null)")
@@ -381,6 +402,7 @@ class SystemSpec:
                                        ("OnsetGate", g.onset), ("ConsensusGate", g.consensus)) if on is not None]
         return (f"vision controller ({self.vision}) + switcher ({self.switcher_description()})"
                 + (f" with {' + '.join(gates)}" if gates else "")
+                + (" + ZoomGovernor" if self.vision_zoom is not None else "")
                 + f" + pose controller ({self.pose})" + (" with LastSeenMemory" if self.memory is not None else ""))
 
 
@@ -446,7 +468,7 @@ def load_system_spec(path: str | os.PathLike) -> SystemSpec:
     source = f"system file {str(path)!r}"
     if not isinstance(data, dict):
         raise SystemFileError(f"{source} holds {type(data).__name__}, not a mapping with the fields "
-                              "vision, pose, switcher, gates, memory, description")
+                              "vision, pose, switcher, gates, memory, vision_zoom, description")
     allowed = [f.name for f in fields(SystemSpec) if f.name != "source"]
     unknown = [k for k in data if k not in allowed]
     if unknown:
@@ -465,14 +487,17 @@ def load_system_spec(path: str | os.PathLike) -> SystemSpec:
     gates = GatesSpec(**{name: None if gates_data.get(name) is None
                          else _section(kind, gates_data[name], f"gates.{name}", source) for name, kind in kinds.items()})
     memory = None if data.get("memory") is None else _section(MemorySpec, data["memory"], "memory", source)
+    vision_zoom = (None if data.get("vision_zoom") is None
+                   else _section(VisionZoomSpec, data["vision_zoom"], "vision_zoom", source))
     folder = path.parent
     switcher = replace(switcher, file=None if switcher.file is None else _resolve(switcher.file, folder),
                        members=tuple(_resolve(m, folder) for m in switcher.members))
-    top = {k: v for k, v in data.items() if k not in ("switcher", "gates", "memory")}
+    top = {k: v for k, v in data.items() if k not in ("switcher", "gates", "memory", "vision_zoom")}
     for name in ("vision", "pose"):
         if isinstance(top[name], str):
             top[name] = _resolve(top[name], folder)
-    spec = _section(SystemSpec, {**top, "switcher": switcher, "gates": gates, "memory": memory}, "", source)
+    spec = _section(SystemSpec, {**top, "switcher": switcher, "gates": gates, "memory": memory,
+                                 "vision_zoom": vision_zoom}, "", source)
     return replace(spec, source=str(path))
 
 
@@ -575,7 +600,7 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
 def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
     (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``reacquire_*``, ``still_view_*``, ``onset_steps``,
-    ``consensus_deg``)."""
+    ``consensus_deg``, ``zoom_tolerance``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
@@ -587,6 +612,7 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
         "onset_steps": None if g.onset is None else g.onset.steps,
         "consensus_deg": None if g.consensus is None else g.consensus.threshold_deg,
+        "zoom_tolerance": None if spec.vision_zoom is None else spec.vision_zoom.tolerance,
     }
     if g.reacquire is not None:
         settings["reacquire_after_steps"] = g.reacquire.after_unseen_steps
@@ -633,7 +659,8 @@ def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = 
         return make_gt_gate_policy(parts.vision, parts.switcher, parts.pose, pose_memory=settings["pose_memory"],
                                    world=base.config, memory_start_at_aim=settings["memory_start_at_aim"],
                                    memory_after_horizon=settings["memory_after_horizon"],
-                                   memory_search=settings["memory_search"])
+                                   memory_search=settings["memory_search"],
+                                   zoom_tolerance=settings["zoom_tolerance"])
     return make_phase2_policy(parts.vision, parts.switcher, parts.pose, world=base.config,
                               num_cameras=base.num_cameras, **settings)
 

@@ -125,6 +125,9 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
     ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search, search_zoom_scale: 2}\n",
      r"memory.search_zoom_scale=2 is not allowed: expected a number in \[0, 1\]"),
     ("vision: v.pt\npose: p.pt\nmemory: on\n", r"memory=True is not allowed: expected a mapping"),
+    ("vision: v.pt\npose: p.pt\nvision_zoom: {tolerance: 0}\n",
+     r"vision_zoom.tolerance=0 is not allowed: expected a number in \(0, 2.3\]"),
+    ("vision: v.pt\npose: p.pt\nvision_zoom: {tol: 0.5}\n", r"vision_zoom.tol is not a field .* allowed: tolerance"),
     ("vision: v.pt\npose: p.pt\nswitcher: {file: s.pt, combine: min}\n",
      r"switcher.combine='min' is not allowed with switcher.file"),
     ("vision: v.pt\npose: p.pt\nswitcher: {file: null, members: [a.pt]}\n", r"an ensemble needs two or more"),
@@ -247,6 +250,25 @@ def test_an_exposed_switcher_is_the_files_switcher_reading_brightened_views(tmp_
     gate = policy.switcher
     assert isinstance(gate, StillViewGate) and isinstance(gate.switcher, ExposedSwitcher)
     assert gate.switcher.target_mean == 150 and gate.switcher.max_gain == 3 and gate.threshold == 0.4
+
+
+def test_a_zoom_governor_rewrites_the_vision_action_after_the_switch(tmp_path):
+    """vision_zoom puts a ZoomGovernor with the env's rig and reward after the switch; off by default."""
+    from pamc_torchrl.envs import PoseTrackingEnv
+    from pamc_torchrl.modules.zoom_governor import ZoomGovernor
+    from pamc_torchrl.training.system import compose_system, policy_settings
+
+    env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
+    shipped = load_system_spec(SYSTEM)
+    assert compose_system(shipped, env, load_system_parts(shipped)).vision_refiner is None
+    spec = load_system_spec(_shipped_copy(tmp_path, ("gates:", "vision_zoom: {tolerance: 0.75}\ngates:")))
+    assert policy_settings(spec)["zoom_tolerance"] == 0.75 and "ZoomGovernor" in spec.describe()
+    assert spec.to_dict()["vision_zoom"] == {"tolerance": 0.75}
+    policy = compose_system(spec, env, load_system_parts(spec))
+    assert isinstance(policy.vision_refiner, ZoomGovernor) and policy.vision_refiner.tolerance == 0.75
+    assert policy.vision_refiner.rig == env.config.rig
+    gt = compose_system(spec, env, load_system_parts(spec), variant="gt_gate")
+    assert isinstance(gt.vision_refiner, ZoomGovernor)
 
 
 def test_a_spec_in_python_and_its_dict():
