@@ -1,6 +1,9 @@
 """A candidate's atlas records against release 0.12's, world by world (the same worlds: generator, world, seed).
 
-    python docs/runs/vision_wide2/compare_atlas.py CANDIDATE_RECORDS.csv [MORE.csv ...]
+    python docs/runs/vision_wide2/compare_atlas.py CANDIDATE_RECORDS.csv [MORE.csv ...] [--reference=A.csv,B.csv]
+
+The reference is release 0.12's atlas at seed 4242 unless ``--reference`` names other records (the release at another
+seed: ``docs/runs/zoom_governor``).
 
 Prints per validation generator the mean error and Success of both, the 80-world means, how many worlds moved by
 more than 0.05 deg either way, the gate's recall and specificity over the worlds, and every world that moved by
@@ -26,8 +29,10 @@ def load(*paths: str | Path) -> dict[tuple[str, str, str], dict[str, str]]:
     return rows
 
 
-def main(paths: list[str]) -> None:
-    ref, new = load(REFERENCE), load(*paths)
+def main(args: list[str]) -> None:
+    refs = [a.removeprefix("--reference=").split(",") for a in args if a.startswith("--reference=")]
+    paths = [a for a in args if not a.startswith("--reference=")]
+    ref, new = load(*(refs[-1] if refs else [REFERENCE])), load(*paths)
     worlds = [k for k in new if k[0] in GENERATORS and k in ref]
 
     def mean(rows, keys, name):
