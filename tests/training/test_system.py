@@ -43,6 +43,7 @@ def test_the_shipped_file_names_the_shipped_parts():
                                          exposure=ExposureSpec(target_mean=120, max_gain=8))
     assert spec.gates == GatesSpec(still_view=StillViewGateSpec(0.0, (1, 2, 3, 4, 5, 6, 7, 8), 8.0))
     assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0)
+    assert spec.vision_zoom is None
     parts = load_system_parts(spec)
     exposed = parts.switcher
     assert type(exposed).__name__ == "ExposedSwitcher" and (exposed.target_mean, exposed.max_gain) == (120, 8)
