@@ -151,6 +151,7 @@ def evaluate_vision_system(
     reacquire_threshold: float | None = None,
     reacquire_after_steps: int = 3,
     zoom_tolerance: float | None = None,
+    zoom_one_camera_zoom_in: bool = True,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -189,7 +190,8 @@ def evaluate_vision_system(
             seeing above this probability (:class:`~pamc_torchrl.modules.switchers.ReacquireGate`, after the
             hysteresis gate; needs ``pose_memory``); ``None``: off.
         zoom_tolerance: ``ours`` / ``gt_gate``: a seeing camera whose zoom is more than this off the reward's zooms
-            toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`); ``None``: off.
+            toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`); ``None``: off;
+            ``zoom_one_camera_zoom_in``: its ``one_camera_zoom_in``.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -225,12 +227,12 @@ def evaluate_vision_system(
                                     memory_search=memory_search, hysteresis_threshold=hysteresis_threshold,
                                     reacquire_threshold=reacquire_threshold,
                                     reacquire_after_steps=reacquire_after_steps, zoom_tolerance=zoom_tolerance,
-                                    **gate)
+                                    zoom_one_camera_zoom_in=zoom_one_camera_zoom_in, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
                                      memory_after_horizon=memory_after_horizon, memory_search=memory_search,
-                                     zoom_tolerance=zoom_tolerance)
+                                     zoom_tolerance=zoom_tolerance, zoom_one_camera_zoom_in=zoom_one_camera_zoom_in)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS

@@ -169,7 +169,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        hysteresis_threshold: float | None = None,
                        reacquire_threshold: float | None = None,
                        reacquire_after_steps: int = 3,
-                       zoom_tolerance: float | None = None) -> SwitchGatedPolicy:
+                       zoom_tolerance: float | None = None,
+                       zoom_one_camera_zoom_in: bool = True) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -193,7 +194,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     seeing above it; needs ``pose_memory``).
     The gates in this order: hysteresis, reacquire, still view, onset, consensus.
     ``zoom_tolerance``: a seeing camera whose zoom is more than this off the reward's at the person's distance
-    zooms toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`, with ``world``'s rig and reward).
+    zooms toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`, with ``world``'s rig and reward);
+    ``zoom_one_camera_zoom_in``: its ``one_camera_zoom_in``.
 
     Raises:
         ValueError: ``vision`` is not the full system's vision controller (its ``config.head`` is an
@@ -224,16 +226,18 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
-                                            memory_search), vision_refiner=zoom_governor(zoom_tolerance, world))
+                                            memory_search),
+                             vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))
 
 
-def zoom_governor(tolerance: float | None, world: WorldConfig | None) -> ZoomGovernor | None:
+def zoom_governor(tolerance: float | None, world: WorldConfig | None,
+                  one_camera_zoom_in: bool = True) -> ZoomGovernor | None:
     """The :class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor` at ``tolerance`` for ``world``'s rig and reward
     (defaults without a world); ``None`` for ``tolerance=None`` (off)."""
     if tolerance is None:
         return None
     world = world or WorldConfig()
-    return ZoomGovernor(tolerance, rig=world.rig, reward=world.reward)
+    return ZoomGovernor(tolerance, rig=world.rig, reward=world.reward, one_camera_zoom_in=one_camera_zoom_in)
 
 
 class _FilledLike(TensorDictModuleBase):
@@ -275,9 +279,10 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
                         memory_start_at_aim: bool | None = None,
                         memory_after_horizon: str | None = None,
                         memory_search: Mapping[str, float] | None = None,
-                        zoom_tolerance: float | None = None) -> SwitchGatedPolicy:
+                        zoom_tolerance: float | None = None,
+                        zoom_one_camera_zoom_in: bool = True) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
-    ``zoom_tolerance``: as in :func:`make_phase2_policy`.
+    ``zoom_tolerance``, ``zoom_one_camera_zoom_in``: as in :func:`make_phase2_policy`.
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
     is reported for the same episodes; its label is then replaced by the ground truth.
@@ -290,4 +295,5 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
-                                            memory_search), vision_refiner=zoom_governor(zoom_tolerance, world))
+                                            memory_search),
+                             vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))

@@ -14,7 +14,10 @@ distance never reads the zoom itself (that would only confirm it):
 - two or more seeing cameras in the world: the distance to the point their optical axes meet
   (:func:`~pamc_torchrl.modules.baselines.triangulate_poses` with ``use_zoom=False``);
 - one: where its axis meets the aim-height plane, if it looks down by at least ``min_down_deg`` (a level axis says
-  nothing about depth); otherwise its action is left alone.
+  nothing about depth); otherwise its action is left alone. That depth is ill-conditioned at shallow angles (at an
+  episode start the axes are a few degrees off the person, and a camera 2 m above the plane looking 5 deg down
+  misplaces the person by about 4.6 m per degree), and zooming in on a wrong depth can push the person out of the
+  frame: with ``one_camera_zoom_in=False`` such a camera is only ever zoomed out (``docs/runs/zoom_governor``).
 
 It is an evaluation-time part, like :class:`~pamc_torchrl.modules.memory.LastSeenMemory`: an overridden
 camera-step keeps the vision controller's log-probability, so do not train through it.
@@ -50,6 +53,8 @@ class ZoomGovernor(TensorDictModuleBase):
         reward: the env's reward constants (the expected zoom's reference distance).
         aim_height_m: the height of the plane a single seeing camera's axis is met with.
         min_down_deg: a single seeing camera's axis must point down by at least this much (degrees, > 0).
+        one_camera_zoom_in: whether a camera whose distance comes from its own axis and the plane (the only seeing
+            camera of its world) may be zoomed in; ``False``: only out.
         pose_key, label_key, action_key: the poses and switch labels read, the vision action rewritten.
 
     Raises:
@@ -66,7 +71,7 @@ class ZoomGovernor(TensorDictModuleBase):
 
     def __init__(self, tolerance: float, rig: RigConfig | None = None, reward: RewardConfig | None = None, *,
                  aim_height_m: float = TYPICAL_AIM_HEIGHT_M, min_down_deg: float = 3.0,
-                 pose_key=keys.POSE, label_key=keys.SWITCH_LABEL, action_key=keys.VISION_ACTION) -> None:
+                 one_camera_zoom_in: bool = True, pose_key=keys.POSE, label_key=keys.SWITCH_LABEL, action_key=keys.VISION_ACTION) -> None:
         super().__init__()
         if not tolerance > 0:
             raise ValueError(f"tolerance={tolerance} must be > 0 (zoom units; one zoom action is rig.zoom_step)")
@@ -77,12 +82,20 @@ class ZoomGovernor(TensorDictModuleBase):
         self.reward = reward or RewardConfig()
         self.aim_height_m = float(aim_height_m)
         self.min_down_deg = float(min_down_deg)
+        self.one_camera_zoom_in = bool(one_camera_zoom_in)
         self.pose_key, self.label_key, self.action_key = pose_key, label_key, action_key
         self.in_keys = [pose_key, label_key, action_key]
         self.out_keys = [action_key]
 
     def distance_m(self, pose: torch.Tensor, seeing: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """``(*batch, N)`` each camera's distance to the person as poses and labels say, and whether it is known."""
+        """``(*batch, N)`` each camera's distance to the person as poses and labels say, and whether it is known
+        (see :meth:`distance_from_axes`)."""
+        distance, known, _ = self.distance_from_axes(pose, seeing)
+        return distance, known
+
+    def distance_from_axes(self, pose: torch.Tensor, seeing: torch.Tensor
+                           ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """``(*batch, N)`` distances, whether each is known, and whether it comes from one camera and the plane."""
         position = pose[..., :3]
         point = triangulate_poses(pose, seeing.to(pose.dtype), use_zoom=False, aim_height_m=self.aim_height_m)
         between = (point[..., None, :] - position).norm(dim=-1)
@@ -93,15 +106,16 @@ class ZoomGovernor(TensorDictModuleBase):
         several = seeing.sum(-1, keepdim=True) >= 2
         distance = torch.where(several, between, along)
         known = seeing & (several | (looks_down & (along > 0)))
-        return distance, known
+        return distance, known, known & ~several.expand_as(known)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         pose = tensordict.get(self.pose_key)
         seeing = tensordict.get(self.label_key).reshape(pose.shape[:-1]) > 0.5
         action = tensordict.get(self.action_key)
-        distance, known = self.distance_m(pose, seeing)
+        distance, known, from_plane = self.distance_from_axes(pose, seeing)
         wanted = expected_zoom(distance, self.reward, self.rig.zoom_range)
         off = pose[..., 5] - wanted
         zoom = torch.where(off > 0, _ZOOM_OUT, _ZOOM_IN).to(action.dtype).reshape(action.shape)
-        override = (known & (off.abs() > self.tolerance)).reshape(action.shape)
+        allowed = known if self.one_camera_zoom_in else known & ~(from_plane & (off < 0))
+        override = (allowed & (off.abs() > self.tolerance)).reshape(action.shape)
         return tensordict.set(self.action_key, torch.where(override, zoom, action))

@@ -20,7 +20,8 @@ to the file's folder::
     memory: {start_at_aim: true, after_horizon: pose}   # LastSeenMemory on the pose side; null: off
                                           # (after_horizon: search also takes search_amplitude_deg, search_period_steps,
                                           #  search_zoom_scale)
-    vision_zoom: null                     # {tolerance: 0.5}: ZoomGovernor (a seeing camera's zoom kept near the reward's)
+    vision_zoom: null                     # {tolerance: 0.5, one_camera_zoom_in: true}: ZoomGovernor (a seeing camera's
+                                          # zoom kept near the reward's)
     description: ...                      # free text (optional)
 
 * :func:`load_system_spec` reads and validates a file into a :class:`SystemSpec` (every field checked; an
@@ -329,12 +330,18 @@ class VisionZoomSpec:
         tolerance: a seeing camera whose zoom is more than this off the reward's at the person's distance (as poses
             and labels say) zooms toward it instead of taking the vision controller's action; in ``(0, 2.3]`` (zoom
             units: one zoom action moves 0.25, the rig's range is 1 to 3.3).
+        one_camera_zoom_in: whether the only seeing camera of a world (its distance from its axis and the aim-height
+            plane, ill-conditioned at shallow angles) may be zoomed in; ``false``: only out.
     """
 
     tolerance: float = 0.5
+    one_camera_zoom_in: bool = True
 
     def __post_init__(self) -> None:
         _check_number("vision_zoom.tolerance", self.tolerance, 0.0, 2.3, left_open=True)
+        if not isinstance(self.one_camera_zoom_in, bool):
+            raise SystemFileError(f"vision_zoom.one_camera_zoom_in={self.one_camera_zoom_in!r} is not allowed: "
+                                  "expected true or false")
 
 
 @dataclass(frozen=True)
@@ -600,7 +607,7 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
 def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
     (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``reacquire_*``, ``still_view_*``, ``onset_steps``,
-    ``consensus_deg``, ``zoom_tolerance``)."""
+    ``consensus_deg``, ``zoom_tolerance``, ``zoom_one_camera_zoom_in``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
@@ -613,6 +620,7 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         "onset_steps": None if g.onset is None else g.onset.steps,
         "consensus_deg": None if g.consensus is None else g.consensus.threshold_deg,
         "zoom_tolerance": None if spec.vision_zoom is None else spec.vision_zoom.tolerance,
+        "zoom_one_camera_zoom_in": True if spec.vision_zoom is None else spec.vision_zoom.one_camera_zoom_in,
     }
     if g.reacquire is not None:
         settings["reacquire_after_steps"] = g.reacquire.after_unseen_steps
@@ -660,7 +668,8 @@ def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = 
                                    world=base.config, memory_start_at_aim=settings["memory_start_at_aim"],
                                    memory_after_horizon=settings["memory_after_horizon"],
                                    memory_search=settings["memory_search"],
-                                   zoom_tolerance=settings["zoom_tolerance"])
+                                   zoom_tolerance=settings["zoom_tolerance"],
+                                   zoom_one_camera_zoom_in=settings["zoom_one_camera_zoom_in"])
     return make_phase2_policy(parts.vision, parts.switcher, parts.pose, world=base.config,
                               num_cameras=base.num_cameras, **settings)
 

@@ -70,3 +70,17 @@ def test_it_never_reads_the_zoom_it_corrects():
 def test_bad_settings_are_refused(kwargs, match):
     with pytest.raises(ValueError, match=match):
         ZoomGovernor(**kwargs)
+
+
+def test_one_camera_zoom_in_false_only_zooms_the_lone_camera_out():
+    """The plane's depth is ill-conditioned: a lone seeing camera may still zoom out, never in; two cameras may."""
+    far, near = (18.0, 0.0, 4.0), (3.0, 0.0, 3.0)
+    governor = ZoomGovernor(0.5, one_camera_zoom_in=False)
+
+    def governed(td):
+        return [ACTION_NAMES[int(a)] for a in governor(td)[keys.VISION_ACTION][0]]
+
+    assert governed(_step([_pose(far, 1.0)], [True])) == ["turn_left"]
+    assert governed(_step([_pose(near, 3.0)], [True])) == ["zoom_out"]
+    level, other = (18.0, 0.0, TYPICAL_AIM_HEIGHT_M), (0.0, 18.0, TYPICAL_AIM_HEIGHT_M)
+    assert governed(_step([_pose(level, 1.0), _pose(other, 3.0)], [True, True])) == ["zoom_in", "turn_left"]

@@ -128,7 +128,10 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
     ("vision: v.pt\npose: p.pt\nmemory: on\n", r"memory=True is not allowed: expected a mapping"),
     ("vision: v.pt\npose: p.pt\nvision_zoom: {tolerance: 0}\n",
      r"vision_zoom.tolerance=0 is not allowed: expected a number in \(0, 2.3\]"),
-    ("vision: v.pt\npose: p.pt\nvision_zoom: {tol: 0.5}\n", r"vision_zoom.tol is not a field .* allowed: tolerance"),
+    ("vision: v.pt\npose: p.pt\nvision_zoom: {tol: 0.5}\n",
+     r"vision_zoom.tol is not a field .* allowed: tolerance, one_camera_zoom_in"),
+    ("vision: v.pt\npose: p.pt\nvision_zoom: {one_camera_zoom_in: 0}\n",
+     r"vision_zoom.one_camera_zoom_in=0 is not allowed: expected true or false"),
     ("vision: v.pt\npose: p.pt\nswitcher: {file: s.pt, combine: min}\n",
      r"switcher.combine='min' is not allowed with switcher.file"),
     ("vision: v.pt\npose: p.pt\nswitcher: {file: null, members: [a.pt]}\n", r"an ensemble needs two or more"),
@@ -264,12 +267,14 @@ def test_a_zoom_governor_rewrites_the_vision_action_after_the_switch(tmp_path):
     assert compose_system(shipped, env, load_system_parts(shipped)).vision_refiner is None
     spec = load_system_spec(_shipped_copy(tmp_path, ("gates:", "vision_zoom: {tolerance: 0.75}\ngates:")))
     assert policy_settings(spec)["zoom_tolerance"] == 0.75 and "ZoomGovernor" in spec.describe()
-    assert spec.to_dict()["vision_zoom"] == {"tolerance": 0.75}
+    assert spec.to_dict()["vision_zoom"] == {"tolerance": 0.75, "one_camera_zoom_in": True}
     policy = compose_system(spec, env, load_system_parts(spec))
     assert isinstance(policy.vision_refiner, ZoomGovernor) and policy.vision_refiner.tolerance == 0.75
     assert policy.vision_refiner.rig == env.config.rig
     gt = compose_system(spec, env, load_system_parts(spec), variant="gt_gate")
     assert isinstance(gt.vision_refiner, ZoomGovernor)
+    out = load_system_spec(_shipped_copy(tmp_path, ("gates:", "vision_zoom: {one_camera_zoom_in: false}\ngates:")))
+    assert compose_system(out, env, load_system_parts(out)).vision_refiner.one_camera_zoom_in is False
 
 
 def test_a_spec_in_python_and_its_dict():
