@@ -71,7 +71,8 @@ class ZoomGovernor(TensorDictModuleBase):
 
     def __init__(self, tolerance: float, rig: RigConfig | None = None, reward: RewardConfig | None = None, *,
                  aim_height_m: float = TYPICAL_AIM_HEIGHT_M, min_down_deg: float = 3.0,
-                 one_camera_zoom_in: bool = True, pose_key=keys.POSE, label_key=keys.SWITCH_LABEL, action_key=keys.VISION_ACTION) -> None:
+                 one_camera_zoom_in: bool = True, pose_key=keys.POSE, label_key=keys.SWITCH_LABEL,
+                 action_key=keys.VISION_ACTION) -> None:
         super().__init__()
         if not tolerance > 0:
             raise ValueError(f"tolerance={tolerance} must be > 0 (zoom units; one zoom action is rig.zoom_step)")
@@ -87,15 +88,10 @@ class ZoomGovernor(TensorDictModuleBase):
         self.in_keys = [pose_key, label_key, action_key]
         self.out_keys = [action_key]
 
-    def distance_m(self, pose: torch.Tensor, seeing: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """``(*batch, N)`` each camera's distance to the person as poses and labels say, and whether it is known
-        (see :meth:`distance_from_axes`)."""
-        distance, known, _ = self.distance_from_axes(pose, seeing)
-        return distance, known
-
     def distance_from_axes(self, pose: torch.Tensor, seeing: torch.Tensor
                            ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """``(*batch, N)`` distances, whether each is known, and whether it comes from one camera and the plane."""
+        """``(*batch, N)`` each camera's distance to the person as poses and labels say, whether it is known, and
+        whether it comes from one camera and the plane."""
         position = pose[..., :3]
         point = triangulate_poses(pose, seeing.to(pose.dtype), use_zoom=False, aim_height_m=self.aim_height_m)
         between = (point[..., None, :] - position).norm(dim=-1)

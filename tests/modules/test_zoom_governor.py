@@ -59,8 +59,8 @@ def test_it_never_reads_the_zoom_it_corrects():
     for p in zoomed:
         p[5] = 3.3
     seeing = torch.tensor([[True, True]])
-    a, _ = governor.distance_m(torch.stack(poses)[None], seeing)
-    b, _ = governor.distance_m(torch.stack(zoomed)[None], seeing)
+    a, _, _ = governor.distance_from_axes(torch.stack(poses)[None], seeing)
+    b, _, _ = governor.distance_from_axes(torch.stack(zoomed)[None], seeing)
     assert torch.allclose(a, b)
     assert a[0, 0] == pytest.approx(float((torch.tensor([18.0, 0.0, 4.0]) - TARGET).norm()), rel=0.02)
 

@@ -48,7 +48,7 @@ def timeline(rollout, world: int, every: int) -> list[str]:
     visible = td.get(keys.GT_VISIBLE).reshape(pose.shape[:-1]) > 0.5
     error = td.get(("next", *keys.GT_ERROR)).abs().mean(-1).reshape(pose.shape[:-1])  # the metric's per camera
     truth = td.get(keys.GT_EXPECTED_ZOOM).reshape(pose.shape[:-1])
-    distance, known = governor.distance_m(pose, label)
+    distance, known, _ = governor.distance_from_axes(pose, label)
     wanted = expected_zoom(distance, config.reward, config.rig.zoom_range)
     lines = []
     for t in range(0, pose.shape[0], every):
