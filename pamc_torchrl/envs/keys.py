@@ -99,6 +99,17 @@ SEEING_RUN = (GROUP, "seeing_run")
 LAST_SEEING = (GROUP, "last_seeing")
 """float ``(*batch, N, 1)``: each camera's label at the last step, kept by
 ``modules/switchers/gates/hysteresis.py``'s ``HysteresisGate``."""
+MOTION_VIEW = (GROUP, "motion_view")
+"""uint8 ``(*batch, N, H, W, 3)``: every camera's image at the last step, kept by ``modules/motion_cue.py``'s
+``MotionCue``."""
+MOTION_POSE = (GROUP, "motion_pose")
+"""float ``(*batch, N, 6)``: every camera's pose at the last step (NaN at an episode start), kept by ``MotionCue``."""
+MOTION_CUE = (GROUP, "motion_cue")
+"""float ``(*batch, N, 1)``: 1 where a camera that did not move since the last step sees pixels change
+(``MotionCue``)."""
+MOTION_DIRECTION = (GROUP, "motion_direction")
+"""float ``(*batch, N, 3)``: the unit world direction from a cued camera to the centre of its changed pixels (zeros
+where there is no cue)."""
 TARGET_MEMORY = "target_memory"
 """float ``(*batch, 9)``: the per-world state of ``modules/memory.py``'s ``LastSeenMemory`` (last target
 estimate, its velocity, steps since seen, valid, start prior; ``memory.MEMORY_FIELDS``)."""

@@ -52,8 +52,10 @@ def make_tracking_env(base: EnvBase, policy: TensorDictModuleBase) -> Transforme
     return TransformedEnv(base, get_env_transforms_from_module(policy))
 
 
-GATE_IMAGE_KEYS: tuple[NestedKey, ...] = (keys.VIEW_HISTORY, ("next", *keys.VIEW_HISTORY))
-"""The images ``StillViewGate`` keeps from step to step (``L`` per camera-step): left out of every stored rollout."""
+GATE_IMAGE_KEYS: tuple[NestedKey, ...] = (keys.VIEW_HISTORY, ("next", *keys.VIEW_HISTORY), keys.MOTION_VIEW,
+                                          ("next", *keys.MOTION_VIEW))
+"""The images ``StillViewGate`` (``L`` per camera-step) and ``MotionCue`` keep from step to step: left out of every
+stored rollout."""
 
 IMAGE_KEYS: tuple[NestedKey, ...] = (keys.PIXELS, keys.CROP, ("next", *keys.PIXELS), ("next", *keys.CROP),
                                      *GATE_IMAGE_KEYS)

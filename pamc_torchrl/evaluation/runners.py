@@ -152,6 +152,7 @@ def evaluate_vision_system(
     reacquire_after_steps: int = 3,
     zoom_tolerance: float | None = None,
     zoom_one_camera_zoom_in: bool = True,
+    memory_motion_cue_pixels: int = 0,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -192,6 +193,8 @@ def evaluate_vision_system(
         zoom_tolerance: ``ours`` / ``gt_gate``: a seeing camera whose zoom is more than this off the reward's zooms
             toward it (:class:`~pamc_torchrl.modules.zoom_governor.ZoomGovernor`); ``None``: off;
             ``zoom_one_camera_zoom_in``: its ``one_camera_zoom_in``.
+        memory_motion_cue_pixels: ``ours`` / ``gt_gate`` with ``pose_memory``: > 0 feeds the memory a
+            :class:`~pamc_torchrl.modules.motion_cue.MotionCue` of this many changed pixels; 0: none.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -227,12 +230,14 @@ def evaluate_vision_system(
                                     memory_search=memory_search, hysteresis_threshold=hysteresis_threshold,
                                     reacquire_threshold=reacquire_threshold,
                                     reacquire_after_steps=reacquire_after_steps, zoom_tolerance=zoom_tolerance,
-                                    zoom_one_camera_zoom_in=zoom_one_camera_zoom_in, **gate)
+                                    zoom_one_camera_zoom_in=zoom_one_camera_zoom_in,
+                                    memory_motion_cue_pixels=memory_motion_cue_pixels, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
                                      memory_after_horizon=memory_after_horizon, memory_search=memory_search,
-                                     zoom_tolerance=zoom_tolerance, zoom_one_camera_zoom_in=zoom_one_camera_zoom_in)
+                                     zoom_tolerance=zoom_tolerance, zoom_one_camera_zoom_in=zoom_one_camera_zoom_in,
+                                     memory_motion_cue_pixels=memory_motion_cue_pixels, num_cameras=num_cameras)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS

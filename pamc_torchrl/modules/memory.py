@@ -42,6 +42,13 @@ lost rig toward the middle of the camera set, zoomed in and pitched down (the wo
 ``docs/runs/fresh_draw``). On validation, the wider the scan the worse: a full 360-deg sweep, 90 and 45 deg were all
 worse than holding the estimate (``docs/runs/search_sweep``).
 
+With ``motion_cue`` (a :class:`~pamc_torchrl.modules.motion_cue.MotionCue`, ``memory.motion_cue_pixels`` in a system
+file), a world in which no camera is called seeing but a still camera sees pixels change takes the ray through those
+pixels as its estimate (where it meets the aim-height plane; several cued rays are intersected): the estimate is
+that point, held (no velocity), and the count of unseen steps starts again at ``min_unseen_steps``, so every camera
+turns toward it at the zoom the reward expects there (the search's widest zoom hides a far person from the switcher:
+``docs/runs/motion_cue``). The pose env renders no images, so it runs without.
+
 It is an evaluation-time part: an overridden camera-step's log-probability is that of the
 wrapped pose side's own proposal, so do not train a pose controller through it.
 """
@@ -57,7 +64,8 @@ from torchrl.data import Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, triangulate_poses
+from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, triangulate_poses, triangulate_rays
+from pamc_torchrl.modules.motion_cue import MotionCue
 from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.world.reward import RewardConfig, expected_zoom
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
@@ -158,6 +166,8 @@ class LastSeenMemory(TensorDictModuleBase):
         search_amplitude_deg, search_period_steps: the scan's half-width in yaw and its period.
         search_zoom_scale: the scan's zoom as a share of the zoom the reward expects at the estimate (0: the
             widest view; see :func:`search_actions`).
+        motion_cue: run before the state's update; where no camera is called seeing and some camera is cued, the
+            cued rays become the estimate (see above). ``None``: no cue.
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -195,6 +205,7 @@ class LastSeenMemory(TensorDictModuleBase):
         search_amplitude_deg: float = SEARCH_AMPLITUDE_DEG,
         search_period_steps: int = SEARCH_PERIOD_STEPS,
         search_zoom_scale: float = SEARCH_ZOOM_SCALE,
+        motion_cue: MotionCue | None = None,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -240,9 +251,13 @@ class LastSeenMemory(TensorDictModuleBase):
         self.search = bool(search)
         self.search_amplitude_deg, self.search_period_steps = float(search_amplitude_deg), int(search_period_steps)
         self.search_zoom_scale = float(search_zoom_scale)
+        self.motion_cue = motion_cue
         extra = [] if after_horizon_key is None else [after_horizon_key]
-        self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key, *extra]))
-        self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key]))
+        cue_in = [] if motion_cue is None else motion_cue.in_keys
+        cue_out = [] if motion_cue is None else motion_cue.out_keys
+        self.in_keys = list(dict.fromkeys([*pose_side.in_keys, pose_key, label_key, init_key, memory_key, *extra,
+                                           *cue_in]))
+        self.out_keys = list(dict.fromkeys([*pose_side.out_keys, memory_key, *cue_out]))
 
     @classmethod
     def from_env(cls, env, pose_side: TensorDictModuleBase, **kwargs) -> "LastSeenMemory":
@@ -250,13 +265,16 @@ class LastSeenMemory(TensorDictModuleBase):
         base = getattr(env, "base_env", env)
         return cls(pose_side, rig=base.config.rig, reward=base.config.reward, **kwargs)
 
-    def update(self, memory: torch.Tensor, pose: torch.Tensor, seeing: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def update(self, memory: torch.Tensor, pose: torch.Tensor, seeing: torch.Tensor, cue: torch.Tensor | None = None,
+               direction: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """One step of the state.
 
         Args:
             memory: ``(*batch, 9)`` previous state (zeros: nothing seen yet).
             pose: ``(*batch, N, 6)`` poses.
             seeing: ``(*batch, N)`` bool labels.
+            cue, direction: ``(*batch, N)`` bool motion cues and ``(*batch, N, 3)`` their unit directions
+                (:class:`~pamc_torchrl.modules.motion_cue.MotionCue`); ``None``: none.
 
         Returns:
             The new state and the ``(*batch, 3)`` point the blind cameras aim at when none sees.
@@ -278,6 +296,14 @@ class LastSeenMemory(TensorDictModuleBase):
         new_unseen = torch.where(any_seen, torch.zeros_like(unseen), unseen + valid.to(unseen.dtype))
         new_valid = (valid | any_seen).to(memory.dtype)  # (fewer seeing than update_min_seeing: counts as unseen)
         new_prior = (prior & ~any_seen).to(memory.dtype)
+        if cue is not None:  # nobody called seeing, a still camera saw something move: aim along its ray
+            cued = ~seeing.any(-1, keepdim=True) & cue.any(-1, keepdim=True)
+            point = triangulate_rays(pose[..., :3], direction, cue.to(pose.dtype), aim_height_m=self.aim_height_m)
+            new_position = torch.where(cued, point, new_position)
+            new_velocity = torch.where(cued, torch.zeros_like(new_velocity), new_velocity)
+            new_unseen = torch.where(cued, torch.full_like(new_unseen, float(self.min_unseen_steps)), new_unseen)
+            new_valid = torch.where(cued, torch.ones_like(new_valid), new_valid)
+            new_prior = torch.where(cued, torch.zeros_like(new_prior), new_prior)
         state = torch.cat([new_position, new_velocity, new_unseen, new_valid, new_prior], dim=-1)
         return state, new_position + new_velocity * new_unseen
 
@@ -294,6 +320,11 @@ class LastSeenMemory(TensorDictModuleBase):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         tensordict = self.pose_side(tensordict)
+        cue = direction = None
+        if self.motion_cue is not None:
+            tensordict = self.motion_cue(tensordict)
+            cue = tensordict.get(self.motion_cue.cue_key).squeeze(-1) > 0.5
+            direction = tensordict.get(self.motion_cue.direction_key)
         pose = tensordict.get(self.pose_key)
         batch = pose.shape[:-2]
         seeing = tensordict.get(self.label_key).reshape(pose.shape[:-1]) > 0.5
@@ -304,7 +335,7 @@ class LastSeenMemory(TensorDictModuleBase):
         if is_init is not None:
             start = is_init.reshape(*batch, 1).bool()
             memory = torch.where(start, self.start_state(pose), memory.to(pose.dtype))
-        state, point = self.update(memory, pose, seeing)
+        state, point = self.update(memory, pose, seeing, cue, direction)
         proposal = tensordict.get(self.action_key)
         # (*batch, 1): nobody sees, something was seen, not longer ago than the horizon
         unseen = state[..., 6:7]
@@ -334,4 +365,5 @@ class LastSeenMemory(TensorDictModuleBase):
                 f"max_speed_m_per_step={self.max_speed_m_per_step}, start_at_aim={self.start_at_aim}, "
                 f"after_horizon_key={self.after_horizon_key}, search={self.search}"
                 + (f", amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps}, "
-                   f"zoom scale {self.search_zoom_scale}" if self.search else ""))
+                   f"zoom scale {self.search_zoom_scale}" if self.search else "")
+                + ("" if self.motion_cue is None else f", motion cue min_pixels={self.motion_cue.min_pixels}"))

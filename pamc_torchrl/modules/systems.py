@@ -26,6 +26,7 @@ from pamc_torchrl.modules.switchers import ConsensusGate
 from pamc_torchrl.modules.switchers import STILL_VIEW_LAGS, StillViewGate
 from pamc_torchrl.modules.switchers import HysteresisGate, OnsetGate, ReacquireGate
 from pamc_torchrl.modules.memory import MEMORY_AFTER_HORIZON, LastSeenMemory
+from pamc_torchrl.modules.motion_cue import MotionCue
 from pamc_torchrl.modules.oracle import VirtualTracker
 from pamc_torchrl.modules.policy import SwitchGatedPolicy
 from pamc_torchrl.modules.pose import PoseController, make_pose_actor
@@ -130,7 +131,8 @@ def freeze(module: torch.nn.Module) -> torch.nn.Module:
 
 def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None,
                    memory_start_at_aim: bool | None = None, memory_after_horizon: str | None = None,
-                   memory_search: Mapping[str, float] | None = None) -> TensorDictModuleBase:
+                   memory_search: Mapping[str, float] | None = None,
+                   motion_cue: MotionCue | None = None) -> TensorDictModuleBase:
     """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
@@ -140,12 +142,15 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     whose vision side writes ``keys.VISION_ACTION`` before the pose side runs (:class:`SwitchGatedPolicy` does).
     ``memory_search``: with ``"search"``, the scan's ``amplitude_deg`` and ``period_steps`` (``None``: the memory's
     defaults).
+    ``motion_cue``: the memory's ``motion_cue`` (needs ``pose_memory``; see :func:`make_motion_cue`).
     """
     after = "pose" if memory_after_horizon is None else memory_after_horizon
     if after not in MEMORY_AFTER_HORIZON:
         raise ValueError(f"memory_after_horizon={memory_after_horizon!r}; valid: {MEMORY_AFTER_HORIZON} or None")
     actor = make_pose_actor(pose)
     if not pose_memory:
+        if motion_cue is not None:
+            raise ValueError("motion_cue feeds LastSeenMemory's estimate; pose_memory=False runs without the memory")
         if after != "pose":
             raise ValueError(f"memory_after_horizon={after!r} sets what LastSeenMemory does after its horizon; "
                              "pose_memory=False runs without the memory")
@@ -154,7 +159,22 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     search = {f"search_{k}": v for k, v in (memory_search or {}).items()} if after == "search" else {}
     return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim,
                           after_horizon_key=keys.VISION_ACTION if after == "vision" else None,
-                          search=after == "search", **search)
+                          search=after == "search", motion_cue=motion_cue, **search)
+
+
+def make_motion_cue(min_pixels: int, num_cameras: int | None, image_size: Sequence[int],
+               world: WorldConfig | None) -> MotionCue | None:
+    """The :class:`~pamc_torchrl.modules.motion_cue.MotionCue` of ``min_pixels`` changed pixels for ``world``'s rig
+    (``None`` where ``min_pixels`` is 0: no cue).
+
+    Raises:
+        ValueError: a cue without ``num_cameras`` (the env's cameras per world).
+    """
+    if not min_pixels:
+        return None
+    if num_cameras is None:
+        raise ValueError(f"memory_motion_cue_pixels={min_pixels} needs num_cameras (the env's cameras per world)")
+    return MotionCue(num_cameras, image_size, (world or WorldConfig()).rig, min_pixels=min_pixels)
 
 
 def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
@@ -170,13 +190,16 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        reacquire_threshold: float | None = None,
                        reacquire_after_steps: int = 3,
                        zoom_tolerance: float | None = None,
-                       zoom_one_camera_zoom_in: bool = True) -> SwitchGatedPolicy:
+                       zoom_one_camera_zoom_in: bool = True,
+                       memory_motion_cue_pixels: int = 0) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
     camera at the last seen target moved on at its velocity (:class:`~pamc_torchrl.modules.memory.LastSeenMemory`),
     with the rig and reward rule of ``world`` (the env's ``config``); ``memory_start_at_aim``: its ``start_at_aim``
-    (``None``: its default); ``memory_after_horizon``, ``memory_search``: see :func:`make_pose_side`.
+    (``None``: its default); ``memory_after_horizon``, ``memory_search``: see :func:`make_pose_side`;
+    ``memory_motion_cue_pixels``: > 0 gives the memory a :class:`~pamc_torchrl.modules.motion_cue.MotionCue` that
+    needs this many changed pixels (needs ``pose_memory`` and ``num_cameras``; 0: no cue).
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.StillViewGate` with this
@@ -226,7 +249,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
         switcher = ConsensusGate(switcher, threshold_deg=consensus_deg)
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
-                                            memory_search),
+                                            memory_search, make_motion_cue(memory_motion_cue_pixels, num_cameras,
+                                                                      vision.config.image_size, world)),
                              vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))
 
 
@@ -280,9 +304,12 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
                         memory_after_horizon: str | None = None,
                         memory_search: Mapping[str, float] | None = None,
                         zoom_tolerance: float | None = None,
-                        zoom_one_camera_zoom_in: bool = True) -> SwitchGatedPolicy:
+                        zoom_one_camera_zoom_in: bool = True,
+                        memory_motion_cue_pixels: int = 0,
+                        num_cameras: int | None = None) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
-    ``zoom_tolerance``, ``zoom_one_camera_zoom_in``: as in :func:`make_phase2_policy`.
+    ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels`` (with ``num_cameras``): as in
+    :func:`make_phase2_policy`.
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
     is reported for the same episodes; its label is then replaced by the ground truth.
@@ -295,5 +322,6 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
 
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
-                                            memory_search),
+                                            memory_search, make_motion_cue(memory_motion_cue_pixels, num_cameras,
+                                                                      vision.config.image_size, world)),
                              vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))

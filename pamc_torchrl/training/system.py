@@ -19,7 +19,7 @@ to the file's folder::
       consensus: null                     # {threshold_deg: 15.0}: ConsensusGate
     memory: {start_at_aim: true, after_horizon: pose}   # LastSeenMemory on the pose side; null: off
                                           # (after_horizon: search also takes search_amplitude_deg, search_period_steps,
-                                          #  search_zoom_scale)
+                                          #  search_zoom_scale; motion_cue_pixels: 3 gives it a MotionCue)
     vision_zoom: null                     # {tolerance: 0.5, one_camera_zoom_in: true}: ZoomGovernor (a seeing camera's
                                           # zoom kept near the reward's)
     description: ...                      # free text (optional)
@@ -293,6 +293,9 @@ class MemorySpec:
         search_period_steps: with ``after_horizon: search``, the steps of one scan to and fro (an integer >= 2).
         search_zoom_scale: with ``after_horizon: search``, the search's zoom as a share of the zoom the reward
             expects at the estimate's distance (``[0, 1]``; 0: the widest view).
+        motion_cue_pixels: > 0: a :class:`~pamc_torchrl.modules.motion_cue.MotionCue` that needs this many changed
+            pixels of a still camera feeds the memory's estimate where no camera is called seeing (an integer
+            >= 0; 0: no cue). Rendered envs only: the pose env runs the memory without it.
     """
 
     start_at_aim: bool = True
@@ -300,6 +303,7 @@ class MemorySpec:
     search_amplitude_deg: float = SEARCH_AMPLITUDE_DEG
     search_period_steps: int = SEARCH_PERIOD_STEPS
     search_zoom_scale: float = SEARCH_ZOOM_SCALE
+    motion_cue_pixels: int = 0
 
     def __post_init__(self) -> None:
         if not isinstance(self.start_at_aim, bool):
@@ -312,6 +316,10 @@ class MemorySpec:
         if isinstance(period, bool) or not isinstance(period, int) or period < 2:
             raise SystemFileError(f"memory.search_period_steps={period!r} is not allowed: expected an integer >= 2")
         _check_number("memory.search_zoom_scale", self.search_zoom_scale, 0.0, 1.0)
+        pixels = self.motion_cue_pixels
+        if isinstance(pixels, bool) or not isinstance(pixels, int) or pixels < 0:
+            raise SystemFileError(f"memory.motion_cue_pixels={pixels!r} is not allowed: expected an integer >= 0 "
+                                  "(0: no motion cue)")
 
     def search(self) -> dict[str, float] | None:
         """The scan's settings as :func:`~pamc_torchrl.modules.systems.make_pose_side`'s ``memory_search``
@@ -607,13 +615,14 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
 def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
     (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``reacquire_*``, ``still_view_*``, ``onset_steps``,
-    ``consensus_deg``, ``zoom_tolerance``, ``zoom_one_camera_zoom_in``)."""
+    ``consensus_deg``, ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
         "memory_start_at_aim": None if m is None else m.start_at_aim,
         "memory_after_horizon": None if m is None else m.after_horizon,
         "memory_search": None if m is None else m.search(),
+        "memory_motion_cue_pixels": 0 if m is None else m.motion_cue_pixels,
         "hysteresis_threshold": None if g.hysteresis is None else g.hysteresis.keep_threshold,
         "reacquire_threshold": None if g.reacquire is None else g.reacquire.lost_threshold,
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
@@ -669,7 +678,9 @@ def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = 
                                    memory_after_horizon=settings["memory_after_horizon"],
                                    memory_search=settings["memory_search"],
                                    zoom_tolerance=settings["zoom_tolerance"],
-                                   zoom_one_camera_zoom_in=settings["zoom_one_camera_zoom_in"])
+                                   zoom_one_camera_zoom_in=settings["zoom_one_camera_zoom_in"],
+                                   memory_motion_cue_pixels=settings["memory_motion_cue_pixels"],
+                                   num_cameras=base.num_cameras)
     return make_phase2_policy(parts.vision, parts.switcher, parts.pose, world=base.config,
                               num_cameras=base.num_cameras, **settings)
 
