@@ -48,8 +48,9 @@ from pamc_torchrl.modules.two_stage import (  # noqa: E402
 __all__ += ["TRACKER_NAMES", "FirstFrameBoxes", "HeuristicControllerConfig", "TwoStageTracker", "heuristic_actions"]
 
 from pamc_torchrl.modules.memory import LastSeenMemory  # noqa: E402
+from pamc_torchrl.modules.motion_cue import MotionCue  # noqa: E402
 
-__all__ += ["LastSeenMemory"]
+__all__ += ["LastSeenMemory", "MotionCue"]
 
 from pamc_torchrl.modules.ablations import MultiViewHead, PoseFusionHead, make_ablation_head  # noqa: E402
 

@@ -418,7 +418,8 @@ class SystemSpec:
         return (f"vision controller ({self.vision}) + switcher ({self.switcher_description()})"
                 + (f" with {' + '.join(gates)}" if gates else "")
                 + (" + ZoomGovernor" if self.vision_zoom is not None else "")
-                + f" + pose controller ({self.pose})" + (" with LastSeenMemory" if self.memory is not None else ""))
+                + f" + pose controller ({self.pose})" + ("" if self.memory is None else " with LastSeenMemory")
+                + ("" if self.memory is None or not self.memory.motion_cue_pixels else " and a MotionCue"))
 
 
 # ---------------------------------------------------------------------- reading a file

@@ -123,6 +123,9 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
      r"memory.search_amplitude_deg=200 is not allowed: expected a number in \[0, 180\]"),
     ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search, search_period_steps: 1}\n",
      r"memory.search_period_steps=1 is not allowed: expected an integer >= 2"),
+    ("vision: v.pt\npose: p.pt\nmemory: {motion_cue_pixels: -1}\n",
+     r"memory.motion_cue_pixels=-1 is not allowed: expected an integer >= 0 \(0: no motion cue\)"),
+    ("vision: v.pt\npose: p.pt\nmemory: {motion_cue_pixels: 2.5}\n", r"memory.motion_cue_pixels=2.5 is not allowed"),
     ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search, search_zoom_scale: 2}\n",
      r"memory.search_zoom_scale=2 is not allowed: expected a number in \[0, 1\]"),
     ("vision: v.pt\npose: p.pt\nmemory: on\n", r"memory=True is not allowed: expected a mapping"),
@@ -275,6 +278,26 @@ def test_a_zoom_governor_rewrites_the_vision_action_after_the_switch(tmp_path):
     assert isinstance(gt.vision_refiner, ZoomGovernor)
     out = load_system_spec(_shipped_copy(tmp_path, ("gates:", "vision_zoom: {one_camera_zoom_in: false}\ngates:")))
     assert compose_system(out, env, load_system_parts(out)).vision_refiner.one_camera_zoom_in is False
+
+
+def test_a_motion_cue_feeds_the_memory_of_the_system_and_of_its_gt_gate_variant(tmp_path):
+    """memory.motion_cue_pixels gives the memory a MotionCue with the env's rig and cameras; 0 (the default) none."""
+    from pamc_torchrl.modules.motion_cue import MotionCue
+    from pamc_torchrl.training.system import compose_system, policy_settings
+
+    env = _env()
+    shipped = load_system_spec(SYSTEM)
+    assert compose_system(shipped, env, load_system_parts(shipped)).pose.motion_cue is None
+    spec = load_system_spec(_shipped_copy(tmp_path, ("  start_at_aim: true", "  start_at_aim: true\n  motion_cue_pixels: 5")))
+    assert policy_settings(spec)["memory_motion_cue_pixels"] == 5 and spec.describe().endswith("and a MotionCue")
+    for variant in ("ours", "gt_gate"):
+        cue = compose_system(spec, env, load_system_parts(spec), variant=variant).pose.motion_cue
+        assert isinstance(cue, MotionCue) and cue.min_pixels == 5 and cue.num_cameras == 4
+        assert cue.image_size == (80, 80) and cue.rig == env.config.rig
+    rollout = _rollout(env, load_system(spec, env), steps=4)
+    assert rollout.get(keys.MOTION_CUE).shape == (2, 4, 4, 1)
+    assert keys.MOTION_VIEW not in rollout.keys(True)  # a kept image is left out of stored rollouts
+    env.close()
 
 
 def test_a_spec_in_python_and_its_dict():
