@@ -7,11 +7,12 @@ switcher to call. Those cameras are still then (they hold the estimate), and in 
 moves, the pixels that change between two views of a still camera are the person (and its shadow). On two
 validation batches that lose worlds (the failure finder's street and car_park, seed 7373, release 0.12), still
 cameras of lost worlds had 3 or more changed pixels on 697 camera-steps, and the person was visible in 655 of them
-(`docs/runs/motion_cue/README.md`).
+(`docs/runs/motion_cue/README.md`). That is the cue's assumption: a scene where something else moves (a second
+walker, a door) cues there too.
 
 :class:`MotionCue` reads only each camera's own images and poses. A camera whose pose is the same as at the last
-step and whose view changed on at least ``min_pixels`` pixels (a channel moved by more than ``delta`` of 255) is
-cued, and the direction from the camera through the centre of its changed pixels is written
+step and whose view changed on at least ``min_pixels`` pixels (a channel moved by more than ``delta`` of 255), and
+on at most ``max_share`` of them, is cued, and the direction from the camera through the centre of its changed pixels is written
 (``keys.MOTION_DIRECTION``). :class:`~pamc_torchrl.modules.memory.LastSeenMemory` (``motion_cue=``) turns that ray
 into its estimate where no camera is called seeing, so every camera of the world turns toward the person.
 
@@ -34,11 +35,16 @@ from pamc_torchrl.envs import keys
 from pamc_torchrl.world.geometry import camera_axes, tan_half_fov
 from pamc_torchrl.world.rig import RigConfig
 
-__all__ = ["MotionCue", "MOTION_CUE_MIN_PIXELS", "pixel_directions"]
+__all__ = ["MotionCue", "MOTION_CUE_MAX_SHARE", "MOTION_CUE_MIN_PIXELS", "pixel_directions"]
 
 MOTION_CUE_MIN_PIXELS = 3
 """The changed pixels a still camera needs for a cue (on the two validation batches of the study: 3 or more changed
 pixels had the person visible on 94 % of the cued camera-steps, 1 or more on 89 %)."""
+
+MOTION_CUE_MAX_SHARE = 0.25
+"""A view with more than this share of its pixels changed is not cued: that is not a person the switcher missed but
+the whole view changing (a light switched on, a renderer with noise from frame to frame). On the study's two
+batches no still camera of a lost world had more than 266 of 6,400 pixels (4 %) changed."""
 
 _RESET_KEY = "_reset"
 
@@ -71,6 +77,7 @@ class MotionCue(TensorDictModuleBase):
         image_size: ``(H, W)`` of ``pixels_key``.
         rig: the env's rig (its fields of view turn pixels into directions; default ``RigConfig()``).
         min_pixels: the changed pixels a still camera needs to be cued (an integer >= 1).
+        max_share: a view with more than this share of its pixels changed is not cued (in ``(0, 1]``).
         delta: a pixel changed when one of its channels moved by more than this (of 255).
         pixels_key, pose_key, init_key: inputs (images ``(*batch, N, H, W, 3)`` uint8, poses ``(*batch, N, 6)``, the
             root episode-start flag ``(*batch, 1)``).
@@ -94,7 +101,8 @@ class MotionCue(TensorDictModuleBase):
     """
 
     def __init__(self, num_cameras: int, image_size: Sequence[int], rig: RigConfig | None = None, *,
-                 min_pixels: int = MOTION_CUE_MIN_PIXELS, delta: float = 8.0, pixels_key=keys.PIXELS,
+                 min_pixels: int = MOTION_CUE_MIN_PIXELS, max_share: float = MOTION_CUE_MAX_SHARE,
+                 delta: float = 8.0, pixels_key=keys.PIXELS,
                  pose_key=keys.POSE, init_key=keys.IS_INIT, cue_key=keys.MOTION_CUE,
                  direction_key=keys.MOTION_DIRECTION, view_key=keys.MOTION_VIEW,
                  last_pose_key=keys.MOTION_POSE) -> None:
@@ -106,6 +114,8 @@ class MotionCue(TensorDictModuleBase):
             raise ValueError(f"image_size={image_size!r} must be (height, width), both >= 1")
         if isinstance(min_pixels, bool) or int(min_pixels) < 1 or int(min_pixels) != min_pixels:
             raise ValueError(f"min_pixels={min_pixels!r} must be an integer >= 1")
+        if not 0.0 < float(max_share) <= 1.0:
+            raise ValueError(f"max_share={max_share!r} must be in (0, 1]")
         if not 0.0 <= float(delta) < 255.0:
             raise ValueError(f"delta={delta!r} must be in [0, 255)")
         if view_key[:-1] != last_pose_key[:-1] or len(view_key) != 2:
@@ -113,7 +123,7 @@ class MotionCue(TensorDictModuleBase):
                              "camera group")
         self.num_cameras, self.image_size = int(num_cameras), image_size
         self.rig = rig or RigConfig()
-        self.min_pixels, self.delta = int(min_pixels), float(delta)
+        self.min_pixels, self.max_share, self.delta = int(min_pixels), float(max_share), float(delta)
         self.pixels_key, self.pose_key, self.init_key = pixels_key, pose_key, init_key
         self.cue_key, self.direction_key = cue_key, direction_key
         self.view_key, self.last_pose_key = view_key, last_pose_key
@@ -133,8 +143,8 @@ class MotionCue(TensorDictModuleBase):
             still = still & ~is_init.reshape(*pose.shape[:-2], 1).bool()
         changed = (view.to(torch.int16) - before.to(torch.int16)).abs().amax(-1) > self.delta  # (*batch, N, H, W)
         count = changed.sum((-2, -1))
-        cue = still & (count >= self.min_pixels)
         height, width = self.image_size
+        cue = still & (count >= self.min_pixels) & (count <= self.max_share * height * width)
         weight = changed.to(pose.dtype)
         rows = torch.arange(height, dtype=pose.dtype, device=pose.device) + 0.5
         cols = torch.arange(width, dtype=pose.dtype, device=pose.device) + 0.5
@@ -157,4 +167,4 @@ class MotionCue(TensorDictModuleBase):
 
     def extra_repr(self) -> str:
         return (f"num_cameras={self.num_cameras}, image_size={self.image_size}, min_pixels={self.min_pixels}, "
-                f"delta={self.delta}")
+                f"max_share={self.max_share}, delta={self.delta}")

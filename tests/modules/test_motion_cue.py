@@ -62,6 +62,8 @@ def test_only_a_still_camera_with_enough_changed_pixels_is_cued():
     assert _call(cue, few, poses, kept=_kept(first))[keys.MOTION_CUE].sum() == 0
     faint = views + 8  # every pixel moved by delta: not a change
     assert _call(cue, faint, poses, kept=_kept(first))[keys.MOTION_CUE].sum() == 0
+    lit = views + 50  # every pixel changed: the whole view, not a person
+    assert _call(cue, lit, poses, kept=_kept(first))[keys.MOTION_CUE].sum() == 0
     assert _call(cue, moved, poses, kept=_kept(first), init=True)[keys.MOTION_CUE].sum() == 0  # a new episode
 
 
@@ -83,6 +85,7 @@ def test_pixel_directions_span_the_field_of_view():
     (dict(min_pixels=0), "min_pixels=0 must be an integer >= 1"),
     (dict(min_pixels=True), "min_pixels=True must be an integer >= 1"),
     (dict(delta=300), r"delta=300 must be in \[0, 255\)"),
+    (dict(max_share=0), r"max_share=0 must be in \(0, 1\]"),
 ])
 def test_invalid_settings_are_rejected(kwargs, match):
     with pytest.raises(ValueError, match=match):
