@@ -2,7 +2,7 @@
 # `load_system("checkpoints/system.yaml", env)` builds it; recipes/evaluate.py policy=ours, make demo and make table
 # run this file (evaluate.py system=YOUR_FILE runs yours). Schema: pamc_torchrl/training/system.py.
 # Paths are relative to this file's folder. Each weight's command, budget and choice: its own .yaml beside it.
-description: "release 0.12's system (0.11's parts and search; the switcher reads dim views brightened toward a mean of 120, an auto gain; docs/runs/exposure)"
+description: "release 0.13's system (0.12's parts, auto gain and search; a still camera that sees pixels change gives a lost rig its estimate, a motion cue; docs/runs/motion_cue)"
 vision: vision_controller.pt        # the vision controller (head=own) and the switcher it was trained with
 pose: pose_controller.pt            # the phase-1 pose controller, frozen
 switcher:
@@ -24,3 +24,4 @@ memory:                             # LastSeenMemory on the pose side (docs/runs
   after_horizon: search             # pose | vision | search: who drives once nobody has seen the person for its horizon
   search_amplitude_deg: 0           # search: hold the last estimate at the widest zoom (> 0: scan +- this; measured worse)
   search_period_steps: 20           # search: steps of one scan to and fro (with an amplitude)
+  motion_cue_pixels: 3              # MotionCue: nobody called seeing, a still camera with >= 3 changed pixels gives the estimate (since 0.13; docs/runs/motion_cue)

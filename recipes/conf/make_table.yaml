@@ -33,7 +33,7 @@ rows:
   - {name: ours, label: Ours, env: sapien,
      requires: [checkpoints/system.yaml, checkpoints/vision_controller.pt, checkpoints/pose_controller.pt, checkpoints/switcher.pt],
      args: {system: checkpoints/system.yaml},
-     note: "the full system as checkpoints/system.yaml names it: vision controller + switcher + pose controller with LastSeenMemory; the switcher is the min of two mask switchers that count the person's pixels in the camera's own view (checkpoints/switcher.yaml), reading dim views brightened (auto gain), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind)"}
+     note: "the full system as checkpoints/system.yaml names it: vision controller + switcher + pose controller with LastSeenMemory; the switcher is the min of two mask switchers that count the person's pixels in the camera's own view (checkpoints/switcher.yaml), reading dim views brightened (auto gain), followed by StillViewGate (a camera whose view is the same as one of its last 8 is blind); with nobody called seeing, a still camera whose pixels change gives the memory its estimate (MotionCue)"}
   - {name: sv, label: SV, env: sapien, requires: [checkpoints/system.yaml, checkpoints/vision_controller.pt, checkpoints/switcher.pt],
      args: {system: checkpoints/system.yaml},
      note: "single view: each camera's own vision controller only (the full system's vision controller, not trained separately)"}

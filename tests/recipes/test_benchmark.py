@@ -64,7 +64,8 @@ def test_crop_suite_times_the_crop_switcher_against_the_shipped_layout():
     image_bytes = 2 * 2 * 3 * 32 * 32  # crop + view, of the step and of its "next", per camera
     stored = [r["rollout_bytes_per_world_step"] for r in rows]
     assert stored[1] - stored[0] == 2 * 3 * 32 * 32 * 4  # the crop, twice, for each of the 4 cameras
-    assert stored[1] - stored[2] == image_bytes * 4
+    kept_view = 2 * 3 * 32 * 32 * 4  # the shipped memory's MotionCue keeps each camera's last view (step and "next")
+    assert stored[1] - stored[2] == image_bytes * 4 + kept_view
     assert stored[3] - stored[2] == 2 * 4 * 4  # StillViewGate keeps its images out: only its float frame count
     assert stored[4] == stored[5] == stored[3]  # ensembles store what one crop switcher does (the same keys)
     assert stored[6] == stored[7] == stored[3]  # mask switchers (one, or two by min): no crop rendered, the same keys

@@ -42,7 +42,8 @@ def test_the_shipped_file_names_the_shipped_parts():
     assert spec.switcher == SwitcherSpec(file=str(CHECKPOINTS / "switcher.pt"),
                                          exposure=ExposureSpec(target_mean=120, max_gain=8))
     assert spec.gates == GatesSpec(still_view=StillViewGateSpec(0.0, (1, 2, 3, 4, 5, 6, 7, 8), 8.0))
-    assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0)
+    assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0,
+                                     motion_cue_pixels=3)
     assert spec.vision_zoom is None
     parts = load_system_parts(spec)
     exposed = parts.switcher
@@ -64,7 +65,8 @@ def test_load_system_is_the_composition_the_file_describes():
     by_hand = make_phase2_policy(vision, switcher, pose, pose_memory=True, world=by_hand_env.config,
                                  still_view_share=0.0, num_cameras=4, still_view_lags=(1, 2, 3, 4, 5, 6, 7, 8),
                                  memory_start_at_aim=True, memory_after_horizon="search",
-                                 memory_search={"amplitude_deg": 0.0, "period_steps": 20})
+                                 memory_search={"amplitude_deg": 0.0, "period_steps": 20},
+                                 memory_motion_cue_pixels=3)
     expected = _rollout(by_hand_env, by_hand)
     env = _env()
     got = _rollout(env, load_system(SYSTEM, env))
@@ -281,14 +283,15 @@ def test_a_zoom_governor_rewrites_the_vision_action_after_the_switch(tmp_path):
 
 
 def test_a_motion_cue_feeds_the_memory_of_the_system_and_of_its_gt_gate_variant(tmp_path):
-    """memory.motion_cue_pixels gives the memory a MotionCue with the env's rig and cameras; 0 (the default) none."""
+    """memory.motion_cue_pixels gives the memory a MotionCue with the env's rig and cameras (the shipped file's 3);
+    0 (the default) none."""
     from pamc_torchrl.modules.motion_cue import MotionCue
     from pamc_torchrl.training.system import compose_system, policy_settings
 
     env = _env()
-    shipped = load_system_spec(SYSTEM)
-    assert compose_system(shipped, env, load_system_parts(shipped)).pose.motion_cue is None
-    spec = load_system_spec(_shipped_copy(tmp_path, ("  start_at_aim: true", "  start_at_aim: true\n  motion_cue_pixels: 5")))
+    off = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 0")))
+    assert compose_system(off, env, load_system_parts(off)).pose.motion_cue is None
+    spec = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 5")))
     assert policy_settings(spec)["memory_motion_cue_pixels"] == 5 and spec.describe().endswith("and a MotionCue")
     for variant in ("ours", "gt_gate"):
         cue = compose_system(spec, env, load_system_parts(spec), variant=variant).pose.motion_cue
