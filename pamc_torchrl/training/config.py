@@ -398,6 +398,9 @@ class EvaluateConfig:
         memory_after_horizon: with the memory, who drives once no camera has seen the person for longer than its
             horizon: ``pose`` (the pose controller, the paper's rule) or ``vision`` (the vision controller searches;
             the vision policies only); ``None``: the system file's (phase-1 policies: ``pose``).
+        memory_motion_cue_pixels: ``policy=ours`` / ``gt_gate``: where no camera is called seeing, a camera that
+            stood still while this many of its pixels changed gives the memory its estimate
+            (:class:`~pamc_torchrl.modules.motion_cue.MotionCue`; 0: off); ``None``: the system file's.
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the system file's (``None``: the file's, else the one stored in the switcher's file).
         onset_steps: ``policy=ours``: a camera is seeing only from this many consecutive "seeing" labels on
@@ -430,6 +433,7 @@ class EvaluateConfig:
     still_view_lags: list[int] | None = None
     memory_start_at_aim: bool | None = None
     memory_after_horizon: str | None = None
+    memory_motion_cue_pixels: int | None = None
     switcher_threshold: float | None = None
     onset_steps: int | None = None
 
@@ -461,6 +465,13 @@ class EvaluateConfig:
             if self.memory_after_horizon == "vision" and self.policy not in ("ours", "gt_gate"):
                 raise InvalidValueError(f"memory_after_horizon=vision hands lost cameras to the vision controller: "
                                         f"policy=ours or gt_gate only, got policy={self.policy}")
+        if self.memory_motion_cue_pixels is not None:
+            check_int("memory_motion_cue_pixels", self.memory_motion_cue_pixels, minimum=0,
+                      hint="changed pixels a still camera needs to cue the memory; 0: off")
+            if self.policy not in ("ours", "gt_gate") or self.pose_memory is False:
+                raise InvalidValueError(f"memory_motion_cue_pixels={self.memory_motion_cue_pixels} feeds the memory "
+                                        "from the rendered images: policy=ours or gt_gate with the memory only, got "
+                                        f"policy={self.policy}, pose_memory={self.pose_memory}")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         if self.onset_steps is not None:
@@ -524,12 +535,15 @@ class EvaluateConfig:
         memory = spec.memory
         if self.pose_memory is False:
             memory = None
-        elif self.pose_memory is True or self.memory_start_at_aim is not None or self.memory_after_horizon is not None:
+        elif (self.pose_memory is True or self.memory_start_at_aim is not None or self.memory_after_horizon is not None
+              or self.memory_motion_cue_pixels is not None):
             memory = memory or MemorySpec()
             if self.memory_start_at_aim is not None:
                 memory = replace(memory, start_at_aim=self.memory_start_at_aim)
             if self.memory_after_horizon is not None:
                 memory = replace(memory, after_horizon=self.memory_after_horizon)
+            if self.memory_motion_cue_pixels is not None:
+                memory = replace(memory, motion_cue_pixels=self.memory_motion_cue_pixels)
         gates = spec.gates
         still = gates.still_view
         if self.still_view is False:

@@ -124,6 +124,19 @@ def test_evaluate_memory_after_horizon_is_checked_and_vision_is_for_the_vision_p
             evaluate_config(_compose("evaluate", overrides))
 
 
+def test_evaluate_memory_motion_cue_pixels_overrides_the_files_and_is_for_the_rendered_systems():
+    assert evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien"])).system_spec().memory.motion_cue_pixels == 3
+    cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_motion_cue_pixels=0"]))
+    assert cfg.system_spec().memory.motion_cue_pixels == 0  # release 0.12's memory
+    for overrides, match in ((["policy=ours", "env=sapien", "memory_motion_cue_pixels=-1"], "memory_motion_cue_pixels"),
+                             (["policy=triangulation", "pose_memory=true", "memory_motion_cue_pixels=3"],
+                              "policy=ours or gt_gate with the memory only, got policy=triangulation"),
+                             (["policy=ours", "env=sapien", "pose_memory=false", "memory_motion_cue_pixels=3"],
+                              "pose_memory=False")):
+        with pytest.raises(ValueError, match=match):
+            evaluate_config(_compose("evaluate", overrides))
+
+
 def test_evaluate_switcher_threshold_is_checked_and_for_the_learned_switcher_only():
     from pamc_torchrl.validation import InvalidValueError
 
