@@ -32,10 +32,10 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
-from pamc_torchrl.world.geometry import camera_axes, tan_half_fov
+from pamc_torchrl.world.camera import pixel_directions
 from pamc_torchrl.world.rig import RigConfig
 
-__all__ = ["MotionCue", "MOTION_CUE_MAX_SHARE", "MOTION_CUE_MIN_PIXELS", "pixel_directions"]
+__all__ = ["MotionCue", "MOTION_CUE_MAX_SHARE", "MOTION_CUE_MIN_PIXELS", "changed_pixels"]
 
 MOTION_CUE_MIN_PIXELS = 3
 """The changed pixels a still camera needs for a cue (on the two validation batches of the study: 3 or more changed
@@ -49,24 +49,14 @@ batches no still camera of a lost world had more than 266 of 6,400 pixels (4 %) 
 _RESET_KEY = "_reset"
 
 
-def pixel_directions(pose: torch.Tensor, row: torch.Tensor, col: torch.Tensor, image_size: Sequence[int],
-                     rig: RigConfig) -> torch.Tensor:
-    """``(*batch, N, 3)`` unit world directions from each camera through an image point.
+def changed_pixels(view: torch.Tensor, before: torch.Tensor, delta: float) -> torch.Tensor:
+    """``(*lead, H, W)`` bool: the pixels of ``view`` that differ from ``before`` by more than ``delta`` in some channel.
 
     Args:
-        pose: ``(*batch, N, 6)`` camera poses (``POSE_FIELDS``: position, pitch, yaw, zoom).
-        row, col: ``(*batch, N)`` image coordinates in pixels, from the top-left corner (``0.5`` is the first pixel's
-            centre).
-        image_size: ``(H, W)`` of the image.
-        rig: the fields of view at zoom 1.
+        view, before: ``(*lead, H, W, 3)`` uint8 images (the env's pixel layout).
+        delta: the change (of 255) below which a pixel counts as unchanged.
     """
-    height, width = (int(s) for s in image_size)
-    tan_h, tan_v = tan_half_fov(pose[..., 5], rig.fov_h_deg, rig.fov_v_deg)
-    forward, left, up = camera_axes(pose[..., 3], pose[..., 4])
-    right_share = (2.0 * col / width - 1.0) * tan_h  # image right is the camera's -left
-    down_share = (2.0 * row / height - 1.0) * tan_v
-    direction = forward - right_share[..., None] * left - down_share[..., None] * up
-    return direction / direction.norm(dim=-1, keepdim=True)
+    return (view.to(torch.int16) - before.to(torch.int16)).abs().amax(-1) > delta
 
 
 class MotionCue(TensorDictModuleBase):
@@ -141,7 +131,7 @@ class MotionCue(TensorDictModuleBase):
         still = (pose == last.to(pose.dtype)).all(-1)  # (*batch, N); NaN (nothing kept) is never equal
         if is_init is not None:
             still = still & ~is_init.reshape(*pose.shape[:-2], 1).bool()
-        changed = (view.to(torch.int16) - before.to(torch.int16)).abs().amax(-1) > self.delta  # (*batch, N, H, W)
+        changed = changed_pixels(view, before, self.delta)  # (*batch, N, H, W)
         count = changed.sum((-2, -1))
         height, width = self.image_size
         cue = still & (count >= self.min_pixels) & (count <= self.max_share * height * width)
@@ -151,7 +141,7 @@ class MotionCue(TensorDictModuleBase):
         total = count.clamp(min=1).to(pose.dtype)
         row = (weight.sum(-1) * rows).sum(-1) / total
         col = (weight.sum(-2) * cols).sum(-1) / total
-        direction = pixel_directions(pose, row, col, self.image_size, self.rig)
+        direction = pixel_directions(pose, row, col, self.image_size, self.rig.fov_h_deg, self.rig.fov_v_deg)
         tensordict.set(self.cue_key, cue.to(pose.dtype).unsqueeze(-1))
         tensordict.set(self.direction_key, torch.where(cue.unsqueeze(-1), direction, torch.zeros_like(direction)))
         tensordict.set(self.view_key, view)

@@ -163,7 +163,7 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
 
 
 def make_motion_cue(min_pixels: int, num_cameras: int | None, image_size: Sequence[int],
-               world: WorldConfig | None) -> MotionCue | None:
+                    world: WorldConfig | None) -> MotionCue | None:
     """The :class:`~pamc_torchrl.modules.motion_cue.MotionCue` of ``min_pixels`` changed pixels for ``world``'s rig
     (``None`` where ``min_pixels`` is 0: no cue).
 

@@ -1,6 +1,6 @@
 """Pure, batched torch world of the tracking task: the single source of truth for both envs."""
 
-from pamc_torchrl.world.camera import camera_rotation, focal_lengths_px, project_points
+from pamc_torchrl.world.camera import camera_rotation, focal_lengths_px, pixel_directions, project_points
 from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg, wrap_deg
 from pamc_torchrl.world.looks import (
     GROUND_KINDS,
@@ -43,5 +43,5 @@ __all__ = [
     "ObstacleKind", "GroundKind", "register_obstacle_kind", "register_ground_kind",
     "load_map", "check_scenario", "import_scenario_modules",
     "angle_error_deg", "apply_actions", "direction_angles_deg", "get_scenario", "register_scenario", "resolve_scenario",
-    "tracking_reward", "wrap_deg", "camera_rotation", "focal_lengths_px", "project_points",
+    "tracking_reward", "wrap_deg", "camera_rotation", "focal_lengths_px", "project_points", "pixel_directions",
 ]

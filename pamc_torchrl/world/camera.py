@@ -9,12 +9,14 @@ not square unless ``W / H = tan(fov_h) / tan(fov_v)``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import torch
 
 from pamc_torchrl.world.geometry import camera_axes, tan_half_fov, to_camera_frame
 
-__all__ = ["focal_lengths_px", "camera_rotation", "project_points"]
+__all__ = ["focal_lengths_px", "camera_rotation", "project_points", "pixel_directions"]
 
 
 def focal_lengths_px(zoom: np.ndarray | float, resolution_hw: tuple[int, int], fov_h_deg: float,
@@ -70,3 +72,24 @@ def project_points(points_m: np.ndarray, pose: np.ndarray, resolution_hw: tuple[
     u = width / 2 - focal[:, 0] * left / depth
     v = height / 2 - focal[:, 1] * up / depth
     return torch.stack([u, v], dim=-1).numpy(), (fwd > 0).numpy()
+
+
+def pixel_directions(pose: torch.Tensor, row: torch.Tensor, col: torch.Tensor, image_size: Sequence[int],
+                     fov_h_deg: float, fov_v_deg: float) -> torch.Tensor:
+    """``(*batch, N, 3)`` unit world directions from each camera through an image point: the inverse of
+    :func:`project_points` (batched, in torch).
+
+    Args:
+        pose: ``(*batch, N, 6)`` camera poses (``POSE_FIELDS``: position, pitch, yaw, zoom).
+        row, col: ``(*batch, N)`` image coordinates in pixels, from the top-left corner (``0.5`` is the first pixel's
+            centre).
+        image_size: ``(H, W)`` of the image.
+        fov_h_deg, fov_v_deg: half fields of view at zoom 1.
+    """
+    height, width = (int(s) for s in image_size)
+    tan_h, tan_v = tan_half_fov(pose[..., 5], fov_h_deg, fov_v_deg)
+    forward, left, up = camera_axes(pose[..., 3], pose[..., 4])
+    right_share = (2.0 * col / width - 1.0) * tan_h  # image right is the camera's -left
+    down_share = (2.0 * row / height - 1.0) * tan_v
+    direction = forward - right_share[..., None] * left - down_share[..., None] * up
+    return direction / direction.norm(dim=-1, keepdim=True)

@@ -15,7 +15,8 @@ from torchrl.modules.utils import get_env_transforms_from_module
 from pamc_torchrl.envs import keys
 from pamc_torchrl.modules import HoldStill, LastSeenMemory, RandomSwitcher, SwitchGatedPolicy
 from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions
-from pamc_torchrl.modules.motion_cue import MotionCue, pixel_directions
+from pamc_torchrl.modules.motion_cue import MotionCue
+from pamc_torchrl.world.camera import pixel_directions, project_points
 from pamc_torchrl.world.geometry import direction_angles_deg
 from pamc_torchrl.world.reward import RewardConfig
 from pamc_torchrl.world.rig import RigConfig
@@ -55,7 +56,9 @@ def test_only_a_still_camera_with_enough_changed_pixels_is_cued():
     out = _call(cue, moved, turned, kept=_kept(first))
     assert out[keys.MOTION_CUE].flatten().tolist() == [1.0, 0.0, 1.0]
     assert out[keys.MOTION_DIRECTION][0, 1].abs().sum() == 0  # no cue, no direction
-    expected = pixel_directions(poses[:, 0], torch.tensor([[3.5]]), torch.tensor([[6.5]]), (8, 8), RigConfig())
+    rig = RigConfig()
+    expected = pixel_directions(poses[:, 0], torch.tensor([[3.5]]), torch.tensor([[6.5]]), (8, 8), rig.fov_h_deg,
+                                rig.fov_v_deg)
     assert torch.allclose(out[keys.MOTION_DIRECTION][0, 0], expected[0, 0], atol=1e-6)
     few = views.clone()
     few[0, :, 0, 0:2] = 100  # two pixels: under min_pixels
@@ -70,13 +73,19 @@ def test_only_a_still_camera_with_enough_changed_pixels_is_cued():
 def test_pixel_directions_span_the_field_of_view():
     rig = RigConfig()
     pose = _pose_at((0, 0, 0), (1, 0, 0), zoom=2.0)[None, None]  # looking along +x, level
-    centre = pixel_directions(pose, torch.tensor([[40.0]]), torch.tensor([[40.0]]), (80, 80), rig)
+    fov = (rig.fov_h_deg, rig.fov_v_deg)
+    centre = pixel_directions(pose, torch.tensor([[40.0]]), torch.tensor([[40.0]]), (80, 80), *fov)
     assert torch.allclose(centre, torch.tensor([1.0, 0.0, 0.0]), atol=1e-6)
-    right_top = pixel_directions(pose, torch.tensor([[0.0]]), torch.tensor([[80.0]]), (80, 80), rig)[0, 0]
+    right_top = pixel_directions(pose, torch.tensor([[0.0]]), torch.tensor([[80.0]]), (80, 80), *fov)[0, 0]
     pitch, yaw = direction_angles_deg(torch.zeros(3), right_top)
     # the image's right edge is the camera's right (-y), its top is up; zoom 2 halves the tangents
     assert yaw.item() == pytest.approx(-torch.rad2deg(torch.atan(torch.tensor(0.5))).item(), abs=1e-3)
     assert pitch.item() > 0
+    # the inverse of project_points: a point along the direction through (row 20, col 70) projects back there
+    tilted = _pose_at((1.0, 2.0, 3.0), (9.0, -1.0, 0.5), zoom=1.7)[None]
+    ray = pixel_directions(tilted, torch.tensor([20.0]), torch.tensor([70.0]), (80, 80), *fov)
+    uv, in_front = project_points((tilted[0, :3] + 5.0 * ray[0]).numpy(), tilted.numpy(), (80, 80), *fov)
+    assert in_front[0] and uv[0] == pytest.approx([70.0, 20.0], abs=1e-4)  # float32
 
 
 @pytest.mark.parametrize(("kwargs", "match"), [

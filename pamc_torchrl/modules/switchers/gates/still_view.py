@@ -38,6 +38,7 @@ from torchrl.data import Composite, TensorSpec, Unbounded
 from torchrl.envs.transforms import TensorDictPrimer
 
 from pamc_torchrl.envs import keys
+from pamc_torchrl.modules.motion_cue import changed_pixels
 from pamc_torchrl.modules.switchers.gates.base import SwitcherGate
 
 __all__ = ["STILL_VIEW_LAGS", "StillViewGate", "changed_share"]
@@ -61,8 +62,7 @@ def changed_share(view: torch.Tensor, before: torch.Tensor, delta: float) -> tor
     Returns:
         ``(*lead,)`` float in ``[0, 1]``.
     """
-    difference = (view.to(torch.int16) - before.to(torch.int16)).abs().amax(-1)
-    return (difference > delta).float().mean((-2, -1))
+    return changed_pixels(view, before, delta).float().mean((-2, -1))
 
 
 class StillViewGate(SwitcherGate):
