@@ -80,7 +80,8 @@ def pose_side_factory(cfg: EvaluateConfig):
     def with_memory(env):
         inner = side(env)
         return LastSeenMemory.from_env(env, make_pose_actor(inner) if isinstance(inner, PoseController) else inner,
-                                       start_at_aim=cfg.memory_start_at_aim)
+                                       start_at_aim=cfg.memory_start_at_aim,
+                                       track_prior_weight=cfg.memory_track_prior_weight or 0.0)
 
     return with_memory
 

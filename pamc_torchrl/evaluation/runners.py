@@ -153,6 +153,7 @@ def evaluate_vision_system(
     zoom_tolerance: float | None = None,
     zoom_one_camera_zoom_in: bool = True,
     memory_motion_cue_pixels: int = 0,
+    memory_track_prior_weight: float = 0.0,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -195,6 +196,8 @@ def evaluate_vision_system(
             ``zoom_one_camera_zoom_in``: its ``one_camera_zoom_in``.
         memory_motion_cue_pixels: ``ours`` / ``gt_gate`` with ``pose_memory``: > 0 feeds the memory a
             :class:`~pamc_torchrl.modules.motion_cue.MotionCue` of this many changed pixels; 0: none.
+        memory_track_prior_weight: ``ours`` / ``gt_gate`` with ``pose_memory``: the memory's ``track_prior_weight``
+            (its estimate weighs the point it expected); 0: none.
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -231,13 +234,15 @@ def evaluate_vision_system(
                                     reacquire_threshold=reacquire_threshold,
                                     reacquire_after_steps=reacquire_after_steps, zoom_tolerance=zoom_tolerance,
                                     zoom_one_camera_zoom_in=zoom_one_camera_zoom_in,
-                                    memory_motion_cue_pixels=memory_motion_cue_pixels, **gate)
+                                    memory_motion_cue_pixels=memory_motion_cue_pixels,
+                                    memory_track_prior_weight=memory_track_prior_weight, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
                                      memory_after_horizon=memory_after_horizon, memory_search=memory_search,
                                      zoom_tolerance=zoom_tolerance, zoom_one_camera_zoom_in=zoom_one_camera_zoom_in,
-                                     memory_motion_cue_pixels=memory_motion_cue_pixels, num_cameras=num_cameras)
+                                     memory_motion_cue_pixels=memory_motion_cue_pixels, num_cameras=num_cameras,
+                                     memory_track_prior_weight=memory_track_prior_weight)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS

@@ -118,13 +118,17 @@ def triangulate_rays(
     centroid_weight: float = CENTROID_PRIOR_WEIGHT,
     range_m: torch.Tensor | None = None,
     range_weight: torch.Tensor | float = 0.0,
+    prior_m: torch.Tensor | None = None,
+    prior_weight: torch.Tensor | float = 0.0,
 ) -> torch.Tensor:
-    """Least-squares point closest to a set of rays, with weak "aim height" and range priors.
+    """Least-squares point closest to a set of rays, with weak "aim height", range and point priors.
 
     Minimises ``sum_i w_i |(I - d_i d_i^T)(p - c_i)|^2 + sum_i w_i r_i (d_i . (p - c_i) - R_i)^2
-    + ground_weight (p_z - h)^2 + centroid_weight |p - c_bar|^2``. With two or more non-parallel
-    rays the rays decide; with one ray the plane ``z = h`` (and the range ``R_i``, if given) fixes
-    the depth along it; with none the estimate is the centre of the cameras at height ``h``.
+    + ground_weight (p_z - h)^2 + centroid_weight |p - c_bar|^2 + prior_weight |p - p_0|^2``. With two or more
+    non-parallel rays the rays decide; with one ray the plane ``z = h`` (and the range ``R_i``, if given) fixes
+    the depth along it; with none the estimate is the centre of the cameras at height ``h``. A far camera's ray
+    meets the plane at a grazing angle, so its depth there is poor (at 30 m from a 3 m mount, 1 deg of pitch moves
+    it by about 7 m); a point prior ``p_0`` (e.g. where the target was expected) then holds the depth instead.
 
     Args:
         origin_m: ``(*batch, N, 3)`` ray origins (camera centres).
@@ -135,6 +139,8 @@ def triangulate_rays(
         centroid_weight: weight of the centroid prior.
         range_m: ``(*batch, N)`` expected distance ``R_i`` of the point along each ray, or ``None``.
         range_weight: ``r_i``, scalar or ``(*batch, N)`` (0 where a ray's range is unknown).
+        prior_m: ``(*batch, 3)`` the point prior ``p_0``, or ``None``.
+        prior_weight: its weight, scalar or ``(*batch,)`` (0: none).
 
     Returns:
         ``(*batch, 3)`` the estimated target point in metres.
@@ -162,6 +168,10 @@ def triangulate_rays(
     centre = torch.cat([centre[..., :2], torch.full_like(centre[..., 2:], aim_height_m)], dim=-1)
     a = a + ground_weight * e_z[:, None] * e_z[None, :] + centroid_weight * eye
     b = b + ground_weight * aim_height_m * e_z + centroid_weight * centre
+    if prior_m is not None:
+        wp = torch.as_tensor(prior_weight, dtype=torch.float64, device=origin_m.device).expand(weight.shape[:-1])
+        a = a + wp[..., None, None] * eye
+        b = b + wp[..., None] * prior_m.double()
     return torch.linalg.solve(a, b[..., None])[..., 0].to(dtype)
 
 
@@ -173,6 +183,8 @@ def triangulate_poses(
     reward: RewardConfig | None = None,
     zoom_range: tuple[float, float] | None = None,
     aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
+    prior_m: torch.Tensor | None = None,
+    prior_weight: torch.Tensor | float = 0.0,
 ) -> torch.Tensor:
     """The target a camera group's poses and labels point at (no ground truth).
 
@@ -189,6 +201,7 @@ def triangulate_poses(
         use_zoom: add the zoom range prior (and the stronger plane).
         reward, zoom_range: the zoom rule (defaults: ``RewardConfig()`` and ``RigConfig().zoom_range``).
         aim_height_m: height of the plane prior.
+        prior_m, prior_weight: a point prior and its weight (:func:`triangulate_rays`; ``None``: none).
 
     Returns:
         ``(*batch, 3)`` target estimate in metres.
@@ -196,13 +209,15 @@ def triangulate_poses(
     forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
     weight = label.reshape(pose.shape[:-1]).to(pose.dtype)
     if not use_zoom:
-        return triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m)
+        return triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m, prior_m=prior_m,
+                                prior_weight=prior_weight)
     reward = reward or RewardConfig()
     zoom_range = zoom_range or RigConfig().zoom_range
     range_m, informative = distance_from_zoom(pose[..., 5], reward, zoom_range)
     return triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m,
                             ground_weight=POSE_GROUND_PRIOR_WEIGHT, range_m=range_m,
-                            range_weight=informative.to(pose.dtype) * RANGE_PRIOR_WEIGHT)
+                            range_weight=informative.to(pose.dtype) * RANGE_PRIOR_WEIGHT, prior_m=prior_m,
+                            prior_weight=prior_weight)
 
 
 class TriangulationController(_PoseSideModule):

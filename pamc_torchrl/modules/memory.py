@@ -49,6 +49,15 @@ that point, held (no velocity), and the count of unseen steps starts again at ``
 turns toward it at the zoom the reward expects there (the search's widest zoom hides a far person from the switcher:
 ``docs/runs/motion_cue``). The pose env renders no images, so it runs without.
 
+With ``track_prior_weight`` > 0 (``memory.track_prior_weight`` in a system file), the seeing cameras' estimate also
+weighs the point the state expected (:func:`~pamc_torchrl.modules.baselines.triangulate_rays`' point prior, its weight
+falling as ``1 / (1 + unseen steps)``). One far camera's ray meets the aim-height plane at a grazing angle: from a 3 m
+mount at 30 m, 1 deg of pitch moves that point by about 7 m, and beyond the zoom range's 20 m the zoom says nothing
+about the distance. On the long platforms of the fresh draws such one-camera estimates were a median 9.5 m off at
+20-30 m and 26.5 m beyond, and a lost rig then held a point tens of metres from the person
+(``docs/runs/track_prior``). The prior keeps the depth the estimate had; an estimate behind a seeing camera (a lone
+ray pitched up meets the plane behind it) is not taken.
+
 It is an evaluation-time part: an overridden camera-step's log-probability is that of the
 wrapped pose side's own proposal, so do not train a pose controller through it.
 """
@@ -68,7 +77,7 @@ from pamc_torchrl.modules.baselines import TYPICAL_AIM_HEIGHT_M, aim_actions, tr
 from pamc_torchrl.modules.motion_cue import MotionCue
 from pamc_torchrl.modules.oracle import greedy_actions
 from pamc_torchrl.world.reward import RewardConfig, expected_zoom
-from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
+from pamc_torchrl.world.geometry import angle_error_deg, camera_axes, direction_angles_deg
 from pamc_torchrl.world.rig import ACTION_NAMES, RigConfig
 
 __all__ = ["LastSeenMemory", "MEMORY_KEY", "MEMORY_FIELDS", "MEMORY_AFTER_HORIZON", "search_actions"]
@@ -168,6 +177,11 @@ class LastSeenMemory(TensorDictModuleBase):
             widest view; see :func:`search_actions`).
         motion_cue: run before the state's update; where no camera is called seeing and some camera is cued, the
             cued rays become the estimate (see above). ``None``: no cue.
+        track_prior_weight: the seeing cameras' estimate also weighs, with this weight over ``1 + unseen steps``,
+            the point the state expected (the last estimate moved on at its velocity, or the start prior): a prior
+            that holds the depth along a lone far ray, which the aim-height plane fixes poorly (see above); an
+            estimate behind a seeing camera is then no sighting. 0: neither (the memory of release 0.13 and
+            earlier).
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -206,6 +220,7 @@ class LastSeenMemory(TensorDictModuleBase):
         search_period_steps: int = SEARCH_PERIOD_STEPS,
         search_zoom_scale: float = SEARCH_ZOOM_SCALE,
         motion_cue: MotionCue | None = None,
+        track_prior_weight: float = 0.0,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -232,6 +247,8 @@ class LastSeenMemory(TensorDictModuleBase):
             raise ValueError(f"search_period_steps={search_period_steps!r} must be an integer >= 2")
         if not 0.0 <= float(search_zoom_scale) <= 1.0:
             raise ValueError(f"search_zoom_scale={search_zoom_scale!r} must be in [0, 1]")
+        if not float(track_prior_weight) >= 0.0:
+            raise ValueError(f"track_prior_weight={track_prior_weight!r} must be >= 0")
         if action_key not in pose_side.out_keys:
             raise ValueError(f"{type(pose_side).__name__} must write {action_key}; its out_keys are {pose_side.out_keys}")
         self.pose_side = pose_side
@@ -252,6 +269,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.search_amplitude_deg, self.search_period_steps = float(search_amplitude_deg), int(search_period_steps)
         self.search_zoom_scale = float(search_zoom_scale)
         self.motion_cue = motion_cue
+        self.track_prior_weight = float(track_prior_weight)
         extra = [] if after_horizon_key is None else [after_horizon_key]
         cue_in = [] if motion_cue is None else motion_cue.in_keys
         cue_out = [] if motion_cue is None else motion_cue.out_keys
@@ -282,8 +300,14 @@ class LastSeenMemory(TensorDictModuleBase):
         position, velocity = memory[..., 0:3], memory[..., 3:6]
         unseen, valid, prior = memory[..., 6:7], memory[..., 7:8] > 0.5, memory[..., 8:9] > 0.5
         any_seen = seeing.sum(-1, keepdim=True) >= self.update_min_seeing
+        prior_weight = self.track_prior_weight * valid.to(pose.dtype) / (unseen + 1.0)
         estimate = triangulate_poses(pose, seeing.to(pose.dtype), reward=self.reward, zoom_range=self.rig.zoom_range,
-                                     aim_height_m=self.aim_height_m)
+                                     aim_height_m=self.aim_height_m, prior_m=position + velocity * (unseen + 1.0),
+                                     prior_weight=prior_weight.squeeze(-1))
+        if self.track_prior_weight:  # a seeing camera looks at the person: an estimate behind one is no sighting
+            forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
+            depth = ((estimate[..., None, :] - pose[..., :3]) * forward).sum(-1)
+            any_seen = any_seen & ~(seeing & (depth < MIN_ESTIMATE_DEPTH_M)).any(-1, keepdim=True)
         step_velocity = (estimate - position) / (unseen + 1.0)
         step_velocity = step_velocity * torch.tensor([1.0, 1.0, 0.0], dtype=pose.dtype, device=pose.device)
         # (the start prior is no sighting: no velocity from it to the first estimate)
@@ -366,4 +390,5 @@ class LastSeenMemory(TensorDictModuleBase):
                 f"after_horizon_key={self.after_horizon_key}, search={self.search}"
                 + (f", amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps}, "
                    f"zoom scale {self.search_zoom_scale}" if self.search else "")
-                + ("" if self.motion_cue is None else f", motion cue min_pixels={self.motion_cue.min_pixels}"))
+                + ("" if self.motion_cue is None else f", motion cue min_pixels={self.motion_cue.min_pixels}")
+                + (f", track_prior_weight={self.track_prior_weight}" if self.track_prior_weight else ""))

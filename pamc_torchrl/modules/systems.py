@@ -132,7 +132,8 @@ def freeze(module: torch.nn.Module) -> torch.nn.Module:
 def make_pose_side(pose: PoseController, pose_memory: bool = False, world: WorldConfig | None = None,
                    memory_start_at_aim: bool | None = None, memory_after_horizon: str | None = None,
                    memory_search: Mapping[str, float] | None = None,
-                   motion_cue: MotionCue | None = None) -> TensorDictModuleBase:
+                   motion_cue: MotionCue | None = None,
+                   track_prior_weight: float = 0.0) -> TensorDictModuleBase:
     """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
@@ -143,6 +144,7 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     ``memory_search``: with ``"search"``, the scan's ``amplitude_deg`` and ``period_steps`` (``None``: the memory's
     defaults).
     ``motion_cue``: the memory's ``motion_cue`` (needs ``pose_memory``; see :func:`make_motion_cue`).
+    ``track_prior_weight``: the memory's ``track_prior_weight`` (needs ``pose_memory``; 0: off).
     """
     after = "pose" if memory_after_horizon is None else memory_after_horizon
     if after not in MEMORY_AFTER_HORIZON:
@@ -151,6 +153,9 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     if not pose_memory:
         if motion_cue is not None:
             raise ValueError("motion_cue feeds LastSeenMemory's estimate; pose_memory=False runs without the memory")
+        if track_prior_weight:
+            raise ValueError(f"track_prior_weight={track_prior_weight} weighs LastSeenMemory's expected point; "
+                             "pose_memory=False runs without the memory")
         if after != "pose":
             raise ValueError(f"memory_after_horizon={after!r} sets what LastSeenMemory does after its horizon; "
                              "pose_memory=False runs without the memory")
@@ -159,7 +164,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     search = {f"search_{k}": v for k, v in (memory_search or {}).items()} if after == "search" else {}
     return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim,
                           after_horizon_key=keys.VISION_ACTION if after == "vision" else None,
-                          search=after == "search", motion_cue=motion_cue, **search)
+                          search=after == "search", motion_cue=motion_cue, track_prior_weight=track_prior_weight,
+                          **search)
 
 
 def make_motion_cue(min_pixels: int, num_cameras: int | None, image_size: Sequence[int],
@@ -191,7 +197,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        reacquire_after_steps: int = 3,
                        zoom_tolerance: float | None = None,
                        zoom_one_camera_zoom_in: bool = True,
-                       memory_motion_cue_pixels: int = 0) -> SwitchGatedPolicy:
+                       memory_motion_cue_pixels: int = 0,
+                       memory_track_prior_weight: float = 0.0) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -199,7 +206,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     with the rig and reward rule of ``world`` (the env's ``config``); ``memory_start_at_aim``: its ``start_at_aim``
     (``None``: its default); ``memory_after_horizon``, ``memory_search``: see :func:`make_pose_side`;
     ``memory_motion_cue_pixels``: > 0 gives the memory a :class:`~pamc_torchrl.modules.motion_cue.MotionCue` that
-    needs this many changed pixels (needs ``pose_memory`` and ``num_cameras``; 0: no cue).
+    needs this many changed pixels (needs ``pose_memory`` and ``num_cameras``; 0: no cue);
+    ``memory_track_prior_weight``: the memory's ``track_prior_weight`` (its estimate weighs the point it expected).
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.StillViewGate` with this
@@ -250,7 +258,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     return SwitchGatedPolicy(make_vision_actor(vision), switcher,
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
                                             memory_search, make_motion_cue(memory_motion_cue_pixels, num_cameras,
-                                                                      vision.config.image_size, world)),
+                                                                      vision.config.image_size, world),
+                                            memory_track_prior_weight),
                              vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))
 
 
@@ -306,10 +315,11 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
                         zoom_tolerance: float | None = None,
                         zoom_one_camera_zoom_in: bool = True,
                         memory_motion_cue_pixels: int = 0,
-                        num_cameras: int | None = None) -> SwitchGatedPolicy:
+                        num_cameras: int | None = None,
+                        memory_track_prior_weight: float = 0.0) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
-    ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels`` (with ``num_cameras``): as in
-    :func:`make_phase2_policy`.
+    ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels`` (with ``num_cameras``),
+    ``memory_track_prior_weight``: as in :func:`make_phase2_policy`.
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
     is reported for the same episodes; its label is then replaced by the ground truth.
@@ -323,5 +333,6 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
     return SwitchGatedPolicy(TensorDictSequential(make_vision_actor(vision), switcher), GroundTruthSwitcher(),
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
                                             memory_search, make_motion_cue(memory_motion_cue_pixels, num_cameras,
-                                                                      vision.config.image_size, world)),
+                                                                      vision.config.image_size, world),
+                                            memory_track_prior_weight),
                              vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))

@@ -401,6 +401,9 @@ class EvaluateConfig:
         memory_motion_cue_pixels: ``policy=ours`` / ``gt_gate``: where no camera is called seeing, a camera that
             stood still while this many of its pixels changed gives the memory its estimate
             (:class:`~pamc_torchrl.modules.motion_cue.MotionCue`; 0: off); ``None``: the system file's.
+        memory_track_prior_weight: with the memory, the weight of the point it expected in its estimate from the
+            seeing cameras (``LastSeenMemory.track_prior_weight``; 0: off); ``None``: the system file's (phase-1
+            policies: 0).
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the system file's (``None``: the file's, else the one stored in the switcher's file).
         onset_steps: ``policy=ours``: a camera is seeing only from this many consecutive "seeing" labels on
@@ -434,6 +437,7 @@ class EvaluateConfig:
     memory_start_at_aim: bool | None = None
     memory_after_horizon: str | None = None
     memory_motion_cue_pixels: int | None = None
+    memory_track_prior_weight: float | None = None
     switcher_threshold: float | None = None
     onset_steps: int | None = None
 
@@ -472,6 +476,12 @@ class EvaluateConfig:
                 raise InvalidValueError(f"memory_motion_cue_pixels={self.memory_motion_cue_pixels} feeds the memory "
                                         "from the rendered images: policy=ours or gt_gate with the memory only, got "
                                         f"policy={self.policy}, pose_memory={self.pose_memory}")
+        if self.memory_track_prior_weight is not None:
+            check_float("memory_track_prior_weight", self.memory_track_prior_weight, minimum=0.0)
+            if not self._may_use_memory():
+                raise InvalidValueError(f"memory_track_prior_weight={self.memory_track_prior_weight} weighs "
+                                        f"LastSeenMemory's expected point; policy={self.policy} runs without it here "
+                                        f"(pose_memory={self.pose_memory})")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         if self.onset_steps is not None:
@@ -536,7 +546,7 @@ class EvaluateConfig:
         if self.pose_memory is False:
             memory = None
         elif (self.pose_memory is True or self.memory_start_at_aim is not None or self.memory_after_horizon is not None
-              or self.memory_motion_cue_pixels is not None):
+              or self.memory_motion_cue_pixels is not None or self.memory_track_prior_weight is not None):
             memory = memory or MemorySpec()
             if self.memory_start_at_aim is not None:
                 memory = replace(memory, start_at_aim=self.memory_start_at_aim)
@@ -544,6 +554,8 @@ class EvaluateConfig:
                 memory = replace(memory, after_horizon=self.memory_after_horizon)
             if self.memory_motion_cue_pixels is not None:
                 memory = replace(memory, motion_cue_pixels=self.memory_motion_cue_pixels)
+            if self.memory_track_prior_weight is not None:
+                memory = replace(memory, track_prior_weight=float(self.memory_track_prior_weight))
         gates = spec.gates
         still = gates.still_view
         if self.still_view is False:

@@ -296,6 +296,9 @@ class MemorySpec:
         motion_cue_pixels: > 0: a :class:`~pamc_torchrl.modules.motion_cue.MotionCue` that needs this many changed
             pixels of a still camera feeds the memory's estimate where no camera is called seeing (an integer
             >= 0; 0: no cue). Rendered envs only: the pose env runs the memory without it.
+        track_prior_weight: the weight of the point the memory expected in its estimate from the seeing cameras
+            (a number >= 0; 0: none; ``LastSeenMemory.track_prior_weight``). It holds the depth along a lone far
+            ray. Also in the pose env.
     """
 
     start_at_aim: bool = True
@@ -304,6 +307,7 @@ class MemorySpec:
     search_period_steps: int = SEARCH_PERIOD_STEPS
     search_zoom_scale: float = SEARCH_ZOOM_SCALE
     motion_cue_pixels: int = 0
+    track_prior_weight: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.start_at_aim, bool):
@@ -320,6 +324,7 @@ class MemorySpec:
         if isinstance(pixels, bool) or not isinstance(pixels, int) or pixels < 0:
             raise SystemFileError(f"memory.motion_cue_pixels={pixels!r} is not allowed: expected an integer >= 0 "
                                   "(0: no motion cue)")
+        _check_number("memory.track_prior_weight", self.track_prior_weight, 0.0, None)
 
     def search(self) -> dict[str, float] | None:
         """The scan's settings as :func:`~pamc_torchrl.modules.systems.make_pose_side`'s ``memory_search``
@@ -419,7 +424,8 @@ class SystemSpec:
                 + (f" with {' + '.join(gates)}" if gates else "")
                 + (" + ZoomGovernor" if self.vision_zoom is not None else "")
                 + f" + pose controller ({self.pose})" + ("" if self.memory is None else " with LastSeenMemory")
-                + ("" if self.memory is None or not self.memory.motion_cue_pixels else " and a MotionCue"))
+                + ("" if self.memory is None or not self.memory.motion_cue_pixels else " and a MotionCue")
+                + ("" if self.memory is None or not self.memory.track_prior_weight else " and a track prior"))
 
 
 # ---------------------------------------------------------------------- reading a file
@@ -616,7 +622,8 @@ def load_system_parts(spec: SystemSpec, *, device: str | torch.device = "cpu", h
 def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
     (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``reacquire_*``, ``still_view_*``, ``onset_steps``,
-    ``consensus_deg``, ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels``)."""
+    ``consensus_deg``, ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels``,
+    ``memory_track_prior_weight``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
@@ -624,6 +631,7 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         "memory_after_horizon": None if m is None else m.after_horizon,
         "memory_search": None if m is None else m.search(),
         "memory_motion_cue_pixels": 0 if m is None else m.motion_cue_pixels,
+        "memory_track_prior_weight": 0.0 if m is None else float(m.track_prior_weight),
         "hysteresis_threshold": None if g.hysteresis is None else g.hysteresis.keep_threshold,
         "reacquire_threshold": None if g.reacquire is None else g.reacquire.lost_threshold,
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
@@ -647,7 +655,7 @@ def pose_env_side(spec: SystemSpec, parts: SystemParts, world: WorldConfig) -> T
     settings = policy_settings(spec)
     after = None if settings["memory_after_horizon"] == "vision" else settings["memory_after_horizon"]
     return make_pose_side(parts.pose, settings["pose_memory"], world, settings["memory_start_at_aim"], after,
-                          settings["memory_search"])
+                          settings["memory_search"], track_prior_weight=settings["memory_track_prior_weight"])
 
 
 def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = "ours") -> SwitchGatedPolicy:
@@ -681,7 +689,8 @@ def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = 
                                    zoom_tolerance=settings["zoom_tolerance"],
                                    zoom_one_camera_zoom_in=settings["zoom_one_camera_zoom_in"],
                                    memory_motion_cue_pixels=settings["memory_motion_cue_pixels"],
-                                   num_cameras=base.num_cameras)
+                                   num_cameras=base.num_cameras,
+                                   memory_track_prior_weight=settings["memory_track_prior_weight"])
     return make_phase2_policy(parts.vision, parts.switcher, parts.pose, world=base.config,
                               num_cameras=base.num_cameras, **settings)
 
