@@ -99,6 +99,9 @@ SEARCH_AMPLITUDE_DEG = 0.0
 SEARCH_PERIOD_STEPS = 20
 #: The search's zoom as a share of the zoom the reward expects at the estimate's distance (0: the widest view).
 SEARCH_ZOOM_SCALE = 0.0
+#: With a track prior, an estimate less than this far in front of a seeing camera (behind it: a lone ray pitched up
+#: meets the aim-height plane behind the camera) is not taken as a sighting.
+MIN_ESTIMATE_DEPTH_M = 0.5
 
 
 def search_actions(pose: torch.Tensor, centre_m: torch.Tensor, steps: torch.Tensor, rig: RigConfig,
