@@ -44,6 +44,28 @@ def test_range_prior_fixes_the_depth_along_a_single_ray():
     torch.testing.assert_close(ranged[0], target, atol=0.01, rtol=0)
 
 
+def test_a_point_prior_holds_a_grazing_ray_s_depth_and_barely_moves_crossing_rays():
+    origin = torch.tensor([[[0.0, 0.0, 3.0]]])
+    target = torch.tensor([30.0, 0.0, 0.875])
+    ray = _rays_to(target, origin)
+    ray[..., 2] += 0.017  # 1 deg of pitch too high: the plane now meets the ray about 13 m further on
+    ray = ray / ray.norm(dim=-1, keepdim=True)
+    plane_only = triangulate_rays(origin, ray, torch.ones(1, 1), aim_height_m=0.875, ground_weight=30.0)
+    none = triangulate_rays(origin, ray, torch.ones(1, 1), aim_height_m=0.875, ground_weight=30.0,
+                            prior_m=target[None], prior_weight=0.0)
+    held = triangulate_rays(origin, ray, torch.ones(1, 1), aim_height_m=0.875, ground_weight=30.0,
+                            prior_m=target[None], prior_weight=0.3)
+    assert torch.equal(none, plane_only)  # a zero weight is no prior
+    assert (plane_only[0, :2] - target[:2]).norm() > 8.0
+    assert (held[0, :2] - target[:2]).norm() < 1.5
+    # two crossing rays decide: the same prior 2 m off their point moves it by less than a quarter of that
+    origins = torch.tensor([[[6.0, 0, 3], [0.0, 7, 2.5]]])
+    near = torch.tensor([1.0, -2.0, 0.875])
+    crossing = triangulate_rays(origins, _rays_to(near, origins), torch.ones(1, 2), ground_weight=30.0,
+                                prior_m=(near + torch.tensor([2.0, 0.0, 0.0]))[None], prior_weight=0.3)
+    assert (crossing[0] - near).norm() < 0.5
+
+
 def test_triangulate_poses_reads_the_zoom_only_inside_the_zoom_range():
     from pamc_torchrl.modules import triangulate_poses
     from pamc_torchrl.modules.baselines import POSE_GROUND_PRIOR_WEIGHT

@@ -165,7 +165,9 @@ def test_occlusion_labels_in_an_env_rollout_make_the_memory_act():
                                                ({"horizon_steps": 2.5}, "horizon_steps"),
                                                ({"update_min_seeing": 0}, "update_min_seeing"),
                                                ({"min_unseen_steps": 0}, "min_unseen_steps"),
-                                               ({"max_speed_m_per_step": -1.0}, "max_speed_m_per_step")])
+                                               ({"max_speed_m_per_step": -1.0}, "max_speed_m_per_step"),
+                                               ({"track_prior_weight": -0.1}, "track_prior_weight"),
+                                               ({"track_prior_weight": float("nan")}, "track_prior_weight")])
 def test_bad_settings_name_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):
         LastSeenMemory(HoldStill(), **kwargs)
@@ -259,3 +261,52 @@ def test_with_search_a_world_lost_past_the_horizon_scans_and_before_that_the_mem
             scan = search_actions(turned[None], state[:, 0:3], state[:, 6:7] - 3, memory.rig, memory.reward)
             assert torch.equal(action, scan) and action.any()
     assert "search=True" in memory.extra_repr()
+
+
+FAR = torch.tensor([[0.0, 0.0, 3.0], [60.0, 0.0, 3.0], [0.0, 12.0, 3.0], [60.0, 12.0, 3.0]])
+
+
+def test_a_track_prior_keeps_the_depth_of_a_lone_far_ray_where_the_plane_alone_jumps():
+    person = torch.tensor([30.0, 3.0, 0.875])
+    pose = _poses_at(person, FAR)
+    seen_by_one = torch.tensor([True, False, False, False])
+    tilted = pose.clone()
+    tilted[0, 3] += 1.0  # camera 0 a degree higher: its ray meets the aim-height plane far behind the person
+    depth_error = {}
+    for weight in (0.0, 0.3):
+        memory = LastSeenMemory(HoldStill(), track_prior_weight=weight)
+        state, _ = memory.update(memory.start_state(pose[None]), pose[None], torch.ones(1, 4, dtype=torch.bool))
+        torch.testing.assert_close(state[0, :2], person[:2], atol=0.05, rtol=0)  # four crossing rays: on the person
+        state, _ = memory.update(state, tilted[None], seen_by_one[None])
+        depth_error[weight] = float((state[0, :2] - person[:2]).norm())
+    assert depth_error[0.0] > 8.0
+    assert depth_error[0.3] < 2.0
+
+
+def test_with_a_track_prior_an_estimate_behind_a_seeing_camera_is_no_sighting():
+    person = torch.tensor([30.0, 3.0, 0.875])
+    pose = _poses_at(person, FAR)
+    memory = LastSeenMemory(HoldStill(), track_prior_weight=0.3)
+    state, _ = memory.update(memory.start_state(pose[None]), pose[None], torch.ones(1, 4, dtype=torch.bool))
+    up = pose.clone()
+    up[0, 3] = 3.0  # camera 0 pitched above the horizon, called seeing: the plane lies behind it
+    one = torch.tensor([[True, False, False, False]])
+    behind, _ = LastSeenMemory(HoldStill()).update(state, up[None], one)
+    assert behind[0, 0] < 0.0  # without the prior the estimate lands behind camera 0 (at x = 0)
+    held, _ = memory.update(state, up[None], one)
+    assert held[0, 0] > 10.0 and held[0, 6] == 0  # a fresh prior holds the depth: a sighting in front
+    stale = state.clone()
+    stale[0, 6] = 200.0  # 200 steps unseen: the prior weighs 0.3 / 201 and the plane wins again
+    kept, _ = memory.update(stale, up[None], one)
+    torch.testing.assert_close(kept[0, :6], stale[0, :6])  # an estimate behind the camera: position, velocity kept
+    assert kept[0, 6] == 201  # and the step counts as unseen
+
+
+def test_track_prior_weight_zero_runs_the_memory_without_a_prior():
+    person = torch.tensor([30.0, 3.0, 0.875])
+    pose = _poses_at(person, FAR)
+    pose[0, 3] += 1.0
+    default, zero = LastSeenMemory(HoldStill()), LastSeenMemory(HoldStill(), track_prior_weight=0.0)
+    label = torch.tensor([[True, False, False, False]])
+    start = default.start_state(pose[None])
+    assert torch.equal(default.update(start, pose[None], label)[0], zero.update(start, pose[None], label)[0])

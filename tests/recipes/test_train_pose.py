@@ -333,3 +333,15 @@ def test_false_seeing_settings_default_to_the_switchers_defaults():
     defaults = {k: v for k, v in asdict(FalseSeeingSettings()).items() if k != "enabled"}
     signature = inspect.signature(FalseSeeingSwitcher).parameters
     assert defaults == {k: signature[k].default for k in defaults}
+
+
+def test_evaluate_memory_track_prior_weight_overrides_the_files_and_needs_the_memory():
+    cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_track_prior_weight=0.5"]))
+    assert cfg.system_spec().memory.track_prior_weight == 0.5
+    cfg = evaluate_config(_compose("evaluate", ["policy=triangulation", "pose_memory=true",
+                                                "memory_track_prior_weight=0.5"]))
+    assert cfg.memory_track_prior_weight == 0.5
+    for overrides, match in ((["policy=ours", "env=sapien", "memory_track_prior_weight=-1"], "memory_track_prior_weight"),
+                             (["policy=triangulation", "memory_track_prior_weight=0.5"], "runs without it")):
+        with pytest.raises(ValueError, match=match):
+            evaluate_config(_compose("evaluate", overrides))

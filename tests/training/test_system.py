@@ -128,6 +128,9 @@ VISION, POSE = CHECKPOINTS / "vision_controller.pt", CHECKPOINTS / "pose_control
     ("vision: v.pt\npose: p.pt\nmemory: {motion_cue_pixels: -1}\n",
      r"memory.motion_cue_pixels=-1 is not allowed: expected an integer >= 0 \(0: no motion cue\)"),
     ("vision: v.pt\npose: p.pt\nmemory: {motion_cue_pixels: 2.5}\n", r"memory.motion_cue_pixels=2.5 is not allowed"),
+    ("vision: v.pt\npose: p.pt\nmemory: {track_prior_weight: -0.5}\n",
+     r"memory.track_prior_weight=-0.5 is not allowed: expected a number >= 0"),
+    ("vision: v.pt\npose: p.pt\nmemory: {track_prior_weight: heavy}\n", r"memory.track_prior_weight='heavy' is not allowed"),
     ("vision: v.pt\npose: p.pt\nmemory: {after_horizon: search, search_zoom_scale: 2}\n",
      r"memory.search_zoom_scale=2 is not allowed: expected a number in \[0, 1\]"),
     ("vision: v.pt\npose: p.pt\nmemory: on\n", r"memory=True is not allowed: expected a mapping"),
@@ -301,6 +304,23 @@ def test_a_motion_cue_feeds_the_memory_of_the_system_and_of_its_gt_gate_variant(
     assert rollout.get(keys.MOTION_CUE).shape == (2, 4, 4, 1)
     assert keys.MOTION_VIEW not in rollout.keys(True)  # a kept image is left out of stored rollouts
     env.close()
+
+
+def test_a_track_prior_weighs_the_memory_of_the_system_its_gt_gate_variant_and_its_pose_env_side(tmp_path):
+    """memory.track_prior_weight reaches every LastSeenMemory the file builds (0, the default, none)."""
+    from pamc_torchrl.envs import PoseTrackingEnv
+    from pamc_torchrl.training.system import compose_system, policy_settings, pose_env_side
+
+    env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
+    assert MemorySpec().track_prior_weight == 0.0
+    spec = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 3\n  track_prior_weight: 0.7")))
+    assert policy_settings(spec)["memory_track_prior_weight"] == 0.7 and spec.describe().endswith("and a track prior")
+    parts = load_system_parts(spec)
+    for variant in ("ours", "gt_gate"):
+        assert compose_system(spec, env, parts, variant=variant).pose.track_prior_weight == 0.7
+    assert pose_env_side(spec, parts, env.config).track_prior_weight == 0.7
+    off = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 3\n  track_prior_weight: 0")))
+    assert compose_system(off, env, load_system_parts(off)).pose.track_prior_weight == 0.0
 
 
 def test_a_spec_in_python_and_its_dict():
