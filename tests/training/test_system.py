@@ -43,7 +43,7 @@ def test_the_shipped_file_names_the_shipped_parts():
                                          exposure=ExposureSpec(target_mean=120, max_gain=8))
     assert spec.gates == GatesSpec(still_view=StillViewGateSpec(0.0, (1, 2, 3, 4, 5, 6, 7, 8), 8.0))
     assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0,
-                                     motion_cue_pixels=3)
+                                     motion_cue_pixels=3, track_prior_weight=0.3)
     assert spec.vision_zoom is None
     parts = load_system_parts(spec)
     exposed = parts.switcher
@@ -66,7 +66,7 @@ def test_load_system_is_the_composition_the_file_describes():
                                  still_view_share=0.0, num_cameras=4, still_view_lags=(1, 2, 3, 4, 5, 6, 7, 8),
                                  memory_start_at_aim=True, memory_after_horizon="search",
                                  memory_search={"amplitude_deg": 0.0, "period_steps": 20},
-                                 memory_motion_cue_pixels=3)
+                                 memory_motion_cue_pixels=3, memory_track_prior_weight=0.3)
     expected = _rollout(by_hand_env, by_hand)
     env = _env()
     got = _rollout(env, load_system(SYSTEM, env))
@@ -313,13 +313,13 @@ def test_a_track_prior_weighs_the_memory_of_the_system_its_gt_gate_variant_and_i
 
     env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
     assert MemorySpec().track_prior_weight == 0.0
-    spec = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 3\n  track_prior_weight: 0.7")))
+    spec = load_system_spec(_shipped_copy(tmp_path, ("track_prior_weight: 0.3", "track_prior_weight: 0.7")))
     assert policy_settings(spec)["memory_track_prior_weight"] == 0.7 and spec.describe().endswith("and a track prior")
     parts = load_system_parts(spec)
     for variant in ("ours", "gt_gate"):
         assert compose_system(spec, env, parts, variant=variant).pose.track_prior_weight == 0.7
     assert pose_env_side(spec, parts, env.config).track_prior_weight == 0.7
-    off = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 3\n  track_prior_weight: 0")))
+    off = load_system_spec(_shipped_copy(tmp_path, ("track_prior_weight: 0.3", "track_prior_weight: 0")))
     assert compose_system(off, env, load_system_parts(off)).pose.track_prior_weight == 0.0
 
 
