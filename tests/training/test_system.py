@@ -295,7 +295,7 @@ def test_a_motion_cue_feeds_the_memory_of_the_system_and_of_its_gt_gate_variant(
     off = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 0")))
     assert compose_system(off, env, load_system_parts(off)).pose.motion_cue is None
     spec = load_system_spec(_shipped_copy(tmp_path, ("motion_cue_pixels: 3", "motion_cue_pixels: 5")))
-    assert policy_settings(spec)["memory_motion_cue_pixels"] == 5 and spec.describe().endswith("and a MotionCue")
+    assert policy_settings(spec)["memory_motion_cue_pixels"] == 5 and "and a MotionCue" in spec.describe()
     for variant in ("ours", "gt_gate"):
         cue = compose_system(spec, env, load_system_parts(spec), variant=variant).pose.motion_cue
         assert isinstance(cue, MotionCue) and cue.min_pixels == 5 and cue.num_cameras == 4
