@@ -13,31 +13,26 @@ from __future__ import annotations
 
 import sys
 
+import torch
+from estimate_error import load
 from replay import aim_error
 
 import pamc_torchrl.modules.memory as memory_module
 from pamc_torchrl.modules import baselines
-from pamc_torchrl.world.reward import RewardConfig, distance_from_zoom
 from pamc_torchrl.world.rig import RigConfig
-from estimate_error import load
 
 CAPS = (3.3, 2.5, 2.0, 1.5)
 
 
 def capped_triangulate_poses(max_zoom: float):
-    """``triangulate_poses`` whose zoom says a range only at or below ``max_zoom``."""
+    """``triangulate_poses`` whose zoom says a range only at or below ``max_zoom``: a camera zoomed in further is
+    handed over at the rig's top zoom, where the zoom says nothing."""
 
-    def triangulate(pose, label, *, use_zoom=True, reward=None, zoom_range=None,
-                    aim_height_m=baselines.TYPICAL_AIM_HEIGHT_M, prior_m=None, prior_weight=0.0):
-        forward, _, _ = baselines.camera_axes(pose[..., 3], pose[..., 4])
-        weight = label.reshape(pose.shape[:-1]).to(pose.dtype)
-        range_m, informative = distance_from_zoom(pose[..., 5], reward or RewardConfig(),
-                                                  zoom_range or RigConfig().zoom_range)
-        informative = informative & (pose[..., 5] <= max_zoom)
-        return baselines.triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m,
-                                          ground_weight=baselines.POSE_GROUND_PRIOR_WEIGHT, range_m=range_m,
-                                          range_weight=informative.to(pose.dtype) * baselines.RANGE_PRIOR_WEIGHT,
-                                          prior_m=prior_m, prior_weight=prior_weight)
+    def triangulate(pose, label, **kwargs):
+        top = (kwargs.get("zoom_range") or RigConfig().zoom_range)[1]
+        zoom = pose[..., 5:6]
+        pose = torch.cat([pose[..., :5], torch.where(zoom > max_zoom, torch.full_like(zoom, top), zoom)], dim=-1)
+        return baselines.triangulate_poses(pose, label, **kwargs)
 
     return triangulate
 
