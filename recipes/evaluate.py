@@ -81,7 +81,8 @@ def pose_side_factory(cfg: EvaluateConfig):
         inner = side(env)
         return LastSeenMemory.from_env(env, make_pose_actor(inner) if isinstance(inner, PoseController) else inner,
                                        start_at_aim=cfg.memory_start_at_aim,
-                                       track_prior_weight=cfg.memory_track_prior_weight or 0.0)
+                                       track_prior_weight=cfg.memory_track_prior_weight or 0.0,
+                                       zoom_is_minimum_range=bool(cfg.memory_zoom_is_minimum_range))
 
     return with_memory
 

@@ -154,6 +154,7 @@ def evaluate_vision_system(
     zoom_one_camera_zoom_in: bool = True,
     memory_motion_cue_pixels: int = 0,
     memory_track_prior_weight: float = 0.0,
+    memory_zoom_is_minimum_range: bool = False,
 ) -> dict[str, Any] | tuple[dict[str, Any], TensorDictBase]:
     """One deterministic episode in each of ``episodes`` parallel SAPIEN worlds.
 
@@ -198,6 +199,8 @@ def evaluate_vision_system(
             :class:`~pamc_torchrl.modules.motion_cue.MotionCue` of this many changed pixels; 0: none.
         memory_track_prior_weight: ``ours`` / ``gt_gate`` with ``pose_memory``: the memory's ``track_prior_weight``
             (its estimate weighs the point it expected); 0: none.
+        memory_zoom_is_minimum_range: ``ours`` / ``gt_gate`` with ``pose_memory``: the memory's
+            ``zoom_is_minimum_range`` (a zoom says how far the person is at least).
 
     Returns:
         :func:`~pamc_torchrl.evaluation.metrics.tracking_metrics` figures plus the switcher's
@@ -235,14 +238,16 @@ def evaluate_vision_system(
                                     reacquire_after_steps=reacquire_after_steps, zoom_tolerance=zoom_tolerance,
                                     zoom_one_camera_zoom_in=zoom_one_camera_zoom_in,
                                     memory_motion_cue_pixels=memory_motion_cue_pixels,
-                                    memory_track_prior_weight=memory_track_prior_weight, **gate)
+                                    memory_track_prior_weight=memory_track_prior_weight,
+                                    memory_zoom_is_minimum_range=memory_zoom_is_minimum_range, **gate)
     elif policy_name == "gt_gate":
         policy = make_gt_gate_policy(vision, switcher, pose, pose_memory=pose_memory, world=base.config,
                                      memory_start_at_aim=memory_start_at_aim,
                                      memory_after_horizon=memory_after_horizon, memory_search=memory_search,
                                      zoom_tolerance=zoom_tolerance, zoom_one_camera_zoom_in=zoom_one_camera_zoom_in,
                                      memory_motion_cue_pixels=memory_motion_cue_pixels, num_cameras=num_cameras,
-                                     memory_track_prior_weight=memory_track_prior_weight)
+                                     memory_track_prior_weight=memory_track_prior_weight,
+                                     memory_zoom_is_minimum_range=memory_zoom_is_minimum_range)
     else:
         policy = make_sv_policy(vision, switcher)
     exclude = GATE_IMAGE_KEYS if return_rollout else IMAGE_KEYS

@@ -120,6 +120,7 @@ def triangulate_rays(
     range_weight: torch.Tensor | float = 0.0,
     prior_m: torch.Tensor | None = None,
     prior_weight: torch.Tensor | float = 0.0,
+    range_is_minimum: bool = False,
 ) -> torch.Tensor:
     """Least-squares point closest to a set of rays, with weak "aim height", range and point priors.
 
@@ -141,6 +142,9 @@ def triangulate_rays(
         range_weight: ``r_i``, scalar or ``(*batch, N)`` (0 where a ray's range is unknown).
         prior_m: ``(*batch, 3)`` the point prior ``p_0``, or ``None``.
         prior_weight: its weight, scalar or ``(*batch,)`` (0: none).
+        range_is_minimum: each ``R_i`` is a least distance: a point farther along ray ``i`` than ``R_i`` pays no
+            range cost (the term is dropped where the estimate lies beyond it and the rest solved again, twice). A
+            camera whose zoom lags a person walking away reads a range short of the truth.
 
     Returns:
         ``(*batch, 3)`` the estimated target point in metres.
@@ -157,22 +161,34 @@ def triangulate_rays(
     eye = torch.eye(3, dtype=torch.float64, device=origin_m.device)
     along = direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
     weighted = weight[..., None, None] * (eye - along)  # w_i (I - d_i d_i^T)
-    a = weighted.sum(-3)
-    b = (weighted @ origin_m[..., None]).sum(-3)[..., 0]
-    if range_m is not None:
-        wr = (weight * torch.as_tensor(range_weight, dtype=torch.float64, device=origin_m.device))[..., None]
-        a = a + (wr[..., None] * along).sum(-3)
-        b = b + (wr * ((along @ origin_m[..., None])[..., 0] + range_m.double()[..., None] * direction)).sum(-2)
     e_z = eye[2]
     centre = origin_m.mean(-2)
     centre = torch.cat([centre[..., :2], torch.full_like(centre[..., 2:], aim_height_m)], dim=-1)
-    a = a + ground_weight * e_z[:, None] * e_z[None, :] + centroid_weight * eye
-    b = b + ground_weight * aim_height_m * e_z + centroid_weight * centre
-    if prior_m is not None:
-        wp = torch.as_tensor(prior_weight, dtype=torch.float64, device=origin_m.device).expand(weight.shape[:-1])
-        a = a + wp[..., None, None] * eye
-        b = b + wp[..., None] * prior_m.double()
-    return torch.linalg.solve(a, b[..., None])[..., 0].to(dtype)
+    if range_m is not None:
+        range_m = range_m.double()
+        wr = weight * torch.as_tensor(range_weight, dtype=torch.float64, device=origin_m.device)
+
+    def solve(active: torch.Tensor | None) -> torch.Tensor:
+        a = weighted.sum(-3)
+        b = (weighted @ origin_m[..., None]).sum(-3)[..., 0]
+        if range_m is not None:
+            w = (wr if active is None else wr * active)[..., None]
+            a = a + (w[..., None] * along).sum(-3)
+            b = b + (w * ((along @ origin_m[..., None])[..., 0] + range_m[..., None] * direction)).sum(-2)
+        a = a + ground_weight * e_z[:, None] * e_z[None, :] + centroid_weight * eye
+        b = b + ground_weight * aim_height_m * e_z + centroid_weight * centre
+        if prior_m is not None:
+            wp = torch.as_tensor(prior_weight, dtype=torch.float64, device=origin_m.device).expand(weight.shape[:-1])
+            a = a + wp[..., None, None] * eye
+            b = b + wp[..., None] * prior_m.double()
+        return torch.linalg.solve(a, b[..., None])[..., 0]
+
+    point = solve(None)
+    if range_m is not None and range_is_minimum:
+        for _ in range(2):  # beyond its least distance a ray's range costs nothing: drop it there, solve again
+            depth = (direction * (point[..., None, :] - origin_m)).sum(-1)
+            point = solve((depth < range_m).to(wr.dtype))
+    return point.to(dtype)
 
 
 def triangulate_poses(
@@ -185,6 +201,7 @@ def triangulate_poses(
     aim_height_m: float = TYPICAL_AIM_HEIGHT_M,
     prior_m: torch.Tensor | None = None,
     prior_weight: torch.Tensor | float = 0.0,
+    zoom_is_minimum_range: bool = False,
 ) -> torch.Tensor:
     """The target a camera group's poses and labels point at (no ground truth).
 
@@ -202,6 +219,8 @@ def triangulate_poses(
         reward, zoom_range: the zoom rule (defaults: ``RewardConfig()`` and ``RigConfig().zoom_range``).
         aim_height_m: height of the plane prior.
         prior_m, prior_weight: a point prior and its weight (:func:`triangulate_rays`; ``None``: none).
+        zoom_is_minimum_range: a zoom says how far the target is *at least* (``range_is_minimum`` of
+            :func:`triangulate_rays`): the vision controller zooms a far person in too little.
 
     Returns:
         ``(*batch, 3)`` target estimate in metres.
@@ -217,7 +236,7 @@ def triangulate_poses(
     return triangulate_rays(pose[..., :3], forward, weight, aim_height_m=aim_height_m,
                             ground_weight=POSE_GROUND_PRIOR_WEIGHT, range_m=range_m,
                             range_weight=informative.to(pose.dtype) * RANGE_PRIOR_WEIGHT, prior_m=prior_m,
-                            prior_weight=prior_weight)
+                            prior_weight=prior_weight, range_is_minimum=zoom_is_minimum_range)
 
 
 class TriangulationController(_PoseSideModule):

@@ -58,6 +58,12 @@ about the distance. On the long platforms of the fresh draws such one-camera est
 (``docs/runs/track_prior``). The prior keeps the depth the estimate had; an estimate behind a seeing camera (a lone
 ray pitched up meets the plane behind it) is not taken.
 
+With ``zoom_is_minimum_range``, a seeing camera's zoom says how far the person is at least, not how far they are. The
+vision controller zooms a far person in too little: on release 0.14's worst fresh-draw batches a seeing camera 20-30 m
+from the person, zoomed inside the rig's range, reads a median 0.69 of the true distance and beyond 30 m 0.52, so a
+lone far camera's zoom pulled the estimate toward it by tens of metres while the track prior held the right depth
+(``docs/runs/min_range``).
+
 It is an evaluation-time part: an overridden camera-step's log-probability is that of the
 wrapped pose side's own proposal, so do not train a pose controller through it.
 """
@@ -185,6 +191,11 @@ class LastSeenMemory(TensorDictModuleBase):
             that holds the depth along a lone far ray, which the aim-height plane fixes poorly (see above); an
             estimate behind a seeing camera is then no sighting. 0: neither (the memory of release 0.13 and
             earlier).
+        zoom_is_minimum_range: a seeing camera's zoom says how far the person is *at least*
+            (:func:`~pamc_torchrl.modules.baselines.triangulate_poses`' ``zoom_is_minimum_range``): the vision
+            controller zooms a far person in too little, and read as the distance its zoom pulls a lone far
+            camera's estimate toward the camera (see above). ``False``: the zoom is read as the distance (release
+            0.14 and earlier).
         pose_key, label_key, init_key: inputs (poses ``(*batch, N, 6)``, labels ``(*batch, N, 1)``,
             the root episode-start flag ``(*batch, 1)``).
         action_key: the pose side's proposal, overridden where no camera sees.
@@ -224,6 +235,7 @@ class LastSeenMemory(TensorDictModuleBase):
         search_zoom_scale: float = SEARCH_ZOOM_SCALE,
         motion_cue: MotionCue | None = None,
         track_prior_weight: float = 0.0,
+        zoom_is_minimum_range: bool = False,
         pose_key=keys.POSE,
         label_key=keys.SWITCH_LABEL,
         init_key=keys.IS_INIT,
@@ -273,6 +285,7 @@ class LastSeenMemory(TensorDictModuleBase):
         self.search_zoom_scale = float(search_zoom_scale)
         self.motion_cue = motion_cue
         self.track_prior_weight = float(track_prior_weight)
+        self.zoom_is_minimum_range = bool(zoom_is_minimum_range)
         extra = [] if after_horizon_key is None else [after_horizon_key]
         cue_in = [] if motion_cue is None else motion_cue.in_keys
         cue_out = [] if motion_cue is None else motion_cue.out_keys
@@ -306,7 +319,8 @@ class LastSeenMemory(TensorDictModuleBase):
         prior_weight = self.track_prior_weight * valid.to(pose.dtype) / (unseen + 1.0)
         estimate = triangulate_poses(pose, seeing.to(pose.dtype), reward=self.reward, zoom_range=self.rig.zoom_range,
                                      aim_height_m=self.aim_height_m, prior_m=position + velocity * (unseen + 1.0),
-                                     prior_weight=prior_weight.squeeze(-1))
+                                     prior_weight=prior_weight.squeeze(-1),
+                                     zoom_is_minimum_range=self.zoom_is_minimum_range)
         if self.track_prior_weight:  # a seeing camera looks at the person: an estimate behind one is no sighting
             forward, _, _ = camera_axes(pose[..., 3], pose[..., 4])
             depth = ((estimate[..., None, :] - pose[..., :3]) * forward).sum(-1)
@@ -394,4 +408,5 @@ class LastSeenMemory(TensorDictModuleBase):
                 + (f", amplitude {self.search_amplitude_deg} deg, period {self.search_period_steps}, "
                    f"zoom scale {self.search_zoom_scale}" if self.search else "")
                 + ("" if self.motion_cue is None else f", motion cue min_pixels={self.motion_cue.min_pixels}")
-                + (f", track_prior_weight={self.track_prior_weight}" if self.track_prior_weight else ""))
+                + (f", track_prior_weight={self.track_prior_weight}" if self.track_prior_weight else "")
+                + (", zoom_is_minimum_range=True" if self.zoom_is_minimum_range else ""))

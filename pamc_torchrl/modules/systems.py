@@ -133,7 +133,8 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
                    memory_start_at_aim: bool | None = None, memory_after_horizon: str | None = None,
                    memory_search: Mapping[str, float] | None = None,
                    motion_cue: MotionCue | None = None,
-                   track_prior_weight: float = 0.0) -> TensorDictModuleBase:
+                   track_prior_weight: float = 0.0,
+                   zoom_is_minimum_range: bool = False) -> TensorDictModuleBase:
     """The pose controller's actor, wrapped in :class:`~pamc_torchrl.modules.memory.LastSeenMemory` if asked.
 
     ``world``: the env's constants (its rig and reward rule aim the memory's cameras; default ``WorldConfig()``).
@@ -145,6 +146,7 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     defaults).
     ``motion_cue``: the memory's ``motion_cue`` (needs ``pose_memory``; see :func:`make_motion_cue`).
     ``track_prior_weight``: the memory's ``track_prior_weight`` (needs ``pose_memory``; 0: off).
+    ``zoom_is_minimum_range``: the memory's ``zoom_is_minimum_range`` (needs ``pose_memory``).
     """
     after = "pose" if memory_after_horizon is None else memory_after_horizon
     if after not in MEMORY_AFTER_HORIZON:
@@ -156,6 +158,9 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
         if track_prior_weight:
             raise ValueError(f"track_prior_weight={track_prior_weight} weighs LastSeenMemory's expected point; "
                              "pose_memory=False runs without the memory")
+        if zoom_is_minimum_range:
+            raise ValueError("zoom_is_minimum_range=True sets how LastSeenMemory reads the zoom; pose_memory=False runs "
+                             "without the memory")
         if after != "pose":
             raise ValueError(f"memory_after_horizon={after!r} sets what LastSeenMemory does after its horizon; "
                              "pose_memory=False runs without the memory")
@@ -165,7 +170,7 @@ def make_pose_side(pose: PoseController, pose_memory: bool = False, world: World
     return LastSeenMemory(actor, rig=world.rig, reward=world.reward, start_at_aim=memory_start_at_aim,
                           after_horizon_key=keys.VISION_ACTION if after == "vision" else None,
                           search=after == "search", motion_cue=motion_cue, track_prior_weight=track_prior_weight,
-                          **search)
+                          zoom_is_minimum_range=zoom_is_minimum_range, **search)
 
 
 def make_motion_cue(min_pixels: int, num_cameras: int | None, image_size: Sequence[int],
@@ -198,7 +203,8 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                        zoom_tolerance: float | None = None,
                        zoom_one_camera_zoom_in: bool = True,
                        memory_motion_cue_pixels: int = 0,
-                       memory_track_prior_weight: float = 0.0) -> SwitchGatedPolicy:
+                       memory_track_prior_weight: float = 0.0,
+                       memory_zoom_is_minimum_range: bool = False) -> SwitchGatedPolicy:
     """The full system: vision actor where the switcher says "visible", pose actor elsewhere.
 
     ``pose_memory``: once no camera of a world has been labelled as seeing for a few steps, aim every
@@ -207,7 +213,9 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
     (``None``: its default); ``memory_after_horizon``, ``memory_search``: see :func:`make_pose_side`;
     ``memory_motion_cue_pixels``: > 0 gives the memory a :class:`~pamc_torchrl.modules.motion_cue.MotionCue` that
     needs this many changed pixels (needs ``pose_memory`` and ``num_cameras``; 0: no cue);
-    ``memory_track_prior_weight``: the memory's ``track_prior_weight`` (its estimate weighs the point it expected).
+    ``memory_track_prior_weight``: the memory's ``track_prior_weight`` (its estimate weighs the point it expected);
+    ``memory_zoom_is_minimum_range``: the memory's ``zoom_is_minimum_range`` (a zoom says how far the person is at
+    least).
     ``consensus_deg``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.ConsensusGate` with this
     threshold (a seeing camera this far off the other seeing cameras' target estimate is relabelled blind).
     ``still_view_share``: wrap the switcher in :class:`~pamc_torchrl.modules.switchers.StillViewGate` with this
@@ -259,7 +267,7 @@ def make_phase2_policy(vision: VisionController, switcher: LearnedSwitcher,
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
                                             memory_search, make_motion_cue(memory_motion_cue_pixels, num_cameras,
                                                                       vision.config.image_size, world),
-                                            memory_track_prior_weight),
+                                            memory_track_prior_weight, memory_zoom_is_minimum_range),
                              vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))
 
 
@@ -316,10 +324,11 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
                         zoom_one_camera_zoom_in: bool = True,
                         memory_motion_cue_pixels: int = 0,
                         num_cameras: int | None = None,
-                        memory_track_prior_weight: float = 0.0) -> SwitchGatedPolicy:
+                        memory_track_prior_weight: float = 0.0,
+                        memory_zoom_is_minimum_range: bool = False) -> SwitchGatedPolicy:
     """Ours with the ideal gate: ``gt_visible`` picks the controller (an evaluation reference).
     ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels`` (with ``num_cameras``),
-    ``memory_track_prior_weight``: as in :func:`make_phase2_policy`.
+    ``memory_track_prior_weight``, ``memory_zoom_is_minimum_range``: as in :func:`make_phase2_policy`.
 
     The learned switcher still runs on the vision side, so its ``switch_prob`` (and accuracy)
     is reported for the same episodes; its label is then replaced by the ground truth.
@@ -334,5 +343,5 @@ def make_gt_gate_policy(vision: VisionController, switcher: LearnedSwitcher, pos
                              make_pose_side(pose, pose_memory, world, memory_start_at_aim, memory_after_horizon,
                                             memory_search, make_motion_cue(memory_motion_cue_pixels, num_cameras,
                                                                       vision.config.image_size, world),
-                                            memory_track_prior_weight),
+                                            memory_track_prior_weight, memory_zoom_is_minimum_range),
                              vision_refiner=zoom_governor(zoom_tolerance, world, zoom_one_camera_zoom_in))

@@ -404,6 +404,9 @@ class EvaluateConfig:
         memory_track_prior_weight: with the memory, the weight of the point it expected in its estimate from the
             seeing cameras (``LastSeenMemory.track_prior_weight``; 0: off); ``None``: the system file's (phase-1
             policies: 0).
+        memory_zoom_is_minimum_range: with the memory, a seeing camera's zoom says how far the person is at least
+            (``LastSeenMemory.zoom_is_minimum_range``; ``false``: how far they are); ``None``: the system file's
+            (phase-1 policies: ``false``).
         switcher_threshold: ``env=sapien``: the probability above which the learned switcher says "visible",
             in place of the system file's (``None``: the file's, else the one stored in the switcher's file).
         onset_steps: ``policy=ours``: a camera is seeing only from this many consecutive "seeing" labels on
@@ -438,6 +441,7 @@ class EvaluateConfig:
     memory_after_horizon: str | None = None
     memory_motion_cue_pixels: int | None = None
     memory_track_prior_weight: float | None = None
+    memory_zoom_is_minimum_range: bool | None = None
     switcher_threshold: float | None = None
     onset_steps: int | None = None
 
@@ -482,6 +486,13 @@ class EvaluateConfig:
                 raise InvalidValueError(f"memory_track_prior_weight={self.memory_track_prior_weight} weighs "
                                         f"LastSeenMemory's expected point; policy={self.policy} runs without it here "
                                         f"(pose_memory={self.pose_memory})")
+        if self.memory_zoom_is_minimum_range is not None:
+            if not isinstance(self.memory_zoom_is_minimum_range, bool):
+                raise InvalidValueError(f"memory_zoom_is_minimum_range={self.memory_zoom_is_minimum_range!r} is not "
+                                        "allowed: expected true, false or null")
+            if self.memory_zoom_is_minimum_range and not self._may_use_memory():
+                raise InvalidValueError("memory_zoom_is_minimum_range=true sets how LastSeenMemory reads the zoom; "
+                                        f"policy={self.policy} runs without it here (pose_memory={self.pose_memory})")
         if self.switcher_threshold is not None:
             check_float("switcher_threshold", self.switcher_threshold, minimum=0.001, maximum=0.999)
         if self.onset_steps is not None:
@@ -546,7 +557,8 @@ class EvaluateConfig:
         if self.pose_memory is False:
             memory = None
         elif (self.pose_memory is True or self.memory_start_at_aim is not None or self.memory_after_horizon is not None
-              or self.memory_motion_cue_pixels is not None or self.memory_track_prior_weight is not None):
+              or self.memory_motion_cue_pixels is not None or self.memory_track_prior_weight is not None
+              or self.memory_zoom_is_minimum_range is not None):
             memory = memory or MemorySpec()
             if self.memory_start_at_aim is not None:
                 memory = replace(memory, start_at_aim=self.memory_start_at_aim)
@@ -556,6 +568,8 @@ class EvaluateConfig:
                 memory = replace(memory, motion_cue_pixels=self.memory_motion_cue_pixels)
             if self.memory_track_prior_weight is not None:
                 memory = replace(memory, track_prior_weight=float(self.memory_track_prior_weight))
+            if self.memory_zoom_is_minimum_range is not None:
+                memory = replace(memory, zoom_is_minimum_range=self.memory_zoom_is_minimum_range)
         gates = spec.gates
         still = gates.still_view
         if self.still_view is False:

@@ -299,6 +299,8 @@ class MemorySpec:
         track_prior_weight: the weight of the point the memory expected in its estimate from the seeing cameras
             (a number >= 0; 0: none; ``LastSeenMemory.track_prior_weight``). It holds the depth along a lone far
             ray. Also in the pose env.
+        zoom_is_minimum_range: the memory reads a seeing camera's zoom as how far the person is at least (true) or
+            as how far they are (false; ``LastSeenMemory.zoom_is_minimum_range``). Also in the pose env.
     """
 
     start_at_aim: bool = True
@@ -308,6 +310,7 @@ class MemorySpec:
     search_zoom_scale: float = SEARCH_ZOOM_SCALE
     motion_cue_pixels: int = 0
     track_prior_weight: float = 0.0
+    zoom_is_minimum_range: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.start_at_aim, bool):
@@ -325,6 +328,9 @@ class MemorySpec:
             raise SystemFileError(f"memory.motion_cue_pixels={pixels!r} is not allowed: expected an integer >= 0 "
                                   "(0: no motion cue)")
         _check_number("memory.track_prior_weight", self.track_prior_weight, 0.0, None)
+        if not isinstance(self.zoom_is_minimum_range, bool):
+            raise SystemFileError(f"memory.zoom_is_minimum_range={self.zoom_is_minimum_range!r} is not allowed: "
+                                  "expected true or false")
 
     def search(self) -> dict[str, float] | None:
         """The scan's settings as :func:`~pamc_torchrl.modules.systems.make_pose_side`'s ``memory_search``
@@ -425,7 +431,8 @@ class SystemSpec:
                 + (" + ZoomGovernor" if self.vision_zoom is not None else "")
                 + f" + pose controller ({self.pose})" + ("" if self.memory is None else " with LastSeenMemory")
                 + ("" if self.memory is None or not self.memory.motion_cue_pixels else " and a MotionCue")
-                + ("" if self.memory is None or not self.memory.track_prior_weight else " and a track prior"))
+                + ("" if self.memory is None or not self.memory.track_prior_weight else " and a track prior")
+                + ("" if self.memory is None or not self.memory.zoom_is_minimum_range else ", the zoom a least range"))
 
 
 # ---------------------------------------------------------------------- reading a file
@@ -623,7 +630,7 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
     """The gate and memory settings of a spec as :func:`~pamc_torchrl.modules.systems.make_phase2_policy` keywords
     (``pose_memory``, ``memory_*``, ``hysteresis_threshold``, ``reacquire_*``, ``still_view_*``, ``onset_steps``,
     ``consensus_deg``, ``zoom_tolerance``, ``zoom_one_camera_zoom_in``, ``memory_motion_cue_pixels``,
-    ``memory_track_prior_weight``)."""
+    ``memory_track_prior_weight``, ``memory_zoom_is_minimum_range``)."""
     g, m = spec.gates, spec.memory
     settings: dict[str, Any] = {
         "pose_memory": m is not None,
@@ -632,6 +639,7 @@ def policy_settings(spec: SystemSpec) -> dict[str, Any]:
         "memory_search": None if m is None else m.search(),
         "memory_motion_cue_pixels": 0 if m is None else m.motion_cue_pixels,
         "memory_track_prior_weight": 0.0 if m is None else float(m.track_prior_weight),
+        "memory_zoom_is_minimum_range": False if m is None else m.zoom_is_minimum_range,
         "hysteresis_threshold": None if g.hysteresis is None else g.hysteresis.keep_threshold,
         "reacquire_threshold": None if g.reacquire is None else g.reacquire.lost_threshold,
         "still_view_share": None if g.still_view is None else g.still_view.max_changed_share,
@@ -655,7 +663,8 @@ def pose_env_side(spec: SystemSpec, parts: SystemParts, world: WorldConfig) -> T
     settings = policy_settings(spec)
     after = None if settings["memory_after_horizon"] == "vision" else settings["memory_after_horizon"]
     return make_pose_side(parts.pose, settings["pose_memory"], world, settings["memory_start_at_aim"], after,
-                          settings["memory_search"], track_prior_weight=settings["memory_track_prior_weight"])
+                          settings["memory_search"], track_prior_weight=settings["memory_track_prior_weight"],
+                          zoom_is_minimum_range=settings["memory_zoom_is_minimum_range"])
 
 
 def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = "ours") -> SwitchGatedPolicy:
@@ -690,7 +699,8 @@ def compose_system(spec: SystemSpec, env, parts: SystemParts, *, variant: str = 
                                    zoom_one_camera_zoom_in=settings["zoom_one_camera_zoom_in"],
                                    memory_motion_cue_pixels=settings["memory_motion_cue_pixels"],
                                    num_cameras=base.num_cameras,
-                                   memory_track_prior_weight=settings["memory_track_prior_weight"])
+                                   memory_track_prior_weight=settings["memory_track_prior_weight"],
+                                   memory_zoom_is_minimum_range=settings["memory_zoom_is_minimum_range"])
     return make_phase2_policy(parts.vision, parts.switcher, parts.pose, world=base.config,
                               num_cameras=base.num_cameras, **settings)
 

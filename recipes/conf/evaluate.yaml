@@ -29,6 +29,7 @@ onset_steps: null        # policy=ours: a camera is seeing only from this many c
 memory_after_horizon: null # with pose_memory: who drives once nobody has seen the person for longer than the memory's horizon: pose (the pose controller) | vision (ours / gt_gate) | search (zoom out, level, pan); null: the system file's (else pose)
 memory_motion_cue_pixels: null # ours / gt_gate: nobody called seeing, a still camera with this many changed pixels gives the memory its estimate (MotionCue); 0: off; null: the system file's
 memory_track_prior_weight: null # with the memory: the weight of the point it expected in its estimate (a lone far ray's depth); 0: off; null: the system file's (phase-1 policies: 0)
+memory_zoom_is_minimum_range: null # with the memory: a seeing camera's zoom says how far the person is at least (true) or how far they are (false); null: the system file's (phase-1 policies: false)
 switcher_threshold: null # env=sapien: the learned switcher says visible above this probability; null: the system file's (else the one in the switcher's file)
 
 switcher:

@@ -22,12 +22,13 @@ from pamc_torchrl.world.geometry import angle_error_deg, direction_angles_deg
 WEIGHTS = (0.0, 0.03, 0.1, 0.3, 1.0, 3.0)
 
 
-def aim_error(t: dict[str, torch.Tensor], weight: float) -> torch.Tensor:
-    """Mean aim error (deg) of the memory's point over the camera-steps where the memory drives."""
+def aim_error(t: dict[str, torch.Tensor], weight: float, **memory_options) -> torch.Tensor:
+    """Mean aim error (deg) of the memory's point over the camera-steps where the memory drives (``memory_options``:
+    more :class:`~pamc_torchrl.modules.memory.LastSeenMemory` keywords)."""
     pose, label = t["pose"], t["label"].squeeze(-1) > 0.5
     person = t["person"].clone()
     person[..., 2] = TYPICAL_AIM_HEIGHT_M
-    memory = LastSeenMemory(HoldStill(), track_prior_weight=weight)
+    memory = LastSeenMemory(HoldStill(), track_prior_weight=weight, **memory_options)
     state = memory.start_state(pose[:, 0])
     errors = []
     for step in range(pose.shape[1]):
