@@ -66,6 +66,26 @@ def test_a_point_prior_holds_a_grazing_ray_s_depth_and_barely_moves_crossing_ray
     assert (crossing[0] - near).norm() < 0.5
 
 
+def test_a_least_range_leaves_a_farther_estimate_alone_and_still_pushes_a_nearer_one_out():
+    origin = torch.tensor([[[0.0, 0.0, 3.0]]])
+    target = torch.tensor([30.0, 0.0, 0.875])
+    ray = _rays_to(target, origin)
+    kwargs = dict(aim_height_m=0.875, ground_weight=30.0, prior_m=target[None], prior_weight=0.3, range_weight=0.3)
+    short = torch.tensor([[15.0]])  # a zoom that lags reads half the distance
+    pulled = triangulate_rays(origin, ray, torch.ones(1, 1), range_m=short, **kwargs)
+    held = triangulate_rays(origin, ray, torch.ones(1, 1), range_m=short, range_is_minimum=True, **kwargs)
+    assert (pulled[0] - target).norm() > 4.0  # read as the distance, the range drags the estimate toward the camera
+    torch.testing.assert_close(held[0], target, atol=0.05, rtol=0)  # read as a least distance, it costs nothing
+    # a range beyond the estimate still acts, exactly as a two-sided one
+    origin, target = torch.tensor([[[0.0, 0.0, 3.0]]]), torch.tensor([8.0, 0.0, 1.2])
+    ray = _rays_to(target, origin)
+    far = (target - origin).norm(dim=-1) + 2.0
+    both = [triangulate_rays(origin, ray, torch.ones(1, 1), aim_height_m=0.875, range_m=far, range_weight=10.0,
+                             range_is_minimum=minimum) for minimum in (False, True)]
+    assert torch.equal(both[0], both[1])
+    assert float((both[1][0] - origin[0, 0]).norm()) > float((target - origin[0, 0]).norm()) + 1.0
+
+
 def test_triangulate_poses_reads_the_zoom_only_inside_the_zoom_range():
     from pamc_torchrl.modules import triangulate_poses
     from pamc_torchrl.modules.baselines import POSE_GROUND_PRIOR_WEIGHT

@@ -302,6 +302,24 @@ def test_with_a_track_prior_an_estimate_behind_a_seeing_camera_is_no_sighting():
     assert kept[0, 6] == 201  # and the step counts as unseen
 
 
+def test_a_lone_far_camera_zoomed_too_little_keeps_the_depth_when_the_zoom_is_a_least_range():
+    person = torch.tensor([30.0, 3.0, 0.875])
+    pose = _poses_at(person, FAR)
+    seen_by_one = torch.tensor([[True, False, False, False]])
+    lagging = pose.clone()
+    lagging[0, 5] = 2.5  # camera 0, 30 m away, zoomed for 15 m (the reward's rule: 6 m per unit of zoom)
+    off = {}
+    for minimum in (False, True):
+        memory = LastSeenMemory(HoldStill(), track_prior_weight=0.3, zoom_is_minimum_range=minimum)
+        state, _ = memory.update(memory.start_state(pose[None]), pose[None], torch.ones(1, 4, dtype=torch.bool))
+        state, _ = memory.update(state, lagging[None], seen_by_one)
+        assert state[0, 6] == 0  # a sighting either way
+        off[minimum] = float((state[0, :2] - person[:2]).norm())
+    assert off[False] > 4.0  # the zoom read as the distance pulls the estimate toward camera 0
+    assert off[True] < 1.0
+    assert "zoom_is_minimum_range=True" in LastSeenMemory(HoldStill(), zoom_is_minimum_range=True).extra_repr()
+
+
 def test_track_prior_weight_zero_runs_the_memory_without_a_prior():
     person = torch.tensor([30.0, 3.0, 0.875])
     pose = _poses_at(person, FAR)

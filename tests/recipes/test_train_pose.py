@@ -335,6 +335,18 @@ def test_false_seeing_settings_default_to_the_switchers_defaults():
     assert defaults == {k: signature[k].default for k in defaults}
 
 
+def test_evaluate_memory_zoom_is_minimum_range_overrides_the_files_and_needs_the_memory():
+    cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_zoom_is_minimum_range=true"]))
+    assert cfg.system_spec().memory.zoom_is_minimum_range is True
+    cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_zoom_is_minimum_range=false"]))
+    assert cfg.system_spec().memory.zoom_is_minimum_range is False
+    for overrides, match in ((["policy=ours", "env=sapien", "memory_zoom_is_minimum_range=maybe"],
+                              "memory_zoom_is_minimum_range"),
+                             (["policy=triangulation", "memory_zoom_is_minimum_range=true"], "runs without it")):
+        with pytest.raises(ValueError, match=match):
+            evaluate_config(_compose("evaluate", overrides))
+
+
 def test_evaluate_memory_track_prior_weight_overrides_the_files_and_needs_the_memory():
     cfg = evaluate_config(_compose("evaluate", ["policy=ours", "env=sapien", "memory_track_prior_weight=0.5"]))
     assert cfg.system_spec().memory.track_prior_weight == 0.5

@@ -323,6 +323,26 @@ def test_a_track_prior_weighs_the_memory_of_the_system_its_gt_gate_variant_and_i
     assert compose_system(off, env, load_system_parts(off)).pose.track_prior_weight == 0.0
 
 
+def test_a_least_range_reaches_the_memory_of_the_system_its_gt_gate_variant_and_its_pose_env_side(tmp_path):
+    """memory.zoom_is_minimum_range reaches every LastSeenMemory the file builds (false, the default, off), and a
+    value that is not a boolean is one error naming the field."""
+    from pamc_torchrl.envs import PoseTrackingEnv
+    from pamc_torchrl.training.system import compose_system, policy_settings, pose_env_side
+
+    env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
+    assert MemorySpec().zoom_is_minimum_range is False
+    line = ("track_prior_weight: 0.3", "track_prior_weight: 0.3\n  zoom_is_minimum_range: true")
+    spec = load_system_spec(_shipped_copy(tmp_path, line))
+    assert policy_settings(spec)["memory_zoom_is_minimum_range"] is True
+    assert spec.describe().endswith("the zoom a least range")
+    parts = load_system_parts(spec)
+    for variant in ("ours", "gt_gate"):
+        assert compose_system(spec, env, parts, variant=variant).pose.zoom_is_minimum_range is True
+    assert pose_env_side(spec, parts, env.config).zoom_is_minimum_range is True
+    with pytest.raises(SystemFileError, match="memory.zoom_is_minimum_range"):
+        load_system_spec(_shipped_copy(tmp_path, (line[0], line[0] + "\n  zoom_is_minimum_range: 2")))
+
+
 def test_a_spec_in_python_and_its_dict():
     spec = SystemSpec(vision=str(VISION), pose=str(POSE), memory=MemorySpec())
     assert spec.switcher.file == "own" and spec.gates == GatesSpec() and spec.source is None
