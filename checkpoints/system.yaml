@@ -2,7 +2,7 @@
 # `load_system("checkpoints/system.yaml", env)` builds it; recipes/evaluate.py policy=ours, make demo and make table
 # run this file (evaluate.py system=YOUR_FILE runs yours). Schema: pamc_torchrl/training/system.py.
 # Paths are relative to this file's folder. Each weight's command, budget and choice: its own .yaml beside it.
-description: "release 0.14's system (0.13's parts and motion cue; the memory's estimate weighs the point it expected, which holds the depth along a lone far ray: a track prior; docs/runs/track_prior)"
+description: "release 0.15's system (0.14's parts, motion cue and track prior; the memory reads a seeing camera's zoom as how far the person is at least, not how far they are: a least range; docs/runs/min_range)"
 vision: vision_controller.pt        # the vision controller (head=own) and the switcher it was trained with
 pose: pose_controller.pt            # the phase-1 pose controller, frozen
 switcher:
@@ -26,3 +26,4 @@ memory:                             # LastSeenMemory on the pose side (docs/runs
   search_period_steps: 20           # search: steps of one scan to and fro (with an amplitude)
   motion_cue_pixels: 3              # MotionCue: nobody called seeing, a still camera with >= 3 changed pixels gives the estimate (since 0.13; docs/runs/motion_cue)
   track_prior_weight: 0.3           # the estimate from the seeing cameras weighs the point the memory expected (since 0.14; docs/runs/track_prior)
+  zoom_is_minimum_range: true       # a seeing camera's zoom says how far the person is at least: it lags a far person (since 0.15; docs/runs/min_range)

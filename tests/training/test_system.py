@@ -43,7 +43,7 @@ def test_the_shipped_file_names_the_shipped_parts():
                                          exposure=ExposureSpec(target_mean=120, max_gain=8))
     assert spec.gates == GatesSpec(still_view=StillViewGateSpec(0.0, (1, 2, 3, 4, 5, 6, 7, 8), 8.0))
     assert spec.memory == MemorySpec(start_at_aim=True, after_horizon="search", search_amplitude_deg=0,
-                                     motion_cue_pixels=3, track_prior_weight=0.3)
+                                     motion_cue_pixels=3, track_prior_weight=0.3, zoom_is_minimum_range=True)
     assert spec.vision_zoom is None
     parts = load_system_parts(spec)
     exposed = parts.switcher
@@ -66,7 +66,8 @@ def test_load_system_is_the_composition_the_file_describes():
                                  still_view_share=0.0, num_cameras=4, still_view_lags=(1, 2, 3, 4, 5, 6, 7, 8),
                                  memory_start_at_aim=True, memory_after_horizon="search",
                                  memory_search={"amplitude_deg": 0.0, "period_steps": 20},
-                                 memory_motion_cue_pixels=3, memory_track_prior_weight=0.3)
+                                 memory_motion_cue_pixels=3, memory_track_prior_weight=0.3,
+                                 memory_zoom_is_minimum_range=True)
     expected = _rollout(by_hand_env, by_hand)
     env = _env()
     got = _rollout(env, load_system(SYSTEM, env))
@@ -314,7 +315,7 @@ def test_a_track_prior_weighs_the_memory_of_the_system_its_gt_gate_variant_and_i
     env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
     assert MemorySpec().track_prior_weight == 0.0
     spec = load_system_spec(_shipped_copy(tmp_path, ("track_prior_weight: 0.3", "track_prior_weight: 0.7")))
-    assert policy_settings(spec)["memory_track_prior_weight"] == 0.7 and spec.describe().endswith("and a track prior")
+    assert policy_settings(spec)["memory_track_prior_weight"] == 0.7 and "and a track prior" in spec.describe()
     parts = load_system_parts(spec)
     for variant in ("ours", "gt_gate"):
         assert compose_system(spec, env, parts, variant=variant).pose.track_prior_weight == 0.7
@@ -331,16 +332,17 @@ def test_a_least_range_reaches_the_memory_of_the_system_its_gt_gate_variant_and_
 
     env = PoseTrackingEnv("square", num_envs=1, num_cameras=4, seed=0)
     assert MemorySpec().zoom_is_minimum_range is False
-    line = ("track_prior_weight: 0.3", "track_prior_weight: 0.3\n  zoom_is_minimum_range: true")
-    spec = load_system_spec(_shipped_copy(tmp_path, line))
+    spec = load_system_spec(SYSTEM)  # the shipped file reads the zoom as a least range (since release 0.15)
     assert policy_settings(spec)["memory_zoom_is_minimum_range"] is True
     assert spec.describe().endswith("the zoom a least range")
     parts = load_system_parts(spec)
     for variant in ("ours", "gt_gate"):
         assert compose_system(spec, env, parts, variant=variant).pose.zoom_is_minimum_range is True
     assert pose_env_side(spec, parts, env.config).zoom_is_minimum_range is True
+    off = load_system_spec(_shipped_copy(tmp_path, ("zoom_is_minimum_range: true", "zoom_is_minimum_range: false")))
+    assert compose_system(off, env, load_system_parts(off)).pose.zoom_is_minimum_range is False
     with pytest.raises(SystemFileError, match="memory.zoom_is_minimum_range"):
-        load_system_spec(_shipped_copy(tmp_path, (line[0], line[0] + "\n  zoom_is_minimum_range: 2")))
+        load_system_spec(_shipped_copy(tmp_path, ("zoom_is_minimum_range: true", "zoom_is_minimum_range: 2")))
 
 
 def test_a_spec_in_python_and_its_dict():

@@ -1,6 +1,6 @@
 """One world of two :mod:`trace` files (the same batch under two systems), step by step, as a picture.
 
-    python docs/runs/track_prior/timeline.py RELEASE.pt CANDIDATE.pt WORLD OUT.png [TITLE]
+    python docs/runs/track_prior/timeline.py RELEASE.pt CANDIDATE.pt WORLD OUT.png [TITLE] [NAME_A,NAME_B]
 
 Top: each system's mean camera error per step, shaded where no camera is called seeing. Bottom: how far the
 memory's estimate is from the person.
@@ -20,11 +20,12 @@ NAMES = ("release 0.13", "track prior (0.14)")
 COLOURS = ("tab:red", "tab:blue")
 
 
-def main(release: str, candidate: str, world: str, out: str, title: str = "") -> None:
+def main(release: str, candidate: str, world: str, out: str, title: str = "", names: str = ",".join(NAMES)) -> None:
     traces = [torch.load(p) for p in (release, candidate)]
+    labels = tuple(names.split(","))
     b = int(world)
     fig, axes = plt.subplots(3, 1, figsize=(9, 6.0), sharex=True, gridspec_kw={"height_ratios": [1, 1, 1]})
-    for ax, t, name, colour in zip(axes[:2], traces, NAMES, COLOURS):
+    for ax, t, name, colour in zip(axes[:2], traces, labels, COLOURS):
         error = t["error"][b].abs().mean(-1).mean(-1)
         blind = ~(t["label"][b].squeeze(-1) > 0.5).any(-1)
         steps = torch.arange(len(error))
@@ -34,7 +35,7 @@ def main(release: str, candidate: str, world: str, out: str, title: str = "") ->
         ax.set_ylabel("deg")
         ax.set_title(f"{name}: {float(error.mean()):.2f} deg", fontsize=10, loc="left")
         ax.legend(loc="upper right", fontsize=7, ncol=2)
-    for t, name, colour in zip(traces, NAMES, COLOURS):
+    for t, name, colour in zip(traces, labels, COLOURS):
         off = (t["memory"][b, :, :2] - t["person"][b, :, :2]).norm(dim=-1)
         axes[2].plot(off.numpy(), color=colour, lw=1.0, label=name)
     axes[2].set_yscale("log")

@@ -6,7 +6,7 @@ The reference is release 0.12's atlas at seed 4242 unless ``--reference`` names 
 seed: ``docs/runs/zoom_governor``).
 
 Prints per validation generator the mean error and Success of both, the 80-world means, how many worlds moved by
-more than 0.05 deg either way, the gate's recall and specificity over the worlds, and every world that moved by
+more than 0.05 deg (and 0.01 deg) either way, the gate's recall and specificity over the worlds, and every world that moved by
 more than 1 deg.
 """
 
@@ -38,7 +38,8 @@ def main(args: list[str]) -> None:
     def mean(rows, keys, name):
         return statistics.mean(float(rows[k][name]) for k in keys)
 
-    print(f"{len(worlds)} worlds in both; release 0.12 -> candidate")
+    label = "reference" if refs else "release 0.12"
+    print(f"{len(worlds)} worlds in both; {label} -> candidate")
     for g in GENERATORS:
         ks = [k for k in worlds if k[0] == g]
         if ks:
@@ -48,8 +49,9 @@ def main(args: list[str]) -> None:
           f"success {mean(ref, worlds, 'success_rate'):.4f} -> {mean(new, worlds, 'success_rate'):.4f}")
     moved = [float(new[k]["mean_error_deg"]) - float(ref[k]["mean_error_deg"]) for k in worlds]
     print(f"  better {sum(d < -0.05 for d in moved)}, worse {sum(d > 0.05 for d in moved)} (by > 0.05 deg); "
-          f"median change {statistics.median(moved):+.3f} deg")
-    for name, rows in (("release 0.12", ref), ("candidate", new)):
+          f"median change {statistics.median(moved):+.3f} deg; by > 0.01 deg: better {sum(d < -0.01 for d in moved)}, "
+          f"worse {sum(d > 0.01 for d in moved)}")
+    for name, rows in ((label, ref), ("candidate", new)):
         total = {c: sum(float(rows[k][c]) for k in worlds) for c in ("gate_hits", "gate_seeing", "gate_rejects",
                                                                      "gate_hidden")}
         print(f"  gate {name}: recall {total['gate_hits'] / total['gate_seeing']:.3f}, "
