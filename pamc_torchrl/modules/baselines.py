@@ -161,26 +161,31 @@ def triangulate_rays(
     eye = torch.eye(3, dtype=torch.float64, device=origin_m.device)
     along = direction[..., :, None] * direction[..., None, :]  # (*batch, N, 3, 3)
     weighted = weight[..., None, None] * (eye - along)  # w_i (I - d_i d_i^T)
+    # the terms that do not depend on which ranges are active, computed once (added in this order: bit-stable)
+    rays_a = weighted.sum(-3)
+    rays_b = (weighted @ origin_m[..., None]).sum(-3)[..., 0]
     e_z = eye[2]
     centre = origin_m.mean(-2)
     centre = torch.cat([centre[..., :2], torch.full_like(centre[..., 2:], aim_height_m)], dim=-1)
+    ground_a, centroid_a = ground_weight * e_z[:, None] * e_z[None, :], centroid_weight * eye
+    ground_b, centroid_b = ground_weight * aim_height_m * e_z, centroid_weight * centre
+    if prior_m is not None:
+        wp = torch.as_tensor(prior_weight, dtype=torch.float64, device=origin_m.device).expand(weight.shape[:-1])
+        prior_a, prior_b = wp[..., None, None] * eye, wp[..., None] * prior_m.double()
     if range_m is not None:
         range_m = range_m.double()
         wr = weight * torch.as_tensor(range_weight, dtype=torch.float64, device=origin_m.device)
+        range_b = (along @ origin_m[..., None])[..., 0] + range_m[..., None] * direction
 
     def solve(active: torch.Tensor | None) -> torch.Tensor:
-        a = weighted.sum(-3)
-        b = (weighted @ origin_m[..., None]).sum(-3)[..., 0]
+        a, b = rays_a, rays_b
         if range_m is not None:
             w = (wr if active is None else wr * active)[..., None]
             a = a + (w[..., None] * along).sum(-3)
-            b = b + (w * ((along @ origin_m[..., None])[..., 0] + range_m[..., None] * direction)).sum(-2)
-        a = a + ground_weight * e_z[:, None] * e_z[None, :] + centroid_weight * eye
-        b = b + ground_weight * aim_height_m * e_z + centroid_weight * centre
+            b = b + (w * range_b).sum(-2)
+        a, b = a + ground_a + centroid_a, b + ground_b + centroid_b
         if prior_m is not None:
-            wp = torch.as_tensor(prior_weight, dtype=torch.float64, device=origin_m.device).expand(weight.shape[:-1])
-            a = a + wp[..., None, None] * eye
-            b = b + wp[..., None] * prior_m.double()
+            a, b = a + prior_a, b + prior_b
         return torch.linalg.solve(a, b[..., None])[..., 0]
 
     point = solve(None)

@@ -19,7 +19,7 @@ from pamc_torchrl.modules.pose import PoseControllerConfig
 from pamc_torchrl.training.collectors import CollectorBackend
 from pamc_torchrl.evaluation.protocol import VALIDATION_SCENARIOS, VALIDATION_SEED, check_selection_maps
 from pamc_torchrl.validation import (InvalidValueError, check_choice, check_device, check_float, check_int,
-                                     check_positive, check_seed)
+                                     check_optional_bool, check_positive, check_seed)
 from pamc_torchrl.world.maps import MAP_FILE_SUFFIXES, get_scenario, import_scenario_modules
 
 if TYPE_CHECKING:
@@ -486,11 +486,8 @@ class EvaluateConfig:
                 raise InvalidValueError(f"memory_track_prior_weight={self.memory_track_prior_weight} weighs "
                                         f"LastSeenMemory's expected point; policy={self.policy} runs without it here "
                                         f"(pose_memory={self.pose_memory})")
-        if self.memory_zoom_is_minimum_range is not None:
-            if not isinstance(self.memory_zoom_is_minimum_range, bool):
-                raise InvalidValueError(f"memory_zoom_is_minimum_range={self.memory_zoom_is_minimum_range!r} is not "
-                                        "allowed: expected true, false or null")
-            if self.memory_zoom_is_minimum_range and not self._may_use_memory():
+        if check_optional_bool("memory_zoom_is_minimum_range", self.memory_zoom_is_minimum_range):
+            if not self._may_use_memory():
                 raise InvalidValueError("memory_zoom_is_minimum_range=true sets how LastSeenMemory reads the zoom; "
                                         f"policy={self.policy} runs without it here (pose_memory={self.pose_memory})")
         if self.switcher_threshold is not None:
